@@ -1,0 +1,20 @@
+#pragma once
+// Umbrella header: everything a scene needs.
+#include <bdem/version.hpp>
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
+#include <bdem/core/types.hpp>
+#include <bdem/concepts/concepts.hpp>
+#include <bdem/contact/linear_spring_dashpot.hpp>
+#include <bdem/contact/restitution.hpp>
+#include <bdem/data/system.hpp>
+#include <bdem/failure/failure_models.hpp>
+#include <bdem/force/body_force.hpp>
+#include <bdem/integrator/velocity_verlet.hpp>
+#include <bdem/neighbor/brute_force.hpp>
+#include <bdem/neighbor/linked_cells.hpp>
+#include <bdem/neighbor/verlet_list.hpp>
+#include <bdem/simulator/config.hpp>
+#include <bdem/simulator/simulator.hpp>
+#include <bdem/wall/plane_walls.hpp>

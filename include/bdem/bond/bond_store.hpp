@@ -1,0 +1,152 @@
+#pragma once
+// Bonds: a flat edge list (structure of arrays) plus, per particle, the list of its bonds.
+//
+// A bond joins particles i < j with a central spring and dashpot acting in tension and
+// compression: F = k delta + c delta_dot along the line of centres, delta = (r_i + r_j) - |x_i -
+// x_j| (negative: a gap). The reference length is the touching distance r_i + r_j, not the
+// distance at bonding, so a packing bonded with overlaps keeps its internal prestress (the seed:
+// sigma(eps = 0) != 0 in its Fig. 1). While a bond is intact, its pair is excluded from the
+// contact loop; once broken, the pair interacts through the repulsive contact law.
+#include <bdem/core/error.hpp>
+#include <bdem/core/types.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bdem {
+
+/// Why a bond broke.
+enum class BreakMode : std::uint8_t { tension = 0, compression = 1 };
+
+/// One entry of the break log.
+struct BreakEvent {
+  double time;                ///< s
+  std::size_t step;           ///< step in which the bond broke
+  Eigen::Vector3d position;   ///< midpoint between the two centres, m
+  BreakMode mode;
+  Index i, j;                 ///< the two particles (i < j)
+  std::int32_t group;         ///< group id of the bond (e.g. the stone), -1 if none
+  double force;               ///< spring force at breakage, N (> 0 compression, < 0 tension)
+  double strength;            ///< the strength it exceeded, N
+};
+
+template <class S>
+class BondStore {
+ public:
+  using scalar = S;
+  static constexpr bool enabled = true;
+
+  std::vector<Index> i, j;             ///< endpoints, i < j
+  std::vector<S> stiffness;            ///< k, N/m
+  std::vector<S> damping;              ///< dashpot coefficient c, N s/m
+  std::vector<S> tensile_strength;     ///< N (> 0), undamaged
+  std::vector<S> compressive_strength; ///< N (> 0), undamaged
+  std::vector<std::uint8_t> alive;     ///< 1 intact, 0 broken
+  std::vector<std::uint8_t> breakable; ///< 0 for cluster bonds, which never break
+  std::vector<std::int32_t> group;     ///< group id (stone), -1 if none
+
+  [[nodiscard]] std::size_t size() const { return i.size(); }
+  [[nodiscard]] std::size_t alive_count() const {
+    return static_cast<std::size_t>(std::count(alive.begin(), alive.end(), std::uint8_t{1}));
+  }
+
+  /// Adds a bond between particles a != b (order free), returns its index.
+  std::size_t add(Index a, Index b, S k, S c, S tensile, S compressive, bool can_break = true, std::int32_t grp = -1) {
+    if (a == b) throw InvalidParameter("a bond needs two different particles (got " + std::to_string(a) + " twice)");
+    require_positive("bond stiffness", k, "N/m");
+    if (!(c >= 0)) throw_invalid("bond damping", double(c), ">= 0", "N s/m");
+    require_positive("bond tensile strength", tensile, "N");
+    require_positive("bond compressive strength", compressive, "N");
+    i.push_back(std::min(a, b));
+    j.push_back(std::max(a, b));
+    stiffness.push_back(k);
+    damping.push_back(c);
+    tensile_strength.push_back(tensile);
+    compressive_strength.push_back(compressive);
+    alive.push_back(1);
+    breakable.push_back(can_break ? 1 : 0);
+    group.push_back(grp);
+    finalized_ = false;
+    return size() - 1;
+  }
+
+  /// Builds the per-particle incidence lists for n particles and the bond counts; called by the
+  /// Simulator. Bonds of a particle are listed in increasing bond index.
+  void finalize(std::size_t n) {
+    for (std::size_t b = 0; b < size(); ++b)
+      if (i[b] >= n || j[b] >= n) throw InvalidParameter("bond " + std::to_string(b) + " refers to a particle beyond the system size");
+    start_.assign(n + 1, 0);
+    for (std::size_t b = 0; b < size(); ++b) {
+      ++start_[i[b] + 1];
+      ++start_[j[b] + 1];
+    }
+    for (std::size_t p = 0; p < n; ++p) start_[p + 1] += start_[p];
+    incident_.resize(start_[n]);
+    std::vector<Index> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t b = 0; b < size(); ++b) {
+      incident_[fill[i[b]]++] = static_cast<Index>(b << 1);        // side 0: particle is i
+      incident_[fill[j[b]]++] = static_cast<Index>((b << 1) | 1u);  // side 1: particle is j
+    }
+    count0_.assign(n, 0);
+    count_.assign(n, 0);
+    for (std::size_t b = 0; b < size(); ++b) {
+      ++count0_[i[b]];
+      ++count0_[j[b]];
+      if (alive[b]) {
+        ++count_[i[b]];
+        ++count_[j[b]];
+      }
+    }
+    if (size() >= (std::size_t(1) << 31)) throw Error("too many bonds");
+    finalized_ = true;
+  }
+  [[nodiscard]] bool finalized() const { return finalized_; }
+
+  /// Calls f(bond index, side) for every bond of particle p (side 0: p is the bond's i).
+  template <class F>
+  void for_each_bond_of(Index p, F&& f) const {
+    for (Index k = start_[p]; k < start_[p + 1]; ++k) f(incident_[k] >> 1, incident_[k] & 1u);
+  }
+
+  /// True while an intact bond joins p and q: such pairs are skipped by the contact loop.
+  [[nodiscard]] bool excluded(Index p, Index q) const {
+    for (Index k = start_[p]; k < start_[p + 1]; ++k) {
+      const Index b = incident_[k] >> 1;
+      if (alive[b] && (i[b] == q || j[b] == q)) return true;
+    }
+    return false;
+  }
+  /// Changes whenever a bond breaks, so neighbor lists that filter bonded pairs rebuild.
+  [[nodiscard]] std::size_t version() const { return breaks_; }
+
+  /// Intact bonds of particle p now and at bonding.
+  [[nodiscard]] int count(Index p) const { return count_[p]; }
+  [[nodiscard]] int initial_count(Index p) const { return count0_[p]; }
+
+  /// Marks bond b broken and updates the counts.
+  void kill(std::size_t b) {
+    if (!alive[b]) return;
+    alive[b] = 0;
+    --count_[i[b]];
+    --count_[j[b]];
+    ++breaks_;
+  }
+
+ private:
+  std::vector<Index> start_{0}, incident_;
+  std::vector<int> count0_, count_;
+  std::size_t breaks_ = 0;
+  bool finalized_ = false;
+};
+
+/// No bonds at all: the bond phase and the contact exclusion compile to nothing.
+struct NoBonds {
+  static constexpr bool enabled = false;
+  [[nodiscard]] static constexpr bool excluded(Index, Index) { return false; }
+  [[nodiscard]] static constexpr std::size_t version() { return 0; }
+  [[nodiscard]] static constexpr std::size_t size() { return 0; }
+};
+
+}  // namespace bdem

@@ -1,0 +1,57 @@
+#pragma once
+// Thread control and reductions whose result does not depend on the number of threads.
+//
+// Determinism rule of bdem: every per-particle result is computed by exactly one thread in a
+// fixed order, and every sum over particles is taken block by block with a block size that does
+// not depend on the thread count, then over blocks in index order. A run is therefore identical
+// bit for bit at 1, 2 or any number of threads.
+#include <cstddef>
+#include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+namespace bdem {
+
+/// Sets the number of OpenMP threads for later parallel loops (0 = leave the runtime default).
+inline void set_threads(int n) {
+#if defined(_OPENMP)
+  if (n > 0) omp_set_num_threads(n);
+#else
+  (void)n;
+#endif
+}
+
+/// Number of threads a parallel loop will use.
+inline int max_threads() {
+#if defined(_OPENMP)
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+/// Block size of the deterministic reductions, particles per block.
+inline constexpr std::size_t reduction_block = 2048;
+
+/// Sums f(i) for i in [0, n) in a thread-count independent order. T must support += and T{}.
+/// `zero` is the additive identity (e.g. Vec3::Zero()).
+template <class T, class F>
+T deterministic_sum(std::size_t n, const T& zero, F&& f) {
+  const std::size_t nb = (n + reduction_block - 1) / reduction_block;
+  std::vector<T> partial(nb, zero);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+    const std::size_t lo = static_cast<std::size_t>(b) * reduction_block;
+    const std::size_t hi = lo + reduction_block < n ? lo + reduction_block : n;
+    T acc = zero;
+    for (std::size_t i = lo; i < hi; ++i) acc += f(i);
+    partial[static_cast<std::size_t>(b)] = acc;
+  }
+  T total = zero;
+  for (const T& p : partial) total += p;
+  return total;
+}
+
+}  // namespace bdem

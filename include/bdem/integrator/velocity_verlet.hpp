@@ -1,0 +1,90 @@
+#pragma once
+// Time integrators. Both are symplectic for conservative forces.
+//
+// VelocityVerlet (bdem's default): kick-drift-kick,
+//   v += (dt/2) f/m;  x += dt v;  [forces at the new x, with the half-step v];  v += (dt/2) f/m
+// Second order in dt, time reversible, and positions and velocities refer to the same instant at
+// the end of every step, so output and energy need no correction. Velocity-dependent forces
+// (dashpots, damping) see the half-step velocity, which keeps one force evaluation per step.
+//
+// SymplecticEuler: v += dt f/m; x += dt v (forces at the old x). First order; kept as a cheaper
+// and simpler reference and to show the order test can tell the two apart.
+#include <bdem/core/types.hpp>
+
+#include <cstddef>
+
+namespace bdem {
+
+template <class S>
+struct VelocityVerlet {
+  using scalar = S;
+  static constexpr int order = 2;
+
+  template <class Sys>
+  void pre_force(Sys& s, S dt) const {
+    const S h = S(0.5) * dt;
+    const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      s.v[i] += (h * s.inv_mass[i]) * s.f[i];
+      s.x[i] += dt * s.v[i];
+    }
+  }
+
+  template <class Sys>
+  void post_force(Sys& s, S dt) const {
+    const S h = S(0.5) * dt;
+    const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) s.v[i] += (h * s.inv_mass[i]) * s.f[i];
+  }
+};
+
+template <class S>
+struct SymplecticEuler {
+  using scalar = S;
+  static constexpr int order = 1;
+
+  template <class Sys>
+  void pre_force(Sys&, S) const {}
+
+  template <class Sys>
+  void post_force(Sys& s, S dt) const {
+    const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      s.v[i] += (dt * s.inv_mass[i]) * s.f[i];
+      s.x[i] += dt * s.v[i];
+    }
+  }
+};
+
+/// Decorator: damps the absolute velocity of every particle with a force -eta m v, eta in 1/s.
+/// A mode of angular frequency omega gets a damping ratio eta / (2 omega), so the damping acts
+/// mostly on slow collective motion; the seed uses it during sedimentation and stone inflation
+/// and switches it off for the tests. The force is added before the inner integrator's final
+/// kick and is part of s.f afterwards.
+template <class Inner>
+struct AbsoluteDamping {
+  using scalar = typename Inner::scalar;
+  static constexpr int order = Inner::order;
+  using S = scalar;
+
+  S eta = 0;  ///< damping rate, 1/s (>= 0)
+  Inner inner{};
+
+  template <class Sys>
+  void pre_force(Sys& s, S dt) const { inner.pre_force(s, dt); }
+
+  template <class Sys>
+  void post_force(Sys& s, S dt) const {
+    if (eta > S(0)) {
+      const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) s.f[i] -= (eta * s.mass[i]) * s.v[i];
+    }
+    inner.post_force(s, dt);
+  }
+};
+
+}  // namespace bdem

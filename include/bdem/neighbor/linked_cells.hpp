@@ -1,0 +1,38 @@
+#pragma once
+// Neighbor search by linked cells, rebuilt every step. Cell edge = the largest diameter, so
+// every touching pair lies in adjacent cells. Cheap to keep up to date, but each step visits the
+// 27 surrounding cells; VerletList amortises that over many steps.
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/data/system.hpp>
+#include <bdem/neighbor/cell_grid.hpp>
+
+namespace bdem {
+
+template <class S>
+class LinkedCells {
+ public:
+  using scalar = S;
+  /// Bonded pairs are not filtered here; the Simulator skips them.
+  static constexpr bool handles_exclusion = false;
+
+  template <class Sys, class Excl = NoBonds>
+  bool update(const Sys& s, const Excl& = {}) {
+    grid_.build(s.x, std::max(S(2) * s.max_radius(), std::numeric_limits<S>::min()));
+    flags_ = &s.flags;
+    return true;
+  }
+
+  /// Calls f(j) for every particle j != i in the cells around i, in cell order then index.
+  template <class F>
+  void for_each_candidate(Index i, F&& f) const {
+    grid_.for_each_near(i, [&](Index j) {
+      if (j != i && !((*flags_)[j] & flag::removed)) f(j);
+    });
+  }
+
+ private:
+  detail::CellGrid<S> grid_;
+  const std::vector<std::uint8_t>* flags_ = nullptr;
+};
+
+}  // namespace bdem

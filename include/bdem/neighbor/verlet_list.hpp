@@ -1,0 +1,114 @@
+#pragma once
+// Verlet neighbor lists with a skin.
+//
+// A pair (i, j) is listed when |x_i - x_j| < r_i + r_j + skin at build time. The list stays
+// complete as long as no pair can have closed the skin: with d_i the displacement of particle i
+// since the build and g_i its radius growth, a rebuild happens when max_i (d_i + g_i) exceeds
+// skin / 2. Lists are full (each pair appears under both particles): every particle then sums
+// its own force in a fixed order, which makes results independent of the thread count without
+// atomics (see core/parallel.hpp). Pairs joined by an intact bond are left out of the lists
+// (the bond acts instead); when a bond breaks, the lists are rebuilt at the next update.
+#include <bdem/core/error.hpp>
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/data/system.hpp>
+#include <bdem/neighbor/cell_grid.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace bdem {
+
+template <class S>
+class VerletList {
+ public:
+  using scalar = S;
+  /// Leaves bonded pairs out of the lists.
+  static constexpr bool handles_exclusion = true;
+
+  /// @param skin extra distance beyond contact kept in the lists, m (> 0)
+  explicit VerletList(S skin) : skin_(require_positive("skin", skin, "m")) {}
+
+  template <class Sys, class Excl = NoBonds>
+  bool update(const Sys& s, const Excl& excl = {}) {
+    if (excl.version() == excl_version_ && !needs_rebuild(s)) return false;
+    rebuild(s, excl);
+    excl_version_ = excl.version();
+    return true;
+  }
+
+  template <class F>
+  void for_each_candidate(Index i, F&& f) const {
+    const Index e = offset_[i + 1];
+    for (Index k = offset_[i]; k < e; ++k) f(list_[k]);
+  }
+
+  /// Forces a rebuild at the next update (e.g. after particles were added or moved by hand).
+  void invalidate() { valid_ = false; }
+
+  [[nodiscard]] S skin() const { return skin_; }
+  [[nodiscard]] std::size_t rebuilds() const { return rebuilds_; }
+  [[nodiscard]] double mean_list_length() const {
+    return offset_.size() > 1 ? static_cast<double>(list_.size()) / static_cast<double>(offset_.size() - 1) : 0.0;
+  }
+
+ private:
+  template <class Sys>
+  bool needs_rebuild(const Sys& s) const {
+    if (!valid_ || s.size() != x0_.size()) return true;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
+    S worst = 0;  // max is exact and order independent, so a parallel max is deterministic
+#pragma omp parallel for schedule(static) reduction(max : worst)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const S moved = (s.x[i] - x0_[i]).norm() + (s.radius[i] - r0_[i]);
+      worst = std::max(worst, moved);
+    }
+    return !(worst <= S(0.5) * skin_);  // a NaN position also forces a rebuild
+  }
+
+  template <class Sys, class Excl>
+  void rebuild(const Sys& s, const Excl& excl) {
+    const std::size_t n = s.size();
+    x0_ = s.x;
+    r0_ = s.radius;
+    const S rmax = s.max_radius();
+    grid_.build(s.x, S(2) * rmax + skin_);
+    offset_.assign(n + 1, 0);
+    const auto ni = static_cast<std::ptrdiff_t>(n);
+    auto visit = [&](Index i, auto&& emit) {
+      if (s.flags[i] & flag::removed) return;
+      const Vec3<S> xi = s.x[i];
+      const S ri = s.radius[i] + skin_;
+      grid_.for_each_near(i, [&](Index j) {
+        if (j == i || (s.flags[j] & flag::removed)) return;
+        const S cut = ri + s.radius[j];
+        if ((xi - s.x[j]).squaredNorm() < cut * cut && !excl.excluded(i, j)) emit(j);
+      });
+    };
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < ni; ++i) {
+      Index c = 0;
+      visit(static_cast<Index>(i), [&](Index) { ++c; });
+      offset_[static_cast<std::size_t>(i) + 1] = c;
+    }
+    for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+    list_.resize(offset_[n]);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < ni; ++i) {
+      Index k = offset_[static_cast<std::size_t>(i)];
+      visit(static_cast<Index>(i), [&](Index j) { list_[k++] = j; });
+    }
+    valid_ = true;
+    ++rebuilds_;
+  }
+
+  S skin_;
+  bool valid_ = false;
+  std::size_t excl_version_ = 0;
+  std::size_t rebuilds_ = 0;
+  std::vector<Vec3<S>> x0_;
+  std::vector<S> r0_;
+  std::vector<Index> offset_{0}, list_;
+  detail::CellGrid<S> grid_;
+};
+
+}  // namespace bdem

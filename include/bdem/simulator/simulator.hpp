@@ -1,0 +1,486 @@
+#pragma once
+// Simulator<Config>: owns a System and the policy objects named by Config, and runs the step.
+//
+// The step (velocity Verlet shown; other integrators fill the same two hooks):
+//   1. integrator.pre_force      (half kick, drift)
+//   2. walls.advance             (moving planes)
+//   3. neighbor.update           (rebuild when the skin is used up)
+//   4. bonds                     (one pass over the bonds: force of each intact bond, and the
+//                                 bonds whose spring force exceeds their strength)
+//   5. forces                    (body force, contacts, bonds, walls; one pass, each particle
+//                                 summing its own force in a fixed order, wall reactions summed
+//                                 per fixed-size block of particles)
+//   6. breaks                    (bonds found broken in this step, applied in bond order and
+//                                 logged; they act as contacts from the next step on)
+//   7. integrator.post_force     (damping decorators, final kick)
+// Slots that a config leaves out (NoWalls, NoBodyForce) are removed at compile time by
+// `if constexpr`; they cost nothing at run time. Bonds (Config::bonds = BondStore<S>) and
+// their failure model (Config::failure) are optional the same way: the default NoBonds removes
+// the bond phase and the contact exclusion, and a failure model with can_fail = false removes
+// the break machinery.
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/concepts/concepts.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
+#include <bdem/data/system.hpp>
+#include <bdem/failure/failure_models.hpp>
+#include <bdem/simulator/config.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+namespace bdem {
+
+/// What set_time_step does with a step above the stable limit.
+enum class TimeStepCheck { enforce, allow_unstable };
+
+/// Raised when the time step exceeds the stability limit.
+class UnstableTimeStep : public InvalidParameter {
+ public:
+  using InvalidParameter::InvalidParameter;
+};
+
+/// Energies of the system, J.
+struct Energies {
+  double kinetic = 0;    ///< sum of m v^2 / 2
+  double contact = 0;    ///< elastic energy of particle-particle contacts, k delta^2 / 2 per pair
+  double wall = 0;       ///< elastic energy of wall contacts
+  double gravity = 0;    ///< -m g . x (relative to the origin)
+  double bond = 0;       ///< elastic energy of intact bonds, k delta^2 / 2 from the touching distance
+  [[nodiscard]] double total() const { return kinetic + contact + wall + gravity + bond; }
+};
+
+template <class Config>
+class Simulator {
+  static_assert(check_config<Config>());
+
+ public:
+  using config = Config;
+  using scalar = typename Config::scalar;
+  using S = scalar;
+  using vec3 = Vec3<S>;
+  using system_type = System<S, Config::rotation>;
+  using neighbor_type = typename Config::neighbor;
+  using contact_type = typename Config::contact;
+  using integrator_type = typename Config::integrator;
+  using walls_type = typename Config::walls;
+  using body_force_type = typename Config::body_force;
+  using bonds_type = typename Config::bonds;
+  using failure_type = typename Config::failure;
+
+  static_assert(NeighborSearch<neighbor_type, system_type>,
+                "bdem config: `neighbor` must model bdem::NeighborSearch: update(system) -> bool and "
+                "for_each_candidate(i, f)");
+  static_assert(Integrator<integrator_type, system_type>,
+                "bdem config: `integrator` must model bdem::Integrator: `order`, pre_force(system, dt), "
+                "post_force(system, dt)");
+
+  static constexpr bool has_walls = walls_type::enabled;
+  static constexpr bool has_body_force = body_force_type::enabled;
+  static constexpr bool has_bonds = bonds_type::enabled;
+  static constexpr bool can_break = has_bonds && failure_type::can_fail;
+
+  /// The policy objects, by name. Slots whose type is default constructible may be omitted.
+  struct Parts {
+    neighbor_type neighbor;
+    contact_type contact;
+    walls_type walls{};
+    body_force_type body_force{};
+    integrator_type integrator{};
+    bonds_type bonds{};
+    failure_type failure{};
+  };
+
+  Simulator(system_type system, Parts parts) : sys_(std::move(system)), p_(std::move(parts)) {
+    if constexpr (has_bonds) {
+      p_.bonds.finalize(sys_.size());
+      if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
+      bond_force_.assign(p_.bonds.size(), vec3::Zero());
+      if constexpr (can_break) {
+        factor_.assign(p_.bonds.size(), S(1));
+        broken_now_.assign(p_.bonds.size(), 0);
+        for (std::size_t b = 0; b < p_.bonds.size(); ++b) factor_[b] = strength_factor(b);
+      }
+    }
+  }
+
+  // ---- time step ---------------------------------------------------------------------------
+
+  /// Upper bound on the number of simultaneous contacts per particle used by the time-step
+  /// guard (default 12, the kissing number of equal spheres).
+  void set_max_contacts(int z) {
+    require_range("max_contacts", z, 1, 1000000);
+    max_contacts_ = z;
+  }
+
+  /// Largest stable time step (s) of the explicit integration, from the Gershgorin bound on the
+  /// highest angular frequency: omega^2 <= max_i sum_c k_c (1/m_i + 1/sqrt(m_i m_c)) over the
+  /// springs acting on particle i, with max_contacts contacts of the contact stiffness against
+  /// the lightest particle and up to three walls (a particle can touch at most three mutually
+  /// inclined planes of a box); dt_c = 2/omega * (sqrt(1 + zeta^2) - zeta) with the largest
+  /// damping ratio zeta.
+  [[nodiscard]] S critical_time_step() const {
+    const S kc = p_.contact.stiffness();
+    S zeta = p_.contact.damping_ratio();
+    S kw = 0;
+    std::size_t nw = 0;
+    if constexpr (has_walls) {
+      kw = p_.walls.max_stiffness();
+      zeta = std::max(zeta, p_.walls.max_damping_ratio());
+      nw = std::min<std::size_t>(p_.walls.size(), 3);
+    }
+    const S m_min = sys_.min_mobile_mass();
+    double zeta_b = 0;
+    if (!std::isfinite(m_min)) return std::numeric_limits<S>::infinity();
+    double w2 = 0;
+    for (std::size_t i = 0; i < sys_.size(); ++i) {
+      if (!sys_.is_mobile(i)) continue;
+      const double mi = sys_.mass[i];
+      double row = max_contacts_ * kc * (1.0 / mi + 1.0 / std::sqrt(mi * m_min)) + double(nw) * kw / mi;
+      if constexpr (has_bonds) {
+        // bonds: exact Gershgorin row of M^-1/2 K M^-1/2; a bonded pair is not also a contact
+        p_.bonds.for_each_bond_of(Index(i), [&](Index b, Index side) {
+          const Index o = side ? p_.bonds.i[b] : p_.bonds.j[b];
+          const double mo = sys_.mass[o];
+          row += double(p_.bonds.stiffness[b]) * (1.0 / mi + (sys_.is_mobile(o) ? 1.0 / std::sqrt(mi * mo) : 0.0));
+          const double zb = double(p_.bonds.damping[b]) / (2.0 * std::sqrt(double(p_.bonds.stiffness[b]) * mi * mo / (mi + mo)));
+          zeta_b = std::max(zeta_b, zb);
+        });
+      }
+      w2 = std::max(w2, row);
+    }
+    zeta = std::max<S>(zeta, S(zeta_b));
+    if (!(w2 > 0)) return std::numeric_limits<S>::infinity();
+    return static_cast<S>(2.0 / std::sqrt(w2) * (std::sqrt(1.0 + double(zeta) * zeta) - zeta));
+  }
+
+  /// Sets the time step (s). Throws UnstableTimeStep, stating both numbers, when dt exceeds
+  /// critical_time_step() unless `check` is allow_unstable.
+  void set_time_step(S dt, TimeStepCheck check = TimeStepCheck::enforce) {
+    require_positive("time_step", dt, "s");
+    const S dc = critical_time_step();
+    if (check == TimeStepCheck::enforce && dt > dc) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "time step " << dt << " s exceeds the stable limit " << dc << " s (ratio " << dt / dc
+         << "); choose time_step <= " << dc << " s, or pass TimeStepCheck::allow_unstable to override";
+      throw UnstableTimeStep(os.str());
+    }
+    dt_ = dt;
+  }
+  [[nodiscard]] S time_step() const { return dt_; }
+
+  // ---- stepping ----------------------------------------------------------------------------
+
+  void step() {
+    if (!(dt_ > 0)) throw Error("Simulator::step: call set_time_step first");
+    if (!forces_valid_) compute_forces();
+    p_.integrator.pre_force(sys_, dt_);
+    if constexpr (has_walls) p_.walls.advance(dt_);
+    forces_at(time_ + dt_);
+    p_.integrator.post_force(sys_, dt_);
+    time_ += dt_;
+    ++steps_;
+  }
+
+  void run(std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) step();
+  }
+
+  /// Recomputes forces at the current state (done automatically before the first step and
+  /// after anything changed the system through `mutable_system()`).
+  void compute_forces() { forces_at(time_); }
+
+  [[nodiscard]] const bonds_type& bonds() const { return p_.bonds; }
+  [[nodiscard]] const failure_type& failure() const { return p_.failure; }
+  /// Every bond break so far, in the order applied.
+  [[nodiscard]] const std::vector<BreakEvent>& break_log() const { return break_log_; }
+  /// Current strength factor of bond b (Eq. 2 of the seed for ProgressiveFailure; 1 otherwise).
+  [[nodiscard]] S bond_strength_factor(std::size_t b) const {
+    if constexpr (can_break) return factor_[b];
+    else return S(1);
+  }
+  /// Force of bond b on its particle i in the last step, N.
+  [[nodiscard]] const vec3& bond_force(std::size_t b) const { return bond_force_[b]; }
+
+  // ---- access ------------------------------------------------------------------------------
+
+  [[nodiscard]] const system_type& system() const { return sys_; }
+  /// Mutable access; forces are recomputed before the next step.
+  system_type& mutable_system() {
+    forces_valid_ = false;
+    return sys_;
+  }
+  /// Changes the radius of particle i (m), keeping its density (mass ~ r^3). Cheap: the Verlet
+  /// list accounts for radius growth in its rebuild test, and forces are recomputed in the next
+  /// step anyway. Call critical_time_step() again after growing particles a lot.
+  void set_radius(Index i, S r) { sys_.set_radius(i, r); }
+
+  /// Hands the System to the next stage of a scene.
+  system_type release_system() && { return std::move(sys_); }
+
+  [[nodiscard]] const walls_type& walls() const { return p_.walls; }
+  walls_type& walls() { return p_.walls; }
+  [[nodiscard]] const neighbor_type& neighbor() const { return p_.neighbor; }
+  [[nodiscard]] const contact_type& contact() const { return p_.contact; }
+  [[nodiscard]] const body_force_type& body_force() const { return p_.body_force; }
+  integrator_type& integrator() { return p_.integrator; }
+  [[nodiscard]] double time() const { return time_; }
+  [[nodiscard]] std::size_t steps() const { return steps_; }
+
+  // ---- measurements ------------------------------------------------------------------------
+
+  [[nodiscard]] double kinetic_energy() const {
+    return deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+      return sys_.is_mobile(i) ? 0.5 * double(sys_.mass[i]) * double(sys_.v[i].squaredNorm()) : 0.0;
+    });
+  }
+
+  [[nodiscard]] Energies energies() const {
+    Energies e;
+    e.kinetic = kinetic_energy();
+    const double k = p_.contact.stiffness();
+    // full neighbor lists see every pair twice: 1/4 k delta^2 per ordered pair
+    e.contact = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+      double acc = 0;
+      for_each_contact(static_cast<Index>(i), [&](Index, S delta, const vec3&) { acc += 0.25 * k * double(delta) * delta; });
+      return acc;
+    });
+    if constexpr (has_walls) {
+      e.wall = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+        double acc = 0;
+        for (std::size_t w = 0; w < p_.walls.size(); ++w) {
+          const auto& pl = p_.walls[w];
+          const double d = double(sys_.radius[i]) - double(pl.normal.dot(sys_.x[i] - pl.point));
+          if (d > 0) acc += 0.5 * double(pl.law.stiffness()) * d * d;
+        }
+        return acc;
+      });
+    }
+    if constexpr (has_bonds) {
+      for (std::size_t b = 0; b < p_.bonds.size(); ++b) {
+        if (!p_.bonds.alive[b]) continue;
+        const Index i = p_.bonds.i[b], j = p_.bonds.j[b];
+        const double d = double(sys_.radius[i] + sys_.radius[j]) - double((sys_.x[i] - sys_.x[j]).norm());
+        e.bond += 0.5 * double(p_.bonds.stiffness[b]) * d * d;
+      }
+    }
+    if constexpr (has_body_force) {
+      const vec3 g = p_.body_force.acceleration();
+      e.gravity = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+        return sys_.is_mobile(i) ? -double(sys_.mass[i]) * double(g.dot(sys_.x[i])) : 0.0;
+      });
+    }
+    return e;
+  }
+
+  /// Calls f(j, overlap, unit normal from j to i) for every particle j touching particle i.
+  template <class F>
+  void for_each_contact(Index i, F&& f) const {
+    const vec3 xi = sys_.x[i];
+    const S ri = sys_.radius[i];
+    p_.neighbor.for_each_candidate(i, [&](Index j) {
+      const vec3 d = xi - sys_.x[j];
+      const S rs = ri + sys_.radius[j];
+      const S r2 = d.squaredNorm();
+      if (r2 < rs * rs && !skip_bonded(i, j)) {
+        const S dist = std::sqrt(r2);
+        f(j, rs - dist, dist > S(0) ? vec3(d / dist) : vec3(0, 0, i < j ? S(1) : S(-1)));
+      }
+    });
+  }
+
+  /// Mean number of particle-particle contacts per mobile particle.
+  [[nodiscard]] double mean_coordination() const {
+    std::size_t mobile = 0;
+    for (std::size_t i = 0; i < sys_.size(); ++i) mobile += sys_.is_mobile(i) && !(sys_.flags[i] & flag::removed);
+    if (mobile == 0) return 0;
+    const double z = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+      if (!sys_.is_mobile(i) || (sys_.flags[i] & flag::removed)) return 0.0;
+      double c = 0;
+      for_each_contact(static_cast<Index>(i), [&](Index, S, const vec3&) { c += 1; });
+      return c;
+    });
+    return z / double(mobile);
+  }
+
+ private:
+  /// Particles per block of the force loop; also the granularity of the wall-reaction sums, so it
+  /// must not depend on the thread count.
+  static constexpr std::size_t force_block = 256;
+
+  void force_phase() {
+    const std::size_t n = sys_.size();
+    const std::size_t nb = (n + force_block - 1) / force_block;
+    std::size_t nw = 0;
+    if constexpr (has_walls) {
+      nw = p_.walls.size();
+      wall_partial_.assign(nb * nw, vec3::Zero());
+    }
+    const vec3 g = p_.body_force.acceleration();
+    const auto* x = sys_.x.data();
+    const auto* v = sys_.v.data();
+    const auto* r = sys_.radius.data();
+    const auto* im = sys_.inv_mass.data();
+    const auto* fl = sys_.flags.data();
+    auto* f = sys_.f.data();
+    const contact_type& law = p_.contact;
+
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+      const std::size_t lo = static_cast<std::size_t>(b) * force_block;
+      const std::size_t hi = std::min(n, lo + force_block);
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (fl[i] & flag::removed) {
+          f[i].setZero();
+          continue;
+        }
+        const vec3 xi = x[i], vi = v[i];
+        const S ri = r[i], imi = im[i];
+        vec3 fi = vec3::Zero();
+        if constexpr (has_body_force) {
+          if (imi > S(0)) fi = sys_.mass[i] * g;
+        }
+        p_.neighbor.for_each_candidate(static_cast<Index>(i), [&](Index j) {
+          const vec3 d = xi - x[j];
+          const S rs = ri + r[j];
+          const S r2 = d.squaredNorm();
+          if (r2 >= rs * rs || skip_bonded(Index(i), j)) return;
+          const S ims = imi + im[j];
+          if (!(ims > S(0))) return;
+          const S dist = std::sqrt(r2);
+          const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, Index(i) < j ? S(1) : S(-1));
+          const S rate = -(vi - v[j]).dot(nrm);
+          fi += law.force(rs - dist, rate, ims) * nrm;
+        });
+        if constexpr (has_bonds) {
+          p_.bonds.for_each_bond_of(Index(i), [&](Index bnd, Index side) {
+            if (side) fi -= bond_force_[bnd];
+            else fi += bond_force_[bnd];
+          });
+        }
+        if constexpr (has_walls) {
+          if (imi > S(0)) {
+            vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
+            for (std::size_t w = 0; w < nw; ++w) {
+              const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
+              fi += fw;
+              part[w] -= fw;
+            }
+          }
+        }
+        f[i] = fi;
+      }
+    }
+    if constexpr (has_walls) {
+      for (std::size_t w = 0; w < nw; ++w) {
+        vec3 acc = vec3::Zero();
+        for (std::size_t b = 0; b < nb; ++b) acc += wall_partial_[b * nw + w];
+        p_.walls[w].force = acc;
+      }
+    }
+  }
+
+  /// Neighbor update, bonds, forces and breaks, with t (s) the time the positions refer to.
+  void forces_at(double t) {
+    if constexpr (has_bonds) {
+      p_.neighbor.update(sys_, p_.bonds);
+      bond_phase();
+    } else {
+      p_.neighbor.update(sys_);
+    }
+    force_phase();
+    if constexpr (can_break) apply_breaks(t);
+    forces_valid_ = true;
+  }
+
+  /// True for a pair joined by an intact bond when the neighbor search does not filter those.
+  [[nodiscard]] bool skip_bonded(Index i, Index j) const {
+    if constexpr (has_bonds && !neighbor_type::handles_exclusion) return p_.bonds.excluded(i, j);
+    else return false;
+  }
+
+  [[nodiscard]] S strength_factor(std::size_t b) const {
+    const Index i = p_.bonds.i[b], j = p_.bonds.j[b];
+    return p_.failure.strength_factor(p_.bonds.count(i), p_.bonds.count(j), p_.bonds.initial_count(i),
+                                      p_.bonds.initial_count(j));
+  }
+
+  /// Force of every intact bond (on its particle i), and the bonds that exceed their strength.
+  void bond_phase() {
+    const auto& B = p_.bonds;
+    const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) {
+      const auto b = static_cast<std::size_t>(bb);
+      if (!B.alive[b]) {
+        bond_force_[b].setZero();
+        continue;
+      }
+      const Index i = B.i[b], j = B.j[b];
+      const vec3 d = sys_.x[i] - sys_.x[j];
+      const S dist = d.norm();
+      const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
+      const S delta = sys_.radius[i] + sys_.radius[j] - dist;       // > 0 compression
+      const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
+      const S spring = B.stiffness[b] * delta;
+      bond_force_[b] = (spring + B.damping[b] * rate) * nrm;
+      if constexpr (can_break) {
+        broken_now_[b] = 0;
+        if (B.breakable[b]) {
+          const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
+          if (std::abs(spring) > lim * factor_[b]) broken_now_[b] = 1;
+        }
+      }
+    }
+  }
+
+  /// Applies the breaks found in this step in increasing bond index, logs them, and updates the
+  /// strength factors of the bonds that share a particle with a broken one.
+  void apply_breaks(double t) {
+    auto& B = p_.bonds;
+    const std::size_t first = break_log_.size();
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      if (!broken_now_[b]) continue;
+      broken_now_[b] = 0;
+      const Index i = B.i[b], j = B.j[b];
+      const vec3 d = sys_.x[i] - sys_.x[j];
+      const S delta = sys_.radius[i] + sys_.radius[j] - d.norm();
+      const S spring = B.stiffness[b] * delta;
+      BreakEvent ev;
+      ev.time = t;
+      ev.step = steps_;
+      ev.position = (0.5 * (sys_.x[i] + sys_.x[j])).template cast<double>();
+      ev.mode = spring > S(0) ? BreakMode::compression : BreakMode::tension;
+      ev.i = i;
+      ev.j = j;
+      ev.group = B.group[b];
+      ev.force = double(spring);
+      ev.strength = double((spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b]) * factor_[b]);
+      break_log_.push_back(ev);
+      B.kill(b);
+    }
+    for (std::size_t k = first; k < break_log_.size(); ++k)
+      for (Index p : {break_log_[k].i, break_log_[k].j})
+        B.for_each_bond_of(p, [&](Index bnd, Index) { factor_[bnd] = strength_factor(bnd); });
+  }
+
+  system_type sys_;
+  Parts p_;
+  std::vector<vec3> bond_force_;
+  std::vector<S> factor_;
+  std::vector<std::uint8_t> broken_now_;
+  std::vector<BreakEvent> break_log_;
+  S dt_ = 0;
+  double time_ = 0;
+  std::size_t steps_ = 0;
+  int max_contacts_ = 12;
+  bool forces_valid_ = false;
+  std::vector<vec3> wall_partial_;
+};
+
+}  // namespace bdem

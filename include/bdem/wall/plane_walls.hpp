@@ -1,0 +1,120 @@
+#pragma once
+// Walls made of infinite planes.
+//
+// A plane is given by a point p (m) and a unit normal n pointing into the region where the
+// particles live. Particle i touches it when its overlap delta = r_i - n . (x_i - p) > 0. The
+// contact uses its own linear spring-dashpot (stiffness and restitution set per wall,
+// independently of the particle law: the seed uses 2x and 0.01x the bond stiffness), with the
+// particle's mass as effective mass. A plane may move at a constant velocity (a platen); every
+// plane accumulates the reaction force the particles exert on it in the current step.
+#include <bdem/contact/linear_spring_dashpot.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/core/types.hpp>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace bdem {
+
+template <class S>
+struct PlaneWall {
+  std::string name;          ///< label used in output (e.g. "upper_platen")
+  Vec3<S> point;             ///< a point on the plane, m
+  Vec3<S> normal;            ///< unit normal towards the particles
+  Vec3<S> velocity;          ///< constant velocity of the plane, m/s
+  LinearSpringDashpot<S> law;///< wall-particle contact law
+  Vec3<S> force = Vec3<S>::Zero();  ///< force exerted by the particles on the wall in the last step, N
+  Vec3<S> start_point;       ///< point at construction, to report the displacement
+
+  [[nodiscard]] Vec3<S> displacement() const { return point - start_point; }
+  [[nodiscard]] S normal_force() const { return -force.dot(normal); }  ///< compressive push, N (>= 0)
+};
+
+/// No walls at all: the wall phase compiles to nothing.
+template <class S>
+struct NoWalls {
+  using scalar = S;
+  static constexpr bool enabled = false;
+  [[nodiscard]] std::size_t size() const { return 0; }
+};
+
+template <class S>
+class PlaneWalls {
+ public:
+  using scalar = S;
+  using wall_type = PlaneWall<S>;
+  static constexpr bool enabled = true;
+
+  /// Adds a plane through `point` (m) with normal `normal` (normalised here; must be non-zero)
+  /// moving at `velocity` (m/s), contact stiffness (N/m) and restitution in (0, 1].
+  std::size_t add_plane(std::string name, const Vec3<S>& point, const Vec3<S>& normal, S stiffness,
+                        S restitution, const Vec3<S>& velocity = Vec3<S>::Zero()) {
+    const S len = normal.norm();
+    if (!(len > 0) || !normal.allFinite()) throw InvalidParameter("wall '" + name + "': normal must be a finite non-zero vector");
+    if (!point.allFinite() || !velocity.allFinite()) throw InvalidParameter("wall '" + name + "': point and velocity must be finite");
+    walls_.push_back({std::move(name), point, normal / len, velocity, LinearSpringDashpot<S>(stiffness, restitution),
+                      Vec3<S>::Zero(), point});
+    return walls_.size() - 1;
+  }
+
+  /// Adds the six planes of the axis-aligned box [lo, hi] (m), normals pointing inside. Names:
+  /// xmin, xmax, ymin, ymax, zmin, zmax.
+  void add_box(const Vec3<S>& lo, const Vec3<S>& hi, S stiffness, S restitution) {
+    for (int d = 0; d < 3; ++d)
+      if (!(hi[d] > lo[d])) throw_invalid("box upper corner - lower corner", static_cast<double>(hi[d] - lo[d]), "> 0 on every axis", "m");
+    const char* axes[] = {"x", "y", "z"};
+    for (int d = 0; d < 3; ++d) {
+      Vec3<S> n = Vec3<S>::Zero();
+      n[d] = 1;
+      add_plane(std::string(axes[d]) + "min", lo, n, stiffness, restitution);
+      add_plane(std::string(axes[d]) + "max", hi, -n, stiffness, restitution);
+    }
+  }
+
+  [[nodiscard]] std::size_t size() const { return walls_.size(); }
+  wall_type& operator[](std::size_t w) { return walls_[w]; }
+  const wall_type& operator[](std::size_t w) const { return walls_[w]; }
+  auto begin() { return walls_.begin(); }
+  auto end() { return walls_.end(); }
+  auto begin() const { return walls_.begin(); }
+  auto end() const { return walls_.end(); }
+
+  /// Index of the wall called `name`; throws if there is none.
+  [[nodiscard]] std::size_t find(std::string_view name) const {
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      if (walls_[w].name == name) return w;
+    throw Error("no wall named '" + std::string(name) + "'");
+  }
+
+  /// Moves every plane by velocity * dt.
+  void advance(S dt) {
+    for (auto& w : walls_) w.point += w.velocity * dt;
+  }
+
+  /// Force of wall w on a particle at x with radius r, velocity v and inverse mass im (N);
+  /// zero when not touching.
+  [[nodiscard]] Vec3<S> force_on(std::size_t w, const Vec3<S>& x, S r, const Vec3<S>& v, S im) const {
+    const wall_type& p = walls_[w];
+    const S delta = r - p.normal.dot(x - p.point);
+    if (!(delta > S(0))) return Vec3<S>::Zero();
+    const S rate = -p.normal.dot(v - p.velocity);
+    return p.law.force(delta, rate, im) * p.normal;
+  }
+
+  [[nodiscard]] S max_stiffness() const {
+    S k = 0;
+    for (const auto& w : walls_) k = std::max(k, w.law.stiffness());
+    return k;
+  }
+  [[nodiscard]] S max_damping_ratio() const {
+    S z = 0;
+    for (const auto& w : walls_) z = std::max(z, w.law.damping_ratio());
+    return z;
+  }
+
+ private:
+  std::vector<wall_type> walls_;
+};
+
+}  // namespace bdem
