@@ -23,8 +23,15 @@ using S = double;
 constexpr S kRadius = 1e-3, kDensity = 2650, kStiffness = 1e5, kRestitution = 0.5, kDt = 1e-6;
 constexpr S kSkin = 0.1 * 2 * kRadius;
 
-struct BoxConfig : bdem::DefaultConfig<S> {};
+struct BoxConfig : bdem::DefaultConfig<S> {  // half Verlet lists
+  using neighbor = bdem::HalfVerletList<S>;
+};
+struct FullListConfig : bdem::DefaultConfig<S> {
+  using neighbor = bdem::VerletList<S>;
+};
+// Full lists, as the hand-written loop below, so the two differ only in the composition.
 struct NoWallConfig : bdem::DefaultConfig<S> {
+  using neighbor = bdem::VerletList<S>;
   using walls = bdem::NoWalls<S>;
 };
 
@@ -54,7 +61,7 @@ const DenseBox& dense_box(std::size_t n) {
     std::mt19937_64 rng(7);
     auto setup = bdem::scenes::make_settle<S>(p, rng);
     bdem::Simulator<BoxConfig> sim(std::move(setup.system),
-                                   {.neighbor = bdem::VerletList<S>(kSkin), .contact = {kStiffness, kRestitution}, .walls = setup.walls});
+                                   {.neighbor = bdem::HalfVerletList<S>(kSkin), .contact = {kStiffness, kRestitution}, .walls = setup.walls});
     sim.set_time_step(kDt);
     sim.run(2000);
     box.walls = sim.walls();
@@ -66,7 +73,7 @@ const DenseBox& dense_box(std::size_t n) {
 template <class Config>
 auto make_sim(const DenseBox& box) {
   using Sim = bdem::Simulator<Config>;
-  typename Sim::Parts parts{.neighbor = bdem::VerletList<S>(kSkin), .contact = {kStiffness, kRestitution}};
+  typename Sim::Parts parts{.neighbor = typename Sim::neighbor_type(kSkin), .contact = {kStiffness, kRestitution}};
   if constexpr (Sim::has_walls) parts.walls = box.walls;
   Sim sim(box.system, std::move(parts));
   sim.set_time_step(kDt);
@@ -90,6 +97,18 @@ void BM_Step(benchmark::State& state) {
   label(state, box, sim.mean_coordination());
 }
 BENCHMARK(BM_Step)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The same step with full Verlet lists (each pair evaluated twice, no pair-force array).
+void BM_StepFullLists(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  bdem::set_threads(static_cast<int>(state.range(1)));
+  const DenseBox& box = dense_box(n);
+  auto sim = make_sim<FullListConfig>(box);
+  for (auto _ : state) sim.step();
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  label(state, box, sim.mean_coordination());
+}
+BENCHMARK(BM_StepFullLists)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// Contact kernel only (forces from fixed neighbor lists): items = candidate pair evaluations.
 void BM_ContactKernel(benchmark::State& state) {

@@ -21,7 +21,9 @@
 namespace {
 
 using S = double;
-struct SettleConfig : bdem::DefaultConfig<S> {};  // Verlet lists, spring-dashpot, box of planes, gravity
+struct SettleConfig : bdem::DefaultConfig<S> {  // spring-dashpot, box of planes, gravity
+  using neighbor = bdem::HalfVerletList<S>;     // each pair once
+};
 using Sim = bdem::Simulator<SettleConfig>;
 
 int run(int argc, char** argv) {
@@ -35,6 +37,7 @@ int run(int argc, char** argv) {
   double skin_fraction = 0.1;
   double time_step = 0;
   std::string save_packing;
+  std::string from_packing;
   long long csv_every = 1000;
 
   bdem::app::Cli cli("settle", "Pours polydisperse spheres into a closed box under gravity and lets them settle.");
@@ -57,6 +60,7 @@ int run(int argc, char** argv) {
   cli.option("--skin", skin_fraction, "", "Verlet skin as a fraction of the largest diameter", std::pair{1e-4, 10.0});
   cli.option("--csv-every", csv_every, "steps", "steps between rows of settle.csv", std::pair{1LL, 1000000000LL});
   cli.option("--save-packing", save_packing, "file", "where to write the final packing (default OUT/packing.txt)");
+  cli.option("--packing", from_packing, "file", "start from this packing file (bdem packing v1: box and x y z r in m) instead of the lattice; its box becomes the walls");
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   p.validate();
 
@@ -64,9 +68,20 @@ int run(int argc, char** argv) {
   bdem::io::ensure_output_directory(out);
   bdem::set_threads(common.threads);
   std::mt19937_64 rng(common.seed);
-  auto setup = bdem::scenes::make_settle<S>(p, rng);
+  auto setup = from_packing.empty() ? bdem::scenes::make_settle<S>(p, rng) : bdem::scenes::SettleSetup<S>{};
+  if (!from_packing.empty()) {
+    const auto pk = bdem::io::read_packing(from_packing);
+    setup.box_lo = pk.box_lo.cast<S>();
+    setup.box_hi = pk.box_hi.cast<S>();
+    for (std::size_t i = 0; i < pk.x.size(); ++i) setup.system.add(pk.x[i].cast<S>(), S(pk.r[i]), S(p.density));
+    setup.walls.add_box(setup.box_lo, setup.box_hi, S(p.wall_stiffness > 0 ? p.wall_stiffness : p.stiffness),
+                        S(p.wall_restitution > 0 ? p.wall_restitution : p.restitution));
+    p.particles = pk.x.size();
+    p.radius_min = setup.system.min_radius();
+    p.radius_max = setup.system.max_radius();
+  }
   const S skin = S(skin_fraction * 2 * p.radius_max);
-  Sim sim(std::move(setup.system), {.neighbor = bdem::VerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
+  Sim sim(std::move(setup.system), {.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
                                     .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}}});
   const S dt_crit = sim.critical_time_step();
   sim.set_time_step(time_step > 0 ? S(time_step) : S(dt_fraction) * dt_crit);

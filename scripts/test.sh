@@ -7,6 +7,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 bash scripts/install-deps.sh
 
+# Threads that busy-wait slow oversubscribed machines (ctest -j2 runs two multithreaded tests at
+# once) many times over; sleeping threads cost next to nothing when the machine is idle.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
+
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBDEM_BUILD_TESTS=ON
 cmake --build build -j"$(nproc)"
 

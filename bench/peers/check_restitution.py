@@ -20,6 +20,7 @@ import subprocess
 import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
+sys.dont_write_bytecode = True  # keep __pycache__ out of the source tree
 sys.path.insert(0, here)
 from parse_log import parse  # noqa: E402
 

@@ -42,6 +42,7 @@ import os
 import random
 import sys
 
+sys.dont_write_bytecode = True  # keep __pycache__ out of the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from packing_io import write_packing, packing_stats  # noqa: E402
 

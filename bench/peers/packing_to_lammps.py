@@ -28,6 +28,7 @@ import argparse
 import os
 import sys
 
+sys.dont_write_bytecode = True  # keep __pycache__ out of the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from packing_io import read_packing, packing_stats  # noqa: E402
 

@@ -24,7 +24,8 @@
 #
 # Output: one line per run on stdout, machine-readable key=value, starting with
 #   code=lammps ranks=1 particles=N steps=S loop_seconds=T particle_steps_per_second=X
-# followed by extra fields (cpu_share, idle_before, ke_final, sanity, log, ...).
+# followed by extra fields (cpu_share_percent, particle_steps_per_cpu_second,
+# idle_before_percent, ke_final, sanity, log, ...).
 # "loop_seconds" is the code's own "Loop time of T on P procs for S steps" of the
 # timed run (setup and neighbour-list construction before step 0 excluded).
 # Exit status: 0 if every run finished and passed the physics sanity checks.
@@ -159,10 +160,16 @@ for code in $codes; do
       (( prc == 0 )) || status=1
       loop="$(sed -n 's/.*loop_seconds=\([^ ]*\).*/\1/p' <<<"$parsed")"
       rate="$(python3 -c "print('%.4g' % ($npart * $steps / $loop))")"
-      share="$(python3 -c "print('%.0f' % (100.0 * ($usr + $sys) / ($wall * $ranks)) if $wall > 0 else 'na')")"
+      share="$(python3 -c "print('%.1f' % (100.0 * ($usr + $sys) / ($wall * $ranks)) if $wall > 0 else 'na')")"
+      # CPU-time based rate, meaningful for 1 rank only: N*S / (loop time x the
+      # process's CPU share).  On a machine shared with other load this estimates
+      # the uncontended rate (MPI ranks busy-poll, so their CPU share says nothing).
+      if (( ranks == 1 )) && [[ "$share" != na ]]; then
+        cpurate="$(python3 -c "print('%.4g' % ($npart * $steps / ($loop * $share / 100.0)))")"
+      else cpurate=na; fi
       extra="$(sed -E 's/\bloop_seconds=[^ ]* //; s/\bsteps=[^ ]* //' <<<"$parsed")"
       echo "code=$code ranks=$ranks particles=$npart steps=$steps loop_seconds=$loop particle_steps_per_second=$rate" \
-           "repeat=$rep warmup=$warmup process_wall_seconds=$wall cpu_share_percent=$share idle_before_percent=$idle" \
+           "repeat=$rep warmup=$warmup process_wall_seconds=$wall cpu_share_percent=$share particle_steps_per_cpu_second=$cpurate idle_before_percent=$idle" \
            "$extra log=$log"
     done
   done

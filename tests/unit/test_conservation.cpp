@@ -76,7 +76,9 @@ TEST_CASE("A closed damped cloud of colliding spheres conserves momentum to roun
   const Vec drift(0.3, -0.2, 0.1);
   for (std::size_t i = 0; i < n; ++i)
     sys.v[i] = drift - 0.5 / cloud * sys.x[i] + 0.2 * Vec(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5);
-  bdem::Simulator<CloudConfig> sim(std::move(sys), {.neighbor = bdem::VerletList<double>(0.3 * rmin),
+  // The default neighbor search (a Verlet list with a skin, whichever layout the default is).
+  using Sim = bdem::Simulator<CloudConfig>;
+  Sim sim(std::move(sys), {.neighbor = Sim::neighbor_type(0.3 * rmin),
                                                     .contact = {1e3, 0.5}});  // dashpot on
   sim.set_time_step(2e-5);  // guard ~4e-5 s
   sim.compute_forces();
@@ -152,7 +154,8 @@ EnergyRun energy_run(std::size_t steps, double steps_per_contact, Vec g) {
   const double m_min = sys.min_mobile_mass();
   bdem::PlaneWalls<double> walls;
   walls.add_box(Vec::Zero(), Vec::Constant(L), k, 1.0);
-  typename bdem::Simulator<Config>::Parts parts{.neighbor = bdem::VerletList<double>(0.3 * rmin), .contact = {k, 1.0},
+  using Sim = bdem::Simulator<Config>;
+  typename Sim::Parts parts{.neighbor = typename Sim::neighbor_type(0.3 * rmin), .contact = {k, 1.0},
                                                 .walls = walls};
   if constexpr (bdem::Simulator<Config>::has_body_force) parts.body_force.g = g;
   bdem::Simulator<Config> sim(std::move(sys), parts);

@@ -1,13 +1,13 @@
-// Neighbor searches: BruteForce, LinkedCells and VerletList must report exactly the same
-// touching pairs, on random polydisperse packings (static and in motion), and the Verlet list must
-// hold every pair within r_i + r_j + skin after each rebuild.
+// Neighbor searches: BruteForce, LinkedCells and VerletList (full and half layout) must report
+// exactly the same touching pairs, on random polydisperse packings (static and in motion), and
+// the Verlet lists must hold every pair within r_i + r_j + skin after each rebuild.
 #include <bdem/bdem.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <iterator>
 #include <cmath>
+#include <iterator>
 #include <random>
 #include <utility>
 #include <vector>
@@ -162,17 +162,21 @@ std::vector<Pair> search_pairs(N& search, const bdem::System<double>& s, bool& l
   search.update(s);
   std::vector<Pair> out;
   list_ok = true;
-  std::vector<Index> cand;
+  std::vector<Index> seen(s.size(), Index(-1));  // seen[j] == i: j already listed for i
+  std::vector<Index> touch;
   for (Index i = 0; i < Index(s.size()); ++i) {
     if (removed(s, i)) continue;
-    cand.clear();
-    search.for_each_candidate(i, [&](Index j) { cand.push_back(j); });
-    std::sort(cand.begin(), cand.end());
-    if (std::adjacent_find(cand.begin(), cand.end()) != cand.end()) list_ok = false;
-    for (Index j : cand) {
-      if (j == i || j >= s.size() || removed(s, j)) list_ok = false;
-      else if (touching(s, i, j)) out.emplace_back(i, j);
-    }
+    touch.clear();
+    search.for_each_candidate(i, [&](Index j) {
+      if (j == i || j >= s.size() || removed(s, j) || seen[j] == i) {
+        list_ok = false;
+        return;
+      }
+      seen[j] = i;
+      if (touching(s, i, j)) touch.push_back(j);
+    });
+    std::sort(touch.begin(), touch.end());
+    for (Index j : touch) out.emplace_back(i, j);
   }
   return out;
 }
@@ -215,12 +219,42 @@ void compare_static(bdem::System<double> sys, double L, double skin) {
   bdem::Simulator<BoxConfig<bdem::LinkedCells<double>>> lc(sys, {.neighbor = {}, .contact = {1e3, 0.5}, .walls = walls});
   bdem::Simulator<BoxConfig<bdem::VerletList<double>>> vl(sys, {.neighbor = bdem::VerletList<double>(skin),
                                                                 .contact = {1e3, 0.5}, .walls = walls});
+  bdem::Simulator<BoxConfig<bdem::HalfVerletList<double>>> hl(sys, {.neighbor = bdem::HalfVerletList<double>(skin),
+                                                                    .contact = {1e3, 0.5}, .walls = walls});
   bf.compute_forces();  // brings the searches up to date
   lc.compute_forces();
   vl.compute_forces();
+  hl.compute_forces();
   CHECK(difference(simulator_pairs(bf), ref) == 0);
   CHECK(difference(simulator_pairs(lc), ref) == 0);
   CHECK(difference(simulator_pairs(vl), ref) == 0);
+  CHECK(difference(simulator_pairs(hl), ref) == 0);
+  // Every search yields the same forces. Relative tolerance 1e-12 of the particle's largest
+  // pair-force scale: the per-particle sums run in different orders (a few roundings each).
+  std::size_t force_mismatch = 0;
+  for (std::size_t i = 0; i < sys.size(); ++i) {
+    const Vec fr = bf.system().f[i];
+    const double tol = 1e-12 * (fr.norm() + 1e3 * 1e-3);  // k * (1 mm): a typical pair force
+    for (const Vec& fo : {lc.system().f[i], vl.system().f[i], hl.system().f[i]})
+      if ((fo - fr).norm() > tol) ++force_mismatch;
+  }
+  CHECK(force_mismatch == 0);
+  // The half layout stores each pair once, under its smaller index, and the reverse lists hold
+  // exactly the other halves.
+  std::size_t own = 0, bad_owner = 0, rev = 0, bad_rev = 0;
+  const auto& h = hl.neighbor();
+  for (Index i = 0; i < Index(sys.size()); ++i) {
+    for (Index k = h.pair_begin(i); k < h.pair_end(i); ++k, ++own)
+      if (!(h.partner(k) > i)) ++bad_owner;
+    h.for_each_reverse(i, [&](Index k) {
+      ++rev;
+      if (h.partner(k) != i) ++bad_rev;
+    });
+  }
+  CHECK(bad_owner == 0);
+  CHECK(bad_rev == 0);
+  CHECK(own == h.pair_count());
+  CHECK(rev == h.pair_count());
 
   bool ok = false;
   bdem::BruteForce<double> b;
@@ -232,6 +266,9 @@ void compare_static(bdem::System<double> sys, double L, double skin) {
   bdem::VerletList<double> v(skin);
   CHECK(difference(search_pairs(v, sys, ok), ref) == 0);
   CHECK(ok);
+  bdem::HalfVerletList<double> hv(skin);
+  CHECK(difference(search_pairs(hv, sys, ok), ref) == 0);
+  CHECK(ok);
 
   int missing = 0, spurious = 0;
   std::size_t listed = 0;
@@ -239,6 +276,13 @@ void compare_static(bdem::System<double> sys, double L, double skin) {
   CHECK(missing == 0);
   CHECK(spurious == 0);
   CHECK(listed > ref.size());  // the skin adds pairs beyond contact
+  int missing_h = 0, spurious_h = 0;
+  std::size_t listed_h = 0;
+  check_verlet_list_complete(hl, skin, missing_h, spurious_h, listed_h);
+  CHECK(missing_h == 0);
+  CHECK(spurious_h == 0);
+  CHECK(listed_h == listed);
+  CHECK(listed_h == 2 * h.pair_count());
 }
 
 /// A gas of particles in a box with gravity, compressed by a top platen moving down at constant
@@ -246,6 +290,7 @@ void compare_static(bdem::System<double> sys, double L, double skin) {
 /// that rebuilds on its own. After every step its contacts are compared with LinkedCells
 /// recomputed on the same positions, at 8 checkpoints also with the O(N^2) reference, and after
 /// every 10th rebuild the list is checked to hold every pair within r_i + r_j + skin.
+template <class List>
 void compare_in_motion(std::size_t n, double ratio, std::size_t steps, std::uint64_t seed) {
   const ScopedThreads serial(1);
   const double rmin = 1e-3, k = 1e3, skin = 0.3 * rmin, dt = 2e-5;
@@ -260,8 +305,8 @@ void compare_in_motion(std::size_t n, double ratio, std::size_t steps, std::uint
   const double top_final = volume / (L * L * 0.65);
   const double vp = (L - top_final) / (double(steps) * dt);
   walls[walls.find("zmax")].velocity = Vec(0, 0, -vp);
-  bdem::Simulator<GravityBoxConfig<bdem::VerletList<double>>> sim(
-      std::move(sys), {.neighbor = bdem::VerletList<double>(skin), .contact = {k, 0.9}, .walls = walls});
+  bdem::Simulator<GravityBoxConfig<List>> sim(std::move(sys),
+                                              {.neighbor = List(skin), .contact = {k, 0.9}, .walls = walls});
   sim.set_time_step(dt);  // guard ~4e-5 s
   sim.compute_forces();
 
@@ -351,6 +396,9 @@ TEST_CASE("The searches agree on degenerate geometries: a flat layer, a line and
     bdem::BruteForce<double> b;
     bdem::LinkedCells<double> c;
     bdem::VerletList<double> v(0.2e-3);
+    bdem::HalfVerletList<double> hv(0.2e-3);
+    CHECK(difference(search_pairs(hv, *s, ok), ref) == 0);
+    CHECK(ok);
     CHECK(difference(search_pairs(b, *s, ok), ref) == 0);
     CHECK(ok);
     CHECK(difference(search_pairs(c, *s, ok), ref) == 0);
@@ -361,25 +409,29 @@ TEST_CASE("The searches agree on degenerate geometries: a flat layer, a line and
 }
 
 TEST_CASE("The searches keep finding the same contacts while particles move (radii 1:3)", "[neighbor][motion]") {
-  compare_in_motion(1000, 3.0, 2500, 2024);
+  SECTION("full Verlet lists") { compare_in_motion<bdem::VerletList<double>>(1000, 3.0, 2500, 2024); }
+  SECTION("half Verlet lists") { compare_in_motion<bdem::HalfVerletList<double>>(1000, 3.0, 2500, 2024); }
 }
 
 TEST_CASE("The searches keep finding the same contacts while particles move (radii 1:5)", "[neighbor][motion]") {
-  compare_in_motion(800, 5.0, 2500, 4242);
+  SECTION("full Verlet lists") { compare_in_motion<bdem::VerletList<double>>(800, 5.0, 2500, 4242); }
+  SECTION("half Verlet lists") { compare_in_motion<bdem::HalfVerletList<double>>(800, 5.0, 2500, 4242); }
 }
 
 TEST_CASE("The Verlet list stays complete while particles grow", "[neighbor][growth]") {
   // Stone inflation: radii grow in place. The rebuild criterion must count radius growth, not only
-  // displacement: without it, grown pairs would be missed.
+  // displacement: without it, grown pairs would be missed. The contact and wall springs are made
+  // negligible (1e-6 N/m: the particles move by < 1e-9 m) so that only growth can trigger a rebuild.
   const ScopedThreads serial(1);
   double L = 0;
   auto sys = random_gas(1000, 1e-3, 3.0, 0.3, 0.0, 31, L);
   bdem::PlaneWalls<double> walls;
-  walls.add_box(Vec::Zero(), Vec::Constant(L), 1e3, 0.5);
+  walls.add_box(Vec::Zero(), Vec::Constant(L), 1e-6, 0.5);
   bdem::Simulator<BoxConfig<bdem::VerletList<double>>> sim(
-      std::move(sys), {.neighbor = bdem::VerletList<double>(0.3e-3), .contact = {1e3, 0.5}, .walls = walls});
+      std::move(sys), {.neighbor = bdem::VerletList<double>(0.3e-3), .contact = {1e-6, 0.5}, .walls = walls});
   sim.set_time_step(1e-5);
   sim.compute_forces();
+  const std::vector<Vec> x0 = sim.system().x;
   const std::size_t rb0 = sim.neighbor().rebuilds();
   std::size_t mismatches = 0, mismatches_ref = 0, max_pairs = 0;
   bdem::LinkedCells<double> cells;
@@ -393,45 +445,58 @@ TEST_CASE("The Verlet list stays complete while particles grow", "[neighbor][gro
     if (difference(search_pairs(cells, sim.system(), ok), pairs) != 0 || !ok) ++mismatches;
     if (step % 50 == 0 && difference(reference_pairs(sim.system()), pairs) != 0) ++mismatches_ref;
   }
-  INFO("rebuilds during growth " << sim.neighbor().rebuilds() - rb0 << ", max touching ordered pairs " << max_pairs);
+  double moved = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) moved = std::max(moved, (sim.system().x[i] - x0[i]).norm());
+  INFO("rebuilds during growth " << sim.neighbor().rebuilds() - rb0 << ", max touching ordered pairs " << max_pairs
+                                 << ", max displacement " << moved << " m");
   CHECK(mismatches == 0);
   CHECK(mismatches_ref == 0);
+  CHECK(moved < 1e-3 * 0.3e-3);                  // displacement far below the skin: growth did it
   CHECK(sim.neighbor().rebuilds() - rb0 >= 3);  // growth alone triggered rebuilds
   CHECK(max_pairs > 2000);                        // and created many new contacts (> 1 per particle)
 }
 
 TEST_CASE("A particle flagged removed stops interacting at once with every neighbor search",
           "[neighbor][removed][!mayfail]") {
-  // KNOWN HEADER BUG (reported): neighbor/verlet_list.hpp. VerletList drops removed particles only
-  // when it rebuilds; for_each_candidate() does not check flag::removed (BruteForce and LinkedCells
-  // do) and setting the flag does not trigger a rebuild, while Simulator offers no way to call
-  // invalidate(). Until the next rebuild the removed particle still pushes its neighbours.
+  // KNOWN HEADER BUG (reported): neighbor/verlet_list.hpp. VerletList (both layouts) drops removed
+  // particles only when it rebuilds; for_each_candidate() and the half-layout pair lists do not
+  // check flag::removed (BruteForce and LinkedCells do), setting the flag does not trigger a
+  // rebuild, and Simulator offers no way to call invalidate(). Until the next rebuild the removed
+  // particle still pushes its neighbours.
   double L = 0;
   auto sys = random_overlapping_system(500, 1e-3, 3.0, 0.5, 5, L);
   bdem::Simulator<BoxConfig<bdem::BruteForce<double>>> bf(sys, {.neighbor = {}, .contact = {1e3, 0.5}});
   bdem::Simulator<BoxConfig<bdem::LinkedCells<double>>> lc(sys, {.neighbor = {}, .contact = {1e3, 0.5}});
   bdem::Simulator<BoxConfig<bdem::VerletList<double>>> vl(sys, {.neighbor = bdem::VerletList<double>(1e-3),
                                                                 .contact = {1e3, 0.5}});
+  bdem::Simulator<BoxConfig<bdem::HalfVerletList<double>>> hl(sys, {.neighbor = bdem::HalfVerletList<double>(1e-3),
+                                                                    .contact = {1e3, 0.5}});
   // Build every search once with everybody present, then take every 7th particle out.
   bf.compute_forces();
   lc.compute_forces();
   vl.compute_forces();
-  for (auto* set : {&bf.mutable_system(), &lc.mutable_system(), &vl.mutable_system()})
+  hl.compute_forces();
+  for (auto* set : {&bf.mutable_system(), &lc.mutable_system(), &vl.mutable_system(), &hl.mutable_system()})
     for (std::size_t i = 0; i < set->size(); i += 7) set->flags[i] |= bdem::flag::removed;
   bf.compute_forces();
   lc.compute_forces();
   vl.compute_forces();
+  hl.compute_forces();
   const auto ref = reference_pairs(bf.system());
   CHECK(difference(simulator_pairs(bf), ref) == 0);
   CHECK(difference(simulator_pairs(lc), ref) == 0);
   CHECK(difference(simulator_pairs(vl), ref) == 0);
-  // Forces on the remaining particles are the same (same candidate order is not guaranteed, so
-  // compare with a relative tolerance of 1e-12: a few roundings of the per-particle sum).
+  CHECK(difference(simulator_pairs(hl), ref) == 0);
+  // Forces on the remaining particles are the same. Tolerance 1e-12 of the force scale (the
+  // particle's force plus a typical pair force k * 1 mm): the per-particle sums run in different
+  // orders, a few roundings each.
   std::size_t differ = 0;
   for (std::size_t i = 0; i < bf.system().size(); ++i) {
     if (removed(bf.system(), i)) continue;
-    const double scale = bf.system().f[i].norm() + 1e-30;
-    if ((vl.system().f[i] - bf.system().f[i]).norm() > 1e-12 * scale) ++differ;
+    const Vec fr = bf.system().f[i];
+    const double tol = 1e-12 * (fr.norm() + 1e3 * 1e-3);
+    for (const Vec& fo : {lc.system().f[i], vl.system().f[i], hl.system().f[i]})
+      if ((fo - fr).norm() > tol) ++differ;
   }
   CHECK(differ == 0);
 }

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -26,7 +27,13 @@ struct ScopedThreads {
   ScopedThreads& operator=(const ScopedThreads&) = delete;
 };
 
-struct WithWallsConfig : bdem::DefaultConfig<double> {};
+struct WithWallsConfig : bdem::DefaultConfig<double> {};  // default neighbor: a Verlet list
+struct FullListConfig : bdem::DefaultConfig<double> {
+  using neighbor = bdem::VerletList<double>;      // full lists: every pair under both particles
+};
+struct HalfListConfig : bdem::DefaultConfig<double> {
+  using neighbor = bdem::HalfVerletList<double>;  // each pair once, forces gathered per particle
+};
 struct NoWallsConfig : bdem::DefaultConfig<double> {
   using walls = bdem::NoWalls<double>;
 };
@@ -69,6 +76,13 @@ std::string invalid_parameter_message(F&& f) {
   return "";
 }
 
+template <class Sys>
+concept HasAngularFields = requires(Sys s) {
+  s.rot.omega;
+  s.rot.torque;
+  s.rot.inv_inertia;
+};
+
 bool names(const std::string& message, const std::string& parameter) {
   return message.find("'" + parameter + "'") != std::string::npos;
 }
@@ -80,7 +94,8 @@ bdem::Simulator<WithWallsConfig> small_box_sim() {
   s.add(Vec(0.012, 0.01, 0.01), 2e-3, kDensity);
   bdem::PlaneWalls<double> walls;
   walls.add_box(Vec::Zero(), Vec::Constant(0.05), 2e3, 0.5);
-  return bdem::Simulator<WithWallsConfig>(std::move(s), {.neighbor = bdem::VerletList<double>(1e-4),
+  using Sim = bdem::Simulator<WithWallsConfig>;
+  return Sim(std::move(s), {.neighbor = Sim::neighbor_type(1e-4),
                                                          .contact = {1e3, 0.7}, .walls = walls});
 }
 
@@ -208,11 +223,18 @@ TEST_CASE("The critical time step is the true stability limit 2/omega of a spher
   }
   CHECK(worst <= 0.1 * overlap * (1 + 1e-6));
 
-  // Just above (allowed explicitly): the amplitude grows by a factor ~1.3 per step.
+  // Just above (allowed explicitly): while the sphere touches both planes the amplitude grows by
+  // |cos theta| + sqrt(cos^2 theta - 1) = 1.33 per step (cos theta = 1 - (omega dt)^2 / 2), so it
+  // passes 5 x0 within 6 steps and loses contact (|x| > overlap = 10 x0) soon after.
   auto bad = make();
   bad.set_time_step(1.01 * limit, bdem::TimeStepCheck::allow_unstable);
-  bad.run(200);
-  CHECK(!(bad.kinetic_energy() <= 1e6 * 0.5 * kw * 2 * std::pow(0.1 * overlap, 2)));  // exploded (or NaN)
+  double grown = 0;
+  for (int i = 0; i < 20; ++i) {
+    bad.step();
+    grown = std::max(grown, std::abs(bad.system().x[0].z()) / (0.1 * overlap));
+  }
+  INFO("amplitude growth within 20 steps above the limit: " << grown);
+  CHECK(!(grown <= 5));  // NaN counts as exploded too
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -231,24 +253,31 @@ struct Snapshot {
 
 /// A few thousand spheres (radii 1-2 mm) on a jittered lattice with random velocities, settling
 /// in a box under gravity with a Verlet list, for `steps` steps at `threads` threads.
+template <class Config>
 Snapshot settle(int threads, int steps) {
   const ScopedThreads t(threads);
   std::mt19937_64 rng(2718);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const int nx = 15, ny = 15, nz = 14;  // 3150 particles
   const double rmax = 2e-3, a = 2.1 * rmax;
-  bdem::System<double> s;
-  s.reserve(std::size_t(nx * ny * nz));
+  // Lattice sites in random order: the particles touching a given wall are spread over all
+  // force blocks (and threads), so the per-block wall-reaction sums are really exercised.
+  std::vector<Vec> sites;
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const double r = rmax * (0.5 + 0.5 * u01(rng));
-        const Vec p = a * Vec(i + 0.5, j + 0.5, k + 0.5) + 0.04 * rmax * Vec(u01(rng), u01(rng), u01(rng));
-        s.add(p, r, kDensity, Vec(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5));
-      }
+      for (int i = 0; i < nx; ++i) sites.push_back(a * Vec(i + 0.5, j + 0.5, k + 0.5));
+  std::shuffle(sites.begin(), sites.end(), rng);
+  bdem::System<double> s;
+  s.reserve(sites.size());
+  for (const Vec& site : sites) {
+    const double r = rmax * (0.5 + 0.5 * u01(rng));
+    const Vec p = site + 0.04 * rmax * Vec(u01(rng), u01(rng), u01(rng));
+    s.add(p, r, kDensity, Vec(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5));
+  }
   bdem::PlaneWalls<double> walls;
   walls.add_box(Vec::Zero(), a * Vec(nx + 0.2, ny + 0.2, nz + 0.2), 2e3, 0.5);
-  bdem::Simulator<WithWallsConfig> sim(std::move(s), {.neighbor = bdem::VerletList<double>(0.2e-3),
+  using Sim = bdem::Simulator<Config>;
+  Sim sim(std::move(s), {.neighbor = typename Sim::neighbor_type(0.2e-3),
                                                       .contact = {1e3, 0.5}, .walls = walls});
   sim.set_time_step(2e-5);
   sim.run(std::size_t(steps));
@@ -270,10 +299,11 @@ bool bitwise_equal(const std::vector<T>& a, const std::vector<T>& b) {
 
 }  // namespace
 
-TEST_CASE("A run at 1 and at 2 threads is bitwise identical", "[simulator][threads]") {
+template <class Config>
+void check_threads_bitwise() {
   const int before = bdem::max_threads();
-  const Snapshot one = settle(1, 300);
-  const Snapshot two = settle(2, 300);
+  const Snapshot one = settle<Config>(1, 300);
+  const Snapshot two = settle<Config>(2, 300);
   CHECK(bdem::max_threads() == before);  // the setting is restored
   CHECK(one.threads == 1);
   CHECK(two.threads == 2);
@@ -290,6 +320,12 @@ TEST_CASE("A run at 1 and at 2 threads is bitwise identical", "[simulator][threa
   CHECK(two.wall_force[4].norm() > 0);  // zmin
 }
 
+TEST_CASE("A run at 1 and at 2 threads is bitwise identical with full and with half Verlet lists",
+          "[simulator][threads]") {
+  SECTION("full lists") { check_threads_bitwise<FullListConfig>(); }
+  SECTION("half lists") { check_threads_bitwise<HalfListConfig>(); }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Compile-time structure
 // ---------------------------------------------------------------------------------------------
@@ -304,8 +340,11 @@ TEST_CASE("Unused slots and rotation fields carry no state", "[simulator][compil
   STATIC_REQUIRE(std::is_empty_v<bdem::NoBodyForce<double>>);
   // ... so a simulator without walls is smaller than one with a PlaneWalls slot.
   STATIC_REQUIRE(sizeof(bdem::Simulator<NoWallsConfig>) < sizeof(bdem::Simulator<WithWallsConfig>));
-  STATIC_REQUIRE(sizeof(bdem::Simulator<WithWallsConfig>) - sizeof(bdem::Simulator<NoWallsConfig>) + alignof(std::max_align_t) >=
-                 sizeof(bdem::PlaneWalls<double>));
+  // The whole PlaneWalls object is saved, less at most one alignment unit: the empty NoWalls
+  // member still occupies a padded byte, since Parts does not mark its slots [[no_unique_address]]
+  // (measured with GCC 12: 848 vs 864 bytes, PlaneWalls 24).
+  STATIC_REQUIRE(sizeof(bdem::Simulator<NoWallsConfig>) + sizeof(bdem::PlaneWalls<double>) <=
+                 sizeof(bdem::Simulator<WithWallsConfig>) + alignof(bdem::PlaneWalls<double>));
 
   // A translational system has no angular fields at all: no members, no bytes.
   using Translational = bdem::System<double, false>;
@@ -314,8 +353,8 @@ TEST_CASE("Unused slots and rotation fields carry no state", "[simulator][compil
   STATIC_REQUIRE(Rotational::has_rotation);
   STATIC_REQUIRE(std::is_empty_v<bdem::NoRotationFields>);
   STATIC_REQUIRE(sizeof(Rotational) - sizeof(Translational) == sizeof(bdem::RotationFields<double>));
-  STATIC_REQUIRE_FALSE(requires(Translational s) { s.rot.omega; });
-  STATIC_REQUIRE(requires(Rotational s) { s.rot.omega; s.rot.torque; s.rot.inv_inertia; });
+  STATIC_REQUIRE_FALSE(HasAngularFields<Translational>);
+  STATIC_REQUIRE(HasAngularFields<Rotational>);
   // The default system is the translational one.
   STATIC_REQUIRE(std::is_same_v<bdem::System<double>, Translational>);
   STATIC_REQUIRE(std::is_same_v<bdem::Simulator<BareConfig>::system_type, Translational>);
@@ -362,6 +401,7 @@ TEST_CASE("Bad particle, search, contact and wall parameters throw InvalidParame
 
   CHECK(names(invalid_parameter_message([] { bdem::VerletList<double> v(-1); }), "skin"));
   CHECK(names(invalid_parameter_message([] { bdem::VerletList<double> v(0); }), "skin"));
+  CHECK(names(invalid_parameter_message([] { bdem::HalfVerletList<double> v(-1); }), "skin"));
   CHECK(names(invalid_parameter_message([] { bdem::LinearSpringDashpot<double> l(-1, 0.5); }), "stiffness"));
   CHECK(names(invalid_parameter_message([] { bdem::LinearSpringDashpot<double> l(0, 0.5); }), "stiffness"));
   CHECK(names(invalid_parameter_message([&] { bdem::LinearSpringDashpot<double> l(nan, 0.5); }), "stiffness"));

@@ -12,7 +12,7 @@
 // - Integrator<I, Sys>: `pre_force(sys, dt)` before and `post_force(sys, dt)` after the force
 //   evaluation; `order` is the convergence order in dt.
 // - WallSet<W>: `enabled` (false compiles the wall phase away); when enabled: `size()`,
-//   `advance(dt)`, `force_on(w, x, r, v, inv_mass)`, `operator[](w).force`, `max_stiffness()`,
+//   `advance(dt)`, `touches(w, x, r)`, `force_on(w, x, r, v, inv_mass)`, `operator[](w).force`, `max_stiffness()`,
 //   `max_damping_ratio()`.
 // - BodyForce<B>: `enabled` and `acceleration()` (m/s^2).
 #include <bdem/core/types.hpp>
@@ -55,6 +55,7 @@ concept WallSet = requires { { W::enabled } -> std::convertible_to<bool>; } &&
     (!W::enabled || requires(W w, const W cw, typename W::scalar s, Vec3<typename W::scalar> v) {
       { cw.size() } -> std::convertible_to<std::size_t>;
       w.advance(s);
+      { cw.touches(std::size_t{}, v, s) } -> std::convertible_to<bool>;
       { cw.force_on(std::size_t{}, v, s, v, s) } -> std::convertible_to<Vec3<typename W::scalar>>;
       w[std::size_t{}].force;
       { cw.max_stiffness() } -> std::convertible_to<typename W::scalar>;
@@ -84,7 +85,7 @@ consteval bool check_config() {
   static_assert(ContactLaw<typename C::contact>,
                 "bdem config: `contact` must model bdem::ContactLaw: force(delta, delta_dot, inv_mass_sum), stiffness(), damping_ratio()");
   static_assert(WallSet<typename C::walls>,
-                "bdem config: `walls` must model bdem::WallSet: `enabled`, and when enabled size(), advance(dt), force_on(...), max_stiffness(), max_damping_ratio()");
+                "bdem config: `walls` must model bdem::WallSet: `enabled`, and when enabled size(), advance(dt), touches(...), force_on(...), max_stiffness(), max_damping_ratio()");
   static_assert(BodyForce<typename C::body_force>, "bdem config: `body_force` must model bdem::BodyForce: `enabled` and acceleration()");
   return true;
 }

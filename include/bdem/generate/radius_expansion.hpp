@@ -95,9 +95,9 @@ inline double grown_radius(double r, double contacts, double growth_rate, double
 /// that end near r = 1.2-2.0 mm, and run in a few seconds.
 struct RadiusExpansionParams {
   // ---- domain and particles ----
-  double box_x = 0.030;               ///< box edge Lx, m (box is [0, Lx] x [0, Ly] x [0, Lz])
-  double box_y = 0.030;               ///< box edge Ly, m
-  double box_z = 0.030;               ///< box edge Lz, m
+  double box_x = 0.032;               ///< box edge Lx, m (box is [0, Lx] x [0, Ly] x [0, Lz])
+  double box_y = 0.032;               ///< box edge Ly, m
+  double box_z = 0.032;               ///< box edge Lz, m
   std::size_t particles = 1000;       ///< number of spheres
   double radius_min = 0.9e-3;         ///< smallest initial radius, m (radii uniform in [min, max])
   double radius_max = 1.5e-3;         ///< largest initial radius, m. The size ratio max/min is
@@ -107,7 +107,8 @@ struct RadiusExpansionParams {
                                       ///< (near walls, rattlers) grow a little more later.
 
   // ---- growth law (Eq. 1) ----
-  double growth_rate = 2000;          ///< Rdot, maximal normalized growth rate, 1/s
+  double growth_rate = 500;           ///< Rdot, maximal normalized growth rate, 1/s (with the
+                                      ///< defaults Rdot dt ~ 1.4e-5 per step)
   double c_hat = 10;                  ///< desired coordination number (model.md §3.3: ~10, 8-12)
   bool count_wall_contacts = false;   ///< whether wall contacts count in c_n (default: no, only
                                       ///< particle-particle contacts become bonds)
@@ -134,17 +135,30 @@ struct RadiusExpansionParams {
                                       ///< by this many final mean diameters on every side (>= 0)
   std::size_t observe_every = 1000;   ///< steps between observer calls (>= 1)
 
-  /// Expected initial solid fraction N <4/3 pi r^3> / (Lx Ly Lz) of the random start.
-  [[nodiscard]] double initial_solid_fraction() const {
+  /// Mean particle volume of the initial radius distribution, m^3.
+  [[nodiscard]] double mean_initial_volume() const {
     const double a = radius_min, b = radius_max;
     // mean of r^3 for r uniform in [a, b]
     const double r3 = b > a ? (b * b * b * b - a * a * a * a) / (4 * (b - a)) : a * a * a;
-    return double(particles) * 4.0 / 3.0 * std::numbers::pi * r3 / (box_x * box_y * box_z);
+    return 4.0 / 3.0 * std::numbers::pi * r3;
   }
 
-  /// Largest initial solid fraction accepted: random sequential addition jams near 0.38, and
-  /// gets slow well before.
-  static constexpr double max_initial_solid_fraction = 0.33;
+  /// Expected initial solid fraction N <4/3 pi r^3> / (Lx Ly Lz) of the random start.
+  [[nodiscard]] double initial_solid_fraction() const {
+    return double(particles) * mean_initial_volume() / (box_x * box_y * box_z);
+  }
+
+  /// The same, relative to the region where centres may go (the box shrunk by the mean radius on
+  /// every side): what random sequential addition actually has to fill.
+  [[nodiscard]] double initial_insertion_fraction() const {
+    const double rm = 0.5 * (radius_min + radius_max);
+    const double v = std::max(0.0, box_x - 2 * rm) * std::max(0.0, box_y - 2 * rm) * std::max(0.0, box_z - 2 * rm);
+    return v > 0 ? double(particles) * mean_initial_volume() / v : std::numeric_limits<double>::infinity();
+  }
+
+  /// Largest initial_insertion_fraction() accepted: random sequential addition of spheres jams
+  /// near 0.38 and gets slow well before.
+  static constexpr double max_initial_insertion_fraction = 0.33;
 
   /// Throws InvalidParameter naming the first offending parameter.
   void validate() const {
@@ -180,12 +194,13 @@ struct RadiusExpansionParams {
     require_range("interior_margin", interior_margin, 0.0, 1e6);
     if (observe_every < 1) throw_invalid("observe_every", 0.0, ">= 1", "steps");
     const double phi0 = initial_solid_fraction();
-    if (!(phi0 <= max_initial_solid_fraction)) {
+    if (!(initial_insertion_fraction() <= max_initial_insertion_fraction)) {
       std::ostringstream os;
       os.precision(4);
-      os << "<= " << max_initial_solid_fraction
-         << " (N <4/3 pi r^3> / box volume; enlarge the box or use fewer or smaller initial particles)";
-      throw_invalid("initial_solid_fraction", phi0, os.str());
+      os << "<= " << max_initial_insertion_fraction
+         << " (N <4/3 pi r^3> / volume open to centres, the box shrunk by the mean radius; random "
+            "sequential addition jams near 0.38): enlarge the box or use fewer or smaller initial particles";
+      throw_invalid("initial_solid_fraction", initial_insertion_fraction(), os.str());
     }
     if (!(target_solid_fraction > phi0)) {
       std::ostringstream os;
@@ -222,18 +237,22 @@ inline const char* to_string(PackingStop s) {
 struct PackingStats {
   double solid_fraction = 0;           ///< sum of sphere volumes / box volume
   double solid_fraction_net = 0;       ///< same, minus pair lenses and wall caps outside the box
-  double interior_solid_fraction = 0;  ///< sphere volumes with centres in the interior region /
-                                       ///< its volume (0 if the region is empty)
+  double interior_solid_fraction = 0;  ///< volume of the spheres' parts inside the interior
+                                       ///< region / its volume (0 if the region is empty)
   double mean_coordination = 0;        ///< particle-particle contacts per particle
   double interior_mean_coordination = 0;  ///< same, for particles with centres in the interior
-  double rattler_fraction = 0;         ///< fraction of particles with fewer than 4 contacts
-  double mean_coordination_non_rattlers = 0;  ///< contacts per particle with >= 4 contacts
+  double rattler_fraction = 0;         ///< fraction of particles with fewer than 4 contacts,
+                                       ///< particles and walls together (rattlers, not held)
+  double mean_coordination_non_rattlers = 0;  ///< particle-particle contacts per non-rattler
   std::size_t contacts = 0;            ///< touching particle pairs
   std::size_t wall_contacts = 0;       ///< touching particle-wall pairs
   std::size_t interior_particles = 0;  ///< particles with centres in the interior region
   double mean_overlap = 0;             ///< mean over contacts of delta / min(r_i, r_j)
   double max_overlap = 0;              ///< max over contacts of delta / min(r_i, r_j)
   double max_wall_overlap = 0;         ///< max over wall contacts of delta / r_i
+  double wall_pressure = 0;            ///< mean over the walls of the normal force the particles
+                                       ///< exerted in the last step / wall area, Pa (axis-aligned
+                                       ///< walls of the box only)
   double kinetic_energy = 0;           ///< J
   double elastic_energy = 0;           ///< stored in particle and wall contacts, J
   double radius_min = 0, radius_max = 0, radius_mean = 0;  ///< m
@@ -312,7 +331,7 @@ System<S> random_sequential_addition(const RadiusExpansionParams& p, std::mt1993
   };
   System<S> s;
   s.reserve(p.particles);
-  const std::size_t max_attempts = 100000;
+  const std::size_t max_attempts = 1000000;
   for (std::size_t k = 0; k < p.particles; ++k) {
     const double r = p.radius_min + (p.radius_max - p.radius_min) * u01(rng);
     bool placed = false;
@@ -384,8 +403,9 @@ void count_contacts(const Sim& sim, ContactCounts& cc) {
       mx = std::max(mx, q);
     });
     int cw = 0;
-    for (const auto& pl : sim.walls())
-      if (ri - pl.normal.dot(sys.x[i] - pl.point) > S(0)) ++cw;
+    if constexpr (Sim::has_walls)
+      for (const auto& pl : sim.walls())
+        if (ri - pl.normal.dot(sys.x[i] - pl.point) > S(0)) ++cw;
     cc.particle[i] = c;
     cc.wall[i] = cw;
     cc.overlap[i] = ov;
@@ -428,6 +448,40 @@ inline double lens_volume(double a, double b, double d) {
   return std::numbers::pi * h * h * (d * d + 2 * d * (a + b) - 3 * (a - b) * (a - b)) / (12 * d);
 }
 
+/// Volume of the part of the sphere (centre c, radius r, m) inside the axis-aligned box
+/// [lo, hi] (m), in m^3. Exact for a sphere wholly inside or outside; otherwise by a midpoint
+/// rule on z = c_z + r sin(theta) and x = c_x + rho sin(psi) (the substitutions remove the
+/// square-root end singularities), with the y extent exact: relative error ~1e-4 of the sphere.
+inline double sphere_box_volume(const double c[3], double r, const double lo[3], const double hi[3]) {
+  bool inside = true;
+  for (int d = 0; d < 3; ++d) {
+    if (c[d] + r <= lo[d] || c[d] - r >= hi[d]) return 0.0;
+    inside = inside && c[d] - r >= lo[d] && c[d] + r <= hi[d];
+  }
+  if (inside) return 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  constexpr int m = 48;
+  const double t0 = std::asin(std::clamp((lo[2] - c[2]) / r, -1.0, 1.0));
+  const double t1 = std::asin(std::clamp((hi[2] - c[2]) / r, -1.0, 1.0));
+  double vol = 0;
+  for (int a = 0; a < m; ++a) {
+    const double th = t0 + (t1 - t0) * (a + 0.5) / m;
+    const double rho = r * std::cos(th);            // slice radius
+    const double dz = r * std::cos(th) * (t1 - t0) / m;
+    if (!(rho > 0)) continue;
+    const double p0 = std::asin(std::clamp((lo[0] - c[0]) / rho, -1.0, 1.0));
+    const double p1 = std::asin(std::clamp((hi[0] - c[0]) / rho, -1.0, 1.0));
+    double area = 0;
+    for (int b = 0; b < m; ++b) {
+      const double ps = p0 + (p1 - p0) * (b + 0.5) / m;
+      const double h = rho * std::cos(ps);          // half chord along y
+      const double len = std::max(0.0, std::min(hi[1], c[1] + h) - std::max(lo[1], c[1] - h));
+      area += len * rho * std::cos(ps) * (p1 - p0) / m;
+    }
+    vol += area * dz;
+  }
+  return vol;
+}
+
 }  // namespace detail
 
 /// Measures a packing held by `sim` in the box [lo, hi] (m). `interior_margin` (m) shrinks the
@@ -460,21 +514,37 @@ PackingStats measure_packing(const Sim& sim, const Vec3<typename Sim::scalar>& l
     });
     return acc;
   });
-  double max_wall = 0;
-  const double caps = deterministic_sum(n, 0.0, [&](std::size_t i) {
-    double acc = 0;
-    const double ri = s.radius[i];
+  double caps = 0, max_wall = 0;
+  if constexpr (Sim::has_walls) {
+    caps = deterministic_sum(n, 0.0, [&](std::size_t i) {
+      double acc = 0;
+      const double ri = s.radius[i];
+      for (const auto& pl : sim.walls()) {
+        const double h = std::min(ri - double(pl.normal.dot(s.x[i] - pl.point)), 2 * ri);  // cap height
+        if (h > 0) acc += std::numbers::pi * h * h * (3 * ri - h) / 3.0;
+      }
+      return acc;
+    });
+    for (std::size_t i = 0; i < n; ++i)
+      for (const auto& pl : sim.walls()) {
+        const double h = double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point));
+        if (h > 0) max_wall = std::max(max_wall, h / double(s.radius[i]));
+      }
+  }
+  if constexpr (Sim::has_walls) {
+    // face area of an axis-aligned wall: the product of the box extents across its normal
+    double sum = 0;
+    std::size_t count = 0;
     for (const auto& pl : sim.walls()) {
-      const double h = ri - double(pl.normal.dot(s.x[i] - pl.point));
-      if (h > 0) acc += std::numbers::pi * h * h * (3 * ri - std::min(h, 2 * ri)) / 3.0;
+      for (int d = 0; d < 3; ++d) {
+        if (std::abs(double(pl.normal[d])) < 1 - 1e-12) continue;
+        const double area = double(hi[(d + 1) % 3] - lo[(d + 1) % 3]) * double(hi[(d + 2) % 3] - lo[(d + 2) % 3]);
+        sum += double(pl.normal_force()) / area;
+        ++count;
+      }
     }
-    return acc;
-  });
-  for (std::size_t i = 0; i < n; ++i)
-    for (const auto& pl : sim.walls()) {
-      const double h = double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point));
-      if (h > 0) max_wall = std::max(max_wall, h / double(s.radius[i]));
-    }
+    st.wall_pressure = count ? sum / double(count) : 0.0;
+  }
   st.solid_fraction_net = (q.solid_fraction * box_volume - lens - caps) / box_volume;
   st.max_wall_overlap = max_wall;
 
@@ -492,7 +562,7 @@ PackingStats measure_packing(const Sim& sim, const Vec3<typename Sim::scalar>& l
     const int c = cc.particle[i];
     ordered += std::size_t(c);
     walls += std::size_t(cc.wall[i]);
-    if (c < 4) ++rattlers;
+    if (c + cc.wall[i] < 4) ++rattlers;  // fewer than d + 1 = 4 constraints: not held
     else nr_contacts += std::size_t(c);
     const double r = s.radius[i];
     st.radius_min = std::min(st.radius_min, r);
@@ -503,7 +573,10 @@ PackingStats measure_packing(const Sim& sim, const Vec3<typename Sim::scalar>& l
     if (in) {
       ++interior;
       interior_contacts += std::size_t(c);
-      ivolume += sphere_volume(r);
+    }
+    if (ivol > 0) {
+      const double ci[3] = {double(s.x[i][0]), double(s.x[i][1]), double(s.x[i][2])};
+      ivolume += detail::sphere_box_volume(ci, r, ilo, ihi);
     }
   }
   st.contacts = ordered / 2;

@@ -3,11 +3,17 @@
 //
 // A pair (i, j) is listed when |x_i - x_j| < r_i + r_j + skin at build time. The list stays
 // complete as long as no pair can have closed the skin: with d_i the displacement of particle i
-// since the build and g_i its radius growth, a rebuild happens when max_i (d_i + g_i) exceeds
-// skin / 2. Lists are full (each pair appears under both particles): every particle then sums
+// since the build and g_i its radius growth, a rebuild happens when max_i d_i + max_i g_i
+// exceeds skin / 2. Lists are full (each pair appears under both particles): every particle then sums
 // its own force in a fixed order, which makes results independent of the thread count without
 // atomics (see core/parallel.hpp). Pairs joined by an intact bond are left out of the lists
 // (the bond acts instead); when a bond breaks, the lists are rebuilt at the next update.
+//
+// Half = true (alias HalfVerletList) lists each pair once, under its smaller index, plus for
+// every particle the pairs in which it is the larger index (in increasing pair order). The
+// Simulator then evaluates each pair force once into a per-pair array and gathers the sums per
+// particle in that fixed order: half the pair arithmetic of full lists, still independent of
+// the thread count. for_each_candidate keeps the full-list meaning for either layout.
 #include <bdem/core/error.hpp>
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/data/system.hpp>
@@ -18,10 +24,12 @@
 
 namespace bdem {
 
-template <class S>
+template <class S, bool Half = false>
 class VerletList {
  public:
   using scalar = S;
+  /// True when each pair is stored once (see above).
+  static constexpr bool half = Half;
   /// Leaves bonded pairs out of the lists.
   static constexpr bool handles_exclusion = true;
 
@@ -38,8 +46,21 @@ class VerletList {
 
   template <class F>
   void for_each_candidate(Index i, F&& f) const {
+    if constexpr (Half)
+      for (Index k = rev_offset_[i]; k < rev_offset_[i + 1]; ++k) f(first_[rev_[k]]);
     const Index e = offset_[i + 1];
     for (Index k = offset_[i]; k < e; ++k) f(list_[k]);
+  }
+
+  // Half layout only: pairs k in [pair_begin(i), pair_end(i)) are (i, partner(k)) with
+  // partner(k) > i; reverse(i, f) calls f(k) for the pairs (q, i), q < i, in increasing k.
+  [[nodiscard]] Index pair_begin(Index i) const { return offset_[i]; }
+  [[nodiscard]] Index pair_end(Index i) const { return offset_[i + 1]; }
+  [[nodiscard]] Index partner(Index k) const { return list_[k]; }
+  [[nodiscard]] std::size_t pair_count() const { return list_.size(); }
+  template <class F>
+  void for_each_reverse(Index i, F&& f) const {
+    for (Index k = rev_offset_[i]; k < rev_offset_[i + 1]; ++k) f(rev_[k]);
   }
 
   /// Forces a rebuild at the next update (e.g. after particles were added or moved by hand).
@@ -47,8 +68,9 @@ class VerletList {
 
   [[nodiscard]] S skin() const { return skin_; }
   [[nodiscard]] std::size_t rebuilds() const { return rebuilds_; }
+  /// Mean number of partners listed per particle (full-list meaning for both layouts).
   [[nodiscard]] double mean_list_length() const {
-    return offset_.size() > 1 ? static_cast<double>(list_.size()) / static_cast<double>(offset_.size() - 1) : 0.0;
+    return offset_.size() > 1 ? double(Half ? 2 : 1) * static_cast<double>(list_.size()) / static_cast<double>(offset_.size() - 1) : 0.0;
   }
 
  private:
@@ -56,13 +78,16 @@ class VerletList {
   bool needs_rebuild(const Sys& s) const {
     if (!valid_ || s.size() != x0_.size()) return true;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(s.size());
-    S worst = 0;  // max is exact and order independent, so a parallel max is deterministic
-#pragma omp parallel for schedule(static) reduction(max : worst)
+    // max is exact and order independent, so a parallel max is deterministic. The largest
+    // displacement and the largest growth may belong to different particles: adding them is
+    // conservative and spares a square root per particle.
+    S disp2 = 0, grow = 0;
+#pragma omp parallel for schedule(static) reduction(max : disp2, grow)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      const S moved = (s.x[i] - x0_[i]).norm() + (s.radius[i] - r0_[i]);
-      worst = std::max(worst, moved);
+      disp2 = std::max(disp2, (s.x[i] - x0_[i]).squaredNorm());
+      grow = std::max(grow, s.radius[i] - r0_[i]);
     }
-    return !(worst <= S(0.5) * skin_);  // a NaN position also forces a rebuild
+    return !(std::sqrt(disp2) + grow <= S(0.5) * skin_);  // a NaN position also forces a rebuild
   }
 
   template <class Sys, class Excl>
@@ -79,7 +104,7 @@ class VerletList {
       const Vec3<S> xi = s.x[i];
       const S ri = s.radius[i] + skin_;
       grid_.for_each_near(i, [&](Index j) {
-        if (j == i || (s.flags[j] & flag::removed)) return;
+        if (j == i || (Half && j < i) || (s.flags[j] & flag::removed)) return;
         const S cut = ri + s.radius[j];
         if ((xi - s.x[j]).squaredNorm() < cut * cut && !excl.excluded(i, j)) emit(j);
       });
@@ -97,6 +122,20 @@ class VerletList {
       Index k = offset_[static_cast<std::size_t>(i)];
       visit(static_cast<Index>(i), [&](Index j) { list_[k++] = j; });
     }
+    if constexpr (Half) {
+      // owner of each pair, and per particle the pairs where it is the larger index
+      first_.resize(list_.size());
+      rev_offset_.assign(n + 1, 0);
+      for (std::size_t i = 0; i < n; ++i)
+        for (Index k = offset_[i]; k < offset_[i + 1]; ++k) {
+          first_[k] = static_cast<Index>(i);
+          ++rev_offset_[list_[k] + 1];
+        }
+      for (std::size_t i = 0; i < n; ++i) rev_offset_[i + 1] += rev_offset_[i];
+      rev_.resize(list_.size());
+      std::vector<Index> fill(rev_offset_.begin(), rev_offset_.end() - 1);
+      for (Index k = 0; k < Index(list_.size()); ++k) rev_[fill[list_[k]]++] = k;
+    }
     valid_ = true;
     ++rebuilds_;
   }
@@ -108,7 +147,12 @@ class VerletList {
   std::vector<Vec3<S>> x0_;
   std::vector<S> r0_;
   std::vector<Index> offset_{0}, list_;
+  std::vector<Index> first_, rev_offset_{0}, rev_;  // half layout only
   detail::CellGrid<S> grid_;
 };
+
+/// Verlet lists storing each pair once; see VerletList.
+template <class S>
+using HalfVerletList = VerletList<S, true>;
 
 }  // namespace bdem

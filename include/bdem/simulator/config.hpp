@@ -21,7 +21,7 @@ template <class S>
 struct DefaultConfig {
   using scalar = S;
   static constexpr bool rotation = false;     ///< the seed model is translational only
-  using neighbor = VerletList<S>;
+  using neighbor = VerletList<S>;           ///< or HalfVerletList<S> (faster), LinkedCells<S>, BruteForce<S>
   using contact = LinearSpringDashpot<S>;
   using integrator = VelocityVerlet<S>;
   using walls = PlaneWalls<S>;

@@ -312,6 +312,7 @@ class Simulator {
   /// Particles per block of the force loop; also the granularity of the wall-reaction sums, so it
   /// must not depend on the thread count.
   static constexpr std::size_t force_block = 256;
+  static constexpr bool half_pairs = requires { requires neighbor_type::half; };
 
   void force_phase() {
     const std::size_t n = sys_.size();
@@ -330,6 +331,40 @@ class Simulator {
     auto* f = sys_.f.data();
     const contact_type& law = p_.contact;
 
+    // Force on particle i from a touching particle j (zero when apart or bonded).
+    auto pair_force = [&](Index i, Index j, const vec3& xi, const vec3& vi, S ri, S imi) -> vec3 {
+      const vec3 d = xi - x[j];
+      const S rs = ri + r[j];
+      const S r2 = d.squaredNorm();
+      if (r2 >= rs * rs || skip_bonded(i, j)) return vec3::Zero();
+      const S ims = imi + im[j];
+      if (!(ims > S(0))) return vec3::Zero();
+      const S dist = std::sqrt(r2);
+      // one division for the unit normal; coincident centres get a fixed, antisymmetric normal
+      const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, i < j ? S(1) : S(-1));
+      const S rate = -(vi - v[j]).dot(nrm);
+      return law.force(rs - dist, rate, ims) * nrm;
+    };
+
+    if constexpr (half_pairs) {
+      // Pass 1: each listed pair once, into pair_force_ (force on the pair's smaller index).
+      pair_force_.resize(p_.neighbor.pair_count());
+      vec3* pf = pair_force_.data();
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+        const std::size_t lo = static_cast<std::size_t>(b) * force_block;
+        const std::size_t hi = std::min(n, lo + force_block);
+        for (std::size_t i = lo; i < hi; ++i) {
+          const Index ii = static_cast<Index>(i);
+          const vec3 xi = x[i], vi = v[i];
+          const S ri = r[i], imi = im[i];
+          const Index e = p_.neighbor.pair_end(ii);
+          for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k)
+            pf[k] = pair_force(ii, p_.neighbor.partner(k), xi, vi, ri, imi);
+        }
+      }
+    }
+
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
       const std::size_t lo = static_cast<std::size_t>(b) * force_block;
@@ -345,18 +380,16 @@ class Simulator {
         if constexpr (has_body_force) {
           if (imi > S(0)) fi = sys_.mass[i] * g;
         }
-        p_.neighbor.for_each_candidate(static_cast<Index>(i), [&](Index j) {
-          const vec3 d = xi - x[j];
-          const S rs = ri + r[j];
-          const S r2 = d.squaredNorm();
-          if (r2 >= rs * rs || skip_bonded(Index(i), j)) return;
-          const S ims = imi + im[j];
-          if (!(ims > S(0))) return;
-          const S dist = std::sqrt(r2);
-          const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, Index(i) < j ? S(1) : S(-1));
-          const S rate = -(vi - v[j]).dot(nrm);
-          fi += law.force(rs - dist, rate, ims) * nrm;
-        });
+        if constexpr (half_pairs) {
+          // Pass 2: gather, pairs where i is the larger index first, then its own pairs.
+          const vec3* pf = pair_force_.data();
+          p_.neighbor.for_each_reverse(Index(i), [&](Index k) { fi -= pf[k]; });
+          const Index e = p_.neighbor.pair_end(Index(i));
+          for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
+        } else {
+          p_.neighbor.for_each_candidate(static_cast<Index>(i),
+                                         [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
+        }
         if constexpr (has_bonds) {
           p_.bonds.for_each_bond_of(Index(i), [&](Index bnd, Index side) {
             if (side) fi -= bond_force_[bnd];
@@ -367,6 +400,7 @@ class Simulator {
           if (imi > S(0)) {
             vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
             for (std::size_t w = 0; w < nw; ++w) {
+              if (!p_.walls.touches(w, xi, ri)) continue;
               const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
               fi += fw;
               part[w] -= fw;
@@ -472,6 +506,7 @@ class Simulator {
   system_type sys_;
   Parts p_;
   std::vector<vec3> bond_force_;
+  std::vector<vec3> pair_force_;  // half pair lists only
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
   std::vector<BreakEvent> break_log_;

@@ -92,6 +92,12 @@ class PlaneWalls {
     for (auto& w : walls_) w.point += w.velocity * dt;
   }
 
+  /// True when a particle at x (m) with radius r (m) overlaps wall w.
+  [[nodiscard]] bool touches(std::size_t w, const Vec3<S>& x, S r) const {
+    const wall_type& p = walls_[w];
+    return r - p.normal.dot(x - p.point) > S(0);
+  }
+
   /// Force of wall w on a particle at x with radius r, velocity v and inverse mass im (N);
   /// zero when not touching.
   [[nodiscard]] Vec3<S> force_on(std::size_t w, const Vec3<S>& x, S r, const Vec3<S>& v, S im) const {

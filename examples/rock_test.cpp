@@ -1,0 +1,341 @@
+// rock_test: laboratory tests on the seed's bonded granular solid (seed section 2.3):
+// unconfined compression, Brazilian disc, triaxial compression, and the Mohr-Coulomb friction
+// angles from an unconfined and two confined tests on the same specimen.
+//
+//   build/examples/rock_test --test uniaxial --out out/ucs --threads 1
+//   build/examples/rock_test --test brazilian --out out/bts
+//   build/examples/rock_test --test triaxial --confinement 10e6 --out out/tri10
+//   build/examples/rock_test --test friction --out out/friction
+//
+// Writes OUT/summary.json (one flat object, SI units), OUT/stress_strain.csv (friction: also
+// OUT/stress_strain_triaxial_1mpa.csv and OUT/stress_strain_triaxial_10mpa.csv) and, with
+// --vtk-every N, OUT/vtk/rock_test.pvd (particles with their broken-bond counts).
+// See include/bdem/scenes/rock_test.hpp for the definitions of every reported quantity.
+#include <bdem/app/cli.hpp>
+#include <bdem/bdem.hpp>
+#include <bdem/io/csv.hpp>
+#include <bdem/io/json.hpp>
+#include <bdem/io/system_vtk.hpp>
+#include <bdem/scenes/rock_test.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+namespace {
+
+using bdem::scenes::RockParams;
+using bdem::scenes::RockResult;
+using bdem::scenes::RockTestKind;
+
+struct Output {
+  std::filesystem::path dir;
+  long long vtk_every = 0;
+  bool quiet = false;
+};
+
+/// Runs one test, writing its CSV (and VTK series) under out.dir.
+RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::Specimen<double>& sp, const Output& out,
+                   const std::string& csv_name, const std::string& vtk_name) {
+  bdem::io::CsvWriter csv(out.dir / csv_name, {"time_s", "strain", "stress_pa", "broken_bonds", "compressive_breaks",
+                                               "kinetic_energy_j", "stress_top_pa", "stress_bottom_pa", "lateral_stress_pa"});
+  std::optional<bdem::io::VtkSeries> vtk;
+  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
+  std::vector<double> cluster(sp.cluster.begin(), sp.cluster.end());
+  long long step = 0;
+  bdem::scenes::RockCallbacks cb;
+  cb.on_sample = [&](const bdem::scenes::RockSample& s) {
+    csv.row(s.time, s.strain, s.stress, double(s.broken), double(s.compressive), s.kinetic_energy, s.stress_top,
+            s.stress_bottom, s.lateral_stress);
+  };
+  if (vtk)
+    cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
+      if (step++ % out.vtk_every != 0) return;
+      auto d = bdem::io::snapshot(sim.system());
+      const auto& B = sim.bonds();
+      std::vector<double> nb(sim.system().size());
+      for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
+      d.add_scalar("broken_bonds", nb);
+      d.add_scalar("cluster", cluster);
+      vtk->write(sim.time(), d);
+    };
+  if (!out.quiet)
+    std::cerr << "rock_test: " << bdem::scenes::to_string(kind)
+              << (kind == RockTestKind::triaxial ? " at " + std::to_string(p.confinement / 1e6) + " MPa" : std::string())
+              << ", " << sp.system.size() << " particles, " << sp.bonds.size() << " bonds\n";
+  RockResult r = bdem::scenes::run_rock_test(p, kind, sp, cb);
+  csv.close();
+  if (!out.quiet)
+    std::fprintf(stderr, "  relaxation: %zu breaks (%zu compressive); bond stress percentiles 1/50/99 %%: %.4g / %.4g / %.4g MPa\n",
+                 r.broken_before_loading, r.compressive_before_loading, r.bond_stress_p01 / 1e6, r.bond_stress_p50 / 1e6,
+                 r.bond_stress_p99 / 1e6);
+  if (!out.quiet)
+    std::fprintf(stderr, "  peak %.4g MPa at strain %.4g, E %.4g GPa, sigma0 %.4g MPa, %zu breaks (%.0f %% compressive), %s, "
+                         "%zu + %zu steps, %.1f s\n",
+                 r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.initial_stress / 1e6, r.broken_bonds,
+                 100 * r.compressive_failure_fraction, r.stopped_by.c_str(), r.relax_steps, r.loading_steps, r.wall_seconds);
+  return r;
+}
+
+void put_common(bdem::io::JsonSummary& js, const RockResult& r, const std::string& prefix) {
+  js.set(prefix + "strain_at_peak", r.strain_at_peak);
+  js.set(prefix + "initial_stress_pa", r.initial_stress);
+  js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_bonds));
+  js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_breaks));
+  js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
+  js.set(prefix + "broken_bonds_at_peak", static_cast<long long>(r.broken_at_peak));
+  js.set(prefix + "broken_bonds_before_loading", static_cast<long long>(r.broken_before_loading));
+  js.set(prefix + "compressive_breaks_before_loading", static_cast<long long>(r.compressive_before_loading));
+  js.set(prefix + "bond_prestress_p01_pa", r.bond_stress_p01);
+  js.set(prefix + "bond_prestress_p50_pa", r.bond_stress_p50);
+  js.set(prefix + "bond_prestress_p99_pa", r.bond_stress_p99);
+  js.set(prefix + "failed", r.failed);
+  js.set(prefix + "class_ii", r.class_ii);
+  js.set(prefix + "drop_strain", r.drop_strain);
+  js.set(prefix + "residual_stress_pa", r.residual_stress);
+  js.set(prefix + "post_drop_min_stress_pa", r.post_drop_min_stress);
+  js.set(prefix + "final_strain", r.final_strain);
+  js.set(prefix + "kinetic_to_elastic_at_peak", r.kinetic_to_elastic_at_peak);
+  js.set(prefix + "inertial_number_at_peak", r.inertial_number_at_peak);
+  js.set(prefix + "platen_velocity_m_per_s", r.platen_velocity);
+  js.set(prefix + "height0_m", r.height0);
+  js.set(prefix + "area0_m2", r.area0);
+  js.set(prefix + "loading_steps", static_cast<long long>(r.loading_steps));
+  js.set(prefix + "relax_steps", static_cast<long long>(r.relax_steps));
+  js.set(prefix + "stopped_by", r.stopped_by);
+  js.set(prefix + "wall_seconds", r.wall_seconds);
+}
+
+int run(int argc, char** argv) {
+  RockParams p;
+  bdem::app::CommonOptions common;
+  common.out = "out/rock_test";
+  std::string test = "uniaxial", shape = "prism";
+
+  bdem::app::Cli cli("rock_test",
+                     "Laboratory tests on the bonded granular solid of Ergenzinger et al. (2012): unconfined (uniaxial) and "
+                     "triaxial compression of a prism or cylinder between platens, Brazilian disc test, and Mohr-Coulomb "
+                     "friction angles (uniaxial + triaxial at 1 and 10 MPa on the same specimen). All values in SI units.");
+  bdem::app::add_common_options(cli, common);
+  const double inf = std::numeric_limits<double>::infinity();
+  cli.choice("--test", test, {"uniaxial", "brazilian", "triaxial", "friction"}, "which test");
+  cli.choice("--shape", shape, {"prism", "cylinder"}, "uniaxial specimen shape (triaxial and friction need a prism)");
+  cli.option("--width", p.width, "m", "prism side or cylinder diameter", std::pair{1e-6, 10.0});
+  cli.option("--aspect", p.aspect, "", "specimen height / width", std::pair{0.1, 20.0});
+  cli.option("--disc-diameter", p.disc_diameter, "m", "Brazilian disc diameter D", std::pair{1e-6, 10.0});
+  cli.option("--disc-thickness", p.disc_thickness, "m", "Brazilian disc thickness t", std::pair{1e-6, 10.0});
+  cli.option("--radius-min", p.radius_min, "m", "smallest particle radius aimed at", std::pair{1e-9, 1.0});
+  cli.option("--radius-max", p.radius_max, "m", "largest particle radius aimed at", std::pair{1e-9, 1.0});
+  cli.option("--particles", p.particles, "", "particles in the packing box, 0 = from the radii (radii are scaled to fit otherwise)",
+             std::pair<std::size_t, std::size_t>{0, 100000000});
+  cli.option("--density", p.density, "kg/m^3", "particle density", std::pair{1e-3, 1e6});
+  cli.option("--c-hat", p.c_hat, "", "desired coordination number of the radius expansion (seed Eq. 1)", std::pair{0.1, 100.0});
+  cli.option("--count-wall-contacts", p.count_wall_contacts, "count wall contacts in c_n of the radius expansion");
+  cli.option("--growth-rate", p.growth_rate, "1/s", "maximal normalized growth rate of the radius expansion", std::pair{1e-6, 1e9});
+  cli.option("--expansion-overlap", p.expansion_overlap, "", "mean overlap / radius that ends the radius expansion",
+             std::pair{1e-9, 0.5});
+  cli.option("--packing-overlap", p.packing_overlap, "", "mean overlap / radius after deflation (sets the prestress)",
+             std::pair{1e-9, 0.5});
+  cli.option("--deflation-rounds", p.deflation_rounds, "", "at most this many deflation rounds, 0 = no deflation",
+             std::pair{0, 1000});
+  cli.option("--packing-relax-steps", p.packing_relax_steps, "steps", "damped steps after the expansion and per deflation round",
+             std::pair<std::size_t, std::size_t>{0, 100000000});
+  cli.option("--bond-modulus", p.bond_modulus, "Pa", "bond modulus E_b: k = E_b pi r_b^2 / (r_i + r_j)", std::pair{1.0, 1e15});
+  cli.option("--tensile-strength", p.tensile_strength, "Pa", "bond tensile strength (stress over pi r_b^2)", std::pair{1e-3, 1e13});
+  cli.option("--compressive-strength", p.compressive_strength, "Pa", "bond compressive strength (stress over pi r_b^2)",
+             std::pair{1e-3, 1e13});
+  cli.option("--alpha", p.alpha, "", "progressive failure weight alpha (seed Eq. 3)", std::pair{0.0, 1e3});
+  cli.option("--b", p.b, "", "progressive failure maximal exponent b (seed Eq. 3)", std::pair{0.0, 1e3});
+  cli.option("--cluster-fraction", p.cluster_fraction, "", "share of particles in unbreakable clusters", std::pair{0.0, 1.0});
+  cli.option("--cluster-stiffness-factor", p.cluster_stiffness_factor, "", "intracluster / ordinary bond stiffness",
+             std::pair{1.0, 1e3});
+  cli.option("--max-cluster-size", p.max_cluster_size, "", "particles per cluster, 0 = seed + all its bonded neighbours",
+             std::pair{0, 1000000});
+  cli.option("--damping-ratio", p.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
+  cli.option("--contact-stiffness", p.contact_stiffness, "N/m",
+             "stiffness of unbonded (broken) pairs, 0 = mean breakable bond stiffness", std::pair{0.0, 1e15});
+  cli.option("--platen-stiffness", p.platen_stiffness, "N/m", "platen contact stiffness, 0 = factor x mean bond stiffness",
+             std::pair{0.0, 1e15});
+  cli.option("--platen-stiffness-factor", p.platen_stiffness_factor, "", "platen / mean bond stiffness when --platen-stiffness is 0",
+             std::pair{1e-6, 1e6});
+  cli.option("--strain-rate", p.strain_rate, "1/s", "axial strain rate (platen velocity = rate x height)", std::pair{1e-9, 1e4});
+  cli.option("--confinement", p.confinement, "Pa", "lateral confining stress of --test triaxial", std::pair{0.0, 1e10});
+  cli.option("--preload", p.preload, "Pa", "uniaxial/Brazilian: top platen servo target while relaxing, < 0 = platen fixed",
+             std::pair{-1.0, 1e10});
+  cli.option("--dt-fraction", p.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
+  cli.option("--max-contacts", p.max_contacts, "", "unbonded contacts per particle assumed by the time-step bound",
+             std::pair{1, 1000});
+  cli.option("--relax-steps", p.relax_steps, "steps", "damped steps before loading", std::pair<std::size_t, std::size_t>{0, 100000000});
+  cli.option("--relax-damping-rate", p.relax_damping_rate, "1/s", "absolute damping while relaxing, 0 = pi sqrt(E_b/rho) / H",
+             std::pair{0.0, 1e12});
+  cli.option("--servo-gain", p.servo_gain, "", "relaxation factor of the lateral stress servo", std::pair{1e-9, 1.0});
+  cli.option("--servo-max-velocity", p.servo_max_velocity, "m/s", "speed limit of servo-controlled planes", std::pair{1e-12, 1e3});
+  cli.option("--drop-fraction", p.drop_fraction, "", "failed once the stress falls below this x peak", std::pair{1e-6, 0.999999});
+  cli.option("--class-ii-strain-ratio", p.class_ii_strain_ratio, "", "class II if the drop happens within this x strain at peak",
+             std::pair{1e-9, 100.0});
+  cli.option("--post-failure-strain-ratio", p.post_failure_strain_ratio, "", "strain loaded after the drop, x strain at peak",
+             std::pair{0.0, 100.0});
+  cli.option("--max-post-peak-ratio", p.max_post_peak_ratio, "", "stop at strain > strain at peak x (1 + this) without a drop",
+             std::pair{1e-9, 1000.0});
+  cli.option("--max-strain", p.max_strain, "", "hard strain limit", std::pair{1e-9, 0.9});
+  cli.option("--max-steps", p.max_steps, "steps", "hard limit of loading steps", std::pair<std::size_t, std::size_t>{1, 1000000000000});
+  cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
+             std::pair<std::size_t, std::size_t>{1, 1000000000});
+  (void)inf;
+  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+  p.shape = shape == "cylinder" ? bdem::scenes::SpecimenShape::cylinder : bdem::scenes::SpecimenShape::prism;
+  if ((test == "triaxial" || test == "friction") && shape != "prism")
+    throw bdem::app::CliError("--test " + test + " needs --shape prism (the confining planes are flat)");
+  if (test == "triaxial" && !(p.confinement > 0)) throw bdem::app::CliError("--test triaxial needs --confinement > 0 (Pa)");
+  if (test != "triaxial" && cli.was_set("--confinement"))
+    throw bdem::app::CliError("--confinement applies to --test triaxial only (friction uses 1 and 10 MPa)");
+  p.validate();
+
+  Output out{common.out, common.vtk_every, common.quiet};
+  bdem::io::ensure_output_directory(out.dir);
+  bdem::set_threads(common.threads);
+  std::mt19937_64 rng(common.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+
+  const RockTestKind kind = test == "brazilian" ? RockTestKind::brazilian
+                            : test == "triaxial" ? RockTestKind::triaxial
+                                                 : RockTestKind::uniaxial;
+  auto sp = bdem::scenes::make_specimen<double>(p, kind, rng);
+  if (!common.quiet)
+    std::fprintf(stderr, "rock_test: packing of %zu particles (%s after %zu steps, %.1f s), specimen %zu particles, %zu bonds, "
+                         "bond coordination %.3f (packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
+                 sp.packing_particles, bdem::to_string(sp.packing_stop), sp.packing_steps, sp.packing_wall_seconds,
+                 sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.packing.interior_mean_coordination,
+                 sp.packing.mean_overlap, sp.deflation_rounds, sp.clusters, sp.mean_radius);
+
+  bdem::io::JsonSummary js;
+  js.set("scene", "rock_test");
+  js.set("test", test);
+  js.set("version", bdem::version_string);
+  js.set("particles", static_cast<long long>(sp.system.size()));
+  js.set("bonds", static_cast<long long>(sp.bonds.size()));
+
+  long long steps = 0;
+  double dt = 0, dtc = 0;
+  if (test == "friction") {
+    RockParams pu = p;
+    pu.confinement = 0;
+    const RockResult u = run_one(pu, RockTestKind::uniaxial, sp, out, "stress_strain.csv", "rock_test_uniaxial");
+    RockParams p1 = p, p10 = p;
+    p1.confinement = 1e6;
+    p10.confinement = 10e6;
+    const RockResult t1 = run_one(p1, RockTestKind::triaxial, sp, out, "stress_strain_triaxial_1mpa.csv", "rock_test_triaxial_1mpa");
+    const RockResult t10 = run_one(p10, RockTestKind::triaxial, sp, out, "stress_strain_triaxial_10mpa.csv", "rock_test_triaxial_10mpa");
+    steps = static_cast<long long>(u.relax_steps + u.loading_steps + t1.relax_steps + t1.loading_steps + t10.relax_steps + t10.loading_steps);
+    dt = u.time_step;
+    dtc = u.critical_time_step;
+    const double c0 = u.peak_stress;
+    const double phi1 = bdem::scenes::friction_angle_deg((t1.peak_stress - c0) / 1e6);
+    const double phi10 = bdem::scenes::friction_angle_deg((t10.peak_stress - c0) / 10e6);
+    const double phit = bdem::scenes::friction_angle_deg((t10.peak_stress - t1.peak_stress) / 9e6);
+    js.set("ucs_pa", c0);
+    js.set("youngs_modulus_pa", u.youngs_modulus);
+    js.set("peak_axial_stress_pa_1mpa", t1.peak_stress);
+    js.set("peak_axial_stress_pa_10mpa", t10.peak_stress);
+    // a non-positive envelope slope has no friction angle: reported as -90 with a flag
+    js.set("friction_angle_deg_1mpa", std::isfinite(phi1) ? phi1 : -90.0);
+    js.set("friction_angle_deg_10mpa", std::isfinite(phi10) ? phi10 : -90.0);
+    js.set("friction_angle_deg_tangent", std::isfinite(phit) ? phit : -90.0);
+    js.set("friction_angles_defined", std::isfinite(phi1) && std::isfinite(phi10) && std::isfinite(phit));
+    put_common(js, u, "uniaxial_");
+    put_common(js, t1, "triaxial_1mpa_");
+    put_common(js, t10, "triaxial_10mpa_");
+    js.set("triaxial_1mpa_lateral_stress_error", t1.lateral_stress_error);
+    js.set("triaxial_10mpa_lateral_stress_error", t10.lateral_stress_error);
+    if (!common.quiet)
+      std::printf("UCS %.4g MPa; sigma1(1 MPa) %.4g MPa, sigma1(10 MPa) %.4g MPa; friction angles %.3g deg (1 MPa), %.3g deg (10 MPa), "
+                  "%.3g deg (tangent)\n",
+                  c0 / 1e6, t1.peak_stress / 1e6, t10.peak_stress / 1e6, phi1, phi10, phit);
+  } else {
+    const RockResult r = run_one(p, kind, sp, out, "stress_strain.csv", "rock_test");
+    steps = static_cast<long long>(r.relax_steps + r.loading_steps);
+    dt = r.time_step;
+    dtc = r.critical_time_step;
+    if (kind == RockTestKind::uniaxial) {
+      js.set("ucs_pa", r.peak_stress);
+      js.set("youngs_modulus_pa", r.youngs_modulus);
+      js.set("tangent_modulus_pa", r.tangent_modulus);
+    } else if (kind == RockTestKind::triaxial) {
+      js.set("peak_axial_stress_pa", r.peak_stress);
+      js.set("confinement_pa", r.confinement);
+      js.set("youngs_modulus_pa", r.youngs_modulus);
+      js.set("lateral_stress_error", r.lateral_stress_error);
+    } else {
+      js.set("tensile_strength_pa", r.peak_stress);
+      js.set("peak_force_n", r.peak_force);
+      js.set("disc_diameter_m", sp.width);
+      js.set("disc_thickness_m", sp.thickness);
+    }
+    put_common(js, r, "");
+    if (!common.quiet) {
+      if (kind == RockTestKind::brazilian)
+        std::printf("Brazilian tensile strength %.4g MPa (peak force %.4g N)\n", r.peak_stress / 1e6, r.peak_force);
+      else
+        std::printf("%s peak %.4g MPa at strain %.4g, E %.4g GPa, class II %s, residual %.4g MPa, %.0f %% compressive breaks\n",
+                    test.c_str(), r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.class_ii ? "yes" : "no",
+                    r.residual_stress / 1e6, 100 * r.compressive_failure_fraction);
+    }
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  js.set("steps", steps);
+  js.set("time_step_s", dt);
+  js.set("critical_time_step_s", dtc);
+  js.set("wall_seconds", wall_s);
+  js.set("threads", bdem::max_threads());
+  js.set("seed", static_cast<long long>(common.seed));
+  // specimen and packing
+  js.set("shape", bdem::scenes::to_string(sp.shape));
+  js.set("specimen_width_m", sp.width);
+  js.set("specimen_height_m", sp.height);
+  js.set("specimen_area_m2", sp.area);
+  js.set("mean_radius_m", sp.mean_radius);
+  js.set("bond_coordination", sp.bond_coordination);
+  js.set("mean_bond_overlap", sp.mean_bond_overlap);
+  js.set("mean_bond_stiffness_n_per_m", sp.mean_bond_stiffness);
+  js.set("clusters", static_cast<long long>(sp.clusters));
+  js.set("packing_particles", static_cast<long long>(sp.packing_particles));
+  js.set("packing_stopped_by", bdem::to_string(sp.packing_stop));
+  js.set("packing_steps", static_cast<long long>(sp.packing_steps));
+  js.set("packing_solid_fraction", sp.packing.solid_fraction);
+  js.set("packing_interior_solid_fraction", sp.packing.interior_solid_fraction);
+  js.set("packing_mean_coordination", sp.packing.mean_coordination);
+  js.set("packing_interior_mean_coordination", sp.packing.interior_mean_coordination);
+  js.set("packing_mean_overlap", sp.packing.mean_overlap);
+  js.set("packing_rattler_fraction", sp.packing.rattler_fraction);
+  js.set("deflation_rounds", static_cast<long long>(sp.deflation_rounds));
+  js.set("packing_wall_seconds", sp.packing_wall_seconds);
+  // parameters
+  js.set("param_bond_modulus_pa", p.bond_modulus);
+  js.set("param_tensile_strength_pa", p.tensile_strength);
+  js.set("param_compressive_strength_pa", p.compressive_strength);
+  js.set("param_alpha", p.alpha);
+  js.set("param_b", p.b);
+  js.set("param_cluster_fraction", p.cluster_fraction);
+  js.set("param_cluster_stiffness_factor", p.cluster_stiffness_factor);
+  js.set("param_damping_ratio", p.damping_ratio);
+  js.set("param_density_kg_per_m3", p.density);
+  js.set("param_radius_min_m", p.radius_min);
+  js.set("param_radius_max_m", p.radius_max);
+  js.set("param_packing_overlap", p.packing_overlap);
+  js.set("param_c_hat", p.c_hat);
+  js.set("param_strain_rate_per_s", p.strain_rate);
+  js.set("param_dt_fraction", p.dt_fraction);
+  js.set("contact_stiffness_n_per_m", p.contact_stiffness > 0 ? p.contact_stiffness : sp.mean_bond_stiffness);
+  js.set("platen_stiffness_n_per_m", p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * sp.mean_bond_stiffness);
+  js.write(out.dir / "summary.json");
+  if (!common.quiet) std::printf("output: %s/summary.json\n", out.dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return bdem::app::run_main("rock_test", [&] { return run(argc, argv); });
+}

@@ -1,0 +1,843 @@
+#pragma once
+// Scene: laboratory tests on the seed's bonded granular solid ("granite"): unconfined (uniaxial)
+// compression, Brazilian (diametral) compression of a disc, and triaxial compression with a
+// lateral confining pressure. Seed section 2.3; calibration targets in model.md §8.1.
+//
+// Specimen (make_specimen):
+//   1. A dense packing by radius expansion (seed Eq. 1, generate/radius_expansion.hpp) in a box
+//      of frictionless planes: W x W x H for a prism, D x D x H for a cylinder, D x t x D for a
+//      disc (cylinder axis along y).
+//   2. Carving: the prism is the box itself (its faces are the box walls); the cylinder keeps
+//      the particles whose centres lie within D/2 of the box axis (z); the disc those within
+//      D/2 of the axis y = const through the box centre.
+//   3. Bonding (generate/bonding.hpp): every overlapping pair gets a central bond,
+//      k = E_b pi r_b^2 / (r_i + r_j), strengths sigma pi r_b^2; unbreakable clusters with
+//      cluster_stiffness_factor (the seed: 5) times stiffer bonds. The bonds' reference length is
+//      the touching distance, so the packing's overlaps become internal prestress (the seed:
+//      sigma(eps = 0) != 0).
+//
+// Test (run_rock_test):
+//   * Platens are PlaneWalls planes normal to z: "bottom" fixed, "top" moving down at
+//     v = strain_rate x H0 once loading starts. Faces of the specimen that were box walls
+//     (prism: x and y faces; disc: its two flat faces) keep planes named xmin ... ymax.
+//   * Relaxation (relax_steps, absolute damping eta on, platens fixed): the face planes are
+//     servo-controlled to the target lateral stress (0 for uniaxial and Brazilian: they back
+//     off until they carry nothing, and are then moved far away; the confining pressure for the
+//     triaxial test, where the top platen is servo-controlled to the same pressure during this
+//     phase so the specimen starts from an isotropic state).
+//   * Loading: damping off (eta = 0), top platen at constant velocity, lateral servo on in
+//     triaxial tests. Stress = mean of the two platen forces / A0 (A0: initial cross-section;
+//     Brazilian: the reported stress is 2F / (pi D t)); strain = platen approach / H0 (H0: the
+//     platen distance when loading starts; Brazilian: / D).
+//   * Stop: after the stress first falls below drop_fraction x peak, loading continues for
+//     post_failure_strain_ratio x strain_at_peak more strain (to see the residual recovery);
+//     also when the strain exceeds the peak strain by max_post_peak_ratio x strain_at_peak and
+//     min_post_peak_strain (a post-peak plateau, e.g. confined tests), at max_strain, or after
+//     max_steps loading steps.
+//
+// Lateral confinement (ConfiningServo): each lateral plane w is moved along its normal with
+//   v_w = -g_w (sigma_w - sigma_target) n_w,   g_w = servo_gain A_w / (N_w k_w dt),
+// capped at servo_max_velocity. sigma_w = (wall normal force) / A_w with A_w the current face
+// area (platen distance x width between the opposite pair of planes), N_w the number of
+// particles touching the plane (at least 1) and k_w its contact stiffness: with servo_gain = 1
+// the plane would cancel the stress error in one step if only its own contact springs resisted,
+// so servo_gain << 1 gives a smooth, under-relaxed approach (default 0.05). The planes are rigid
+// and flat (not a membrane): they keep the faces plane.
+//
+// Measured results (RockResult): peak stress and strain at peak; initial stress (at strain 0);
+// secant Young's modulus at 50 % of the peak, (sigma_50 - sigma_0) / eps_50, and a tangent
+// modulus (least-squares slope of the pre-peak samples between 40 % and 60 % of the peak);
+// residual stress = the largest stress reached after the stress first fell below
+// drop_fraction x peak (the seed's "recovery of stress up to about 50 MPa"), and the minimum
+// after that drop; class II = the stress fell below drop_fraction x peak within
+// class_ii_strain_ratio x strain_at_peak of additional strain (a drop steeper than about
+// (1 - drop_fraction) / class_ii_strain_ratio times the secant slope to the peak); bond breaks
+// (all, compressive) during loading; quasi-static indicators at the peak: kinetic / elastic
+// energy (elastic = bonds + contacts + walls), and the inertial number
+// I = strain_rate x mean diameter x sqrt(density / peak stress).
+//
+// Contacts of unbonded (broken or never bonded) pairs use the global linear spring-dashpot law
+// with ONE stiffness: the engine's contact law has no per-pair stiffness, so the default is the
+// mean stiffness of the breakable bonds of the specimen (contact_stiffness = 0), with the bond
+// damping ratio.
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/contact/restitution.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
+#include <bdem/data/system.hpp>
+#include <bdem/failure/failure_models.hpp>
+#include <bdem/force/body_force.hpp>
+#include <bdem/generate/bonding.hpp>
+#include <bdem/generate/radius_expansion.hpp>
+#include <bdem/integrator/velocity_verlet.hpp>
+#include <bdem/neighbor/verlet_list.hpp>
+#include <bdem/simulator/config.hpp>
+#include <bdem/simulator/simulator.hpp>
+#include <bdem/wall/plane_walls.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace bdem::scenes {
+
+/// The Simulator configuration of the rock tests: Verlet lists, linear spring-dashpot contacts,
+/// plane platens, bonds with the seed's progressive failure, no gravity, velocity Verlet with
+/// absolute damping (used only while the specimen relaxes; zero during loading).
+template <class S = double>
+struct RockConfig : DefaultConfig<S> {
+  using bonds = BondStore<S>;
+  using failure = ProgressiveFailure<S>;
+  using body_force = NoBodyForce<S>;
+  using integrator = AbsoluteDamping<VelocityVerlet<S>>;
+};
+
+enum class RockTestKind { uniaxial, brazilian, triaxial };
+enum class SpecimenShape { prism, cylinder, disc };
+
+inline const char* to_string(RockTestKind k) {
+  switch (k) {
+    case RockTestKind::uniaxial: return "uniaxial";
+    case RockTestKind::brazilian: return "brazilian";
+    case RockTestKind::triaxial: return "triaxial";
+  }
+  return "?";
+}
+inline const char* to_string(SpecimenShape s) {
+  switch (s) {
+    case SpecimenShape::prism: return "prism";
+    case SpecimenShape::cylinder: return "cylinder";
+    case SpecimenShape::disc: return "disc";
+  }
+  return "?";
+}
+
+/// All parameters of a rock test, SI units.
+struct RockParams {
+  // ---- specimen geometry ----
+  SpecimenShape shape = SpecimenShape::prism;  ///< uniaxial/triaxial specimen (the Brazilian test always uses a disc)
+  double width = 0.020;          ///< prism side or cylinder diameter, m
+  double aspect = 2.0;           ///< height / width of the prism or cylinder
+  double disc_diameter = 0.030;  ///< Brazilian disc diameter D, m
+  double disc_thickness = 0.015; ///< Brazilian disc thickness t, m
+
+  // ---- particles ----
+  double radius_min = 0.75e-3;   ///< smallest radius aimed at, m (radii uniform in [min, max] at the start of
+                                 ///< the expansion, scaled to reach these sizes; the final sizes are reported)
+  double radius_max = 1.25e-3;   ///< largest radius aimed at, m
+  std::size_t particles = 0;     ///< particles in the packing box; 0 = from the radii and solid_fraction_guess,
+                                 ///< otherwise the radii are scaled (keeping their ratio) to fit this number
+  double density = 2650;         ///< kg/m^3
+
+  // ---- packing (radius expansion, seed Eq. 1) ----
+  double c_hat = 10;             ///< desired coordination number
+  bool count_wall_contacts = true;  ///< whether wall contacts count in c_n of Eq. 1 (so that particles at the box
+                                 ///< walls stop growing too)
+  double growth_rate = 2000;     ///< maximal normalized growth rate Rdot, 1/s
+  double expansion_overlap = 0.01;  ///< the expansion stops at this mean overlap / min radius (a jammed packing)
+  double packing_overlap = 0.001;///< the jammed packing is then deflated (all radii scaled down alike, damped
+                                 ///< relaxation) to this mean overlap / min radius: it sets the prestress
+  double solid_fraction_guess = 0.60;  ///< sum of sphere volumes / box volume assumed to size the particles
+  double packing_damping_rate = 2e5;   ///< absolute damping during the expansion and deflation, 1/s
+  std::size_t packing_relax_steps = 2000;  ///< damped steps per deflation round
+  int deflation_rounds = 8;            ///< at most this many deflation rounds (stops within 10 % of packing_overlap)
+
+  // ---- bonds ----
+  double bond_modulus = 100e9;          ///< E_b, Pa: k = E_b pi r_b^2 / (r_i + r_j)
+  double tensile_strength = 40e6;       ///< bond tensile strength as a stress over pi r_b^2, Pa
+  double compressive_strength = 400e6;  ///< bond compressive strength as a stress over pi r_b^2, Pa
+  double alpha = 1.0;                   ///< progressive failure weight alpha (seed Eq. 3)
+  double b = 3.0;                       ///< progressive failure maximal exponent b (seed Eq. 3)
+  double cluster_fraction = 0.5;        ///< share of particles in unbreakable clusters
+  double cluster_stiffness_factor = 5.0;///< intracluster / ordinary bond stiffness (the seed: 5)
+  int max_cluster_size = 0;             ///< particles per cluster incl. its seed, 0 = seed + all its bonded neighbours
+  double damping_ratio = 0.2;           ///< damping ratio of bonds, contacts and platens
+
+  // ---- contacts and platens ----
+  double contact_stiffness = 0;         ///< unbonded pairs, N/m; 0 = mean breakable bond stiffness
+  double platen_stiffness = 0;          ///< platen (and lateral plane) contacts, N/m; 0 = platen_stiffness_factor x
+                                        ///< mean breakable bond stiffness
+  double platen_stiffness_factor = 2.0; ///< the seed's oedometer: 2
+
+  // ---- loading ----
+  double strain_rate = 10;              ///< axial strain rate, 1/s (platen velocity = strain_rate x H0)
+  double confinement = 0;               ///< lateral confining stress of the triaxial test, Pa
+  double preload = -1;                  ///< uniaxial/Brazilian: the top platen is servo-controlled to this stress (Pa)
+                                        ///< while the specimen relaxes; < 0 = keep it fixed at the packing box (the
+                                        ///< seed's sigma(eps = 0) != 0 then comes from the packing's prestress)
+  double dt_fraction = 0.5;             ///< time step / critical time step
+  int max_contacts = 6;                 ///< unbonded contacts per particle assumed by the time-step bound
+                                        ///< (on top of its bonds, which are counted exactly)
+  std::size_t relax_steps = 3000;       ///< damped steps before loading (face planes back off / confine)
+  double relax_damping_rate = 0;        ///< absolute damping while relaxing, 1/s; 0 = pi c / H with c = sqrt(E_b / rho)
+  double servo_gain = 0.05;             ///< lateral servo relaxation factor (see the header comment)
+  double servo_max_velocity = 1.0;      ///< speed limit of servo-controlled planes, m/s
+
+  // ---- failure detection and stop ----
+  double drop_fraction = 0.3;           ///< "failed" once the stress falls below this x peak
+  double class_ii_strain_ratio = 0.1;   ///< class II if that drop happens within this x strain_at_peak
+  double post_failure_strain_ratio = 0.5;  ///< strain (x strain_at_peak) loaded after the drop
+  double max_post_peak_ratio = 1.5;     ///< stop when strain > strain_at_peak x (1 + this) ...
+  double min_post_peak_strain = 5e-4;   ///< ... and strain > strain_at_peak + this
+  double min_peak_strain = 2e-4;        ///< a peak counts (for the drop and the stop) only beyond this strain
+  double max_strain = 0.05;             ///< hard strain limit
+  std::size_t max_steps = 20'000'000;   ///< hard limit of loading steps
+  std::size_t sample_every = 20;        ///< steps between samples of the stress-strain curve
+
+  [[nodiscard]] double mean_radius() const { return 0.5 * (radius_min + radius_max); }
+
+  void validate() const {
+    require_positive("width", width, "m");
+    require_range("aspect", aspect, 0.1, 20.0);
+    require_positive("disc_diameter", disc_diameter, "m");
+    require_positive("disc_thickness", disc_thickness, "m");
+    require_positive("radius_min", radius_min, "m");
+    require_positive("radius_max", radius_max, "m");
+    if (radius_max < radius_min) throw_invalid("radius_max", radius_max, ">= radius_min", "m");
+    require_positive("density", density, "kg/m^3");
+    require_positive("c_hat", c_hat);
+    require_positive("growth_rate", growth_rate, "1/s");
+    require_range("packing_overlap", packing_overlap, 0.0, 0.5, false, true);
+    require_range("expansion_overlap", expansion_overlap, 0.0, 0.5, false, true);
+    require_range("deflation_rounds", deflation_rounds, 0, 1000);
+    require_range("solid_fraction_guess", solid_fraction_guess, 0.3, 0.74);
+    require_range("packing_damping_rate", packing_damping_rate, 0.0, 1e12, true, true, "1/s");
+    require_positive("bond_modulus", bond_modulus, "Pa");
+    require_positive("tensile_strength", tensile_strength, "Pa");
+    require_positive("compressive_strength", compressive_strength, "Pa");
+    require_range("alpha", alpha, 0.0, 1e3);
+    require_range("b", b, 0.0, 1e3);
+    require_range("cluster_fraction", cluster_fraction, 0.0, 1.0);
+    require_range("cluster_stiffness_factor", cluster_stiffness_factor, 1.0, 1e3);
+    require_range("max_cluster_size", max_cluster_size, 0, 1000000);
+    require_range("damping_ratio", damping_ratio, 0.0, 0.99);
+    require_range("contact_stiffness", contact_stiffness, 0.0, 1e15, true, true, "N/m");
+    require_range("platen_stiffness", platen_stiffness, 0.0, 1e15, true, true, "N/m");
+    require_range("platen_stiffness_factor", platen_stiffness_factor, 1e-6, 1e6);
+    require_range("strain_rate", strain_rate, 0.0, 1e4, false, true, "1/s");
+    require_range("confinement", confinement, 0.0, 1e10, true, true, "Pa");
+    require_range("preload", preload, -1e300, 1e10, true, true, "Pa");
+    require_range("dt_fraction", dt_fraction, 0.0, 1.0, false, true);
+    require_range("max_contacts", max_contacts, 1, 1000);
+    require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e12, true, true, "1/s");
+    require_range("servo_gain", servo_gain, 0.0, 1.0, false, true);
+    require_positive("servo_max_velocity", servo_max_velocity, "m/s");
+    require_range("drop_fraction", drop_fraction, 0.0, 1.0, false, false);
+    require_range("class_ii_strain_ratio", class_ii_strain_ratio, 0.0, 100.0, false, true);
+    require_range("post_failure_strain_ratio", post_failure_strain_ratio, 0.0, 100.0);
+    require_range("max_post_peak_ratio", max_post_peak_ratio, 0.0, 1000.0, false, true);
+    require_range("min_post_peak_strain", min_post_peak_strain, 0.0, 1.0);
+    require_range("min_peak_strain", min_peak_strain, 0.0, 1.0);
+    require_range("max_strain", max_strain, 0.0, 0.9, false, true);
+    if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
+    if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
+  }
+};
+
+/// A bonded specimen, ready to be tested.
+template <class S = double>
+struct Specimen {
+  System<S> system;
+  BondStore<S> bonds;
+  std::vector<std::int32_t> cluster;   ///< cluster id per particle, -1 if none
+  std::size_t clusters = 0;
+  SpecimenShape shape = SpecimenShape::prism;
+  Vec3<S> box_lo, box_hi;              ///< the packing box, m (its z planes become the platens of prism and cylinder)
+  double height = 0;                   ///< prism/cylinder height H, or disc diameter D (platen distance), m
+  double width = 0;                    ///< prism side, cylinder or disc diameter, m
+  double thickness = 0;                ///< disc thickness t, m (0 otherwise)
+  double area = 0;                     ///< loaded cross-section A0 (prism W^2, cylinder pi D^2 / 4, disc D t), m^2
+  double mean_radius = 0;              ///< m
+  double bond_coordination = 0;        ///< 2 bonds / particles
+  double mean_bond_stiffness = 0;      ///< mean over breakable bonds, N/m
+  double mean_bond_overlap = 0;        ///< mean (r_i + r_j - d) / min(r_i, r_j) over bonds at bonding
+  std::size_t packing_particles = 0;   ///< particles in the packing before carving
+  PackingStop packing_stop = PackingStop::max_steps;
+  std::size_t packing_steps = 0;        ///< expansion + relaxation + deflation steps
+  int deflation_rounds = 0;
+  PackingStats packing;                ///< of the whole packing box, at the end of the expansion
+  double packing_wall_seconds = 0;
+};
+
+/// Builds the specimen for `kind` (disc for the Brazilian test, params.shape otherwise).
+template <class S = double>
+Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
+  p.validate();
+  const SpecimenShape shape = kind == RockTestKind::brazilian ? SpecimenShape::disc : p.shape;
+  if (kind == RockTestKind::triaxial && shape != SpecimenShape::prism)
+    throw InvalidParameter("invalid parameter 'shape' = " + std::string(to_string(shape)) +
+                           ": the triaxial test needs a prism (the confining planes are flat; there is no cylindrical wall)");
+  if (kind != RockTestKind::brazilian && shape == SpecimenShape::disc)
+    throw InvalidParameter("invalid parameter 'shape' = disc: only the Brazilian test uses a disc");
+
+  RadiusExpansionParams rp;
+  if (shape == SpecimenShape::disc) {
+    rp.box_x = p.disc_diameter;
+    rp.box_y = p.disc_thickness;
+    rp.box_z = p.disc_diameter;
+  } else {
+    rp.box_x = p.width;
+    rp.box_y = p.width;
+    rp.box_z = p.width * p.aspect;
+  }
+  const double box_volume = rp.box_x * rp.box_y * rp.box_z;
+  // mean of r^3 for r uniform in [a, b]
+  auto mean_r3 = [](double a, double b) { return b > a ? (b * b * b * b - a * a * a * a) / (4 * (b - a)) : a * a * a; };
+  double rmin = p.radius_min, rmax = p.radius_max;
+  std::size_t n = p.particles;
+  if (n == 0) {
+    n = static_cast<std::size_t>(std::llround(p.solid_fraction_guess * box_volume / (4.0 / 3.0 * std::numbers::pi * mean_r3(rmin, rmax))));
+    n = std::max<std::size_t>(n, 2);
+  } else {
+    const double scale = std::cbrt(p.solid_fraction_guess * box_volume / (double(n) * 4.0 / 3.0 * std::numbers::pi * mean_r3(rmin, rmax)));
+    rmin *= scale;
+    rmax *= scale;
+  }
+  // Initial radii: the final ones shrunk so that random sequential addition fills 0.25 of the
+  // volume open to centres.
+  rp.particles = n;
+  double shrink = std::cbrt(0.25 / p.solid_fraction_guess);
+  for (int it = 0; it < 50; ++it) {
+    rp.radius_min = rmin * shrink;
+    rp.radius_max = rmax * shrink;
+    if (rp.initial_insertion_fraction() <= 0.25) break;
+    shrink *= 0.98;
+  }
+  rp.growth_rate = p.growth_rate;
+  rp.c_hat = p.c_hat;
+  rp.count_wall_contacts = p.count_wall_contacts;
+  rp.density = p.density;
+  const double rmean = 0.5 * (rmin + rmax);
+  rp.stiffness = p.bond_modulus * std::numbers::pi * rmean / 2;  // the bond stiffness at the mean radius
+  rp.wall_stiffness = p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * rp.stiffness;
+  rp.restitution = restitution_from_damping_ratio(p.damping_ratio);
+  rp.damping_rate = p.packing_damping_rate;
+  rp.target_solid_fraction = 0.9;  // not reached: the overlap ends the growth
+  rp.max_mean_overlap = std::max(p.expansion_overlap, p.packing_overlap);
+  rp.relax_steps = p.packing_relax_steps;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto pk = radius_expansion<S>(rp, rng);
+
+  // Deflation: scale every radius by (1 - s) and relax with damping, s from the affine estimate
+  // (a pair's overlap / min radius changes by about -2.4 s), until the relaxed mean overlap is
+  // within 10 % of packing_overlap.
+  std::size_t deflation_steps = 0;
+  int rounds = 0;
+  if (p.deflation_rounds > 0 && pk.at_end.mean_overlap > 1.1 * p.packing_overlap) {
+    using PC = RadiusExpansionConfig<S>;
+    typename PC::integrator integ{};
+    integ.eta = S(p.packing_damping_rate);
+    Simulator<PC> ds(std::move(pk.system), {.neighbor = typename PC::neighbor(S(0.4 * rmin)),
+                                            .contact = {S(rp.stiffness), S(rp.restitution)},
+                                            .walls = pk.walls,
+                                            .integrator = integ});
+    ds.set_max_contacts(14);
+    S ddt = S(0.5) * ds.critical_time_step();
+    if (p.packing_damping_rate > 0) ddt = std::min(ddt, S(0.1 / p.packing_damping_rate));
+    ds.set_time_step(ddt);
+    ds.compute_forces();
+    double ov = pk.at_end.mean_overlap;
+    for (; rounds < p.deflation_rounds && std::abs(ov - p.packing_overlap) > 0.1 * p.packing_overlap; ++rounds) {
+      const double shrink = std::clamp((ov - p.packing_overlap) / 2.4, -0.01, 0.02);
+      for (std::size_t i = 0; i < ds.system().size(); ++i)
+        ds.set_radius(Index(i), S(double(ds.system().radius[i]) * (1 - shrink)));
+      ds.mutable_system();
+      ds.run(p.packing_relax_steps);
+      deflation_steps += p.packing_relax_steps;
+      ov = measure_packing(ds, pk.box_lo, pk.box_hi, 0.0).mean_overlap;
+    }
+    pk.at_end = measure_packing(ds, pk.box_lo, pk.box_hi, 4.0 * rmean);
+    pk.system = std::move(ds).release_system();
+  }
+
+  Specimen<S> out;
+  out.packing_wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.shape = shape;
+  out.box_lo = pk.box_lo;
+  out.box_hi = pk.box_hi;
+  out.packing_particles = pk.system.size();
+  out.packing_stop = pk.stopped_by;
+  out.packing_steps = pk.growth_steps + pk.relax_steps + deflation_steps;
+  out.deflation_rounds = rounds;
+  out.packing = pk.at_end;
+
+  // Carving (centre inside the shape).
+  const System<S>& all = pk.system;
+  System<S> kept;
+  kept.reserve(all.size());
+  const double cx = 0.5 * rp.box_x, cy = 0.5 * rp.box_y, cz = 0.5 * rp.box_z;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const auto& x = all.x[i];
+    bool in = true;
+    if (shape == SpecimenShape::cylinder) {
+      const double dx = double(x.x()) - cx, dy = double(x.y()) - cy;
+      in = dx * dx + dy * dy <= 0.25 * p.width * p.width;
+    } else if (shape == SpecimenShape::disc) {
+      const double dx = double(x.x()) - cx, dz = double(x.z()) - cz;
+      in = dx * dx + dz * dz <= 0.25 * p.disc_diameter * p.disc_diameter;
+    }
+    if (in) kept.add(x, all.radius[i], S(p.density));  // velocity zero
+  }
+  if (kept.size() < 2) throw InvalidParameter("the specimen holds fewer than 2 particles: use smaller particles or a larger specimen");
+
+  BondParams bp;
+  bp.modulus = p.bond_modulus;
+  bp.damping_ratio = p.damping_ratio;
+  bp.tensile_strength = p.tensile_strength;
+  bp.compressive_strength = p.compressive_strength;
+  bp.cluster_fraction = p.cluster_fraction;
+  bp.cluster_stiffness_factor = p.cluster_stiffness_factor;
+  bp.max_cluster_size = p.max_cluster_size;
+  auto bonding = bond_overlaps(kept, bp, rng);
+
+  double ksum = 0, ovsum = 0;
+  std::size_t kn = 0;
+  for (std::size_t b = 0; b < bonding.bonds.size(); ++b) {
+    const Index i = bonding.bonds.i[b], j = bonding.bonds.j[b];
+    const double ri = kept.radius[i], rj = kept.radius[j];
+    ovsum += (ri + rj - double((kept.x[i] - kept.x[j]).norm())) / std::min(ri, rj);
+    if (bonding.bonds.breakable[b]) {
+      ksum += bonding.bonds.stiffness[b];
+      ++kn;
+    }
+  }
+  double rs = 0;
+  for (S r : kept.radius) rs += double(r);
+  out.mean_radius = rs / double(kept.size());
+  out.mean_bond_stiffness = kn ? ksum / double(kn) : p.bond_modulus * std::numbers::pi * out.mean_radius / 2;
+  out.mean_bond_overlap = bonding.bonds.size() ? ovsum / double(bonding.bonds.size()) : 0.0;
+  out.bond_coordination = 2.0 * double(bonding.bonds.size()) / double(kept.size());
+  out.clusters = bonding.clusters;
+  out.cluster = std::move(bonding.cluster);
+  out.bonds = std::move(bonding.bonds);
+  out.system = std::move(kept);
+
+  if (shape == SpecimenShape::disc) {
+    out.width = p.disc_diameter;
+    out.thickness = p.disc_thickness;
+    out.height = p.disc_diameter;
+    out.area = p.disc_diameter * p.disc_thickness;
+  } else {
+    out.width = p.width;
+    out.height = rp.box_z;
+    out.area = shape == SpecimenShape::prism ? p.width * p.width : std::numbers::pi / 4 * p.width * p.width;
+  }
+  return out;
+}
+
+/// One sample of a test's time series (loading phase).
+struct RockSample {
+  double time = 0;          ///< since the start of loading, s
+  double strain = 0;        ///< platen approach / H0 (Brazilian: / D)
+  double stress = 0;        ///< mean platen force / A0 (Brazilian: 2F / (pi D t)), Pa
+  double stress_top = 0;    ///< top platen alone, Pa (same normalisation)
+  double stress_bottom = 0; ///< bottom platen alone, Pa
+  double lateral_stress = 0;///< mean stress on the lateral planes (triaxial), Pa
+  std::size_t broken = 0;   ///< bonds broken since the start of loading
+  std::size_t compressive = 0;  ///< of which in compression
+  double kinetic_energy = 0;///< J
+  std::size_t step = 0;     ///< loading step
+};
+
+/// What a rock test measured. Stresses in Pa, compressive positive.
+struct RockResult {
+  RockTestKind kind = RockTestKind::uniaxial;
+  double confinement = 0;            ///< target lateral stress, Pa
+  double peak_stress = 0;            ///< UCS, triaxial peak axial stress, or Brazilian tensile strength, Pa
+  double peak_force = 0;             ///< mean platen force at the peak, N
+  double strain_at_peak = 0;
+  double initial_stress = 0;         ///< stress at strain 0, Pa
+  double youngs_modulus = 0;         ///< secant (sigma_50 - sigma_0) / eps_50 at 50 % of the peak, Pa (0 if undefined)
+  double tangent_modulus = 0;        ///< least-squares slope between 40 % and 60 % of the peak (pre-peak), Pa
+  bool failed = false;               ///< the stress fell below drop_fraction x peak
+  double drop_strain = -1;           ///< strain beyond the peak at which that happened (-1: never)
+  bool class_ii = false;             ///< drop within class_ii_strain_ratio x strain_at_peak
+  double residual_stress = 0;        ///< largest stress after the drop (0 if no drop), Pa
+  double post_drop_min_stress = 0;   ///< smallest stress after the drop (0 if no drop), Pa
+  double final_strain = 0;
+  std::size_t broken_bonds = 0;      ///< during loading
+  std::size_t compressive_breaks = 0;///< during loading
+  std::size_t broken_before_loading = 0;  ///< while the specimen relaxed
+  std::size_t compressive_before_loading = 0;  ///< of which in compression
+  double bond_stress_p01 = 0, bond_stress_p50 = 0, bond_stress_p99 = 0;  ///< percentiles of the spring force /
+                                     ///< (pi r_b^2) of intact breakable bonds when loading starts, Pa (> 0 compression)
+  std::size_t broken_at_peak = 0;    ///< during loading, up to the peak
+  double compressive_failure_fraction = 0;  ///< compressive_breaks / broken_bonds (0 if none)
+  double kinetic_to_elastic_at_peak = 0;
+  double inertial_number_at_peak = 0;
+  double lateral_stress_error = 0;   ///< triaxial: mean |sigma_lateral - target| / target during loading
+  double platen_velocity = 0;        ///< m/s
+  double height0 = 0;                ///< H0 (Brazilian: D), m
+  double area0 = 0;                  ///< A0, m^2 (Brazilian: D t)
+  std::size_t particles = 0, bonds = 0;
+  std::size_t relax_steps = 0, loading_steps = 0;
+  double time_step = 0, critical_time_step = 0;
+  double wall_seconds = 0;
+  std::string stopped_by;
+  std::vector<RockSample> samples;
+};
+
+using RockSim = Simulator<RockConfig<double>>;
+
+/// Optional hooks: on_sample after every sample; on_step after every step (relaxation and
+/// loading; `loading` tells which).
+struct RockCallbacks {
+  std::function<void(const RockSample&)> on_sample;
+  std::function<void(const RockSim&, bool loading)> on_step;
+};
+
+/// Stress-controlled planes (see the header comment).
+class ConfiningServo {
+ public:
+  struct Member {
+    std::size_t wall;        ///< index in the PlaneWalls
+    double target;           ///< Pa
+    std::size_t a0, a1;      ///< the face area is dist(a0, a1) x dist(b0, b1) (plane indices) ...
+    std::size_t b0, b1;
+    double fixed_area = 0;   ///< ... or this, m^2, when > 0
+  };
+  double gain = 0.05;         ///< relaxation factor, (0, 1]
+  double max_velocity = 1.0;  ///< m/s
+  std::vector<Member> members;
+
+  template <class Walls>
+  [[nodiscard]] static double distance(const Walls& walls, std::size_t a, std::size_t b) {
+    return std::abs(double(walls[a].normal.dot(walls[b].point - walls[a].point)));
+  }
+  /// Current face area of member m, m^2.
+  template <class Walls>
+  [[nodiscard]] static double area(const Walls& walls, const Member& m) {
+    return m.fixed_area > 0 ? m.fixed_area : distance(walls, m.a0, m.a1) * distance(walls, m.b0, m.b1);
+  }
+  /// Stress on member m's plane, Pa (compressive positive).
+  template <class Walls>
+  [[nodiscard]] static double stress(const Walls& walls, const Member& m) {
+    const double a = area(walls, m);
+    return a > 0 ? double(walls[m.wall].normal_force()) / a : 0.0;
+  }
+
+  /// Sets the velocity of every member's plane from the forces of the last step.
+  template <class Sim>
+  void update(Sim& sim) const {
+    auto& walls = sim.walls();
+    const double dt = double(sim.time_step());
+    const auto& sys = sim.system();
+    for (const auto& m : members) {
+      auto& pl = walls[m.wall];
+      std::size_t touching = 0;
+      for (std::size_t i = 0; i < sys.size(); ++i)
+        if (sys.radius[i] - pl.normal.dot(sys.x[i] - pl.point) > 0) ++touching;
+      const double a = area(walls, m);
+      const double sig = a > 0 ? double(pl.normal_force()) / a : 0.0;
+      const double g = gain * a / (double(std::max<std::size_t>(touching, 1)) * double(pl.law.stiffness()) * dt);
+      const double v = std::clamp(-g * (sig - m.target), -max_velocity, max_velocity);  // along the inward normal
+      pl.velocity = pl.normal * typename Sim::scalar(v);
+    }
+  }
+};
+
+namespace detail {
+
+/// Least-squares slope of stress over strain of the samples in [lo, hi] of stress, pre-peak.
+inline double tangent_slope(const std::vector<RockSample>& s, std::size_t peak, double lo, double hi) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k <= peak && k < s.size(); ++k) {
+    if (s[k].stress < lo || s[k].stress > hi) continue;
+    n += 1;
+    sx += s[k].strain;
+    sy += s[k].stress;
+    sxx += s[k].strain * s[k].strain;
+    sxy += s[k].strain * s[k].stress;
+  }
+  const double den = n * sxx - sx * sx;
+  return n >= 3 && den > 0 ? (n * sxy - sx * sy) / den : 0.0;
+}
+
+}  // namespace detail
+
+/// Runs one test on (a copy of) the specimen. Throws InvalidParameter for bad parameters and
+/// Error if the run blows up (non-finite energy).
+inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen<double> sp,
+                                const RockCallbacks& cb = {}) {
+  using S = double;
+  using V = Vec3<S>;
+  p.validate();
+  if (kind == RockTestKind::brazilian && sp.shape != SpecimenShape::disc)
+    throw InvalidParameter("the Brazilian test needs a disc specimen (make_specimen with RockTestKind::brazilian)");
+  if (kind != RockTestKind::brazilian && sp.shape == SpecimenShape::disc)
+    throw InvalidParameter("a disc specimen is for the Brazilian test only");
+  if (kind == RockTestKind::triaxial && sp.shape != SpecimenShape::prism)
+    throw InvalidParameter("the triaxial test needs a prism specimen");
+  if (kind == RockTestKind::triaxial && !(p.confinement > 0))
+    throw_invalid("confinement", p.confinement, "> 0 for the triaxial test", "Pa");
+
+  RockResult res;
+  res.kind = kind;
+  res.confinement = kind == RockTestKind::triaxial ? p.confinement : 0.0;
+  res.particles = sp.system.size();
+  res.bonds = sp.bonds.size();
+  const auto t_start = std::chrono::steady_clock::now();
+
+  const double kb = sp.mean_bond_stiffness;
+  const double kc = p.contact_stiffness > 0 ? p.contact_stiffness : kb;
+  const double kw = p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * kb;
+  const double e = restitution_from_damping_ratio(p.damping_ratio);
+
+  // Platens and face planes.
+  PlaneWalls<S> walls;
+  double zlo = sp.box_lo.z(), zhi = sp.box_hi.z();
+  if (sp.shape == SpecimenShape::disc) {
+    zlo = std::numeric_limits<double>::max();
+    zhi = -zlo;
+    for (std::size_t i = 0; i < sp.system.size(); ++i) {
+      zlo = std::min(zlo, double(sp.system.x[i].z() - sp.system.radius[i]));
+      zhi = std::max(zhi, double(sp.system.x[i].z() + sp.system.radius[i]));
+    }
+  }
+  const std::size_t bottom = walls.add_plane("bottom", V(0, 0, zlo), V(0, 0, 1), kw, e);
+  const std::size_t top = walls.add_plane("top", V(0, 0, zhi), V(0, 0, -1), kw, e);
+  ConfiningServo servo;
+  servo.gain = p.servo_gain;
+  servo.max_velocity = p.servo_max_velocity;
+  std::vector<std::size_t> faces;
+  const double lateral_target = kind == RockTestKind::triaxial ? p.confinement : 0.0;
+  if (sp.shape == SpecimenShape::prism) {
+    const std::size_t x0 = walls.add_plane("xmin", sp.box_lo, V(1, 0, 0), kw, e);
+    const std::size_t x1 = walls.add_plane("xmax", sp.box_hi, V(-1, 0, 0), kw, e);
+    const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
+    const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
+    for (std::size_t w : {x0, x1}) servo.members.push_back({w, lateral_target, bottom, top, y0, y1});
+    for (std::size_t w : {y0, y1}) servo.members.push_back({w, lateral_target, bottom, top, x0, x1});
+    faces = {x0, x1, y0, y1};
+  } else if (sp.shape == SpecimenShape::disc) {
+    const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
+    const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
+    const double face = std::numbers::pi / 4 * sp.width * sp.width;
+    for (std::size_t w : {y0, y1}) servo.members.push_back({w, 0.0, 0, 0, 0, 0, face});
+    faces = {y0, y1};
+  }
+
+  const double rmean = sp.mean_radius;
+  const double H_box = zhi - zlo;
+  double eta = p.relax_damping_rate;
+  if (!(eta > 0)) eta = std::numbers::pi * std::sqrt(p.bond_modulus / p.density) / H_box;
+
+  typename RockConfig<S>::integrator integ{};
+  integ.eta = S(eta);
+  const S skin = S(0.4 * rmean);
+  const std::size_t nbonds = sp.bonds.size();
+  RockSim sim(std::move(sp.system), {.neighbor = typename RockConfig<S>::neighbor(skin),
+                                     .contact = {S(kc), S(e)},
+                                     .walls = std::move(walls),
+                                     .integrator = integ,
+                                     .bonds = std::move(sp.bonds),
+                                     .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
+  (void)nbonds;
+  sim.set_max_contacts(p.max_contacts);
+  res.critical_time_step = double(sim.critical_time_step());
+  double dt = p.dt_fraction * res.critical_time_step;
+  dt = std::min(dt, 0.1 / eta);
+  sim.set_time_step(S(dt));
+  res.time_step = dt;
+
+  auto check_finite = [&](const char* phase) {
+    const double ke = sim.kinetic_energy();
+    if (!std::isfinite(ke))
+      throw Error(std::string("rock_test: the kinetic energy became non-finite while ") + phase + " at step " +
+                  std::to_string(sim.steps()) + " (time step too large?)");
+    return ke;
+  };
+
+  // ---- relaxation ----
+  auto& W = sim.walls();
+  const bool disc = sp.shape == SpecimenShape::disc;
+  const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
+  if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
+  else if (p.preload >= 0) {
+    ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
+    servo.members.push_back(m);
+  }
+  const bool top_servo = kind == RockTestKind::triaxial || p.preload >= 0;
+  for (std::size_t k = 0; k < p.relax_steps; ++k) {
+    if (!servo.members.empty()) servo.update(sim);
+    sim.step();
+    if (cb.on_step) cb.on_step(sim, false);
+    if (k % 1000 == 999) check_finite("relaxing");
+  }
+  res.relax_steps = p.relax_steps;
+  res.broken_before_loading = sim.break_log().size();
+  for (const auto& ev : sim.break_log()) res.compressive_before_loading += ev.mode == BreakMode::compression;
+  if (top_servo) servo.members.pop_back();
+  if (kind != RockTestKind::triaxial) {
+    // free faces: park the face planes far away
+    for (std::size_t w : faces) {
+      W[w].velocity = V::Zero();
+      W[w].point -= W[w].normal * S(10 * H_box);
+    }
+    servo.members.clear();
+  }
+  W[top].velocity = V::Zero();
+  sim.integrator().eta = S(0);
+  check_finite("relaxing");
+  {
+    // prestress left in the bonds
+    const auto& B = sim.bonds();
+    const auto& X = sim.system();
+    std::vector<double> st;
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      if (!B.alive[b] || !B.breakable[b]) continue;
+      const Index i = B.i[b], j = B.j[b];
+      const double rb = 0.5 * double(X.radius[i] + X.radius[j]);
+      const double delta = double(X.radius[i] + X.radius[j]) - double((X.x[i] - X.x[j]).norm());
+      st.push_back(double(B.stiffness[b]) * delta / (std::numbers::pi * rb * rb));
+    }
+    if (!st.empty()) {
+      std::sort(st.begin(), st.end());
+      auto pct = [&](double q) { return st[std::min(st.size() - 1, std::size_t(q * double(st.size() - 1) + 0.5))]; };
+      res.bond_stress_p01 = pct(0.01);
+      res.bond_stress_p50 = pct(0.5);
+      res.bond_stress_p99 = pct(0.99);
+    }
+  }
+
+  // ---- loading ----
+  const double H0 = double(W[top].point.z() - W[bottom].point.z());
+  double A0 = sp.area;
+  if (kind == RockTestKind::triaxial) A0 = double((W[faces[1]].point.x() - W[faces[0]].point.x()) * (W[faces[3]].point.y() - W[faces[2]].point.y()));
+  const double stress_scale = disc ? 2.0 / (std::numbers::pi * sp.width * sp.thickness) : 1.0 / A0;
+  const double vplat = p.strain_rate * H0;
+  res.platen_velocity = vplat;
+  res.height0 = H0;
+  res.area0 = disc ? sp.width * sp.thickness : A0;
+  W[top].velocity = V(0, 0, S(-vplat));
+  const double t_load = sim.time();
+  const std::size_t log0 = sim.break_log().size();
+  std::size_t log_seen = log0, compressive = 0;
+
+  auto sample_now = [&](std::size_t step) {
+    RockSample s;
+    s.step = step;
+    s.time = sim.time() - t_load;
+    s.strain = (H0 - double(W[top].point.z() - W[bottom].point.z())) / H0;
+    s.stress_top = double(W[top].normal_force()) * stress_scale;
+    s.stress_bottom = double(W[bottom].normal_force()) * stress_scale;
+    s.stress = 0.5 * (s.stress_top + s.stress_bottom);
+    const auto& log = sim.break_log();
+    for (; log_seen < log.size(); ++log_seen)
+      if (log[log_seen].mode == BreakMode::compression) ++compressive;
+    s.broken = log.size() - log0;
+    s.compressive = compressive;
+    s.kinetic_energy = check_finite("loading");
+    if (kind == RockTestKind::triaxial) {
+      double acc = 0;
+      for (const auto& m : servo.members) acc += ConfiningServo::stress(W, m);
+      s.lateral_stress = acc / double(servo.members.size());
+    }
+    return s;
+  };
+
+  std::size_t peak = 0;        // index of the peak sample
+  double elastic_at_peak = 0, ke_at_peak = 0;
+  std::size_t drop_index = 0;  // first sample below drop_fraction x peak (0: none)
+  double lateral_err = 0;
+  std::size_t lateral_n = 0;
+  res.samples.push_back(sample_now(0));
+  if (cb.on_sample) cb.on_sample(res.samples.back());
+  res.initial_stress = res.samples[0].stress;
+  std::size_t step = 0;
+  res.stopped_by = "max_steps";
+  while (step < p.max_steps) {
+    if (!servo.members.empty()) servo.update(sim);
+    sim.step();
+    ++step;
+    if (cb.on_step) cb.on_step(sim, true);
+    if (step % p.sample_every != 0) continue;
+    const RockSample s = sample_now(step);
+    res.samples.push_back(s);
+    if (cb.on_sample) cb.on_sample(s);
+    const std::size_t k = res.samples.size() - 1;
+    if (kind == RockTestKind::triaxial) {
+      lateral_err += std::abs(s.lateral_stress - p.confinement) / p.confinement;
+      ++lateral_n;
+    }
+    if (drop_index == 0 && s.stress > res.samples[peak].stress) {
+      peak = k;
+      const Energies en = sim.energies();
+      elastic_at_peak = en.bond + en.contact + en.wall;
+      ke_at_peak = en.kinetic;
+    }
+    const RockSample& pk = res.samples[peak];
+    const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain;
+    if (drop_index == 0 && real_peak && s.stress < p.drop_fraction * pk.stress) drop_index = k;
+    if (drop_index > 0 && s.strain >= res.samples[drop_index].strain + p.post_failure_strain_ratio * pk.strain) {
+      res.stopped_by = "failure";
+      break;
+    }
+    if (drop_index == 0 && real_peak && s.strain > pk.strain * (1 + p.max_post_peak_ratio) &&
+        s.strain > pk.strain + p.min_post_peak_strain) {
+      res.stopped_by = "post_peak_plateau";
+      break;
+    }
+    if (s.strain >= p.max_strain) {
+      res.stopped_by = "max_strain";
+      break;
+    }
+  }
+  res.loading_steps = step;
+
+  // ---- evaluation ----
+  const auto& smp = res.samples;
+  const RockSample& pk = smp[peak];
+  res.peak_stress = pk.stress;
+  res.peak_force = disc ? pk.stress / stress_scale : pk.stress * A0;
+  res.strain_at_peak = pk.strain;
+  res.broken_at_peak = pk.broken;
+  res.final_strain = smp.back().strain;
+  res.broken_bonds = smp.back().broken;
+  res.compressive_breaks = smp.back().compressive;
+  res.compressive_failure_fraction = res.broken_bonds ? double(res.compressive_breaks) / double(res.broken_bonds) : 0.0;
+  res.kinetic_to_elastic_at_peak = elastic_at_peak > 0 ? ke_at_peak / elastic_at_peak : 0.0;
+  res.inertial_number_at_peak = pk.stress > 0 ? p.strain_rate * 2 * rmean * std::sqrt(p.density / pk.stress) : 0.0;
+  res.lateral_stress_error = lateral_n ? lateral_err / double(lateral_n) : 0.0;
+  // secant modulus at 50 % of the peak: first pre-peak crossing, linearly interpolated
+  const double s50 = 0.5 * pk.stress;
+  if (peak > 0 && smp[0].stress < s50) {
+    for (std::size_t k = 1; k <= peak; ++k)
+      if (smp[k].stress >= s50) {
+        const double f = (s50 - smp[k - 1].stress) / (smp[k].stress - smp[k - 1].stress);
+        const double e50 = smp[k - 1].strain + f * (smp[k].strain - smp[k - 1].strain);
+        if (e50 > 0) res.youngs_modulus = (s50 - smp[0].stress) / e50;
+        break;
+      }
+  }
+  res.tangent_modulus = detail::tangent_slope(smp, peak, 0.4 * pk.stress, 0.6 * pk.stress);
+  if (drop_index > 0) {
+    res.failed = true;
+    res.drop_strain = smp[drop_index].strain - pk.strain;
+    res.class_ii = res.drop_strain <= p.class_ii_strain_ratio * pk.strain;
+    res.residual_stress = smp[drop_index].stress;
+    res.post_drop_min_stress = smp[drop_index].stress;
+    for (std::size_t k = drop_index; k < smp.size(); ++k) {
+      res.residual_stress = std::max(res.residual_stress, smp[k].stress);
+      res.post_drop_min_stress = std::min(res.post_drop_min_stress, smp[k].stress);
+    }
+  }
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+/// Mohr-Coulomb friction angle (degrees) from the slope q = d sigma_1 / d sigma_3 of the
+/// envelope sigma_1 = C_0 + q sigma_3: phi = asin((q - 1) / (q + 1)). NaN for q <= 0.
+inline double friction_angle_deg(double q) {
+  if (!(q > 0) || !std::isfinite(q)) return std::numeric_limits<double>::quiet_NaN();
+  return std::asin((q - 1) / (q + 1)) * 180.0 / std::numbers::pi;
+}
+
+}  // namespace bdem::scenes

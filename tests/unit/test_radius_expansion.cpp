@@ -1,0 +1,291 @@
+// Dense packing by radius expansion (seed Eq. 1): the growth law, the random start, a packing
+// reaching its target solid fraction with small overlaps, thread-count independence, and
+// parameter validation.
+#include <bdem/generate/radius_expansion.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+/// Runs the enclosed code with n OpenMP threads and restores the previous setting.
+struct ScopedThreads {
+  int saved;
+  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
+  ~ScopedThreads() { bdem::set_threads(saved); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+};
+
+/// Cubic box edge (m) that gives the initial solid fraction phi0 for p's particles.
+double edge_for(const bdem::RadiusExpansionParams& p, double phi0) {
+  return std::cbrt(double(p.particles) * p.mean_initial_volume() / phi0);
+}
+
+/// Particle-particle contacts of every particle, by testing all pairs with the same expression
+/// as Simulator::for_each_contact.
+std::vector<int> brute_force_contacts(const bdem::System<double>& s) {
+  std::vector<int> c(s.size(), 0);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (i == j) continue;
+      const bdem::Vec3<double> d = s.x[i] - s.x[j];
+      const double rs = s.radius[i] + s.radius[j];
+      if (d.squaredNorm() < rs * rs) ++c[i];
+    }
+  return c;
+}
+
+/// Checks that validate() and radius_expansion() both throw InvalidParameter naming `name`.
+void require_rejected(const bdem::RadiusExpansionParams& p, const std::string& name) {
+  INFO("parameter " << name);
+  REQUIRE_THROWS_AS(p.validate(), bdem::InvalidParameter);
+  REQUIRE_THROWS_WITH(p.validate(), Catch::Contains("'" + name + "'"));
+  std::mt19937_64 rng(1);
+  REQUIRE_THROWS_AS(bdem::radius_expansion<double>(p, rng), bdem::InvalidParameter);
+}
+
+}  // namespace
+
+TEST_CASE("The growth rate follows Eq. 1 and is zero once a particle has c_hat contacts", "[radius_expansion]") {
+  const double Rdot = 500.0;  // 1/s
+  const double c_hat = 10.0;
+  // Exact values: the formula is one multiply-add, so equality up to one rounding (1e-15).
+  CHECK(bdem::normalized_growth_rate(0, Rdot, c_hat) == Rdot);
+  CHECK(bdem::normalized_growth_rate(5, Rdot, c_hat) == Approx(0.5 * Rdot).epsilon(1e-15));
+  CHECK(bdem::normalized_growth_rate(9, Rdot, c_hat) == Approx(0.1 * Rdot).epsilon(1e-14));
+  CHECK(bdem::normalized_growth_rate(10, Rdot, c_hat) == 0.0);
+  CHECK(bdem::normalized_growth_rate(11, Rdot, c_hat) == 0.0);
+  CHECK(bdem::normalized_growth_rate(40, Rdot, c_hat) == 0.0);
+  // non-integer c_hat: 7 contacts of 7.5 still grow, 8 do not
+  CHECK(bdem::normalized_growth_rate(7, Rdot, 7.5) > 0.0);
+  CHECK(bdem::normalized_growth_rate(8, Rdot, 7.5) == 0.0);
+  // radius update r (1 + dt rate): unchanged, bit for bit, at c_n >= c_hat
+  const double r = 1.234e-3, dt = 2e-8;
+  CHECK(bdem::grown_radius(r, 10, Rdot, c_hat, dt) == r);
+  CHECK(bdem::grown_radius(r, 12, Rdot, c_hat, dt) == r);
+  CHECK(bdem::grown_radius(r, 0, Rdot, c_hat, dt) == r * (1 + dt * Rdot));
+}
+
+TEST_CASE("During a packing a particle grows only while it has fewer than c_hat contacts", "[radius_expansion]") {
+  // Small and fast: 150 spheres, c_hat = 4 so that many particles reach it, Rdot dt ~ 1e-4.
+  // The observer sees every step before its growth update; contacts are recounted here by brute
+  // force and the next radius is checked against Eq. 1. One thread: tiny system (see below).
+  ScopedThreads one(1);
+  bdem::RadiusExpansionParams p;
+  p.particles = 150;
+  p.c_hat = 4;
+  p.growth_rate = 5000;
+  p.target_solid_fraction = 0.62;
+  p.max_mean_overlap = 0.05;
+  p.max_steps = 4000;
+  p.observe_every = 1;
+  p.box_x = p.box_y = p.box_z = edge_for(p, 0.2);
+  std::vector<double> r_prev;
+  std::vector<int> c_prev;
+  double dt_prev = 0;
+  std::size_t held = 0, grew = 0, bad = 0;
+  std::mt19937_64 rng(7);
+  auto observer = [&](const bdem::RadiusExpansionProgress& q, const bdem::System<double>& s) {
+    if (!r_prev.empty()) {
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        if (c_prev[i] >= p.c_hat) {
+          ++held;
+          if (s.radius[i] != r_prev[i]) ++bad;  // must not change at all
+        } else {
+          ++grew;
+          const double expect = bdem::grown_radius(r_prev[i], c_prev[i], p.growth_rate, p.c_hat, dt_prev);
+          if (!(std::abs(s.radius[i] - expect) <= 1e-14 * expect)) ++bad;
+        }
+      }
+    }
+    r_prev = s.radius;
+    c_prev = brute_force_contacts(s);
+    dt_prev = q.time_step;
+  };
+  const auto res = bdem::radius_expansion<double>(p, rng, observer);
+  INFO("stopped by " << bdem::to_string(res.stopped_by) << " after " << res.growth_steps << " steps; "
+                     << held << " particle-steps held, " << grew << " grown");
+  CHECK(bad == 0);
+  // The check means something only if many particle-steps were held at c_n >= c_hat.
+  CHECK(held > 1000);
+  CHECK(grew > 1000);
+}
+
+TEST_CASE("Growth ceases when every particle has c_hat contacts", "[radius_expansion]") {
+  // c_hat = 1: a particle stops as soon as it touches another one; the run must end by
+  // growth_ceased with every particle touching, well before the solid-fraction target.
+  ScopedThreads one(1);
+  bdem::RadiusExpansionParams p;
+  p.particles = 100;
+  p.c_hat = 1;
+  p.growth_rate = 5000;
+  p.target_solid_fraction = 0.9;
+  p.max_mean_overlap = 0.5;
+  p.max_steps = 50000;
+  p.box_x = p.box_y = p.box_z = edge_for(p, 0.2);
+  std::mt19937_64 rng(3);
+  const auto res = bdem::radius_expansion<double>(p, rng);
+  INFO("stopped by " << bdem::to_string(res.stopped_by) << " after " << res.growth_steps << " steps; phi "
+                     << res.at_stop.solid_fraction << ", Z " << res.at_stop.mean_coordination << ", rattlers "
+                     << res.at_stop.rattler_fraction);
+  REQUIRE(res.stopped_by == bdem::PackingStop::growth_ceased);
+  const auto c = brute_force_contacts(res.system);
+  for (int ci : c) CHECK(ci >= 1);
+  CHECK(res.at_stop.solid_fraction < p.target_solid_fraction);
+}
+
+TEST_CASE("The random start has no overlapping pair and no particle crossing a wall", "[radius_expansion]") {
+  bdem::RadiusExpansionParams p;
+  p.particles = 600;
+  p.box_x = 0.024;
+  p.box_y = 0.030;
+  p.box_z = 0.036;
+  std::mt19937_64 rng(11);
+  const auto s = bdem::detail::random_sequential_addition<double>(p, rng);
+  REQUIRE(s.size() == p.particles);
+  double vol = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    CHECK(s.radius[i] >= p.radius_min);
+    CHECK(s.radius[i] <= p.radius_max);
+    const double L[3] = {p.box_x, p.box_y, p.box_z};
+    for (int d = 0; d < 3; ++d) {
+      CHECK(s.x[i][d] >= s.radius[i]);
+      CHECK(s.x[i][d] <= L[d] - s.radius[i]);
+    }
+    vol += bdem::sphere_volume(s.radius[i]);
+  }
+  for (int c : brute_force_contacts(s)) CHECK(c == 0);
+  // Radii uniform in [min, max]: the solid fraction of 600 draws lies within 5 % of its
+  // expectation (the relative standard deviation of the mean of r^3 is ~1.3 % here).
+  CHECK(vol / (p.box_x * p.box_y * p.box_z) == Approx(p.initial_solid_fraction()).epsilon(0.05));
+}
+
+TEST_CASE("A packing of 500 spheres reaches its target solid fraction with small overlaps and interior coordination above 6", "[radius_expansion]") {
+  // 500 spheres, r0 uniform in [0.9, 1.5] mm, initial solid fraction 0.22, k = 4.8e8 N/m,
+  // Rdot = 500 1/s (Rdot dt ~ 1.4e-5 per step), c_hat = 10, target box solid fraction 0.59.
+  //
+  // Why 0.59 and not 0.60, and why the interior coordination: a box this small (~7.5 diameters
+  // per side) is dominated by its wall layer, which is looser than the bulk and whose particles
+  // have fewer particle-particle contacts (wall contacts do not count). Measured with this
+  // setup over seeds: at a box-wide 0.59 the mean overlap is 1.3-1.6 % of the radius, the
+  // interior (2 diameters from the walls) holds 0.64-0.66 and has 6.2-6.9 contacts per
+  // particle, while the box-wide coordination is 5.1-5.6 (wall layer and ~12 % rattlers).
+  // Reaching a box-wide 0.60 needs ~1.9 % mean overlap at this size (2 % at N = 500 is too
+  // close to assert); larger boxes reach it with less (see the measurements in the report).
+  //
+  // One thread: the result does not depend on the thread count (tested below), and at 500
+  // particles the parallel regions cost more than they save on a shared machine.
+  ScopedThreads one(1);
+  bdem::RadiusExpansionParams p;
+  p.particles = 500;
+  p.radius_min = 0.9e-3;
+  p.radius_max = 1.5e-3;
+  p.growth_rate = 500;
+  p.c_hat = 10;
+  p.target_solid_fraction = 0.59;
+  p.max_mean_overlap = 0.05;  // not meant to stop this run
+  p.max_steps = 200000;
+  p.box_x = p.box_y = p.box_z = edge_for(p, 0.22);
+  std::mt19937_64 rng(2012);
+  const auto res = bdem::radius_expansion<double>(p, rng);
+  const auto& st = res.at_stop;
+  INFO("stopped by " << bdem::to_string(res.stopped_by) << " after " << res.growth_steps << " steps; phi "
+                     << st.solid_fraction << ", interior phi " << st.interior_solid_fraction << ", mean overlap "
+                     << st.mean_overlap << ", max overlap " << st.max_overlap << ", Z " << st.mean_coordination
+                     << ", interior Z " << st.interior_mean_coordination << " (" << st.interior_particles
+                     << " particles), rattlers " << st.rattler_fraction);
+  REQUIRE(res.stopped_by == bdem::PackingStop::solid_fraction);
+  REQUIRE(res.system.size() == p.particles);
+  // The target is checked every step and one step scales every volume by at most
+  // (1 + Rdot dt)^3, so the stop lands in [target, target (1 + Rdot dt)^3].
+  const double overshoot = std::pow(1 + p.growth_rate * res.final_time_step, 3);
+  CHECK(st.solid_fraction >= p.target_solid_fraction);
+  CHECK(st.solid_fraction <= p.target_solid_fraction * overshoot);
+  // Overlaps small (measured 1.3-1.6 %), no particle pushed deep into another (measured <= 7 %).
+  CHECK(st.mean_overlap < 0.02);
+  CHECK(st.max_overlap < 0.10);
+  CHECK(st.max_wall_overlap < 0.10);
+  // Above the isostatic 6 in the interior (measured 6.2-6.9); the bulk is denser than the box
+  // (measured 0.64-0.66 against 0.59).
+  CHECK(st.interior_particles >= 40);
+  CHECK(st.interior_mean_coordination > 6.0);
+  CHECK(st.interior_solid_fraction > 0.62);
+  // Net solid fraction (lenses and wall caps removed) is below the plain sum, by little.
+  CHECK(st.solid_fraction_net < st.solid_fraction);
+  CHECK(st.solid_fraction_net > st.solid_fraction - 0.005);
+  // The size ratio (initial 1.667) is roughly kept: Eq. 1 is a relative rate (measured 1.70-1.82).
+  CHECK(st.radius_max / st.radius_min == Approx(p.radius_max / p.radius_min).epsilon(0.15));
+  // The final dt is below the stable limit of the grown particles.
+  bdem::Simulator<bdem::RadiusExpansionConfig<double>> check(
+      res.system, {.neighbor = bdem::VerletList<double>(1e-4), .contact = {p.stiffness, p.restitution}, .walls = res.walls});
+  CHECK(res.final_time_step <= p.time_step_fraction * check.critical_time_step());
+}
+
+TEST_CASE("The packing is identical bit for bit at 1 and 2 threads", "[radius_expansion]") {
+  // 400 spheres, fast growth so that contacts, overlaps and Verlet rebuilds happen within a
+  // few hundred steps, then a short relaxation. Bitwise equality: no tolerance.
+  bdem::RadiusExpansionParams p;
+  p.particles = 400;
+  p.growth_rate = 40000;
+  p.max_steps = 150;
+  p.relax_steps = 20;
+  p.time_step_interval = 50;
+  p.box_x = p.box_y = p.box_z = edge_for(p, 0.22);
+  auto run = [&](int threads) {
+    ScopedThreads t(threads);
+    std::mt19937_64 rng(99);
+    return bdem::radius_expansion<double>(p, rng);
+  };
+  const auto a = run(1);
+  const auto b = run(2);
+  REQUIRE(a.stopped_by == bdem::PackingStop::max_steps);
+  REQUIRE(a.at_stop.contacts > 100);  // the growth law saw contacts
+  REQUIRE(a.system.size() == b.system.size());
+  std::size_t diff = 0;
+  for (std::size_t i = 0; i < a.system.size(); ++i)
+    diff += a.system.x[i] != b.system.x[i] || a.system.v[i] != b.system.v[i] ||
+            a.system.radius[i] != b.system.radius[i] || a.system.mass[i] != b.system.mass[i];
+  CHECK(diff == 0);
+  CHECK(a.growth_steps == b.growth_steps);
+  CHECK(a.final_time_step == b.final_time_step);
+  CHECK(a.at_stop.solid_fraction == b.at_stop.solid_fraction);
+  CHECK(a.at_stop.mean_overlap == b.at_stop.mean_overlap);
+  CHECK(a.at_end.kinetic_energy == b.at_end.kinetic_energy);
+  CHECK(a.at_end.contacts == b.at_end.contacts);
+}
+
+TEST_CASE("Bad packing parameters throw InvalidParameter naming the parameter", "[radius_expansion]") {
+  const bdem::RadiusExpansionParams good;
+  REQUIRE_NOTHROW(good.validate());
+  auto with = [&](auto&& change) {
+    bdem::RadiusExpansionParams p = good;
+    change(p);
+    return p;
+  };
+  require_rejected(with([](auto& p) { p.radius_min = -1e-3; }), "radius_min");
+  require_rejected(with([](auto& p) { p.radius_max = -1e-3; }), "radius_max");
+  require_rejected(with([](auto& p) { p.radius_max = 0.5 * p.radius_min; }), "radius_max");
+  require_rejected(with([](auto& p) { p.c_hat = 0; }), "c_hat");
+  require_rejected(with([](auto& p) { p.c_hat = -10; }), "c_hat");
+  require_rejected(with([](auto& p) { p.growth_rate = 0; }), "growth_rate");
+  require_rejected(with([](auto& p) { p.growth_rate = -500; }), "growth_rate");
+  require_rejected(with([](auto& p) { p.growth_rate = std::nan(""); }), "growth_rate");
+  // box smaller than the largest particle (diameter 3 mm)
+  require_rejected(with([](auto& p) { p.box_x = 2e-3; }), "box_x");
+  require_rejected(with([](auto& p) { p.box_z = 1e-3; }), "box_z");
+  require_rejected(with([](auto& p) { p.box_y = -0.03; }), "box_y");
+  // too many particles for the box: random sequential addition would jam
+  require_rejected(with([](auto& p) { p.particles = 5000; }), "initial_solid_fraction");
+  require_rejected(with([](auto& p) { p.density = 0; }), "density");
+  require_rejected(with([](auto& p) { p.stiffness = -1; }), "stiffness");
+  require_rejected(with([](auto& p) { p.restitution = 0; }), "restitution");
+  require_rejected(with([](auto& p) { p.time_step_fraction = 1.5; }), "time_step_fraction");
+  require_rejected(with([](auto& p) { p.target_solid_fraction = 0.1; }), "target_solid_fraction");
+  require_rejected(with([](auto& p) { p.max_mean_overlap = 0; }), "max_mean_overlap");
+  require_rejected(with([](auto& p) { p.damping_rate = -1; }), "damping_rate");
+}
