@@ -97,6 +97,7 @@ if(BDEM_BUILD_TESTS)
   bdem_add_unit_tests()
   bdem_add_header_checks()
   bdem_add_odr_test()
+  bdem_add_compile_fail_tests()
   bdem_add_package_tests()
 endif()
 

@@ -280,3 +280,34 @@ function(bdem_add_example_smoke_test)
     set_tests_properties("${_test}" PROPERTIES ENVIRONMENT "${arg_ENVIRONMENT}")
   endif()
 endfunction()
+
+# ---------------------------------------------------------------------------------------------
+# Compile-failure tests: tests/compile_fail/<name>.cpp must NOT compile, and the compiler output
+# must match the regular expression on the file's first line, written as
+#   // EXPECT: <regex>
+# Each file becomes a target excluded from ALL and a ctest (label `compile_fail`) that builds it.
+# The same file compiled with -DBDEM_COMPILE_OK must build (checked by the test `<name>_ok`), so a
+# test cannot pass by failing for an unrelated reason.
+# ---------------------------------------------------------------------------------------------
+function(bdem_add_compile_fail_tests)
+  file(GLOB _srcs CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/compile_fail/*.cpp")
+  foreach(_src IN LISTS _srcs)
+    get_filename_component(_name "${_src}" NAME_WLE)
+    file(STRINGS "${_src}" _first LIMIT_COUNT 1)
+    string(REGEX REPLACE "^// EXPECT: *" "" _expect "${_first}")
+    foreach(_variant ko ok)
+      set(_target "compile_fail_${_name}_${_variant}")
+      _bdem_check_target_name(${_target} "${_src}")
+      add_executable(${_target} EXCLUDE_FROM_ALL "${_src}")
+      target_link_libraries(${_target} PRIVATE bdem::bdem)
+      if(_variant STREQUAL "ok")
+        target_compile_definitions(${_target} PRIVATE BDEM_COMPILE_OK)
+      endif()
+      add_test(NAME compile_fail/${_name}_${_variant}
+        COMMAND ${CMAKE_COMMAND} --build "${PROJECT_BINARY_DIR}" --target ${_target})
+      set_tests_properties(compile_fail/${_name}_${_variant} PROPERTIES LABELS compile_fail)
+    endforeach()
+    set_tests_properties(compile_fail/${_name}_ko PROPERTIES
+      PASS_REGULAR_EXPRESSION "${_expect}")
+  endforeach()
+endfunction()

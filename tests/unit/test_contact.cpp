@@ -338,7 +338,7 @@ TEST_CASE("The restitution and contact duration relations agree with a direct in
         Approx(bdem::contact_duration_dimensionless(0.3) * std::sqrt(0.02 / 4e5)).epsilon(1e-14));
 }
 
-TEST_CASE("The contact duration is continuous at critical damping (zeta = 1)", "[contact][restitution][!mayfail]") {
+TEST_CASE("The contact duration is continuous at critical damping (zeta = 1)", "[contact][restitution]") {
   // KNOWN HEADER BUG (reported): contact/restitution.hpp, contact_duration_dimensionless()
   // returns 0.5 for zeta == 1; the force k d + c d' = m_eff omega0^2 v0 e^{-t}(2 - t) vanishes at
   // t = 2 (both neighbouring branches tend to 2). Fix: `if (zeta == 1) return 2.0;`.

@@ -157,7 +157,7 @@ TEST_CASE("AbsoluteDamping converges to the damped oscillator", "[integrator][da
   CHECK(c.error[3] <= 1e-2 * osc.amplitude);
 }
 
-TEST_CASE("AbsoluteDamping shows the order it declares", "[integrator][damping][!mayfail]") {
+TEST_CASE("AbsoluteDamping shows the order it declares", "[integrator][damping]") {
   // KNOWN HEADER BUG (reported): integrator/velocity_verlet.hpp, AbsoluteDamping declares
   // `order = Inner::order` (2 with velocity Verlet), but the damping force -eta m v is evaluated
   // with the half-step velocity and reused for the next half kick, a lag of dt/2 that makes the

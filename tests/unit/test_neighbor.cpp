@@ -457,7 +457,7 @@ TEST_CASE("The Verlet list stays complete while particles grow", "[neighbor][gro
 }
 
 TEST_CASE("A particle flagged removed stops interacting at once with every neighbor search",
-          "[neighbor][removed][!mayfail]") {
+          "[neighbor][removed]") {
   // KNOWN HEADER BUG (reported): neighbor/verlet_list.hpp. VerletList (both layouts) drops removed
   // particles only when it rebuilds; for_each_candidate() and the half-layout pair lists do not
   // check flag::removed (BruteForce and LinkedCells do), setting the flag does not trigger a

@@ -421,7 +421,7 @@ TEST_CASE("Bad particle, search, contact and wall parameters throw InvalidParame
   CHECK(walls[walls.find("zmax")].normal == Vec(0, 0, -1));
 }
 
-TEST_CASE("Measurements right after construction see the existing contacts", "[simulator][!mayfail]") {
+TEST_CASE("Measurements right after construction see the existing contacts", "[simulator]") {
   // KNOWN HEADER BUG (reported): simulator/simulator.hpp, energies(), mean_coordination() and
   // for_each_contact() use the neighbor structure as last updated by a step; right after
   // construction (or after mutable_system() changed the particles) it is stale. With BruteForce

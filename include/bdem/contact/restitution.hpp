@@ -27,13 +27,16 @@ inline double restitution_from_damping_ratio(double zeta) {
     return -std::exp(-zeta * phi / b) * (std::cos(phi) - zeta / b * std::sin(phi));
   }
   if (zeta == 1) {
-    // Critically damped: d = v0 t exp(-t); force zero at t = 1/2 (units of 1/omega0).
+    // Critically damped: d = v0 t exp(-t), force ~ exp(-t) (2 - t) vanishes at t = 2 (units of
+    // 1/omega0), where d' / v0 = (1 - 2) exp(-2).
     return std::exp(-2.0);
   }
+  // Overdamped: roots l+ = -1/q, l- = -q with q = zeta + sqrt(zeta^2 - 1) (no cancellation);
+  // the force vanishes at t = 2 ln q / sqrt(zeta^2 - 1).
   const double g = std::sqrt(zeta * zeta - 1);
-  const double lp = -zeta + g, lm = -zeta - g;
-  const double ap = 1 + 2 * zeta * lp, am = 1 + 2 * zeta * lm;
-  const double t = std::log(am / ap) / (lp - lm);
+  const double q = zeta + g;
+  const double lp = -1 / q, lm = -q;
+  const double t = 2 * std::log(q) / g;
   return -(lp * std::exp(lp * t) - lm * std::exp(lm * t)) / (lp - lm);
 }
 
@@ -45,10 +48,9 @@ inline double contact_duration_dimensionless(double zeta) {
     const double b = std::sqrt(1 - zeta * zeta);
     return std::atan2(2 * zeta * b, 2 * zeta * zeta - 1) / b;
   }
-  if (zeta == 1) return 0.5;
+  if (zeta == 1) return 2.0;
   const double g = std::sqrt(zeta * zeta - 1);
-  const double lp = -zeta + g, lm = -zeta - g;
-  return std::log((1 + 2 * zeta * lm) / (1 + 2 * zeta * lp)) / (lp - lm);
+  return 2 * std::log(zeta + g) / g;
 }
 
 /// Contact duration (s) for stiffness k (N/m), effective mass m_eff (kg) and damping ratio zeta.

@@ -12,6 +12,7 @@
 #include <bdem/core/types.hpp>
 
 #include <cstddef>
+#include <type_traits>
 
 namespace bdem {
 
@@ -62,8 +63,10 @@ struct SymplecticEuler {
 /// Decorator: damps the absolute velocity of every particle with a force -eta m v, eta in 1/s.
 /// A mode of angular frequency omega gets a damping ratio eta / (2 omega), so the damping acts
 /// mostly on slow collective motion; the seed uses it during sedimentation and stone inflation
-/// and switches it off for the tests. The force is added before the inner integrator's final
-/// kick and is part of s.f afterwards.
+/// and switches it off for the tests. Around VelocityVerlet the final half kick treats the
+/// damping implicitly, v = (v_half + dt/2 f/m) / (1 + eta dt/2), which keeps second order; the
+/// damping force -eta m v at the end of the step is then part of s.f. Around other integrators
+/// the force -eta m v is added before their final update (first order).
 template <class Inner>
 struct AbsoluteDamping {
   using scalar = typename Inner::scalar;
@@ -78,12 +81,25 @@ struct AbsoluteDamping {
 
   template <class Sys>
   void post_force(Sys& s, S dt) const {
-    if (eta > S(0)) {
-      const auto n = static_cast<std::ptrdiff_t>(s.size());
+    const auto n = static_cast<std::ptrdiff_t>(s.size());
+    if constexpr (std::is_same_v<Inner, VelocityVerlet<S>>) {
+      inner.post_force(s, dt);
+      if (eta > S(0)) {
+        const S shrink = S(1) / (S(1) + S(0.5) * eta * dt);
 #pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) s.f[i] -= (eta * s.mass[i]) * s.v[i];
+        for (std::ptrdiff_t i = 0; i < n; ++i) {
+          if (!(s.inv_mass[i] > S(0))) continue;
+          s.v[i] *= shrink;
+          s.f[i] -= (eta * s.mass[i]) * s.v[i];
+        }
+      }
+    } else {
+      if (eta > S(0)) {
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t i = 0; i < n; ++i) s.f[i] -= (eta * s.mass[i]) * s.v[i];
+      }
+      inner.post_force(s, dt);
     }
-    inner.post_force(s, dt);
   }
 };
 

@@ -17,7 +17,8 @@ class BruteForce {
   template <class Sys, class Excl = NoBonds>
   bool update(const Sys& s, const Excl& = {}) {
     n_ = static_cast<Index>(s.size());
-    flags_ = &s.flags;
+    removed_.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) removed_[i] = s.flags[i] & flag::removed;
     return true;
   }
 
@@ -25,12 +26,12 @@ class BruteForce {
   template <class F>
   void for_each_candidate(Index i, F&& f) const {
     for (Index j = 0; j < n_; ++j)
-      if (j != i && !((*flags_)[j] & flag::removed)) f(j);
+      if (j != i && !removed_[j]) f(j);
   }
 
  private:
   Index n_ = 0;
-  const std::vector<std::uint8_t>* flags_ = nullptr;
+  std::vector<std::uint8_t> removed_;  // a copy: the search never points into the System
 };
 
 }  // namespace bdem

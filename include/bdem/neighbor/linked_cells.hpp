@@ -18,7 +18,8 @@ class LinkedCells {
   template <class Sys, class Excl = NoBonds>
   bool update(const Sys& s, const Excl& = {}) {
     grid_.build(s.x, std::max(S(2) * s.max_radius(), std::numeric_limits<S>::min()));
-    flags_ = &s.flags;
+    removed_.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) removed_[i] = s.flags[i] & flag::removed;
     return true;
   }
 
@@ -26,13 +27,13 @@ class LinkedCells {
   template <class F>
   void for_each_candidate(Index i, F&& f) const {
     grid_.for_each_near(i, [&](Index j) {
-      if (j != i && !((*flags_)[j] & flag::removed)) f(j);
+      if (j != i && !removed_[j]) f(j);
     });
   }
 
  private:
   detail::CellGrid<S> grid_;
-  const std::vector<std::uint8_t>* flags_ = nullptr;
+  std::vector<std::uint8_t> removed_;  // a copy: the search never points into the System
 };
 
 }  // namespace bdem

@@ -106,6 +106,8 @@ class Simulator {
         for (std::size_t b = 0; b < p_.bonds.size(); ++b) factor_[b] = strength_factor(b);
       }
     }
+    // Forces, neighbor structures and measurements are valid from the start.
+    forces_at(time_);
   }
 
   // ---- time step ---------------------------------------------------------------------------
@@ -213,6 +215,7 @@ class Simulator {
   /// Mutable access; forces are recomputed before the next step.
   system_type& mutable_system() {
     forces_valid_ = false;
+    if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
     return sys_;
   }
   /// Changes the radius of particle i (m), keeping its density (mass ~ r^3). Cheap: the Verlet
@@ -247,6 +250,7 @@ class Simulator {
     // full neighbor lists see every pair twice: 1/4 k delta^2 per ordered pair
     e.contact = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
       double acc = 0;
+      if (sys_.flags[i] & flag::removed) return acc;
       for_each_contact(static_cast<Index>(i), [&](Index, S delta, const vec3&) { acc += 0.25 * k * double(delta) * delta; });
       return acc;
     });
