@@ -1,0 +1,27 @@
+# Smoke runs of the scene programs (label `smoke`): small enough for CI, checking that each
+# program runs, writes its summary, and refuses bad input with a message naming the flag.
+
+# settle: a few hundred spheres, a fixed number of steps; the summary must hold the contract keys.
+bdem_add_example_smoke_test(NAME settle_small
+  COMMAND sh -c "$<TARGET_FILE:settle> --out out --particles 300 --steps 3000 --threads 2 --vtk-every 1000 --quiet && for k in particles bonds steps time_step_s wall_seconds threads version particle_steps_per_second mean_coordination solid_fraction kinetic_energy_j; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/vtk/settle.pvd && test -s out/settle.csv && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+# Bad input exits non-zero with a message naming the parameter and its range.
+foreach(_case
+    "negative_particles|--particles -5|--particles"
+    "unknown_flag|--partcles 5|did you mean '--particles'"
+    "bad_number|--density 12abc|--density"
+    "zero_density|--density 0|--density"
+    "restitution_above_one|--restitution 1.5|--restitution"
+    "radius_order|--radius-min 2e-3 --radius-max 1e-3|radius_max"
+    "unstable_time_step|--time-step 1e-3 --steps 1|exceeds the stable limit"
+    "missing_packing|--packing /nonexistent/file.txt|cannot read packing file"
+    "unwritable_out|--out /proc/version/sub|cannot be written")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _args)
+  list(GET _parts 2 _expect)
+  bdem_add_example_smoke_test(NAME settle_bad_${_name}
+    COMMAND sh -c "$<TARGET_FILE:settle> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json.tmp && echo bad-input-ok"
+    PASS_REGULAR_EXPRESSION "bad-input-ok")
+endforeach()
