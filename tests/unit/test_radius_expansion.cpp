@@ -172,11 +172,12 @@ TEST_CASE("A packing of 500 spheres reaches its target solid fraction with small
   // Why 0.59 and not 0.60, and why the interior coordination: a box this small (~7.5 diameters
   // per side) is dominated by its wall layer, which is looser than the bulk and whose particles
   // have fewer particle-particle contacts (wall contacts do not count). Measured with this
-  // setup over seeds: at a box-wide 0.59 the mean overlap is 1.3-1.6 % of the radius, the
-  // interior (2 diameters from the walls) holds 0.64-0.66 and has 6.2-6.9 contacts per
-  // particle, while the box-wide coordination is 5.1-5.6 (wall layer and ~12 % rattlers).
-  // Reaching a box-wide 0.60 needs ~1.9 % mean overlap at this size (2 % at N = 500 is too
-  // close to assert); larger boxes reach it with less (see the measurements in the report).
+  // setup over six seeds (2012, 1-5): at a box-wide 0.59 the mean overlap is 1.38-1.57 % of the
+  // radius (max 5.2-7.5 %), the interior (2 mean diameters from the walls, ~70 particles) holds
+  // 0.64-0.67 and has 6.2-6.7 contacts per particle, while the box-wide coordination is 5.3-5.5.
+  // A box-wide 0.60 needs ~1.9 % mean overlap at this size, too close to 2 % to assert; larger
+  // boxes reach it with less (4000 spheres: 0.4-0.8 %). Note that such overlaps are stored
+  // stress: ~1.1 GPa on the walls here, with the granite-like k = 4.8e8 N/m.
   //
   // One thread: the result does not depend on the thread count (tested below), and at 500
   // particles the parallel regions cost more than they save on a shared machine.
@@ -206,19 +207,19 @@ TEST_CASE("A packing of 500 spheres reaches its target solid fraction with small
   const double overshoot = std::pow(1 + p.growth_rate * res.final_time_step, 3);
   CHECK(st.solid_fraction >= p.target_solid_fraction);
   CHECK(st.solid_fraction <= p.target_solid_fraction * overshoot);
-  // Overlaps small (measured 1.3-1.6 %), no particle pushed deep into another (measured <= 7 %).
+  // Overlaps small (measured 1.4-1.6 %), no particle pushed deep into another (measured <= 7.5 %).
   CHECK(st.mean_overlap < 0.02);
   CHECK(st.max_overlap < 0.10);
   CHECK(st.max_wall_overlap < 0.10);
-  // Above the isostatic 6 in the interior (measured 6.2-6.9); the bulk is denser than the box
-  // (measured 0.64-0.66 against 0.59).
+  // Above the isostatic 6 in the interior (measured 6.2-6.7); the bulk is denser than the box
+  // (measured 0.64-0.67 against 0.59).
   CHECK(st.interior_particles >= 40);
   CHECK(st.interior_mean_coordination > 6.0);
   CHECK(st.interior_solid_fraction > 0.62);
   // Net solid fraction (lenses and wall caps removed) is below the plain sum, by little.
   CHECK(st.solid_fraction_net < st.solid_fraction);
   CHECK(st.solid_fraction_net > st.solid_fraction - 0.005);
-  // The size ratio (initial 1.667) is roughly kept: Eq. 1 is a relative rate (measured 1.70-1.82).
+  // The size ratio (initial 1.667) is roughly kept: Eq. 1 is a relative rate (measured 1.70-1.79).
   CHECK(st.radius_max / st.radius_min == Approx(p.radius_max / p.radius_min).epsilon(0.15));
   // The final dt is below the stable limit of the grown particles.
   bdem::Simulator<bdem::RadiusExpansionConfig<double>> check(
