@@ -45,7 +45,7 @@ for n in $sizes; do
     pk="$work/packing-$n.txt"; [[ $kind == fcc ]] && pk="$fcc"
     for t in 1 2; do
       out="$work/run-$kind-$n-t$t"
-      build/examples/settle "${scene_args[@]}" --packing "$pk" --steps "$steps" --threads "$t" --out "$out" --quiet
+      build/examples/settle "${scene_args[@]}" --damping 0 --packing "$pk" --steps "$steps" --threads "$t" --out "$out" --quiet
       python3 - "$out/summary.json" "$kind" "$n" "$t" >> "$results" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

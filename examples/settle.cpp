@@ -23,6 +23,7 @@ namespace {
 using S = double;
 struct SettleConfig : bdem::DefaultConfig<S> {  // spring-dashpot, box of planes, gravity
   using neighbor = bdem::HalfVerletList<S>;     // each pair once
+  using integrator = bdem::AbsoluteDamping<bdem::VelocityVerlet<S>>;  // optional damping of absolute motion
 };
 using Sim = bdem::Simulator<SettleConfig>;
 
@@ -32,8 +33,9 @@ int run(int argc, char** argv) {
   common.out = "out/settle";
   double dt_fraction = 0.5;
   long long steps = 0;
-  double max_time = 2.0;
-  double rest_tolerance = 1e-4;
+  double max_time = 1.0;
+  double damping = 0.0;
+  double rest_tolerance = 1e-3;
   double skin_fraction = 0.1;
   double time_step = 0;
   std::string save_packing;
@@ -55,6 +57,7 @@ int run(int argc, char** argv) {
   cli.option("--wall-restitution", p.wall_restitution, "", "restitution against walls, 0 = as particles", std::pair{0.0, 1.0});
   cli.option("--lattice-spacing", p.lattice_spacing, "", "initial centre spacing / largest diameter", std::pair{1.0, 100.0});
   cli.option("--initial-speed", p.initial_speed, "m/s", "random initial speed, uniform up to this", std::pair{0.0, 1e3});
+  cli.option("--damping", damping, "1/s", "damping of the absolute velocity (force -eta m v) that speeds up settling; 0 = off", std::pair{0.0, 1e6});
   cli.option("--dt-fraction", dt_fraction, "", "time step as a fraction of the critical step", std::pair{1e-6, 1.0});
   cli.option("--time-step", time_step, "s", "time step; overrides --dt-fraction when > 0 (refused above the stable limit)", std::pair{0.0, 1.0});
   cli.option("--skin", skin_fraction, "", "Verlet skin as a fraction of the largest diameter", std::pair{1e-4, 10.0});
@@ -82,7 +85,8 @@ int run(int argc, char** argv) {
   }
   const S skin = S(skin_fraction * 2 * p.radius_max);
   Sim sim(std::move(setup.system), {.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
-                                    .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}}});
+                                    .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}},
+                                    .integrator = {.eta = S(damping)}});
   const S dt_crit = sim.critical_time_step();
   sim.set_time_step(time_step > 0 ? S(time_step) : S(dt_fraction) * dt_crit);
   const S dt = sim.time_step();
@@ -166,6 +170,7 @@ int run(int argc, char** argv) {
   js.set("kinetic_energy_j", ke);
   js.set("at_rest", at_rest);
   js.set("max_overlap_over_radius", max_overlap_ratio);
+  js.set("damping_per_s", damping);
   js.set("floor_force_n", double(sim.walls()[floor].normal_force()));
   js.set("total_weight_n", m_mean * double(n) * p.gravity);
   js.set("neighbor_rebuilds", static_cast<long long>(sim.neighbor().rebuilds()));

@@ -44,6 +44,17 @@ class UnstableTimeStep : public InvalidParameter {
   using InvalidParameter::InvalidParameter;
 };
 
+/// Raised when a position, velocity or force stops being finite; the message names the step,
+/// the particle, its state, its neighbors and their force contributions.
+class NumericalError : public Error {
+ public:
+  NumericalError(const std::string& what, std::size_t particle) : Error(what), particle_(particle) {}
+  [[nodiscard]] std::size_t particle() const { return particle_; }
+
+ private:
+  std::size_t particle_;
+};
+
 /// Energies of the system, J.
 struct Energies {
   double kinetic = 0;    ///< sum of m v^2 / 2
@@ -187,6 +198,55 @@ class Simulator {
     p_.integrator.post_force(sys_, dt_);
     time_ += dt_;
     ++steps_;
+    if (check_every_ > 0 && steps_ % check_every_ == 0) check_finite();
+  }
+
+  /// Steps between checks that every position, velocity and force is finite (default 100;
+  /// 0 = never). A failed check throws NumericalError before a NaN spreads further.
+  void set_finite_check_every(std::size_t n) { check_every_ = n; }
+
+  /// Throws NumericalError naming the first particle (lowest index) with a non-finite
+  /// position, velocity or force, with its neighbors and their force contributions.
+  void check_finite() const {
+    const auto n = static_cast<std::ptrdiff_t>(sys_.size());
+    std::ptrdiff_t bad = n;  // min is exact and order independent
+#pragma omp parallel for schedule(static) reduction(min : bad)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      if (!(sys_.x[i].allFinite() && sys_.v[i].allFinite() && sys_.f[i].allFinite())) bad = std::min(bad, i);
+    if (bad == n) return;
+    const auto i = static_cast<Index>(bad);
+    std::ostringstream os;
+    os.precision(9);
+    os << "non-finite state at step " << steps_ << " (t = " << time_ << " s) in particle " << i << " (id " << sys_.id[i]
+       << ", radius " << sys_.radius[i] << " m, mass " << sys_.mass[i] << " kg): x = (" << sys_.x[i].transpose()
+       << ") m, v = (" << sys_.v[i].transpose() << ") m/s, f = (" << sys_.f[i].transpose() << ") N";
+    int listed = 0;
+    os << "; neighbors and their forces on it:";
+    p_.neighbor.for_each_candidate(i, [&](Index j) {
+      const vec3 d = sys_.x[i] - sys_.x[j];
+      const S rs = sys_.radius[i] + sys_.radius[j];
+      if (!(d.squaredNorm() < rs * rs) && d.allFinite()) return;
+      if (++listed > 12) return;
+      const S dist = d.norm();
+      const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
+      const S fn = p_.contact.force(rs - dist, -(sys_.v[i] - sys_.v[j]).dot(nrm), sys_.inv_mass[i] + sys_.inv_mass[j]);
+      os << " [j = " << j << ", overlap " << rs - dist << " m, force (" << (fn * nrm).transpose() << ") N]";
+    });
+    if (listed == 0) os << " none in contact";
+    if constexpr (has_bonds) {
+      p_.bonds.for_each_bond_of(i, [&](Index b, Index side) {
+        os << " [bond " << b << (p_.bonds.alive[b] ? "" : " (broken)") << " to " << (side ? p_.bonds.i[b] : p_.bonds.j[b])
+           << ", force (" << (side ? vec3(-bond_force_[b]) : bond_force_[b]).transpose() << ") N]";
+      });
+    }
+    if constexpr (has_walls) {
+      for (std::size_t w = 0; w < p_.walls.size(); ++w)
+        if (p_.walls.touches(w, sys_.x[i], sys_.radius[i]))
+          os << " [wall '" << p_.walls[w].name << "', force (" << p_.walls.force_on(w, sys_.x[i], sys_.radius[i], sys_.v[i], sys_.inv_mass[i]).transpose() << ") N]";
+    }
+    os << ". Usual causes: a time step above the stable limit (TimeStepCheck::allow_unstable), a stiffness or "
+          "mass of the wrong order, or particles created on top of each other.";
+    throw NumericalError(os.str(), i);
   }
 
   void run(std::size_t n) {
@@ -518,6 +578,7 @@ class Simulator {
   double time_ = 0;
   std::size_t steps_ = 0;
   int max_contacts_ = 12;
+  std::size_t check_every_ = 100;
   bool forces_valid_ = false;
   std::vector<vec3> wall_partial_;
 };
