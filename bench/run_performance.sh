@@ -28,6 +28,17 @@ flags=$(grep -E '^CMAKE_CXX_FLAGS_RELEASE:' build/CMakeCache.txt | cut -d= -f2-)
 compiler=$("$(grep -E '^CMAKE_CXX_COMPILER:' build/CMakeCache.txt | cut -d= -f2-)" --version | head -1)
 cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 
+# Idle share of the machine (%) over one second, to flag runs that competed with other work.
+idle_percent() {
+  local a b
+  read -r -a a < <(grep '^cpu ' /proc/stat)
+  sleep 1
+  read -r -a b < <(grep '^cpu ' /proc/stat)
+  local total=0 i
+  for i in 1 2 3 4 5 6 7 8; do total=$((total + b[i] - a[i])); done
+  echo $(( total > 0 ? 100 * (b[4] - a[4]) / total : 0 ))
+}
+
 results="$work/results.txt"
 : > "$results"
 scene_args=(--radius-min 1e-3 --radius-max 1e-3 --density 2650 --stiffness 1e5 --restitution 0.5 --time-step 1e-6 --skin 0.1)
@@ -45,13 +56,14 @@ for n in $sizes; do
     pk="$work/packing-$n.txt"; [[ $kind == fcc ]] && pk="$fcc"
     for t in 1 2; do
       out="$work/run-$kind-$n-t$t"
+      idle=$(idle_percent)
       build/examples/settle "${scene_args[@]}" --damping 0 --packing "$pk" --steps "$steps" --threads "$t" --out "$out" --quiet
-      python3 - "$out/summary.json" "$kind" "$n" "$t" >> "$results" <<'PY'
+      python3 - "$out/summary.json" "$kind" "$n" "$t" "$idle" >> "$results" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 print(f"code=bdem packing={sys.argv[2]} particles={sys.argv[3]} ranks={sys.argv[4]} steps={s['steps']} "
       f"loop_seconds={s['wall_seconds']:.3f} particle_steps_per_second={s['particle_steps_per_second']:.4g} "
-      f"mean_coordination={s['mean_coordination']:.3f}")
+      f"mean_coordination={s['mean_coordination']:.3f} idle_before_percent={sys.argv[5]}")
 PY
     done
     if [[ "${PERF_SKIP_PEERS:-0}" != 1 ]]; then
