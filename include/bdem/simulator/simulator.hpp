@@ -44,6 +44,24 @@ class UnstableTimeStep : public InvalidParameter {
   using InvalidParameter::InvalidParameter;
 };
 
+/// What happens to a particle that leaves the escape bounds.
+enum class EscapeAction { stop, remove };
+
+/// Raised when a particle leaves the escape bounds and the action is EscapeAction::stop.
+class ParticleEscaped : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A particle taken out of the dynamics because it left the escape bounds.
+struct EscapeEvent {
+  Index particle;
+  std::size_t step;
+  double time;               ///< s
+  Eigen::Vector3d position;  ///< m
+  Eigen::Vector3d velocity;  ///< m/s
+};
+
 /// Raised when a position, velocity or force stops being finite; the message names the step,
 /// the particle, its state, its neighbors and their force contributions.
 class NumericalError : public Error {
@@ -198,7 +216,55 @@ class Simulator {
     p_.integrator.post_force(sys_, dt_);
     time_ += dt_;
     ++steps_;
-    if (check_every_ > 0 && steps_ % check_every_ == 0) check_finite();
+    if (check_every_ > 0 && steps_ % check_every_ == 0) {
+      check_finite();
+      if (escape_) check_escapes();
+    }
+  }
+
+  /// Particles whose centre leaves the box [lo, hi] (m) are detected at every finite check
+  /// (set_finite_check_every) and either stop the run with ParticleEscaped naming them
+  /// (EscapeAction::stop) or are taken out of the dynamics: flagged removed, velocity and
+  /// inverse mass set to zero, logged in escapes() (EscapeAction::remove). A box with an open
+  /// side otherwise lets particles fly to infinity unnoticed.
+  void set_escape_bounds(const vec3& lo, const vec3& hi, EscapeAction action) {
+    for (int d = 0; d < 3; ++d)
+      if (!(hi[d] > lo[d])) throw_invalid("escape bounds upper - lower", double(hi[d] - lo[d]), "> 0 on every axis", "m");
+    escape_lo_ = lo;
+    escape_hi_ = hi;
+    escape_action_ = action;
+    escape_ = true;
+  }
+  [[nodiscard]] const std::vector<EscapeEvent>& escapes() const { return escapes_; }
+
+  /// Applies the escape bounds now (also done at every finite check).
+  void check_escapes() {
+    if (!escape_) return;
+    bool removed_any = false;
+    for (std::size_t i = 0; i < sys_.size(); ++i) {
+      if (sys_.flags[i] & flag::removed) continue;
+      const vec3& xi = sys_.x[i];
+      const bool inside = (xi.array() >= escape_lo_.array()).all() && (xi.array() <= escape_hi_.array()).all();
+      if (inside) continue;
+      if (escape_action_ == EscapeAction::stop) {
+        std::ostringstream os;
+        os.precision(9);
+        os << "particle " << i << " (id " << sys_.id[i] << ") left the escape bounds [" << escape_lo_.transpose() << "] - ["
+           << escape_hi_.transpose() << "] m at step " << steps_ << " (t = " << time_ << " s): x = (" << xi.transpose()
+           << ") m, v = (" << sys_.v[i].transpose() << ") m/s";
+        throw ParticleEscaped(os.str());
+      }
+      escapes_.push_back({Index(i), steps_, time_, xi.template cast<double>(), sys_.v[i].template cast<double>()});
+      sys_.flags[i] |= flag::removed;
+      sys_.v[i].setZero();
+      sys_.f[i].setZero();
+      sys_.inv_mass[i] = S(0);
+      removed_any = true;
+    }
+    if (removed_any) {
+      if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
+      forces_at(time_);
+    }
   }
 
   /// Steps between checks that every position, velocity and force is finite (default 100;
@@ -579,6 +645,10 @@ class Simulator {
   std::size_t steps_ = 0;
   int max_contacts_ = 12;
   std::size_t check_every_ = 100;
+  bool escape_ = false;
+  vec3 escape_lo_ = vec3::Zero(), escape_hi_ = vec3::Zero();
+  EscapeAction escape_action_ = EscapeAction::stop;
+  std::vector<EscapeEvent> escapes_;
   bool forces_valid_ = false;
   std::vector<vec3> wall_partial_;
 };
