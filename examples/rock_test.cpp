@@ -15,6 +15,7 @@
 #include <bdem/bdem.hpp>
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
+#include <bdem/io/packing.hpp>
 #include <bdem/io/system_vtk.hpp>
 #include <bdem/scenes/rock_test.hpp>
 
@@ -41,6 +42,10 @@ RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::S
                    const std::string& csv_name, const std::string& vtk_name) {
   bdem::io::CsvWriter csv(out.dir / csv_name, {"time_s", "strain", "stress_pa", "broken_bonds", "compressive_breaks",
                                                "kinetic_energy_j", "stress_top_pa", "stress_bottom_pa", "lateral_stress_pa"});
+  std::string base = csv_name.substr(0, csv_name.size() - 4);
+  bdem::io::CsvWriter breaks(out.dir / ("breaks" + base.substr(std::string("stress_strain").size()) + ".csv"),
+                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
+  std::size_t breaks_written = 0;
   std::optional<bdem::io::VtkSeries> vtk;
   if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
   std::vector<double> cluster(sp.cluster.begin(), sp.cluster.end());
@@ -50,8 +55,14 @@ RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::S
     csv.row(s.time, s.strain, s.stress, double(s.broken), double(s.compressive), s.kinetic_energy, s.stress_top,
             s.stress_bottom, s.lateral_stress);
   };
-  if (vtk)
-    cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
+  cb.on_step = [&](const bdem::scenes::RockSim& sim, bool loading) {
+    const auto& log = sim.break_log();
+    for (; breaks_written < log.size(); ++breaks_written) {
+      const auto& ev = log[breaks_written];
+      breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
+                 ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
+    }
+    if (vtk) {
       if (step++ % out.vtk_every != 0) return;
       auto d = bdem::io::snapshot(sim.system());
       const auto& B = sim.bonds();
@@ -60,13 +71,15 @@ RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::S
       d.add_scalar("broken_bonds", nb);
       d.add_scalar("cluster", cluster);
       vtk->write(sim.time(), d);
-    };
+    }
+  };
   if (!out.quiet)
     std::cerr << "rock_test: " << bdem::scenes::to_string(kind)
               << (kind == RockTestKind::triaxial ? " at " + std::to_string(p.confinement / 1e6) + " MPa" : std::string())
               << ", " << sp.system.size() << " particles, " << sp.bonds.size() << " bonds\n";
   RockResult r = bdem::scenes::run_rock_test(p, kind, sp, cb);
   csv.close();
+  breaks.close();
   if (!out.quiet)
     std::fprintf(stderr, "  relaxation: %zu breaks (%zu compressive); bond stress percentiles 1/50/99 %%: %.4g / %.4g / %.4g MPa\n",
                  r.broken_before_loading, r.compressive_before_loading, r.bond_stress_p01 / 1e6, r.bond_stress_p50 / 1e6,
@@ -79,40 +92,11 @@ RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::S
   return r;
 }
 
-void put_common(bdem::io::JsonSummary& js, const RockResult& r, const std::string& prefix) {
-  js.set(prefix + "strain_at_peak", r.strain_at_peak);
-  js.set(prefix + "initial_stress_pa", r.initial_stress);
-  js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_bonds));
-  js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_breaks));
-  js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
-  js.set(prefix + "broken_bonds_at_peak", static_cast<long long>(r.broken_at_peak));
-  js.set(prefix + "broken_bonds_before_loading", static_cast<long long>(r.broken_before_loading));
-  js.set(prefix + "compressive_breaks_before_loading", static_cast<long long>(r.compressive_before_loading));
-  js.set(prefix + "bond_prestress_p01_pa", r.bond_stress_p01);
-  js.set(prefix + "bond_prestress_p50_pa", r.bond_stress_p50);
-  js.set(prefix + "bond_prestress_p99_pa", r.bond_stress_p99);
-  js.set(prefix + "failed", r.failed);
-  js.set(prefix + "class_ii", r.class_ii);
-  js.set(prefix + "drop_strain", r.drop_strain);
-  js.set(prefix + "residual_stress_pa", r.residual_stress);
-  js.set(prefix + "post_drop_min_stress_pa", r.post_drop_min_stress);
-  js.set(prefix + "final_strain", r.final_strain);
-  js.set(prefix + "kinetic_to_elastic_at_peak", r.kinetic_to_elastic_at_peak);
-  js.set(prefix + "inertial_number_at_peak", r.inertial_number_at_peak);
-  js.set(prefix + "platen_velocity_m_per_s", r.platen_velocity);
-  js.set(prefix + "height0_m", r.height0);
-  js.set(prefix + "area0_m2", r.area0);
-  js.set(prefix + "loading_steps", static_cast<long long>(r.loading_steps));
-  js.set(prefix + "relax_steps", static_cast<long long>(r.relax_steps));
-  js.set(prefix + "stopped_by", r.stopped_by);
-  js.set(prefix + "wall_seconds", r.wall_seconds);
-}
-
 int run(int argc, char** argv) {
   RockParams p;
   bdem::app::CommonOptions common;
   common.out = "out/rock_test";
-  std::string test = "uniaxial", shape = "prism";
+  std::string test = "uniaxial", shape = "prism", save_packing, load_packing;
 
   bdem::app::Cli cli("rock_test",
                      "Laboratory tests on the bonded granular solid of Ergenzinger et al. (2012): unconfined (uniaxial) and "
@@ -154,6 +138,10 @@ int run(int argc, char** argv) {
   cli.option("--max-cluster-size", p.max_cluster_size, "", "particles per cluster, 0 = seed + all its bonded neighbours",
              std::pair{0, 1000000});
   cli.option("--damping-ratio", p.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
+  cli.option("--bond-gap", p.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
+  cli.option("--prestress-fraction", p.prestress_fraction, "",
+             "bond rest length = d0 + f (r_i + r_j - d0); 1 = touching distance (seed), 0 = stress free (needs BondStore::rest_length)",
+             std::pair{0.0, 1.0});
   cli.option("--contact-stiffness", p.contact_stiffness, "N/m",
              "stiffness of unbonded (broken) pairs, 0 = mean breakable bond stiffness", std::pair{0.0, 1e15});
   cli.option("--platen-stiffness", p.platen_stiffness, "N/m", "platen contact stiffness, 0 = factor x mean bond stiffness",
@@ -183,6 +171,9 @@ int run(int argc, char** argv) {
   cli.option("--max-steps", p.max_steps, "steps", "hard limit of loading steps", std::pair<std::size_t, std::size_t>{1, 1000000000000});
   cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
              std::pair<std::size_t, std::size_t>{1, 1000000000});
+  cli.option("--save-packing", save_packing, "file", "write the packing (before carving) to this file");
+  cli.option("--load-packing", load_packing, "file",
+             "use this packing (bdem packing v1, box [0, L] of the test) instead of a new radius expansion");
   (void)inf;
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   p.shape = shape == "cylinder" ? bdem::scenes::SpecimenShape::cylinder : bdem::scenes::SpecimenShape::prism;
@@ -202,7 +193,24 @@ int run(int argc, char** argv) {
   const RockTestKind kind = test == "brazilian" ? RockTestKind::brazilian
                             : test == "triaxial" ? RockTestKind::triaxial
                                                  : RockTestKind::uniaxial;
-  auto sp = bdem::scenes::make_specimen<double>(p, kind, rng);
+  bdem::scenes::RockPacking<double> pk;
+  if (!load_packing.empty()) {
+    const auto f = bdem::io::read_packing(load_packing);
+    pk.box_lo = f.box_lo;
+    pk.box_hi = f.box_hi;
+    for (std::size_t i = 0; i < f.x.size(); ++i) pk.system.add(f.x[i], f.r[i], p.density);
+  } else {
+    pk = bdem::scenes::make_rock_packing<double>(p, kind, rng);
+  }
+  if (!save_packing.empty()) {
+    bdem::io::Packing f;
+    f.box_lo = pk.box_lo;
+    f.box_hi = pk.box_hi;
+    f.x = pk.system.x;
+    f.r = pk.system.radius;
+    bdem::io::write_packing(save_packing, f);
+  }
+  auto sp = bdem::scenes::make_specimen_from<double>(p, kind, pk, rng);
   if (!common.quiet)
     std::fprintf(stderr, "rock_test: packing of %zu particles (%s after %zu steps, %.1f s), specimen %zu particles, %zu bonds, "
                          "bond coordination %.3f (packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
@@ -244,9 +252,9 @@ int run(int argc, char** argv) {
     js.set("friction_angle_deg_10mpa", std::isfinite(phi10) ? phi10 : -90.0);
     js.set("friction_angle_deg_tangent", std::isfinite(phit) ? phit : -90.0);
     js.set("friction_angles_defined", std::isfinite(phi1) && std::isfinite(phi10) && std::isfinite(phit));
-    put_common(js, u, "uniaxial_");
-    put_common(js, t1, "triaxial_1mpa_");
-    put_common(js, t10, "triaxial_10mpa_");
+    bdem::scenes::add_result_to_summary(js, u, "uniaxial_");
+    bdem::scenes::add_result_to_summary(js, t1, "triaxial_1mpa_");
+    bdem::scenes::add_result_to_summary(js, t10, "triaxial_10mpa_");
     js.set("triaxial_1mpa_lateral_stress_error", t1.lateral_stress_error);
     js.set("triaxial_10mpa_lateral_stress_error", t10.lateral_stress_error);
     if (!common.quiet)
@@ -258,22 +266,8 @@ int run(int argc, char** argv) {
     steps = static_cast<long long>(r.relax_steps + r.loading_steps);
     dt = r.time_step;
     dtc = r.critical_time_step;
-    if (kind == RockTestKind::uniaxial) {
-      js.set("ucs_pa", r.peak_stress);
-      js.set("youngs_modulus_pa", r.youngs_modulus);
-      js.set("tangent_modulus_pa", r.tangent_modulus);
-    } else if (kind == RockTestKind::triaxial) {
-      js.set("peak_axial_stress_pa", r.peak_stress);
-      js.set("confinement_pa", r.confinement);
-      js.set("youngs_modulus_pa", r.youngs_modulus);
-      js.set("lateral_stress_error", r.lateral_stress_error);
-    } else {
-      js.set("tensile_strength_pa", r.peak_stress);
-      js.set("peak_force_n", r.peak_force);
-      js.set("disc_diameter_m", sp.width);
-      js.set("disc_thickness_m", sp.thickness);
-    }
-    put_common(js, r, "");
+    bdem::scenes::add_headline_to_summary(js, kind, r, sp);
+    bdem::scenes::add_result_to_summary(js, r, "");
     if (!common.quiet) {
       if (kind == RockTestKind::brazilian)
         std::printf("Brazilian tensile strength %.4g MPa (peak force %.4g N)\n", r.peak_stress / 1e6, r.peak_force);
@@ -290,45 +284,9 @@ int run(int argc, char** argv) {
   js.set("wall_seconds", wall_s);
   js.set("threads", bdem::max_threads());
   js.set("seed", static_cast<long long>(common.seed));
-  // specimen and packing
-  js.set("shape", bdem::scenes::to_string(sp.shape));
-  js.set("specimen_width_m", sp.width);
-  js.set("specimen_height_m", sp.height);
-  js.set("specimen_area_m2", sp.area);
-  js.set("mean_radius_m", sp.mean_radius);
-  js.set("bond_coordination", sp.bond_coordination);
-  js.set("mean_bond_overlap", sp.mean_bond_overlap);
-  js.set("mean_bond_stiffness_n_per_m", sp.mean_bond_stiffness);
-  js.set("clusters", static_cast<long long>(sp.clusters));
-  js.set("packing_particles", static_cast<long long>(sp.packing_particles));
-  js.set("packing_stopped_by", bdem::to_string(sp.packing_stop));
-  js.set("packing_steps", static_cast<long long>(sp.packing_steps));
-  js.set("packing_solid_fraction", sp.packing.solid_fraction);
-  js.set("packing_interior_solid_fraction", sp.packing.interior_solid_fraction);
-  js.set("packing_mean_coordination", sp.packing.mean_coordination);
-  js.set("packing_interior_mean_coordination", sp.packing.interior_mean_coordination);
-  js.set("packing_mean_overlap", sp.packing.mean_overlap);
-  js.set("packing_rattler_fraction", sp.packing.rattler_fraction);
-  js.set("deflation_rounds", static_cast<long long>(sp.deflation_rounds));
-  js.set("packing_wall_seconds", sp.packing_wall_seconds);
-  // parameters
-  js.set("param_bond_modulus_pa", p.bond_modulus);
-  js.set("param_tensile_strength_pa", p.tensile_strength);
-  js.set("param_compressive_strength_pa", p.compressive_strength);
-  js.set("param_alpha", p.alpha);
-  js.set("param_b", p.b);
-  js.set("param_cluster_fraction", p.cluster_fraction);
-  js.set("param_cluster_stiffness_factor", p.cluster_stiffness_factor);
-  js.set("param_damping_ratio", p.damping_ratio);
-  js.set("param_density_kg_per_m3", p.density);
-  js.set("param_radius_min_m", p.radius_min);
-  js.set("param_radius_max_m", p.radius_max);
-  js.set("param_packing_overlap", p.packing_overlap);
-  js.set("param_c_hat", p.c_hat);
-  js.set("param_strain_rate_per_s", p.strain_rate);
-  js.set("param_dt_fraction", p.dt_fraction);
-  js.set("contact_stiffness_n_per_m", p.contact_stiffness > 0 ? p.contact_stiffness : sp.mean_bond_stiffness);
-  js.set("platen_stiffness_n_per_m", p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * sp.mean_bond_stiffness);
+  bdem::scenes::add_specimen_to_summary(js, sp);
+  js.set("packing_loaded_from", load_packing);
+  bdem::scenes::add_params_to_summary(js, p, sp);
   js.write(out.dir / "summary.json");
   if (!common.quiet) std::printf("output: %s/summary.json\n", out.dir.c_str());
   return 0;

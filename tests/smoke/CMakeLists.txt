@@ -25,3 +25,23 @@ foreach(_case
     COMMAND sh -c "$<TARGET_FILE:settle> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json.tmp && echo bad-input-ok"
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
+
+# rock_test: a small uniaxial test with the shipped bond model (gap bonds, stress-free) on an
+# 8 x 8 x 16 mm prism; it must fail with a finite peak and write the summary contract.
+bdem_add_example_smoke_test(NAME rock_test_uniaxial_small
+  COMMAND sh -c "$<TARGET_FILE:rock_test> --test uniaxial --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in ucs_pa youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction residual_stress_pa particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+foreach(_case
+    "unknown_test|--test shear|--test"
+    "negative_width|--width -0.01|--width"
+    "unknown_flag|--widht 0.01|did you mean '--width'"
+    "missing_packing|--load-packing /nonexistent/p.txt|/nonexistent/p.txt")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _args)
+  list(GET _parts 2 _expect)
+  bdem_add_example_smoke_test(NAME rock_test_bad_${_name}
+    COMMAND sh -c "$<TARGET_FILE:rock_test> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && echo bad-input-ok"
+    PASS_REGULAR_EXPRESSION "bad-input-ok")
+endforeach()

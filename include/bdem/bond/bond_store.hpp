@@ -46,6 +46,14 @@ class BondStore {
   std::vector<std::uint8_t> alive;     ///< 1 intact, 0 broken
   std::vector<std::uint8_t> breakable; ///< 0 for cluster bonds, which never break
   std::vector<std::int32_t> group;     ///< group id (stone), -1 if none
+  /// Optional per-bond rest length (m). Empty (the seed's model): every bond is measured from the
+  /// touching distance r_i + r_j, which keeps the packing's prestress. With size() entries, bond
+  /// b acts with delta = rest_length[b] - |x_i - x_j|: bonds made across a small gap (or made
+  /// stress-free) need this, see scenes/rock_test.hpp and docs/design.md.
+  std::vector<S> rest_length;
+
+  /// Rest length of bond b whose particles' radii sum to rsum (m).
+  [[nodiscard]] S reference(std::size_t b, S rsum) const { return rest_length.size() == i.size() ? rest_length[b] : rsum; }
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
   [[nodiscard]] std::size_t alive_count() const {

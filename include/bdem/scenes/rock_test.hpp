@@ -12,9 +12,16 @@
 //      D/2 of the axis y = const through the box centre.
 //   3. Bonding (generate/bonding.hpp): every overlapping pair gets a central bond,
 //      k = E_b pi r_b^2 / (r_i + r_j), strengths sigma pi r_b^2; unbreakable clusters with
-//      cluster_stiffness_factor (the seed: 5) times stiffer bonds. The bonds' reference length is
-//      the touching distance, so the packing's overlaps become internal prestress (the seed:
-//      sigma(eps = 0) != 0).
+//      cluster_stiffness_factor (the seed: 5) times stiffer bonds. With the engine's
+//      touching-distance reference the packing's overlaps become internal prestress (the seed:
+//      sigma(eps = 0) != 0). Optionally (bond_gap > 0) pairs with a small gap are bonded too, and
+//      (prestress_fraction < 1) bonds start with rest length d0 + f max(r_i + r_j - d0, 0); both
+//      need per-bond rest lengths in BondStore (stress_free_bonds_supported). Why: a frictionless
+//      packing at small overlap has about 6 contacts per particle or fewer (isostatic), so a
+//      central-force network bonded at overlaps only is not rigid, and compressing it further
+//      to gain contacts stores prestress far above any bond strength.
+//   The packing stage (make_rock_packing) and the carving/bonding stage (make_specimen_from) are
+//   separate so that a packing can be saved and reused (io/packing.hpp).
 //
 // Test (run_rock_test):
 //   * Platens are PlaneWalls planes normal to z: "bottom" fixed, "top" moving down at
@@ -41,7 +48,9 @@
 // area (platen distance x width between the opposite pair of planes), N_w the number of
 // particles touching the plane (at least 1) and k_w its contact stiffness: with servo_gain = 1
 // the plane would cancel the stress error in one step if only its own contact springs resisted,
-// so servo_gain << 1 gives a smooth, under-relaxed approach (default 0.05). The planes are rigid
+// so servo_gain < 1 gives an under-relaxed approach (default 0.3; a proportional controller: the
+// plane lags a steadily dilating specimen by about 10 % of the target at 1 MPa, reported as
+// lateral_stress_error). The planes are rigid
 // and flat (not a membrane): they keep the faces plane.
 //
 // Measured results (RockResult): peak stress and strain at peak; initial stress (at strain 0);
@@ -70,6 +79,7 @@
 #include <bdem/generate/bonding.hpp>
 #include <bdem/generate/radius_expansion.hpp>
 #include <bdem/integrator/velocity_verlet.hpp>
+#include <bdem/io/json.hpp>
 #include <bdem/neighbor/verlet_list.hpp>
 #include <bdem/simulator/config.hpp>
 #include <bdem/simulator/simulator.hpp>
@@ -93,6 +103,7 @@ namespace bdem::scenes {
 /// absolute damping (used only while the specimen relaxes; zero during loading).
 template <class S = double>
 struct RockConfig : DefaultConfig<S> {
+  using neighbor = HalfVerletList<S>;
   using bonds = BondStore<S>;
   using failure = ProgressiveFailure<S>;
   using body_force = NoBodyForce<S>;
@@ -119,7 +130,44 @@ inline const char* to_string(SpecimenShape s) {
   return "?";
 }
 
-/// All parameters of a rock test, SI units.
+/// True when the engine's BondStore has per-bond rest lengths (`rest_length`): only then can
+/// bonds start stress free or be created across a gap (RockParams::bond_gap,
+/// prestress_fraction). With the seed's touching-distance reference alone, a bonded frictionless
+/// packing has a bond coordination below the isostatic 6 at any tolerable prestress and the
+/// central-force specimen is not rigid (see the rock_test report); the calibrated defaults
+/// assume rest lengths.
+template <class B>
+concept HasBondRestLength = requires(B b, const B cb) {
+  b.rest_length;
+  cb.reference(std::size_t{}, typename B::scalar{});
+};
+inline constexpr bool stress_free_bonds_supported = HasBondRestLength<BondStore<double>>;
+
+namespace detail {
+/// Rest length of bond b (m): the touching distance rsum unless the engine stores rest lengths.
+template <class B>
+double bond_rest_length(const B& bonds, std::size_t b, double rsum) {
+  if constexpr (HasBondRestLength<B>) return double(bonds.reference(b, typename B::scalar(rsum)));
+  else return rsum;
+}
+/// Sets rest length d0 + f max(r_i + r_j - d0, 0) on every bond (engines with rest lengths only).
+template <class B, class Sys>
+void set_bond_rest_lengths(B& bonds, const Sys& s, double f) {
+  if constexpr (HasBondRestLength<B>) {
+    bonds.rest_length.resize(bonds.size());
+    for (std::size_t b = 0; b < bonds.size(); ++b) {
+      const Index i = bonds.i[b], j = bonds.j[b];
+      const double d0 = double((s.x[i] - s.x[j]).norm());
+      bonds.rest_length[b] = typename B::scalar(d0 + f * std::max(0.0, double(s.radius[i] + s.radius[j]) - d0));
+    }
+  } else {
+    (void)bonds, (void)s, (void)f;
+  }
+}
+}  // namespace detail
+
+/// All parameters of a rock test, SI units. The defaults are the first calibration pass
+/// (UCS ~ 200 MPa, E ~ 65 GPa, class II; the Brazilian strength comes out ~ UCS / 3.3).
 struct RockParams {
   // ---- specimen geometry ----
   SpecimenShape shape = SpecimenShape::prism;  ///< uniaxial/triaxial specimen (the Brazilian test always uses a disc)
@@ -140,25 +188,33 @@ struct RockParams {
   double c_hat = 10;             ///< desired coordination number
   bool count_wall_contacts = true;  ///< whether wall contacts count in c_n of Eq. 1 (so that particles at the box
                                  ///< walls stop growing too)
-  double growth_rate = 2000;     ///< maximal normalized growth rate Rdot, 1/s
-  double expansion_overlap = 0.01;  ///< the expansion stops at this mean overlap / min radius (a jammed packing)
-  double packing_overlap = 0.001;///< the jammed packing is then deflated (all radii scaled down alike, damped
+  double growth_rate = 500;      ///< maximal normalized growth rate Rdot, 1/s
+  double expansion_overlap = 0.006; ///< the expansion stops at this mean overlap / min radius
+  double packing_overlap = 0.003;///< if the relaxed packing's mean overlap exceeds 1.1 x this, it is deflated (all radii scaled down alike, damped
                                  ///< relaxation) to this mean overlap / min radius: it sets the prestress
   double solid_fraction_guess = 0.60;  ///< sum of sphere volumes / box volume assumed to size the particles
   double packing_damping_rate = 2e5;   ///< absolute damping during the expansion and deflation, 1/s
+  double packing_modulus = 100e9;      ///< contact stiffness of the packing = packing_modulus pi r_mean / 2 (a bond of
+                                       ///< that modulus; walls 2x): only the dynamics, not the geometry, depend on it
   std::size_t packing_relax_steps = 2000;  ///< damped steps per deflation round
   int deflation_rounds = 8;            ///< at most this many deflation rounds (stops within 10 % of packing_overlap)
 
   // ---- bonds ----
-  double bond_modulus = 100e9;          ///< E_b, Pa: k = E_b pi r_b^2 / (r_i + r_j)
-  double tensile_strength = 40e6;       ///< bond tensile strength as a stress over pi r_b^2, Pa
-  double compressive_strength = 400e6;  ///< bond compressive strength as a stress over pi r_b^2, Pa
+  double bond_modulus = 190e9;          ///< E_b, Pa: k = E_b pi r_b^2 / (r_i + r_j)
+  double tensile_strength = 510e6;      ///< bond tensile strength as a stress over pi r_b^2, Pa
+  double compressive_strength = 5100e6; ///< bond compressive strength as a stress over pi r_b^2, Pa
   double alpha = 1.0;                   ///< progressive failure weight alpha (seed Eq. 3)
   double b = 3.0;                       ///< progressive failure maximal exponent b (seed Eq. 3)
   double cluster_fraction = 0.5;        ///< share of particles in unbreakable clusters
   double cluster_stiffness_factor = 5.0;///< intracluster / ordinary bond stiffness (the seed: 5)
   int max_cluster_size = 0;             ///< particles per cluster incl. its seed, 0 = seed + all its bonded neighbours
   double damping_ratio = 0.2;           ///< damping ratio of bonds, contacts and platens
+  double bond_gap = stress_free_bonds_supported ? 0.08 : 0.0;  ///< also bond pairs with a gap: centre distance < (1 + bond_gap) (r_i + r_j)
+                                        ///< (0 = overlapping pairs only, the seed)
+  double prestress_fraction = stress_free_bonds_supported ? 0.0 : 1.0;  ///< rest length of a bond = d0 + f max(r_i + r_j - d0, 0), d0 its length at
+                                        ///< bonding: overlapping pairs keep the fraction f of their overlap as prestress
+                                        ///< (1 = the touching distance, the seed), pairs bonded across a gap start stress
+                                        ///< free. Anything but (f = 1, bond_gap = 0) needs BondStore::rest_length.
 
   // ---- contacts and platens ----
   double contact_stiffness = 0;         ///< unbonded pairs, N/m; 0 = mean breakable bond stiffness
@@ -177,7 +233,7 @@ struct RockParams {
                                         ///< (on top of its bonds, which are counted exactly)
   std::size_t relax_steps = 3000;       ///< damped steps before loading (face planes back off / confine)
   double relax_damping_rate = 0;        ///< absolute damping while relaxing, 1/s; 0 = pi c / H with c = sqrt(E_b / rho)
-  double servo_gain = 0.05;             ///< lateral servo relaxation factor (see the header comment)
+  double servo_gain = 0.3;              ///< lateral servo relaxation factor (see the header comment)
   double servo_max_velocity = 1.0;      ///< speed limit of servo-controlled planes, m/s
 
   // ---- failure detection and stop ----
@@ -209,6 +265,7 @@ struct RockParams {
     require_range("deflation_rounds", deflation_rounds, 0, 1000);
     require_range("solid_fraction_guess", solid_fraction_guess, 0.3, 0.74);
     require_range("packing_damping_rate", packing_damping_rate, 0.0, 1e12, true, true, "1/s");
+    require_positive("packing_modulus", packing_modulus, "Pa");
     require_positive("bond_modulus", bond_modulus, "Pa");
     require_positive("tensile_strength", tensile_strength, "Pa");
     require_positive("compressive_strength", compressive_strength, "Pa");
@@ -218,6 +275,17 @@ struct RockParams {
     require_range("cluster_stiffness_factor", cluster_stiffness_factor, 1.0, 1e3);
     require_range("max_cluster_size", max_cluster_size, 0, 1000000);
     require_range("damping_ratio", damping_ratio, 0.0, 0.99);
+    require_range("bond_gap", bond_gap, 0.0, 1.0);
+    require_range("prestress_fraction", prestress_fraction, 0.0, 1.0);
+    if constexpr (!stress_free_bonds_supported) {
+      if (prestress_fraction != 1)
+        throw_invalid("prestress_fraction", prestress_fraction,
+                      "1 with this engine (bond rest lengths other than the touching distance need BondStore::rest_length)");
+      if (bond_gap != 0)
+        throw_invalid("bond_gap", bond_gap,
+                      "0 with this engine (bonds across a gap would start in tension: stress-free rest lengths need "
+                      "BondStore::rest_length)");
+    }
     require_range("contact_stiffness", contact_stiffness, 0.0, 1e15, true, true, "N/m");
     require_range("platen_stiffness", platen_stiffness, 0.0, 1e15, true, true, "N/m");
     require_range("platen_stiffness_factor", platen_stiffness_factor, 1e-6, 1e6);
@@ -266,26 +334,45 @@ struct Specimen {
   double packing_wall_seconds = 0;
 };
 
-/// Builds the specimen for `kind` (disc for the Brazilian test, params.shape otherwise).
+/// The packing a specimen is carved from: radius expansion plus deflation (or a loaded file).
 template <class S = double>
-Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
-  p.validate();
+struct RockPacking {
+  System<S> system;                    ///< particles (velocities zero)
+  Vec3<S> box_lo, box_hi;              ///< m
+  PackingStop stop = PackingStop::max_steps;
+  std::size_t steps = 0;               ///< expansion + relaxation + deflation steps
+  int deflation_rounds = 0;
+  PackingStats stats;                  ///< at the end (zero for a loaded packing)
+  double wall_seconds = 0;
+};
+
+/// Specimen shape of a test.
+inline SpecimenShape specimen_shape(const RockParams& p, RockTestKind kind) {
   const SpecimenShape shape = kind == RockTestKind::brazilian ? SpecimenShape::disc : p.shape;
   if (kind == RockTestKind::triaxial && shape != SpecimenShape::prism)
     throw InvalidParameter("invalid parameter 'shape' = " + std::string(to_string(shape)) +
                            ": the triaxial test needs a prism (the confining planes are flat; there is no cylindrical wall)");
   if (kind != RockTestKind::brazilian && shape == SpecimenShape::disc)
     throw InvalidParameter("invalid parameter 'shape' = disc: only the Brazilian test uses a disc");
+  return shape;
+}
 
+/// The packing box [0, L] of a test, m.
+inline Vec3<double> packing_box(const RockParams& p, RockTestKind kind) {
+  if (specimen_shape(p, kind) == SpecimenShape::disc) return {p.disc_diameter, p.disc_thickness, p.disc_diameter};
+  return {p.width, p.width, p.width * p.aspect};
+}
+
+/// Dense packing for `kind` by radius expansion (seed Eq. 1) and deflation.
+template <class S = double>
+RockPacking<S> make_rock_packing(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
+  p.validate();
   RadiusExpansionParams rp;
-  if (shape == SpecimenShape::disc) {
-    rp.box_x = p.disc_diameter;
-    rp.box_y = p.disc_thickness;
-    rp.box_z = p.disc_diameter;
-  } else {
-    rp.box_x = p.width;
-    rp.box_y = p.width;
-    rp.box_z = p.width * p.aspect;
+  {
+    const Vec3<double> L = packing_box(p, kind);
+    rp.box_x = L.x();
+    rp.box_y = L.y();
+    rp.box_z = L.z();
   }
   const double box_volume = rp.box_x * rp.box_y * rp.box_z;
   // mean of r^3 for r uniform in [a, b]
@@ -315,8 +402,8 @@ Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_6
   rp.count_wall_contacts = p.count_wall_contacts;
   rp.density = p.density;
   const double rmean = 0.5 * (rmin + rmax);
-  rp.stiffness = p.bond_modulus * std::numbers::pi * rmean / 2;  // the bond stiffness at the mean radius
-  rp.wall_stiffness = p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * rp.stiffness;
+  rp.stiffness = p.packing_modulus * std::numbers::pi * rmean / 2;  // a bond stiffness at the mean radius
+  rp.wall_stiffness = 2 * rp.stiffness;
   rp.restitution = restitution_from_damping_ratio(p.damping_ratio);
   rp.damping_rate = p.packing_damping_rate;
   rp.target_solid_fraction = 0.9;  // not reached: the overlap ends the growth
@@ -357,22 +444,46 @@ Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_6
     pk.system = std::move(ds).release_system();
   }
 
+  RockPacking<S> out;
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.box_lo = pk.box_lo;
+  out.box_hi = pk.box_hi;
+  out.stop = pk.stopped_by;
+  out.steps = pk.growth_steps + pk.relax_steps + deflation_steps;
+  out.deflation_rounds = rounds;
+  out.stats = pk.at_end;
+  out.system = std::move(pk.system);
+  for (auto& v : out.system.v) v.setZero();
+  return out;
+}
+
+/// Carves the specimen of `kind` out of the packing and bonds it; rng draws the clusters.
+template <class S = double>
+Specimen<S> make_specimen_from(const RockParams& p, RockTestKind kind, const RockPacking<S>& pk, std::mt19937_64& rng) {
+  p.validate();
+  const SpecimenShape shape = specimen_shape(p, kind);
+  const Vec3<double> L = packing_box(p, kind);
+  for (int d = 0; d < 3; ++d)
+    if (std::abs(double(pk.box_hi[d] - pk.box_lo[d]) - L[d]) > 1e-9 * L[d] || std::abs(double(pk.box_lo[d])) > 1e-9 * L[d])
+      throw InvalidParameter("the packing box [" + std::to_string(double(pk.box_lo[d])) + ", " + std::to_string(double(pk.box_hi[d])) +
+                             "] m does not match the specimen box [0, " + std::to_string(L[d]) + "] m of this test (axis " +
+                             std::to_string(d) + ")");
   Specimen<S> out;
-  out.packing_wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.packing_wall_seconds = pk.wall_seconds;
   out.shape = shape;
   out.box_lo = pk.box_lo;
   out.box_hi = pk.box_hi;
   out.packing_particles = pk.system.size();
-  out.packing_stop = pk.stopped_by;
-  out.packing_steps = pk.growth_steps + pk.relax_steps + deflation_steps;
-  out.deflation_rounds = rounds;
-  out.packing = pk.at_end;
+  out.packing_stop = pk.stop;
+  out.packing_steps = pk.steps;
+  out.deflation_rounds = pk.deflation_rounds;
+  out.packing = pk.stats;
 
   // Carving (centre inside the shape).
   const System<S>& all = pk.system;
   System<S> kept;
   kept.reserve(all.size());
-  const double cx = 0.5 * rp.box_x, cy = 0.5 * rp.box_y, cz = 0.5 * rp.box_z;
+  const double cx = 0.5 * L.x(), cy = 0.5 * L.y(), cz = 0.5 * L.z();
   for (std::size_t i = 0; i < all.size(); ++i) {
     const auto& x = all.x[i];
     bool in = true;
@@ -395,7 +506,28 @@ Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_6
   bp.cluster_fraction = p.cluster_fraction;
   bp.cluster_stiffness_factor = p.cluster_stiffness_factor;
   bp.max_cluster_size = p.max_cluster_size;
-  auto bonding = bond_overlaps(kept, bp, rng);
+  Bonding<S> bonding;
+  if (p.bond_gap > 0) {
+    // bond every pair with d < (1 + gap)(r_i + r_j): the overlapping pairs of the inflated system,
+    // then stiffness, damping and strengths from the true radii (as bond_overlaps computes them)
+    System<S> inflated = kept;
+    for (auto& r : inflated.radius) r *= S(1 + p.bond_gap);
+    bonding = bond_overlaps(inflated, bp, rng);
+    auto& B = bonding.bonds;
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      const Index i = B.i[b], j = B.j[b];
+      const double ri = kept.radius[i], rj = kept.radius[j], rb = 0.5 * (ri + rj), area = std::numbers::pi * rb * rb;
+      const double k = p.bond_modulus * area / (ri + rj) * (B.breakable[b] ? 1.0 : p.cluster_stiffness_factor);
+      const double mi = kept.mass[i], mj = kept.mass[j];
+      B.stiffness[b] = S(k);
+      B.damping[b] = S(2 * p.damping_ratio * std::sqrt(k * mi * mj / (mi + mj)));
+      B.tensile_strength[b] = S(p.tensile_strength * area);
+      B.compressive_strength[b] = S(p.compressive_strength * area);
+    }
+  } else {
+    bonding = bond_overlaps(kept, bp, rng);
+  }
+  if (p.prestress_fraction != 1 || p.bond_gap > 0) detail::set_bond_rest_lengths(bonding.bonds, kept, p.prestress_fraction);
 
   double ksum = 0, ovsum = 0;
   std::size_t kn = 0;
@@ -426,10 +558,17 @@ Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_6
     out.area = p.disc_diameter * p.disc_thickness;
   } else {
     out.width = p.width;
-    out.height = rp.box_z;
+    out.height = L.z();
     out.area = shape == SpecimenShape::prism ? p.width * p.width : std::numbers::pi / 4 * p.width * p.width;
   }
   return out;
+}
+
+/// Packing, carving and bonding in one go (the disc for the Brazilian test, params.shape otherwise).
+template <class S = double>
+Specimen<S> make_specimen(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
+  const RockPacking<S> pk = make_rock_packing<S>(p, kind, rng);
+  return make_specimen_from(p, kind, pk, rng);
 }
 
 /// One sample of a test's time series (loading phase).
@@ -472,7 +611,7 @@ struct RockResult {
   double compressive_failure_fraction = 0;  ///< compressive_breaks / broken_bonds (0 if none)
   double kinetic_to_elastic_at_peak = 0;
   double inertial_number_at_peak = 0;
-  double lateral_stress_error = 0;   ///< triaxial: mean |sigma_lateral - target| / target during loading
+  double lateral_stress_error = 0;   ///< triaxial: mean |sigma_lateral - target| / target over the samples up to the peak
   double platen_velocity = 0;        ///< m/s
   double height0 = 0;                ///< H0 (Brazilian: D), m
   double area0 = 0;                  ///< A0, m^2 (Brazilian: D t)
@@ -695,7 +834,8 @@ inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen
       if (!B.alive[b] || !B.breakable[b]) continue;
       const Index i = B.i[b], j = B.j[b];
       const double rb = 0.5 * double(X.radius[i] + X.radius[j]);
-      const double delta = double(X.radius[i] + X.radius[j]) - double((X.x[i] - X.x[j]).norm());
+      const double ref = detail::bond_rest_length(B, b, double(X.radius[i] + X.radius[j]));
+      const double delta = ref - double((X.x[i] - X.x[j]).norm());
       st.push_back(double(B.stiffness[b]) * delta / (std::numbers::pi * rb * rb));
     }
     if (!st.empty()) {
@@ -746,8 +886,6 @@ inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen
   std::size_t peak = 0;        // index of the peak sample
   double elastic_at_peak = 0, ke_at_peak = 0;
   std::size_t drop_index = 0;  // first sample below drop_fraction x peak (0: none)
-  double lateral_err = 0;
-  std::size_t lateral_n = 0;
   res.samples.push_back(sample_now(0));
   if (cb.on_sample) cb.on_sample(res.samples.back());
   res.initial_stress = res.samples[0].stress;
@@ -763,10 +901,7 @@ inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen
     res.samples.push_back(s);
     if (cb.on_sample) cb.on_sample(s);
     const std::size_t k = res.samples.size() - 1;
-    if (kind == RockTestKind::triaxial) {
-      lateral_err += std::abs(s.lateral_stress - p.confinement) / p.confinement;
-      ++lateral_n;
-    }
+
     if (drop_index == 0 && s.stress > res.samples[peak].stress) {
       peak = k;
       const Energies en = sim.energies();
@@ -805,7 +940,12 @@ inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen
   res.compressive_failure_fraction = res.broken_bonds ? double(res.compressive_breaks) / double(res.broken_bonds) : 0.0;
   res.kinetic_to_elastic_at_peak = elastic_at_peak > 0 ? ke_at_peak / elastic_at_peak : 0.0;
   res.inertial_number_at_peak = pk.stress > 0 ? p.strain_rate * 2 * rmean * std::sqrt(p.density / pk.stress) : 0.0;
-  res.lateral_stress_error = lateral_n ? lateral_err / double(lateral_n) : 0.0;
+  if (kind == RockTestKind::triaxial) {
+    // tracking error up to the peak (after it the specimen may dilate faster than the servo follows)
+    double err = 0;
+    for (std::size_t k = 0; k <= peak; ++k) err += std::abs(smp[k].lateral_stress - p.confinement) / p.confinement;
+    res.lateral_stress_error = err / double(peak + 1);
+  }
   // secant modulus at 50 % of the peak: first pre-peak crossing, linearly interpolated
   const double s50 = 0.5 * pk.stress;
   if (peak > 0 && smp[0].stress < s50) {
@@ -831,6 +971,108 @@ inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen
   }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
+}
+
+/// Adds the results of one test to a flat JSON summary, every key prefixed with `prefix`.
+inline void add_result_to_summary(io::JsonSummary& js, const RockResult& r, const std::string& prefix) {
+  js.set(prefix + "strain_at_peak", r.strain_at_peak);
+  js.set(prefix + "initial_stress_pa", r.initial_stress);
+  js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_bonds));
+  js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_breaks));
+  js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
+  js.set(prefix + "broken_bonds_at_peak", static_cast<long long>(r.broken_at_peak));
+  js.set(prefix + "broken_bonds_before_loading", static_cast<long long>(r.broken_before_loading));
+  js.set(prefix + "compressive_breaks_before_loading", static_cast<long long>(r.compressive_before_loading));
+  js.set(prefix + "bond_prestress_p01_pa", r.bond_stress_p01);
+  js.set(prefix + "bond_prestress_p50_pa", r.bond_stress_p50);
+  js.set(prefix + "bond_prestress_p99_pa", r.bond_stress_p99);
+  js.set(prefix + "failed", r.failed);
+  js.set(prefix + "class_ii", r.class_ii);
+  js.set(prefix + "drop_strain", r.drop_strain);
+  js.set(prefix + "residual_stress_pa", r.residual_stress);
+  js.set(prefix + "post_drop_min_stress_pa", r.post_drop_min_stress);
+  js.set(prefix + "final_strain", r.final_strain);
+  js.set(prefix + "kinetic_to_elastic_at_peak", r.kinetic_to_elastic_at_peak);
+  js.set(prefix + "inertial_number_at_peak", r.inertial_number_at_peak);
+  js.set(prefix + "platen_velocity_m_per_s", r.platen_velocity);
+  js.set(prefix + "height0_m", r.height0);
+  js.set(prefix + "area0_m2", r.area0);
+  js.set(prefix + "loading_steps", static_cast<long long>(r.loading_steps));
+  js.set(prefix + "relax_steps", static_cast<long long>(r.relax_steps));
+  js.set(prefix + "stopped_by", r.stopped_by);
+  js.set(prefix + "wall_seconds", r.wall_seconds);
+}
+
+/// The headline keys of one test: ucs_pa, youngs_modulus_pa, tangent_modulus_pa (uniaxial);
+/// peak_axial_stress_pa, confinement_pa, youngs_modulus_pa, lateral_stress_error (triaxial);
+/// tensile_strength_pa, peak_force_n, disc_diameter_m, disc_thickness_m (Brazilian).
+template <class S>
+void add_headline_to_summary(io::JsonSummary& js, RockTestKind kind, const RockResult& r, const Specimen<S>& sp) {
+  if (kind == RockTestKind::uniaxial) {
+    js.set("ucs_pa", r.peak_stress);
+    js.set("youngs_modulus_pa", r.youngs_modulus);
+    js.set("tangent_modulus_pa", r.tangent_modulus);
+  } else if (kind == RockTestKind::triaxial) {
+    js.set("peak_axial_stress_pa", r.peak_stress);
+    js.set("confinement_pa", r.confinement);
+    js.set("youngs_modulus_pa", r.youngs_modulus);
+    js.set("lateral_stress_error", r.lateral_stress_error);
+  } else {
+    js.set("tensile_strength_pa", r.peak_stress);
+    js.set("peak_force_n", r.peak_force);
+    js.set("disc_diameter_m", sp.width);
+    js.set("disc_thickness_m", sp.thickness);
+  }
+}
+
+/// Adds the specimen and packing description to a flat JSON summary.
+template <class S>
+void add_specimen_to_summary(io::JsonSummary& js, const Specimen<S>& sp) {
+  js.set("shape", to_string(sp.shape));
+  js.set("specimen_width_m", sp.width);
+  js.set("specimen_height_m", sp.height);
+  js.set("specimen_area_m2", sp.area);
+  js.set("mean_radius_m", sp.mean_radius);
+  js.set("bond_coordination", sp.bond_coordination);
+  js.set("mean_bond_overlap", sp.mean_bond_overlap);
+  js.set("mean_bond_stiffness_n_per_m", sp.mean_bond_stiffness);
+  js.set("clusters", static_cast<long long>(sp.clusters));
+  js.set("packing_particles", static_cast<long long>(sp.packing_particles));
+  js.set("packing_stopped_by", bdem::to_string(sp.packing_stop));
+  js.set("packing_steps", static_cast<long long>(sp.packing_steps));
+  js.set("packing_solid_fraction", sp.packing.solid_fraction);
+  js.set("packing_interior_solid_fraction", sp.packing.interior_solid_fraction);
+  js.set("packing_mean_coordination", sp.packing.mean_coordination);
+  js.set("packing_interior_mean_coordination", sp.packing.interior_mean_coordination);
+  js.set("packing_mean_overlap", sp.packing.mean_overlap);
+  js.set("packing_rattler_fraction", sp.packing.rattler_fraction);
+  js.set("deflation_rounds", static_cast<long long>(sp.deflation_rounds));
+  js.set("packing_wall_seconds", sp.packing_wall_seconds);
+}
+
+/// Adds the material and loading parameters to a flat JSON summary.
+template <class S>
+void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Specimen<S>& sp) {
+  js.set("engine_has_bond_rest_length", stress_free_bonds_supported);
+  js.set("param_bond_modulus_pa", p.bond_modulus);
+  js.set("param_tensile_strength_pa", p.tensile_strength);
+  js.set("param_compressive_strength_pa", p.compressive_strength);
+  js.set("param_alpha", p.alpha);
+  js.set("param_b", p.b);
+  js.set("param_cluster_fraction", p.cluster_fraction);
+  js.set("param_cluster_stiffness_factor", p.cluster_stiffness_factor);
+  js.set("param_damping_ratio", p.damping_ratio);
+  js.set("param_bond_gap", p.bond_gap);
+  js.set("param_prestress_fraction", p.prestress_fraction);
+  js.set("param_density_kg_per_m3", p.density);
+  js.set("param_radius_min_m", p.radius_min);
+  js.set("param_radius_max_m", p.radius_max);
+  js.set("param_packing_overlap", p.packing_overlap);
+  js.set("param_c_hat", p.c_hat);
+  js.set("param_strain_rate_per_s", p.strain_rate);
+  js.set("param_dt_fraction", p.dt_fraction);
+  js.set("contact_stiffness_n_per_m", p.contact_stiffness > 0 ? p.contact_stiffness : sp.mean_bond_stiffness);
+  js.set("platen_stiffness_n_per_m", p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * sp.mean_bond_stiffness);
 }
 
 /// Mohr-Coulomb friction angle (degrees) from the slope q = d sigma_1 / d sigma_3 of the

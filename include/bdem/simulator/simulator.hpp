@@ -395,7 +395,7 @@ class Simulator {
       for (std::size_t b = 0; b < p_.bonds.size(); ++b) {
         if (!p_.bonds.alive[b]) continue;
         const Index i = p_.bonds.i[b], j = p_.bonds.j[b];
-        const double d = double(sys_.radius[i] + sys_.radius[j]) - double((sys_.x[i] - sys_.x[j]).norm());
+        const double d = double(p_.bonds.reference(b, sys_.radius[i] + sys_.radius[j])) - double((sys_.x[i] - sys_.x[j]).norm());
         e.bond += 0.5 * double(p_.bonds.stiffness[b]) * d * d;
       }
     }
@@ -589,7 +589,7 @@ class Simulator {
       const vec3 d = sys_.x[i] - sys_.x[j];
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
-      const S delta = sys_.radius[i] + sys_.radius[j] - dist;       // > 0 compression
+      const S delta = B.reference(b, sys_.radius[i] + sys_.radius[j]) - dist;       // > 0 compression
       const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
       const S spring = B.stiffness[b] * delta;
       bond_force_[b] = (spring + B.damping[b] * rate) * nrm;
@@ -613,7 +613,7 @@ class Simulator {
       broken_now_[b] = 0;
       const Index i = B.i[b], j = B.j[b];
       const vec3 d = sys_.x[i] - sys_.x[j];
-      const S delta = sys_.radius[i] + sys_.radius[j] - d.norm();
+      const S delta = B.reference(b, sys_.radius[i] + sys_.radius[j]) - d.norm();
       const S spring = B.stiffness[b] * delta;
       BreakEvent ev;
       ev.time = t;

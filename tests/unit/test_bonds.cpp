@@ -1,0 +1,310 @@
+// Bonds: the progressive failure law (seed Eqs. 2-3), the bonded pair's eigenfrequency,
+// breakage at the tensile and compressive thresholds, unbreakable cluster bonds, the contact of
+// a broken pair, and thread-count independence of the break log of a small uniaxial test.
+#include <bdem/bdem.hpp>
+#include <bdem/generate/bonding.hpp>
+#include <bdem/scenes/rock_test.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace {
+
+using Vec = bdem::Vec3<double>;
+constexpr double kRho = 2650.0;
+
+template <class Failure>
+struct PairConfig : bdem::DefaultConfig<double> {
+  using neighbor = bdem::BruteForce<double>;
+  using walls = bdem::NoWalls<double>;
+  using body_force = bdem::NoBodyForce<double>;
+  using bonds = bdem::BondStore<double>;
+  using failure = Failure;
+};
+
+/// A smoke-sized unconfined test (see test_rock_test.cpp).
+bdem::scenes::RockParams smoke_params() {
+  bdem::scenes::RockParams p;
+  // Smoke-sized and valid for any engine: bonds at overlaps only, touching-distance rest length
+  // (the seed's prestress); a strongly compressed packing so that the bond network is rigid enough.
+  p.width = 0.008;            // 8 x 8 x 16 mm prism, about 270 particles
+  p.radius_min = 0.6e-3;
+  p.radius_max = 1.0e-3;
+  p.growth_rate = 1000;
+  p.c_hat = 7;
+  p.expansion_overlap = 0.02;
+  p.packing_overlap = 0.02;
+  p.bond_gap = 0;
+  p.prestress_fraction = 1;
+  p.bond_modulus = 100e9;
+  p.tensile_strength = 1e9;
+  p.compressive_strength = 4e9;
+  p.preload = 0;              // the top platen backs off the packing's prestress before loading
+  p.servo_max_velocity = 20;
+  p.strain_rate = 40;
+  p.relax_steps = 1000;
+  p.sample_every = 10;
+  return p;
+}
+
+struct ScopedThreads {
+  int saved;
+  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
+  ~ScopedThreads() { bdem::set_threads(saved); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+};
+
+/// Two particles of radii r1, r2 on the x axis at centre distance d, bonded (k, c, strengths).
+template <class Failure>
+bdem::Simulator<PairConfig<Failure>> bonded_pair(double r1, double r2, double d, double k, double c, double ft, double fc,
+                                                 bool breakable = true, double kc = 1e6, double e = 1.0) {
+  bdem::System<double> s;
+  s.add(Vec(0, 0, 0), r1, kRho);
+  s.add(Vec(d, 0, 0), r2, kRho);
+  bdem::BondStore<double> b;
+  b.add(0, 1, k, c, ft, fc, breakable);
+  return bdem::Simulator<PairConfig<Failure>>(std::move(s), {.neighbor = {}, .contact = {kc, e}, .bonds = std::move(b)});
+}
+
+}  // namespace
+
+TEST_CASE("ProgressiveFailure follows seed Eqs. 2-3 on hand-computed cases", "[bonds][failure]") {
+  SECTION("no broken bond: factor 1, exponent 0") {
+    const bdem::ProgressiveFailure<double> f(1.0, 3.0);
+    CHECK(f.exponent(8, 7, 8, 7) == 0.0);
+    CHECK(f.strength_factor(8, 7, 8, 7) == 1.0);
+  }
+  SECTION("alpha = 1, b = 3, one break at i: a = 1, R = 7*8/(8*8) = 0.875") {
+    const bdem::ProgressiveFailure<double> f(1.0, 3.0);
+    CHECK(f.exponent(7, 8, 8, 8) == 1.0);
+    CHECK(f.strength_factor(7, 8, 8, 8) == Approx(0.875).epsilon(1e-14));
+  }
+  SECTION("alpha = 0.5, b = 2, two breaks at each end: a = min(0.5*4, 2) = 2, R = (6*5/(8*7))^2") {
+    const bdem::ProgressiveFailure<double> f(0.5, 2.0);
+    CHECK(f.exponent(6, 5, 8, 7) == 2.0);
+    CHECK(f.strength_factor(6, 5, 8, 7) == Approx(std::pow(30.0 / 56.0, 2)).epsilon(1e-14));  // 0.286989...
+    CHECK(f.strength_factor(6, 5, 8, 7) == Approx(0.28698979591836735).epsilon(1e-12));
+  }
+  SECTION("the exponent is capped at b: alpha = 1, b = 3, 5 breaks -> a = 3") {
+    const bdem::ProgressiveFailure<double> f(1.0, 3.0);
+    CHECK(f.exponent(5, 6, 8, 8) == 3.0);
+    CHECK(f.strength_factor(5, 6, 8, 8) == Approx(std::pow(30.0 / 64.0, 3)).epsilon(1e-14));  // 0.103... (not ^5)
+  }
+  SECTION("alpha = 0.3: fractional exponent a = 0.9 for 3 breaks") {
+    const bdem::ProgressiveFailure<double> f(0.3, 3.0);
+    CHECK(f.exponent(4, 9, 6, 10) == Approx(0.9).epsilon(1e-14));
+    CHECK(f.strength_factor(4, 9, 6, 10) == Approx(std::pow(36.0 / 60.0, 0.9)).epsilon(1e-14));
+  }
+  SECTION("bad alpha or b throws") {
+    CHECK_THROWS_AS(bdem::ProgressiveFailure<double>(-1.0, 3.0), bdem::InvalidParameter);
+    CHECK_THROWS_AS(bdem::ProgressiveFailure<double>(1.0, std::nan("")), bdem::InvalidParameter);
+  }
+}
+
+TEST_CASE("The Simulator applies Eq. 2 to the neighbours of a broken bond", "[bonds][failure]") {
+  // chain 0-1-2 with bonds b0 = (0,1), b1 = (1,2); break b0 in tension by pulling particle 0 away
+  using Cfg = PairConfig<bdem::ProgressiveFailure<double>>;
+  bdem::System<double> s;
+  const double r = 1e-3;
+  s.add(Vec(0, 0, 0), r, kRho);
+  s.add(Vec(2 * r, 0, 0), r, kRho);
+  s.add(Vec(4 * r, 0, 0), r, kRho);
+  bdem::BondStore<double> b;
+  b.add(0, 1, 1e6, 0, 1.0, 10.0);
+  b.add(1, 2, 1e6, 0, 1.0, 10.0);
+  bdem::Simulator<Cfg> sim(std::move(s), {.neighbor = {}, .contact = {1e6, 1.0}, .bonds = std::move(b),
+                                          .failure = bdem::ProgressiveFailure<double>(1.0, 3.0)});
+  sim.compute_forces();
+  CHECK(sim.bond_strength_factor(1) == 1.0);
+  sim.mutable_system().x[0] = Vec(-2e-6, 0, 0);  // gap 2e-6 m: force 2 N > 1 N
+  sim.compute_forces();
+  REQUIRE(sim.break_log().size() == 1);
+  // bond 1: particle 1 went from 2 bonds to 1 (n_b = 1), particle 2 has 1 of 1: a = 1, R = (1*1)/(2*1)
+  CHECK(sim.bond_strength_factor(1) == Approx(0.5).epsilon(1e-14));
+}
+
+TEST_CASE("A bonded pair oscillates at sqrt(k / m_eff)", "[bonds][dynamics]") {
+  const double r1 = 1.0e-3, r2 = 1.4e-3, k = 2.0e8;
+  auto sim = bonded_pair<bdem::NeverFails<double>>(r1, r2, r1 + r2 + 1e-7, k, 0.0, 1.0, 1.0);
+  const double m1 = sim.system().mass[0], m2 = sim.system().mass[1];
+  const double omega = std::sqrt(k * (m1 + m2) / (m1 * m2));
+  const double period = 2 * std::numbers::pi / omega;
+  sim.set_time_step(period / 400);
+  // zero crossings of the stretch (upward), interpolated
+  auto stretch = [&] { return (sim.system().x[1] - sim.system().x[0]).norm() - (r1 + r2); };
+  std::vector<double> up;
+  double prev = stretch(), tprev = 0;
+  while (up.size() < 11) {
+    sim.step();
+    const double cur = stretch();
+    if (prev < 0 && cur >= 0) up.push_back(tprev + (sim.time() - tprev) * (-prev) / (cur - prev));
+    prev = cur;
+    tprev = sim.time();
+    REQUIRE(sim.steps() < 100000);
+  }
+  const double measured = (up.back() - up.front()) / double(up.size() - 1);
+  CHECK(measured == Approx(period).epsilon(0.005));
+  CHECK(std::abs(measured / period - 1) < 1e-3);  // in fact far closer than 0.5 %
+}
+
+TEST_CASE("A bond breaks at its tensile threshold and not before (ThresholdFailure, pulled slowly)", "[bonds][failure]") {
+  const double r = 1e-3, k = 1e8, ft = 50.0, fc = 400.0;
+  auto sim = bonded_pair<bdem::ThresholdFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc);
+  const double inc = 1e-4 * ft / k;  // the spring force grows by 1e-4 ft per increment
+  double gap = 0;
+  for (int n = 0; n < 20000; ++n) {
+    gap += inc;
+    sim.mutable_system().x[1] = Vec(2 * r + gap, 0, 0);
+    sim.compute_forces();
+    if (!sim.break_log().empty()) break;
+    REQUIRE(k * gap <= ft * (1 + 1e-12));  // intact while below the strength
+  }
+  REQUIRE(sim.break_log().size() == 1);
+  const auto& ev = sim.break_log()[0];
+  CHECK(ev.mode == bdem::BreakMode::tension);
+  CHECK(ev.force < 0);
+  CHECK(-ev.force > ft);                 // broke once beyond the strength ...
+  CHECK(-ev.force < ft + 1.5 * k * inc); // ... at the first increment beyond it
+  CHECK(ev.strength == Approx(ft));      // the tensile, not the compressive strength
+  CHECK(sim.bonds().alive[0] == 0);
+}
+
+TEST_CASE("A bond breaks at its compressive threshold and not before (ThresholdFailure, pushed slowly)", "[bonds][failure]") {
+  const double r = 1e-3, k = 1e8, ft = 50.0, fc = 400.0;
+  auto sim = bonded_pair<bdem::ThresholdFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc);
+  const double inc = 1e-4 * fc / k;
+  double ov = 0;
+  for (int n = 0; n < 20000; ++n) {
+    ov += inc;
+    sim.mutable_system().x[1] = Vec(2 * r - ov, 0, 0);
+    sim.compute_forces();
+    if (!sim.break_log().empty()) break;
+    REQUIRE(k * ov <= fc * (1 + 1e-12));
+  }
+  REQUIRE(sim.break_log().size() == 1);
+  const auto& ev = sim.break_log()[0];
+  CHECK(ev.mode == bdem::BreakMode::compression);
+  CHECK(ev.force > fc);
+  CHECK(ev.force < fc + 1.5 * k * inc);
+  CHECK(ev.strength == Approx(fc));
+}
+
+TEST_CASE("Cluster bonds never break", "[bonds][failure][clusters]") {
+  SECTION("an unbreakable bond pulled and pushed to 100 x its strengths stays intact and linear") {
+    const double r = 1e-3, k = 1e8, ft = 50.0, fc = 400.0;
+    auto sim = bonded_pair<bdem::ProgressiveFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc, /*breakable=*/false);
+    for (double delta : {-100 * ft / k, 100 * fc / k}) {
+      sim.mutable_system().x[1] = Vec(2 * r - delta, 0, 0);
+      sim.compute_forces();
+      CHECK(sim.break_log().empty());
+      CHECK(sim.bonds().alive[0] == 1);
+      // force on particle 0 (the bond's i) along -x for compression: f = k delta (pushes 0 to -x)
+      CHECK(sim.system().f[0].x() == Approx(-k * delta).epsilon(1e-9));
+    }
+  }
+  SECTION("bond_overlaps marks intracluster bonds unbreakable and 5x stiffer; none of them is in a test's break log") {
+    ScopedThreads one(1);  // a shared 2-core machine: oversubscribed threads only slow this down
+    auto p = smoke_params();
+    p.cluster_fraction = 0.6;
+    std::mt19937_64 rng(3);
+    const auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+    REQUIRE(sp.clusters > 0);
+    std::size_t intra = 0;
+    double kmin_intra = 1e300, kmax_inter = 0;
+    for (std::size_t b = 0; b < sp.bonds.size(); ++b) {
+      const auto i = sp.bonds.i[b], j = sp.bonds.j[b];
+      const bool same = sp.cluster[i] >= 0 && sp.cluster[i] == sp.cluster[j];
+      CHECK(bool(sp.bonds.breakable[b]) == !same);
+      const double ri = sp.system.radius[i], rj = sp.system.radius[j], rb = 0.5 * (ri + rj);
+      const double k0 = p.bond_modulus * std::numbers::pi * rb * rb / (ri + rj);
+      CHECK(sp.bonds.stiffness[b] == Approx(same ? 5 * k0 : k0).epsilon(1e-12));
+      if (same) {
+        ++intra;
+        kmin_intra = std::min(kmin_intra, double(sp.bonds.stiffness[b]));
+      } else {
+        kmax_inter = std::max(kmax_inter, double(sp.bonds.stiffness[b]));
+      }
+    }
+    REQUIRE(intra > 0);
+    std::vector<bdem::BreakEvent> log;
+    bdem::scenes::RockCallbacks cb;
+    cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
+      for (std::size_t e = log.size(); e < sim.break_log().size(); ++e) log.push_back(sim.break_log()[e]);
+    };
+    const auto res = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp, cb);
+    REQUIRE(log.size() > 10);
+    for (const auto& ev : log) CHECK_FALSE((sp.cluster[ev.i] >= 0 && sp.cluster[ev.i] == sp.cluster[ev.j]));
+    (void)res;
+  }
+}
+
+TEST_CASE("A broken pair repels but does not attract", "[bonds][contact]") {
+  const double r = 1e-3, k = 1e8, kc = 3e7, ft = 50.0, fc = 400.0;
+  auto sim = bonded_pair<bdem::ThresholdFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc, true, kc);
+  // break it in tension
+  sim.mutable_system().x[1] = Vec(2 * r + 2 * ft / k, 0, 0);
+  sim.compute_forces();
+  REQUIRE(sim.break_log().size() == 1);
+  for (double gap : {1e-7, 1e-6, 1e-5}) {  // apart: no force at all
+    sim.mutable_system().x[1] = Vec(2 * r + gap, 0, 0);
+    sim.compute_forces();
+    CHECK(sim.system().f[0].norm() == 0.0);
+    CHECK(sim.system().f[1].norm() == 0.0);
+  }
+  for (double ov : {1e-7, 1e-6}) {  // overlapping: repulsion kc * overlap (restitution 1: no dashpot)
+    sim.mutable_system().x[1] = Vec(2 * r - ov, 0, 0);
+    sim.compute_forces();
+    CHECK(sim.system().f[1].x() == Approx(kc * ov).epsilon(1e-9));
+    CHECK(sim.system().f[0].x() == Approx(-kc * ov).epsilon(1e-9));
+  }
+  // separating fast while still overlapping: the dashpot may not make the contact pull
+  auto damped = bonded_pair<bdem::ThresholdFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc, true, kc, 0.3);
+  damped.mutable_system().x[1] = Vec(2 * r + 2 * ft / k, 0, 0);
+  damped.compute_forces();
+  REQUIRE(damped.break_log().size() == 1);
+  damped.mutable_system().x[1] = Vec(2 * r - 1e-8, 0, 0);
+  damped.mutable_system().v[1] = Vec(1.0, 0, 0);  // separating at 1 m/s: k delta + c delta_dot < 0
+  damped.compute_forces();
+  CHECK(damped.system().f[0].norm() == 0.0);
+  CHECK(damped.system().f[1].norm() == 0.0);
+}
+
+TEST_CASE("The break log of a small uniaxial test is identical at 1 and 2 threads", "[bonds][parallel][determinism]") {
+  auto p = smoke_params();
+  p.strain_rate = 80;  // shorter; the comparison is what matters here
+  p.relax_steps = 500;
+  std::mt19937_64 rng(7);
+  const auto sp = [&] {
+    ScopedThreads one(1);
+    return bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+  }();
+  auto run = [&](int threads) {
+    ScopedThreads t(threads);
+    std::vector<bdem::BreakEvent> log;
+    bdem::scenes::RockCallbacks cb;
+    cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
+      for (std::size_t e = log.size(); e < sim.break_log().size(); ++e) log.push_back(sim.break_log()[e]);
+    };
+    const auto res = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp, cb);
+    return std::pair{log, res};
+  };
+  const auto [log1, res1] = run(1);
+  const auto [log2, res2] = run(2);
+  REQUIRE(log1.size() > 10);
+  REQUIRE(log1.size() == log2.size());
+  for (std::size_t e = 0; e < log1.size(); ++e) {
+    INFO("break " << e);
+    CHECK(log1[e].step == log2[e].step);
+    CHECK(log1[e].i == log2[e].i);
+    CHECK(log1[e].j == log2[e].j);
+    CHECK(log1[e].mode == log2[e].mode);
+    CHECK(log1[e].force == log2[e].force);  // bitwise
+  }
+  CHECK(res1.peak_stress == res2.peak_stress);
+  CHECK(res1.loading_steps == res2.loading_steps);
+}

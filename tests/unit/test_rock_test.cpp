@@ -1,0 +1,125 @@
+// rock_test scene: a smoke-sized unconfined compression test finishes, fails with a finite peak
+// stress and writes its summary; bad parameters are refused.
+#include <bdem/io/json.hpp>
+#include <bdem/scenes/rock_test.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+namespace {
+
+struct ScopedThreads {
+  int saved;
+  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
+  ~ScopedThreads() { bdem::set_threads(saved); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+};
+
+bdem::scenes::RockParams smoke_params() {
+  bdem::scenes::RockParams p;
+  // Smoke-sized and valid for any engine: bonds at overlaps only, touching-distance rest length
+  // (the seed's prestress); a strongly compressed packing so that the bond network is rigid enough.
+  p.width = 0.008;            // 8 x 8 x 16 mm prism, about 270 particles
+  p.radius_min = 0.6e-3;
+  p.radius_max = 1.0e-3;
+  p.growth_rate = 1000;
+  p.c_hat = 7;
+  p.expansion_overlap = 0.02;
+  p.packing_overlap = 0.02;
+  p.bond_gap = 0;
+  p.prestress_fraction = 1;
+  p.bond_modulus = 100e9;
+  p.tensile_strength = 1e9;
+  p.compressive_strength = 4e9;
+  p.preload = 0;              // the top platen backs off the packing's prestress before loading
+  p.servo_max_velocity = 20;
+  p.strain_rate = 40;
+  p.relax_steps = 1000;
+  p.sample_every = 10;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and writes its summary", "[rock_test][smoke]") {
+  ScopedThreads one(1);  // a shared 2-core machine: oversubscribed threads only slow this down
+  const auto p = smoke_params();
+  std::mt19937_64 rng(1);
+  const auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+  REQUIRE(sp.system.size() >= 100);
+  REQUIRE(sp.system.size() <= 1000);
+  REQUIRE(sp.bonds.size() > sp.system.size());
+  const auto r = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp);
+  CHECK(r.stopped_by == "failure");
+  CHECK(r.failed);
+  CHECK(std::isfinite(r.peak_stress));
+  CHECK(r.peak_stress > 1e6);
+  CHECK(r.strain_at_peak > 0);
+  CHECK(r.broken_bonds > 0);
+  CHECK(r.compressive_failure_fraction >= 0);
+  CHECK(r.compressive_failure_fraction <= 1);
+  CHECK(r.samples.size() > 10);
+  CHECK(r.samples.front().strain == 0.0);
+  CHECK(r.initial_stress == r.samples.front().stress);
+  // the stress is the mean of the platen stresses
+  for (const auto& s : r.samples) CHECK(s.stress == Approx(0.5 * (s.stress_top + s.stress_bottom)));
+
+  const auto dir = std::filesystem::temp_directory_path() / "bdem_test_rock_test";
+  std::filesystem::create_directories(dir);
+  bdem::io::JsonSummary js;
+  js.set("particles", static_cast<long long>(sp.system.size()));
+  js.set("bonds", static_cast<long long>(sp.bonds.size()));
+  bdem::scenes::add_headline_to_summary(js, bdem::scenes::RockTestKind::uniaxial, r, sp);
+  bdem::scenes::add_result_to_summary(js, r, "");
+  bdem::scenes::add_specimen_to_summary(js, sp);
+  bdem::scenes::add_params_to_summary(js, p, sp);
+  js.write(dir / "summary.json");
+  const auto back = bdem::io::read_flat_json(dir / "summary.json");
+  for (const char* key : {"ucs_pa", "youngs_modulus_pa", "strain_at_peak", "broken_bonds", "compressive_failure_fraction",
+                          "residual_stress_pa", "class_ii", "initial_stress_pa", "kinetic_to_elastic_at_peak",
+                          "inertial_number_at_peak", "particles", "bonds"}) {
+    INFO(key);
+    CHECK(back.count(key) == 1);
+  }
+  CHECK(bdem::io::json_number(back.at("ucs_pa")) == r.peak_stress);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Bad rock-test parameters throw InvalidParameter naming the parameter", "[rock_test][errors]") {
+  auto names = [](auto&& f, const char* name) {
+    try {
+      f();
+    } catch (const bdem::InvalidParameter& e) {
+      return std::string(e.what()).find(std::string("'") + name + "'") != std::string::npos;
+    }
+    return false;
+  };
+  auto p = smoke_params();
+  p.strain_rate = -1;
+  CHECK(names([&] { p.validate(); }, "strain_rate"));
+  p = smoke_params();
+  p.radius_max = 0.5 * p.radius_min;
+  CHECK(names([&] { p.validate(); }, "radius_max"));
+  p = smoke_params();
+  p.drop_fraction = 1.5;
+  CHECK(names([&] { p.validate(); }, "drop_fraction"));
+  p = smoke_params();
+  p.shape = bdem::scenes::SpecimenShape::cylinder;
+  std::mt19937_64 rng(1);
+  CHECK(names([&] { (void)bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::triaxial, rng); }, "shape"));
+  p = smoke_params();
+  p.confinement = 0;
+  CHECK_THROWS_AS(bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::triaxial, bdem::scenes::Specimen<double>{}),
+                  bdem::InvalidParameter);
+}
+
+TEST_CASE("Mohr-Coulomb friction angles from the envelope slope", "[rock_test]") {
+  CHECK(bdem::scenes::friction_angle_deg(1.0) == Approx(0.0).margin(1e-12));
+  CHECK(bdem::scenes::friction_angle_deg(3.0) == Approx(30.0).epsilon(1e-12));  // q = tan^2(60 deg) = 3
+  CHECK(bdem::scenes::friction_angle_deg(std::pow(std::tan((45 + 24.5) * std::numbers::pi / 180), 2)) == Approx(49.0).epsilon(1e-10));
+  CHECK(std::isnan(bdem::scenes::friction_angle_deg(-1.0)));
+}
