@@ -6,6 +6,7 @@
 // Writes OUT/summary.json, OUT/settle.csv (time series), OUT/vtk/settle.pvd when --vtk-every is
 // set, and OUT/packing.txt (or --save-packing FILE) with the final packing.
 #include <bdem/app/cli.hpp>
+#include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
@@ -116,9 +117,11 @@ int run(int argc, char** argv) {
   long long done = 0;
   bool at_rest = false;
   double ke = 0;
+  bdem::app::Progress progress(max_steps, common.quiet);
   while (done < max_steps) {
     sim.step();
     ++done;
+    progress.update(done, sim.time());
     if (vtk && done % common.vtk_every == 0) vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
     if (done % csv_every == 0 || done == max_steps) {
       ke = sim.kinetic_energy();
@@ -130,6 +133,7 @@ int run(int argc, char** argv) {
       }
     }
   }
+  progress.finish();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ke = sim.kinetic_energy();
   at_rest = at_rest || ke < ke_rest;
