@@ -17,6 +17,7 @@
 #   PEERS_WARMUP    untimed warm-up steps       (default 200)
 #   PEERS_REPEAT    repetitions of each run     (default 1)
 #   PEERS_CODES     subset of "lammps liggghts" (default both)
+#   PEERS_RANKS     explicit list of rank counts, e.g. "2" (default "1 THREADS")
 #   PEERS_WAIT_IDLE seconds to wait, before each run, for the machine to be
 #                   >= 90 % idle (default 0 = don't wait); the idle share
 #                   measured just before the run is reported either way
@@ -72,6 +73,13 @@ lmp_bin="${LMP_BIN:-$(find_bin lammps lmp lmp_serial lmp_mpi || true)}"
 lig_bin="${LIGGGHTS_BIN:-$(find_bin liggghts liggghts lmp_auto || true)}"
 mpirun_bin="$(command -v mpirun || true)"
 
+# Machine-wide CPU ticks "busy total" (all CPUs, /proc/stat first line).
+cpu_ticks() {
+  local a; a=($(head -n1 /proc/stat))
+  local busy=$(( a[1] + a[2] + a[3] + a[6] + a[7] + a[8] ))
+  echo "$busy $(( busy + a[4] + a[5] ))"
+}
+
 # CPU idle share (percent) of the whole machine over ~1 s, from /proc/stat.
 idle_percent() {
   local a b
@@ -109,6 +117,7 @@ sed 's/^/# /' "$vers"
 
 # ---- data file ------------------------------------------------------------------
 tag="$(basename "$packing")"; tag="${tag%.*}"
+runid="$(date -u +%Y%m%dT%H%M%SZ)"
 data="$logdir/$tag.data"
 summary="$(python3 "$here/packing_to_lammps.py" "$packing" "$data" --density "$density")"
 echo "# packing $packing: $summary"
@@ -121,7 +130,9 @@ fi
 IFS=, read -r xlo ylo zlo xhi yhi zhi <<<"$box"
 
 ranks_list="1"
-if (( threads > 1 )); then
+if [[ -n "${PEERS_RANKS:-}" ]]; then
+  ranks_list="$PEERS_RANKS"
+elif (( threads > 1 )); then
   if [[ -n "$mpirun_bin" ]]; then ranks_list="1 $threads"
   else echo "# mpirun not found: only 1-rank runs" >&2; fi
 fi
@@ -137,8 +148,11 @@ for code in $codes; do
     echo "code=$code status=missing_binary (apt-get install $code)"; status=1; continue
   fi
   for ranks in $ranks_list; do
+    if (( ranks > 1 )) && [[ -z "$mpirun_bin" ]]; then
+      echo "code=$code ranks=$ranks status=no_mpirun"; status=1; continue
+    fi
     for rep in $(seq 1 "$repeat"); do
-      log="$logdir/${code}_${tag}_np${ranks}_s${steps}_r${rep}.log"
+      log="$logdir/${code}_${tag}_np${ranks}_s${steps}_${runid}_r${rep}.log"
       args=(-nocite -in "$inp" -log "$log" -var data "$data" -var steps "$steps" -var warmup "$warmup"
             -var r "$rmax" -var rho "$density"
             -var xlo "$xlo" -var ylo "$ylo" -var zlo "$zlo" -var xhi "$xhi" -var yhi "$yhi" -var zhi "$zhi")
@@ -148,7 +162,9 @@ for code in $codes; do
       tf="$(mktemp)"
       rc=0
       TIMEFORMAT='%R %U %S'
+      read -r busy0 tot0 <<<"$(cpu_ticks)"
       { time "${cmd[@]}" > "$log.screen" 2>&1 ; } 2> "$tf" || rc=$?
+      read -r busy1 tot1 <<<"$(cpu_ticks)"
       read -r wall usr sys < "$tf" || true; rm -f "$tf"
       if (( rc != 0 )); then
         echo "code=$code ranks=$ranks particles=$npart steps=$steps status=run_failed rc=$rc log=$log"
@@ -161,6 +177,10 @@ for code in $codes; do
       loop="$(sed -n 's/.*loop_seconds=\([^ ]*\).*/\1/p' <<<"$parsed")"
       rate="$(python3 -c "print('%.4g' % ($npart * $steps / $loop))")"
       share="$(python3 -c "print('%.1f' % (100.0 * ($usr + $sys) / ($wall * $ranks)) if $wall > 0 else 'na')")"
+      # CPU used by *other* processes during the run, as a share of the whole
+      # machine: > ~5 % means the run was disturbed (shared caches / SMT siblings
+      # slow it down even when its own cpu_share is ~100 %).
+      others="$(python3 -c "print('%.1f' % max(0.0, 100.0 * ($busy1 - $busy0) / max(1, $tot1 - $tot0) - 100.0 * ($usr + $sys) / ($wall * $(nproc --all))))")"
       # CPU-time based rate, meaningful for 1 rank only: N*S / (loop time x the
       # process's CPU share).  On a machine shared with other load this estimates
       # the uncontended rate (MPI ranks busy-poll, so their CPU share says nothing).
@@ -169,7 +189,7 @@ for code in $codes; do
       else cpurate=na; fi
       extra="$(sed -E 's/\bloop_seconds=[^ ]* //; s/\bsteps=[^ ]* //' <<<"$parsed")"
       echo "code=$code ranks=$ranks particles=$npart steps=$steps loop_seconds=$loop particle_steps_per_second=$rate" \
-           "repeat=$rep warmup=$warmup process_wall_seconds=$wall cpu_share_percent=$share particle_steps_per_cpu_second=$cpurate idle_before_percent=$idle" \
+           "repeat=$rep warmup=$warmup process_wall_seconds=$wall cpu_share_percent=$share particle_steps_per_cpu_second=$cpurate idle_before_percent=$idle others_load_percent=$others" \
            "$extra log=$log"
     done
   done
