@@ -61,11 +61,14 @@ function(bdem_add_unit_tests)
   endif()
 
   file(GLOB _srcs CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/unit/*.cpp")
+  # `bdem_unit_tests` builds every test executable (in parallel with -j), and nothing else.
+  add_custom_target(bdem_unit_tests)
   foreach(_src IN LISTS _srcs)
     get_filename_component(_name "${_src}" NAME_WLE)
     _bdem_check_target_name(${_name} "${_src}")
     add_executable(${_name} "${_src}")
     target_link_libraries(${_name} PRIVATE bdem_catch_main bdem_test_options)
+    add_dependencies(bdem_unit_tests ${_name})
     set_target_properties(${_name} PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
     if(_name MATCHES "^stability_")
