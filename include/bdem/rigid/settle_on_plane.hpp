@@ -5,8 +5,9 @@
 // Why rigid: a scene that crushes a stone between platens needs the stone lying on the lower
 // platen on a stable face, at rest. Settling the bonded stone itself would cost as much as a
 // part of the crushing run; as a rigid body the settling costs one rigid-body step plus a
-// contact test of the few spheres near the plane per time step (a 700-sphere stone settles in
-// a fraction of a second of wall time at k = 1e9 N/m).
+// contact test of the few spheres near the plane per time step. Measured (20 random 50 mm
+// stones of 640-920 spheres of radius 2.6 mm, defaults, k = 1e9 N/m, one core): 0.01-1.1 s of
+// simulated time, 0.07 s of CPU time on average and 0.16 s at most; 0.008 s at k = 1e7 N/m.
 //
 // Model (SI units):
 //   * plane z = plane_z, upward normal e_z; gravity g along -z.
@@ -28,8 +29,10 @@
 //     then the one reached by tipping about edges without slipping resistance; this is enough
 //     to find a stable face, which is all the placement needs.
 // The stiffness here only serves the placement: a softer placement stiffness (e.g. 1e7 N/m)
-// gives the same resting face with a larger (still tiny) overlap and a larger time step. The
-// returned pose is then used with the scene's own contact law.
+// takes a sqrt(100) = 10 times larger time step and leaves a larger (still tiny) overlap; the
+// resting face is usually the same (19 of 20 random 50 mm stones at 1e7 and at 1e8 N/m against
+// 1e9 N/m; the tipping path of a stone balanced near an edge is sensitive to small changes).
+// The returned pose is then used with the scene's own contact law.
 //
 // Procedure: the stone is first translated vertically so that its lowest sphere is
 // initial_gap x size above the plane (size = diameter of the smallest sphere about the centre of
