@@ -45,3 +45,28 @@ foreach(_case
     COMMAND sh -c "$<TARGET_FILE:rock_test> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && echo bad-input-ok"
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
+
+# stone_crushing: one small stone (~100 particles) and a series of 3 stones of ~60 particles
+# (Weibull keys); both must write the summary contract of the crushing issue.
+bdem_add_example_smoke_test(NAME stone_crushing_single_small
+  COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out --particles 100 --platen-speed 0.5 --relax-steps 500 --threads 1 --quiet && for k in failure_force_n platen_distance_at_failure_m sigma_char_pa area_upper_m2 area_lower_m2 p_min_pa p_avg_pa breakage_strain compressive_failure_fraction particles bonds failed stopped_by; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/force_displacement.csv && test -s out/vtk/stone_initial.vtu && test -s out/vtk/stone_final.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+bdem_add_example_smoke_test(NAME stone_crushing_series_small
+  COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out --stones 3 --particles 60 --platen-speed 0.5 --relax-steps 300 --threads 2 --quiet && for k in sigma_char_sigma0_pa sigma_char_weibull_modulus sigma_char_r_squared p_min_sigma0_pa p_min_weibull_modulus p_min_r_squared p_avg_sigma0_pa p_avg_weibull_modulus p_avg_r_squared mean_contact_area_m2 mean_breakage_strain; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/weibull.csv && test -s out/series.csv && test -s out/stone_02/summary.json && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+foreach(_case
+    "negative_speed|--platen-speed -0.1|--platen-speed"
+    "too_few_particles|--particles 3|--particles"
+    "bad_aspect|--aspect-ba 1.5|--aspect-ba"
+    "zero_stones|--stones 0|--stones"
+    "unknown_flag|--particels 300|did you mean '--particles'"
+    "unwritable_out|--out /proc/version/sub|cannot be written")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _args)
+  list(GET _parts 2 _expect)
+  bdem_add_example_smoke_test(NAME stone_crushing_bad_${_name}
+    COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json && echo bad-input-ok"
+    PASS_REGULAR_EXPRESSION "bad-input-ok")
+endforeach()

@@ -2,6 +2,7 @@
 // Progress of a long run on stderr: percent done, simulated time, steps per second and the
 // estimated time left, redrawn at most once a second on one line. Silent when stderr is not a
 // terminal (logs and CI stay clean) or when the program was asked to be quiet.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <unistd.h>
@@ -10,7 +11,8 @@ namespace bdem::app {
 
 class Progress {
  public:
-  /// @param total_steps steps the run is expected to take (> 0), for percent and time left
+  /// @param total_steps steps the run is expected to take (> 0), for percent and time left (an
+  ///                    estimate is fine: beyond it the line shows 99.9 % and no time left)
   /// @param quiet       true silences it (e.g. --quiet)
   Progress(long long total_steps, bool quiet)
       : total_(total_steps > 0 ? total_steps : 1), enabled_(!quiet && isatty(STDERR_FILENO) == 1),
@@ -24,9 +26,11 @@ class Progress {
     last_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double rate = elapsed > 0 ? double(step) / elapsed : 0.0;
-    const double left = rate > 0 ? double(total_ - step) / rate : 0.0;
+    // a run that takes longer than expected shows 99.9 % and no time left rather than nonsense
+    const double left = rate > 0 && step < total_ ? double(total_ - step) / rate : 0.0;
+    const double pct = std::min(99.9, 100.0 * double(step) / double(total_));
     std::fprintf(stderr, "\r[%5.1f%%] t = %.4g s, %.3g steps/s, about %02d:%02d:%02d left   ",
-                 100.0 * double(step) / double(total_), t, rate, int(left / 3600), int(left / 60) % 60, int(left) % 60);
+                 pct, t, rate, int(left / 3600), int(left / 60) % 60, int(left) % 60);
     std::fflush(stderr);
     drawn_ = true;
   }

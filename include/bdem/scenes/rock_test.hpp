@@ -363,17 +363,17 @@ inline Vec3<double> packing_box(const RockParams& p, RockTestKind kind) {
   return {p.width, p.width, p.width * p.aspect};
 }
 
-/// Dense packing for `kind` by radius expansion (seed Eq. 1) and deflation.
+/// Dense packing of the box [0, L] (m) by radius expansion (seed Eq. 1) and deflation, with the
+/// packing parameters of p (radius_min/max, particles, growth and damping rates, overlaps).
 template <class S = double>
-RockPacking<S> make_rock_packing(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
+RockPacking<S> make_box_packing(const RockParams& p, const Vec3<double>& L, std::mt19937_64& rng) {
   p.validate();
+  for (int d = 0; d < 3; ++d)
+    if (!(L[d] > 0) || !std::isfinite(L[d])) throw_invalid("packing box side", L[d], "> 0 and finite", "m");
   RadiusExpansionParams rp;
-  {
-    const Vec3<double> L = packing_box(p, kind);
-    rp.box_x = L.x();
-    rp.box_y = L.y();
-    rp.box_z = L.z();
-  }
+  rp.box_x = L.x();
+  rp.box_y = L.y();
+  rp.box_z = L.z();
   const double box_volume = rp.box_x * rp.box_y * rp.box_z;
   // mean of r^3 for r uniform in [a, b]
   auto mean_r3 = [](double a, double b) { return b > a ? (b * b * b * b - a * a * a * a) / (4 * (b - a)) : a * a * a; };
@@ -457,6 +457,90 @@ RockPacking<S> make_rock_packing(const RockParams& p, RockTestKind kind, std::mt
   return out;
 }
 
+/// Dense packing for `kind` by radius expansion (seed Eq. 1) and deflation.
+template <class S = double>
+RockPacking<S> make_rock_packing(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
+  p.validate();
+  return make_box_packing<S>(p, packing_box(p, kind), rng);
+}
+
+/// A bonded body: particles, bonds, clusters and their statistics (the bonding stage shared by
+/// rock specimens and stones).
+template <class S = double>
+struct BondedBody {
+  System<S> system;
+  BondStore<S> bonds;
+  std::vector<std::int32_t> cluster;   ///< cluster id per particle, -1 if none
+  std::size_t clusters = 0;
+  double mean_radius = 0;              ///< m
+  double bond_coordination = 0;        ///< 2 bonds / particles
+  double mean_bond_stiffness = 0;      ///< mean over breakable bonds, N/m
+  double mean_bond_overlap = 0;        ///< mean (r_i + r_j - d) / min(r_i, r_j) over bonds at bonding
+};
+
+/// Bonds the particles `kept` with the bond parameters of p (see the header comment: overlaps,
+/// or gaps up to bond_gap with rest lengths from prestress_fraction; unbreakable clusters drawn
+/// from rng; bonds get group id `group`).
+template <class S = double>
+BondedBody<S> bond_body(const RockParams& p, System<S> kept, std::mt19937_64& rng, std::int32_t group = -1) {
+  p.validate();
+  if (kept.size() < 2) throw InvalidParameter("the body to bond holds fewer than 2 particles: use smaller particles or a larger body");
+  BondParams bp;
+  bp.modulus = p.bond_modulus;
+  bp.damping_ratio = p.damping_ratio;
+  bp.tensile_strength = p.tensile_strength;
+  bp.compressive_strength = p.compressive_strength;
+  bp.cluster_fraction = p.cluster_fraction;
+  bp.cluster_stiffness_factor = p.cluster_stiffness_factor;
+  bp.max_cluster_size = p.max_cluster_size;
+  Bonding<S> bonding;
+  if (p.bond_gap > 0) {
+    // bond every pair with d < (1 + gap)(r_i + r_j): the overlapping pairs of the inflated system,
+    // then stiffness, damping and strengths from the true radii (as bond_overlaps computes them)
+    System<S> inflated = kept;
+    for (auto& r : inflated.radius) r *= S(1 + p.bond_gap);
+    bonding = bond_overlaps(inflated, bp, rng, group);
+    auto& B = bonding.bonds;
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      const Index i = B.i[b], j = B.j[b];
+      const double ri = kept.radius[i], rj = kept.radius[j], rb = 0.5 * (ri + rj), area = std::numbers::pi * rb * rb;
+      const double k = p.bond_modulus * area / (ri + rj) * (B.breakable[b] ? 1.0 : p.cluster_stiffness_factor);
+      const double mi = kept.mass[i], mj = kept.mass[j];
+      B.stiffness[b] = S(k);
+      B.damping[b] = S(2 * p.damping_ratio * std::sqrt(k * mi * mj / (mi + mj)));
+      B.tensile_strength[b] = S(p.tensile_strength * area);
+      B.compressive_strength[b] = S(p.compressive_strength * area);
+    }
+  } else {
+    bonding = bond_overlaps(kept, bp, rng, group);
+  }
+  if (p.prestress_fraction != 1 || p.bond_gap > 0) detail::set_bond_rest_lengths(bonding.bonds, kept, p.prestress_fraction);
+
+  BondedBody<S> out;
+  double ksum = 0, ovsum = 0;
+  std::size_t kn = 0;
+  for (std::size_t b = 0; b < bonding.bonds.size(); ++b) {
+    const Index i = bonding.bonds.i[b], j = bonding.bonds.j[b];
+    const double ri = kept.radius[i], rj = kept.radius[j];
+    ovsum += (ri + rj - double((kept.x[i] - kept.x[j]).norm())) / std::min(ri, rj);
+    if (bonding.bonds.breakable[b]) {
+      ksum += bonding.bonds.stiffness[b];
+      ++kn;
+    }
+  }
+  double rs = 0;
+  for (S r : kept.radius) rs += double(r);
+  out.mean_radius = rs / double(kept.size());
+  out.mean_bond_stiffness = kn ? ksum / double(kn) : p.bond_modulus * std::numbers::pi * out.mean_radius / 2;
+  out.mean_bond_overlap = bonding.bonds.size() ? ovsum / double(bonding.bonds.size()) : 0.0;
+  out.bond_coordination = 2.0 * double(bonding.bonds.size()) / double(kept.size());
+  out.clusters = bonding.clusters;
+  out.cluster = std::move(bonding.cluster);
+  out.bonds = std::move(bonding.bonds);
+  out.system = std::move(kept);
+  return out;
+}
+
 /// Carves the specimen of `kind` out of the packing and bonds it; rng draws the clusters.
 template <class S = double>
 Specimen<S> make_specimen_from(const RockParams& p, RockTestKind kind, const RockPacking<S>& pk, std::mt19937_64& rng) {
@@ -497,59 +581,15 @@ Specimen<S> make_specimen_from(const RockParams& p, RockTestKind kind, const Roc
     if (in) kept.add(x, all.radius[i], S(p.density));  // velocity zero
   }
   if (kept.size() < 2) throw InvalidParameter("the specimen holds fewer than 2 particles: use smaller particles or a larger specimen");
-
-  BondParams bp;
-  bp.modulus = p.bond_modulus;
-  bp.damping_ratio = p.damping_ratio;
-  bp.tensile_strength = p.tensile_strength;
-  bp.compressive_strength = p.compressive_strength;
-  bp.cluster_fraction = p.cluster_fraction;
-  bp.cluster_stiffness_factor = p.cluster_stiffness_factor;
-  bp.max_cluster_size = p.max_cluster_size;
-  Bonding<S> bonding;
-  if (p.bond_gap > 0) {
-    // bond every pair with d < (1 + gap)(r_i + r_j): the overlapping pairs of the inflated system,
-    // then stiffness, damping and strengths from the true radii (as bond_overlaps computes them)
-    System<S> inflated = kept;
-    for (auto& r : inflated.radius) r *= S(1 + p.bond_gap);
-    bonding = bond_overlaps(inflated, bp, rng);
-    auto& B = bonding.bonds;
-    for (std::size_t b = 0; b < B.size(); ++b) {
-      const Index i = B.i[b], j = B.j[b];
-      const double ri = kept.radius[i], rj = kept.radius[j], rb = 0.5 * (ri + rj), area = std::numbers::pi * rb * rb;
-      const double k = p.bond_modulus * area / (ri + rj) * (B.breakable[b] ? 1.0 : p.cluster_stiffness_factor);
-      const double mi = kept.mass[i], mj = kept.mass[j];
-      B.stiffness[b] = S(k);
-      B.damping[b] = S(2 * p.damping_ratio * std::sqrt(k * mi * mj / (mi + mj)));
-      B.tensile_strength[b] = S(p.tensile_strength * area);
-      B.compressive_strength[b] = S(p.compressive_strength * area);
-    }
-  } else {
-    bonding = bond_overlaps(kept, bp, rng);
-  }
-  if (p.prestress_fraction != 1 || p.bond_gap > 0) detail::set_bond_rest_lengths(bonding.bonds, kept, p.prestress_fraction);
-
-  double ksum = 0, ovsum = 0;
-  std::size_t kn = 0;
-  for (std::size_t b = 0; b < bonding.bonds.size(); ++b) {
-    const Index i = bonding.bonds.i[b], j = bonding.bonds.j[b];
-    const double ri = kept.radius[i], rj = kept.radius[j];
-    ovsum += (ri + rj - double((kept.x[i] - kept.x[j]).norm())) / std::min(ri, rj);
-    if (bonding.bonds.breakable[b]) {
-      ksum += bonding.bonds.stiffness[b];
-      ++kn;
-    }
-  }
-  double rs = 0;
-  for (S r : kept.radius) rs += double(r);
-  out.mean_radius = rs / double(kept.size());
-  out.mean_bond_stiffness = kn ? ksum / double(kn) : p.bond_modulus * std::numbers::pi * out.mean_radius / 2;
-  out.mean_bond_overlap = bonding.bonds.size() ? ovsum / double(bonding.bonds.size()) : 0.0;
-  out.bond_coordination = 2.0 * double(bonding.bonds.size()) / double(kept.size());
-  out.clusters = bonding.clusters;
-  out.cluster = std::move(bonding.cluster);
-  out.bonds = std::move(bonding.bonds);
-  out.system = std::move(kept);
+  BondedBody<S> body = bond_body(p, std::move(kept), rng);
+  out.mean_radius = body.mean_radius;
+  out.mean_bond_stiffness = body.mean_bond_stiffness;
+  out.mean_bond_overlap = body.mean_bond_overlap;
+  out.bond_coordination = body.bond_coordination;
+  out.clusters = body.clusters;
+  out.cluster = std::move(body.cluster);
+  out.bonds = std::move(body.bonds);
+  out.system = std::move(body.system);
 
   if (shape == SpecimenShape::disc) {
     out.width = p.disc_diameter;

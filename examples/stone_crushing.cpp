@@ -1,0 +1,384 @@
+// stone_crushing: angular ballast stones cut from the bonded granite and crushed between two
+// parallel platens (seed sections 3 and 4, Table 2, Fig. 6).
+//
+//   build/examples/stone_crushing                          one stone of ~700 particles
+//   build/examples/stone_crushing --stones 20 --particles 700 --out out/series700
+//
+// One stone: OUT/summary.json (flat, SI units), OUT/force_displacement.csv, OUT/breaks.csv,
+// OUT/vtk/stone_initial.vtu (after placement, with the distance from the stone centre, cf.
+// Fig. 4) and OUT/vtk/stone_final.vtu (broken bonds and fragment per particle); --vtk-every N
+// adds the series OUT/vtk/stone_crushing.pvd.
+// A series (--stones M > 1): every stone in OUT/stone_KK/ as above (without VTK series), and
+// OUT/summary.json with the Weibull analysis (seed Eq. 5) of sigma_char, p_min and p_avg,
+// OUT/series.csv (one row per stone) and OUT/weibull.csv (the points of the Weibull plot).
+// scripts/plot_stone_crushing.py draws the force-displacement curve or the Weibull plot as PNG.
+// Stone k of a series uses the random seed `--seed` + k; stones run in parallel, one thread each.
+// See include/bdem/scenes/stone_crushing.hpp for the definition of every reported quantity.
+#include <bdem/analysis/fragments.hpp>
+#include <bdem/analysis/weibull.hpp>
+#include <bdem/app/cli.hpp>
+#include <bdem/app/progress.hpp>
+#include <bdem/bdem.hpp>
+#include <bdem/io/csv.hpp>
+#include <bdem/io/json.hpp>
+#include <bdem/io/system_vtk.hpp>
+#include <bdem/scenes/stone_crushing.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+namespace {
+
+using bdem::scenes::CrushResult;
+using bdem::scenes::CrushStone;
+using bdem::scenes::StoneCrushParams;
+
+struct Output {
+  std::filesystem::path dir;
+  long long vtk_every = 0;
+  bool quiet = true;
+  bool progress = false;
+  bool vtk_snapshots = true;
+};
+
+struct StoneRun {
+  CrushStone stone;
+  CrushResult result;
+};
+
+/// Distance of every particle from the stone's centroid, m.
+std::vector<double> distance_from_centre(const bdem::System<double>& s) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double w = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    c += s.mass[i] * s.x[i];
+    w += s.mass[i];
+  }
+  c /= w;
+  std::vector<double> d(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) d[i] = (s.x[i] - c).norm();
+  return d;
+}
+
+StoneRun run_stone(const StoneCrushParams& p, unsigned long long seed, const Output& out) {
+  std::mt19937_64 rng(seed);
+  bdem::io::ensure_output_directory(out.dir);
+  StoneRun run;
+  run.stone = bdem::scenes::make_crush_stone(p, rng);
+  bdem::scenes::place_stone(p, run.stone);
+  const auto& body = run.stone.body;
+  std::vector<double> cluster(body.cluster.begin(), body.cluster.end());
+  if (out.vtk_snapshots) {
+    auto d = bdem::io::snapshot(body.system);
+    d.add_scalar("distance_from_centre_m", distance_from_centre(body.system));
+    d.add_scalar("cluster", cluster);
+    bdem::io::ensure_output_directory(out.dir / "vtk");
+    bdem::io::write_vtu(out.dir / "vtk" / "stone_initial.vtu", d);
+  }
+  if (!out.quiet)
+    std::fprintf(stderr,
+                 "stone_crushing: stone of %zu particles (target %zu), %zu bonds, equivalent diameter %.4g mm, mean radius %.3g mm, "
+                 "%zu faces; cut from a packing of %zu particles (%.1f s); placed %s in %zu steps on %zu particles\n",
+                 body.system.size(), p.particles, body.bonds.size(), 1e3 * run.stone.descriptors.equivalent_diameter,
+                 1e3 * body.mean_radius, run.stone.descriptors.surviving_faces, run.stone.packing_particles,
+                 run.stone.packing_wall_seconds, run.stone.placed_at_rest ? "at rest" : "(not at rest)",
+                 run.stone.placement_steps, run.stone.placement_contacts);
+
+  bdem::io::CsvWriter csv(out.dir / "force_displacement.csv",
+                          {"time_s", "travel_m", "platen_distance_m", "force_n", "force_top_n", "force_bottom_n", "broken_bonds",
+                           "compressive_breaks", "kinetic_energy_j"});
+  bdem::io::CsvWriter breaks(out.dir / "breaks.csv",
+                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
+  std::size_t breaks_written = 0;
+  std::optional<bdem::io::VtkSeries> vtk;
+  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", "stone_crushing");
+  // progress estimate: failure at ~4 % strain, a little more travel after it
+  const double expected_travel = 0.05 * (run.stone.descriptors.axis_lengths[2] > 0 ? run.stone.descriptors.axis_lengths[2] : 0.05);
+  std::optional<bdem::app::Progress> progress;
+  long long step = 0;
+  bdem::scenes::CrushCallbacks cb;
+  cb.on_sample = [&](const bdem::scenes::CrushSample& s) {
+    csv.row(s.time, s.travel, s.distance, s.force, s.force_top, s.force_bottom, double(s.broken), double(s.compressive),
+            s.kinetic_energy);
+  };
+  cb.on_step = [&](const bdem::scenes::StoneCrushSim& sim, bool loading) {
+    const auto& log = sim.break_log();
+    for (; breaks_written < log.size(); ++breaks_written) {
+      const auto& ev = log[breaks_written];
+      breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
+                 ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
+    }
+    if (loading && out.progress) {
+      if (!progress)
+        progress.emplace(static_cast<long long>(expected_travel / (p.platen_speed * double(sim.time_step()))) + 1, out.quiet);
+      progress->update(step, sim.time());
+    }
+    if (vtk && step % out.vtk_every == 0) {
+      auto d = bdem::io::snapshot(sim.system());
+      const auto& B = sim.bonds();
+      std::vector<double> nb(sim.system().size());
+      for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
+      d.add_scalar("broken_bonds", nb);
+      vtk->write(sim.time(), d);
+    }
+    ++step;
+  };
+  std::optional<bdem::System<double>> final_state;
+  std::optional<bdem::BondStore<double>> final_bonds;
+  cb.on_end = [&](const bdem::scenes::StoneCrushSim& sim) {
+    final_state = sim.system();
+    final_bonds = sim.bonds();
+  };
+  run.result = bdem::scenes::run_stone_crushing(p, run.stone, cb);
+  if (progress) progress->finish();
+  csv.close();
+  breaks.close();
+  if (out.vtk_snapshots && final_state) {
+    auto d = bdem::io::snapshot(*final_state);
+    std::vector<double> nb(final_state->size()), frag(final_state->size());
+    const auto fr = bdem::fragments_of(final_state->size(), *final_bonds);
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+      nb[i] = final_bonds->initial_count(bdem::Index(i)) - final_bonds->count(bdem::Index(i));
+      frag[i] = fr.label[i];
+    }
+    d.add_scalar("broken_bonds", nb);
+    d.add_scalar("fragment", frag);
+    d.add_scalar("cluster", cluster);
+    bdem::io::write_vtu(out.dir / "vtk" / "stone_final.vtu", d);
+  }
+  return run;
+}
+
+void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const StoneRun& r, unsigned long long seed) {
+  js.set("scene", "stone_crushing");
+  js.set("version", bdem::version_string);
+  js.set("seed", static_cast<long long>(seed));
+  bdem::scenes::add_crush_to_summary(js, r.result);
+  bdem::scenes::add_stone_to_summary(js, r.stone);
+  js.set("target_particles", static_cast<long long>(p.particles));
+  js.set("placement", bdem::scenes::to_string(p.placement));
+  js.set("param_platen_speed_m_per_s", p.platen_speed);
+  js.set("param_drop_fraction", p.drop_fraction);
+  js.set("param_split_fraction", p.split_fraction);
+  js.set("param_bond_modulus_pa", p.rock.bond_modulus);
+  js.set("param_tensile_strength_pa", p.rock.tensile_strength);
+  js.set("param_compressive_strength_pa", p.rock.compressive_strength);
+  js.set("param_alpha", p.rock.alpha);
+  js.set("param_b", p.rock.b);
+  js.set("param_cluster_fraction", p.rock.cluster_fraction);
+  js.set("param_bond_gap", p.rock.bond_gap);
+  js.set("param_dt_fraction", p.rock.dt_fraction);
+  js.set("param_stone_size_m", p.stone.size);
+  js.set("param_stone_aspect_ba", p.stone.aspect_ba);
+  js.set("param_stone_aspect_cb", p.stone.aspect_cb);
+  js.set("param_stone_angle_perturbation_rad", p.stone.angle_perturbation);
+  js.set("param_stone_normal_perturbation", p.stone.normal_perturbation);
+}
+
+int run(int argc, char** argv) {
+  StoneCrushParams p;
+  bdem::app::CommonOptions common;
+  common.out = "out/stone_crushing";
+  std::size_t stones = 1;
+  std::string cut = "centre", placement = "gravity";
+
+  bdem::app::Cli cli("stone_crushing",
+                     "Single ballast stones of the bonded granite of Ergenzinger et al. (2012), cut from a dense packing by 12 "
+                     "tangent planes of a perturbed ellipsoid and crushed between parallel platens; with --stones M, a series "
+                     "and its Weibull statistics (Table 2). All values in SI units.");
+  bdem::app::add_common_options(cli, common);
+  cli.option("--stones", stones, "", "stones in the series (seeds --seed, --seed + 1, ...)",
+             std::pair<std::size_t, std::size_t>{1, 100000});
+  cli.option("--particles", p.particles, "", "target particles per stone (the seed: 300, 500, 700, 1000)",
+             std::pair<std::size_t, std::size_t>{10, 10000000});
+  cli.option("--stone-size", p.stone.size, "m", "equivalent diameter of the base ellipsoid", std::pair{1e-4, 10.0});
+  cli.option("--aspect-ba", p.stone.aspect_ba, "", "ellipsoid b / a", std::pair{0.05, 1.0});
+  cli.option("--aspect-cb", p.stone.aspect_cb, "", "ellipsoid c / b", std::pair{0.05, 1.0});
+  cli.option("--angle-perturbation", p.stone.angle_perturbation, "rad", "angle by which each base point moves on the ellipsoid",
+             std::pair{0.0, 0.6});
+  cli.option("--normal-perturbation", p.stone.normal_perturbation, "", "max normal shift of a plane / its distance",
+             std::pair{0.0, 0.9});
+  cli.choice("--cut", cut, {"centre", "sphere"}, "a particle belongs to the stone if its centre (or whole sphere) is inside");
+  cli.option("--radius-ratio", p.radius_ratio, "", "largest / smallest particle radius", std::pair{1.0, 10.0});
+  cli.choice("--placement", placement, {"gravity", "as_cut"},
+             "gravity: rigid fall onto the lower platen to a stable face; as_cut: moved straight down");
+  cli.option("--platen-speed", p.platen_speed, "m/s", "speed of the upper platen", std::pair{1e-9, 1e3});
+  cli.option("--drop-fraction", p.drop_fraction, "", "a drop: force below this x peak", std::pair{1e-6, 0.999999});
+  cli.option("--split-fraction", p.split_fraction, "", "failure needs the largest fragment below this share of the particles",
+             std::pair{1e-6, 1.0});
+  cli.option("--max-travel-fraction", p.max_travel_fraction, "", "stop after this x initial platen distance of travel",
+             std::pair{1e-6, 0.9});
+  cli.option("--relax-steps", p.relax_steps, "steps", "damped steps on the lower platen before loading",
+             std::pair<std::size_t, std::size_t>{0, 100000000});
+  cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
+             std::pair<std::size_t, std::size_t>{1, 1000000000});
+  cli.option("--density", p.rock.density, "kg/m^3", "particle density", std::pair{1e-3, 1e6});
+  cli.option("--gravity", p.gravity, "m/s^2", "gravitational acceleration (along -z)", std::pair{0.0, 1e4});
+  cli.option("--bond-modulus", p.rock.bond_modulus, "Pa", "bond modulus E_b: k = E_b pi r_b^2 / (r_i + r_j)", std::pair{1.0, 1e15});
+  cli.option("--tensile-strength", p.rock.tensile_strength, "Pa", "bond tensile strength (stress over pi r_b^2)",
+             std::pair{1e-3, 1e13});
+  cli.option("--compressive-strength", p.rock.compressive_strength, "Pa", "bond compressive strength (stress over pi r_b^2)",
+             std::pair{1e-3, 1e13});
+  cli.option("--alpha", p.rock.alpha, "", "progressive failure weight alpha (seed Eq. 3)", std::pair{0.0, 1e3});
+  cli.option("--b", p.rock.b, "", "progressive failure maximal exponent b (seed Eq. 3)", std::pair{0.0, 1e3});
+  cli.option("--cluster-fraction", p.rock.cluster_fraction, "", "share of particles in unbreakable clusters", std::pair{0.0, 1.0});
+  cli.option("--damping-ratio", p.rock.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
+  cli.option("--bond-gap", p.rock.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
+  cli.option("--platen-stiffness-factor", p.rock.platen_stiffness_factor, "", "platen / mean bond stiffness",
+             std::pair{1e-6, 1e6});
+  cli.option("--dt-fraction", p.rock.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
+  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+  p.cut = cut == "sphere" ? bdem::StoneCut::sphere_inside : bdem::StoneCut::centre_inside;
+  p.placement = placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut : bdem::scenes::StonePlacement::gravity;
+  p.validate();
+
+  const std::filesystem::path dir = common.out;
+  bdem::io::ensure_output_directory(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+
+  if (stones == 1) {
+    bdem::set_threads(common.threads);
+    Output out{dir, common.vtk_every, common.quiet, !common.quiet, true};
+    const StoneRun r = run_stone(p, common.seed, out);
+    bdem::io::JsonSummary js;
+    add_run_summary(js, p, r, common.seed);
+    js.set("threads", bdem::max_threads());
+    js.set("total_wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    js.write(dir / "summary.json");
+    const auto& c = r.result;
+    if (!common.quiet) {
+      std::printf("%s: failure force %.4g kN at platen distance %.4g mm, sigma_char %.4g MPa, breakage strain %.3g %%\n",
+                  c.failed ? "failed" : "did not fail", c.failure_force / 1e3, 1e3 * c.platen_distance_at_failure,
+                  c.sigma_char / 1e6, 100 * c.breakage_strain);
+      std::printf("contact areas upper %.4g mm^2 (%zu particles), lower %.4g mm^2 (%zu particles); p_min %.4g MPa, p_avg %.4g MPa; "
+                  "%zu bonds broken up to failure, %.0f %% in compression; %zu + %zu steps, %.1f s\n",
+                  1e6 * c.upper.hull_area, c.upper.particles, 1e6 * c.lower.hull_area, c.lower.particles, c.p_min / 1e6,
+                  c.p_avg / 1e6, c.broken_at_failure, 100 * c.compressive_failure_fraction, c.relax_steps, c.loading_steps,
+                  c.wall_seconds);
+      std::printf("output: %s/summary.json, %s/force_displacement.csv, %s/breaks.csv, %s/vtk/stone_initial.vtu and stone_final.vtu\n",
+                  dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+    }
+    return 0;
+  }
+
+  // ---- a series ----
+  int workers = common.threads > 0 ? common.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  workers = int(std::min<std::size_t>(std::size_t(workers), stones));
+  std::vector<std::optional<StoneRun>> runs(stones);
+  std::vector<std::string> errors(stones);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print;
+  auto worker = [&] {
+    bdem::set_threads(1);
+    for (std::size_t k; (k = next.fetch_add(1)) < stones;) {
+      char name[32];
+      std::snprintf(name, sizeof name, "stone_%02zu", k);
+      Output out{dir / name, 0, true, false, true};
+      try {
+        runs[k] = run_stone(p, common.seed + k, out);
+        bdem::io::JsonSummary js;
+        add_run_summary(js, p, *runs[k], common.seed + k);
+        js.write(out.dir / "summary.json");
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+      const std::size_t n = ++done;
+      if (!common.quiet) {
+        std::lock_guard<std::mutex> lock(print);
+        if (runs[k])
+          std::fprintf(stderr, "stone %zu (%zu of %zu done): %zu particles, F %.4g kN, sigma_char %.4g MPa, breakage strain %.3g %%, %s, %.0f s\n",
+                       k, n, stones, runs[k]->result.particles, runs[k]->result.failure_force / 1e3, runs[k]->result.sigma_char / 1e6,
+                       100 * runs[k]->result.breakage_strain, runs[k]->result.stopped_by.c_str(), runs[k]->result.wall_seconds);
+        else
+          std::fprintf(stderr, "stone %zu (%zu of %zu done): error: %s\n", k, n, stones, errors[k].c_str());
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < workers; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (std::size_t k = 0; k < stones; ++k)
+    if (!runs[k]) throw bdem::Error("stone " + std::to_string(k) + " failed: " + errors[k]);
+
+  std::vector<double> sig, pmin, pavg;
+  double area = 0, strain = 0, comp = 0, parts = 0, lower_larger = 0, failed = 0;
+  bdem::io::CsvWriter table(dir / "series.csv",
+                            {"stone", "seed", "particles", "bonds", "failed", "failure_force_n", "platen_distance_at_failure_m",
+                             "sigma_char_pa", "area_upper_m2", "area_lower_m2", "p_min_pa", "p_avg_pa", "breakage_strain",
+                             "compressive_failure_fraction", "equivalent_diameter_m", "wall_seconds"});
+  for (std::size_t k = 0; k < stones; ++k) {
+    const auto& r = runs[k]->result;
+    table.row(double(k), double(common.seed + k), double(r.particles), double(r.bonds), r.failed ? 1.0 : 0.0, r.failure_force,
+              r.platen_distance_at_failure, r.sigma_char, r.upper.hull_area, r.lower.hull_area, r.p_min, r.p_avg, r.breakage_strain,
+              r.compressive_failure_fraction, runs[k]->stone.descriptors.equivalent_diameter, r.wall_seconds);
+    sig.push_back(r.sigma_char);
+    pmin.push_back(r.p_min);
+    pavg.push_back(r.p_avg);
+    area += 0.5 * (r.upper.hull_area + r.lower.hull_area);
+    strain += r.breakage_strain;
+    comp += r.compressive_failure_fraction;
+    parts += double(r.particles);
+    lower_larger += r.lower.hull_area > r.upper.hull_area ? 1 : 0;
+    failed += r.failed ? 1 : 0;
+  }
+  table.close();
+  const double M = double(stones);
+  bdem::io::JsonSummary js;
+  js.set("scene", "stone_crushing_series");
+  js.set("version", bdem::version_string);
+  js.set("stones", static_cast<long long>(stones));
+  js.set("target_particles", static_cast<long long>(p.particles));
+  js.set("mean_particles", parts / M);
+  js.set("stones_failed", failed);
+  js.set("mean_contact_area_m2", area / M);
+  js.set("share_lower_area_larger", lower_larger / M);
+  js.set("mean_breakage_strain", strain / M);
+  js.set("mean_compressive_failure_fraction", comp / M);
+  auto weibull = [&](const std::string& name, const std::vector<double>& v) {
+    const bdem::WeibullFit f = bdem::weibull_fit(v);
+    const bdem::WeibullMle m = bdem::weibull_mle(v);
+    js.set(name + "_sigma0_pa", f.sigma0);
+    js.set(name + "_weibull_modulus", f.modulus);
+    js.set(name + "_r_squared", f.r_squared);
+    js.set(name + "_mle_sigma0_pa", m.sigma0);
+    js.set(name + "_mle_weibull_modulus", m.modulus);
+    return f;
+  };
+  const auto fs = weibull("sigma_char", sig);
+  const auto fm = weibull("p_min", pmin);
+  const auto fa = weibull("p_avg", pavg);
+  {
+    // the points of the Weibull plot: rank k, P_s = 1 - k/(M+1), y = ln(ln(1/P_s)), and per
+    // measure the k-th smallest stress; the fitted lines are y = m ln(stress) + c with m and
+    // c = -m ln(sigma0) from the summary
+    bdem::io::CsvWriter wcsv(dir / "weibull.csv", {"rank", "survival", "y_lnln", "sigma_char_pa", "p_min_pa", "p_avg_pa"});
+    for (std::size_t k = 0; k < fs.samples(); ++k) wcsv.row(double(k + 1), fs.survival[k], fs.y[k], fs.sorted[k], fm.sorted[k], fa.sorted[k]);
+    wcsv.close();
+  }
+  js.set("threads", workers);
+  js.set("total_wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  js.write(dir / "summary.json");
+  if (!common.quiet) {
+    std::printf("%zu stones of ~%.0f particles: sigma0 %.4g MPa (m %.3g, R^2 %.3g); p_min,0 %.4g MPa (m %.3g, R^2 %.3g); "
+                "p_avg,0 %.4g MPa (m %.3g, R^2 %.3g)\n",
+                stones, parts / M, fs.sigma0 / 1e6, fs.modulus, fs.r_squared, fm.sigma0 / 1e6, fm.modulus, fm.r_squared,
+                fa.sigma0 / 1e6, fa.modulus, fa.r_squared);
+    std::printf("mean contact area %.4g mm^2, mean breakage strain %.3g %%, %.0f %% compressive bond failures, %.0f of %zu failed\n",
+                1e6 * area / M, 100 * strain / M, 100 * comp / M, failed, stones);
+    std::printf("output: %s/summary.json, %s/series.csv, %s/weibull.csv (plot: python3 scripts/plot_stone_crushing.py %s)\n",
+                dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return bdem::app::run_main("stone_crushing", [&] { return run(argc, argv); });
+}

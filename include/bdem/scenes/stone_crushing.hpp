@@ -1,0 +1,607 @@
+#pragma once
+// Scene: an angular ballast stone cut from the bonded granular solid and crushed between two
+// parallel platens (seed sections 3 and 4; model.md §7.7-7.9, §8.2).
+//
+// Stone (make_crush_stone):
+//   1. Particle size from the target particle count N: a stone of the shape parameters holds on
+//      average phi E[V] / v particles (centres inside), E[V] the mean polytope volume
+//      (mean_stone_volume), phi the packing's solid fraction (solid_fraction_guess of the rock
+//      parameters) and v the mean particle volume of radii uniform in [r_min, r_max] with
+//      r_max / r_min = radius_ratio. So v = phi E[V] / N fixes r_min and r_max. The count of one
+//      stone varies with its volume (about +-20 %); the summary reports the actual count.
+//   2. The stone's half-spaces are drawn axis aligned (make_stone, random_orientation off), a
+//      dense packing (radius expansion, seed Eq. 1, make_box_packing) fills the polytope's
+//      bounding box plus packing_margin x r_max on every side (so the wall-ordered layers of the
+//      packing box stay outside the stone), and the particles whose centres (or spheres, see
+//      `cut`) satisfy all 12 inequalities form the stone.
+//   3. Particles with fewer than min_bonds (3) bonding partners inside the stone are dropped,
+//      repeatedly, and so is everything outside the largest bonded component: with central
+//      bonds such a particle is a mechanism (it swings freely; a platen would push it aside).
+//   4. The stone's particles are bonded (bond_body: the bond law, strengths, clusters and rest
+//      lengths of the rock parameters, i.e. the calibrated granite of rock_test) and rotated by
+//      a uniformly random rotation about their centroid: the packing is isotropic, so this is
+//      the same as cutting a randomly oriented stone, at a fraction of the packing cost.
+//   Time-like packing rates (growth_rate, packing_damping_rate) are given for particles of mean
+//   radius reference_radius and scaled by reference_radius / r_mean, so the expansion is the
+//   same process in units of the contact period (which is proportional to r).
+//   Bond stiffness k = E_b pi r_b^2 / (r_i + r_j) and strength sigma pi r_b^2 make the
+//   macroscopic modulus and strength independent of the particle size for the same packing
+//   structure; the strength of a stone made of fewer, larger particles still differs (the size
+//   effect of Table 2).
+//
+// Placement (placement = gravity, the default): the stone falls onto the lower platen as one
+// rigid body and comes to rest on a stable face (see place_on_platen below); then it becomes the
+// bonded solid again. placement = as_cut: the stone is only moved down until its lowest
+// particle touches the platen.
+//
+// Test (run_stone_crushing):
+//   * Lower platen: plane z = 0, normal +z. Gravity g along -z acts on every particle.
+//   * Relaxation: relax_steps damped steps (absolute damping eta = pi sqrt(E_b / rho) / H,
+//     H the stone height) with the upper platen out of reach.
+//   * Loading: the upper platen (normal -z) is put at the top of the highest particle, so the
+//     first contact is at the start, and moves down at platen_speed (m/s). Damping is off.
+//   * Force F = mean of the two platen reaction forces; platen distance d = z_top - z_bottom;
+//     travel = d0 - d (d0 at the start of loading, i.e. first contact).
+//   * Failure criterion: a force peak followed by a drop. The peak is the largest F so far; a
+//     drop is a sample with F < drop_fraction x peak. Local crushing at a contact (a corner
+//     particle pushed off) can also make F drop, so a drop counts as failure only if the stone
+//     has split: the largest fragment (connected component of intact bonds, analysis/
+//     fragments.hpp) holds less than split_fraction of the particles. Otherwise loading goes
+//     on. failure_force = the peak before that drop; platen_distance_at_failure = d at the peak.
+//   * After the failure the platen moves post_failure_travel_ratio x the travel at failure
+//     further (to record the post-peak curve), then the run stops. Also stops at
+//     max_travel_fraction x d0 of travel ("max_travel", failed = false) or max_steps.
+//   * Contact areas (seed §4, model.md §7.7): at the peak sample, for each platen, the particles
+//     overlapping it (strictly), K = points_per_circle points on each particle's perimeter
+//     projected onto the platen, the area of their convex hull (geometry/convex_hull.hpp).
+//     A_max = the larger, A_min = the smaller of the two. sigma_char = F / d^2 (Eq. 4),
+//     p_min = F / A_max, p_avg = 2 F / (A_min + A_max).
+//   * breakage_strain = (d0 - d_failure) / d0.
+//   * compressive_failure_fraction: of the bonds broken from the start of loading up to the
+//     peak, the share broken in compression (the seed: ~30 %).
+#include <bdem/analysis/fragments.hpp>
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/contact/restitution.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/force/body_force.hpp>
+#include <bdem/generate/ellipsoid_stone.hpp>
+#include <bdem/geometry/convex_hull.hpp>
+#include <bdem/rigid/settle_on_plane.hpp>
+#include <bdem/scenes/rock_test.hpp>
+#include <bdem/simulator/simulator.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace bdem::scenes {
+
+/// Simulator configuration of the crushing test: the rock test's, with gravity.
+template <class S = double>
+struct StoneCrushConfig : RockConfig<S> {
+  using body_force = Gravity<S>;
+};
+
+enum class StonePlacement {
+  gravity,  ///< rigid-body fall onto the lower platen to a stable face (default)
+  as_cut,   ///< moved straight down until the lowest particle touches the platen
+};
+
+inline const char* to_string(StonePlacement p) { return p == StonePlacement::gravity ? "gravity" : "as_cut"; }
+
+/// Parameters of one single-stone crushing test, SI units.
+struct StoneCrushParams {
+  RockParams rock;                 ///< material, packing and bond parameters (radius_min/max and particles are set from `particles`)
+  StoneParams stone;               ///< stone shape (size about 50 mm by default)
+  StoneCut cut = StoneCut::centre_inside;
+  std::size_t particles = 700;     ///< target particles per stone (the seed: 300, 500, 700, 1000)
+  double radius_ratio = 5.0 / 3.0; ///< r_max / r_min of the packing, [1, 10]
+  double reference_radius = 1e-3;  ///< mean radius at which rock.growth_rate and rock.packing_damping_rate are given, m
+  double packing_margin = 3.0;     ///< packing box = polytope bounding box + this x r_max on every side
+  int min_bonds = 3;               ///< particles of the cut with fewer bonding partners are dropped (repeatedly), [0, 12]
+  StonePlacement placement = StonePlacement::gravity;
+  double placement_stiffness = 1e7;   ///< sphere-platen stiffness of the rigid placement only, N/m (it sets the resting face, not the test)
+  double placement_damping_rate = 5;  ///< absolute damping of the rigid placement, 1/s
+  double gravity = 9.81;           ///< m/s^2, along -z
+  double platen_speed = 0.2;       ///< m/s
+  double drop_fraction = 0.5;      ///< a drop: F < this x peak, (0, 1)
+  double split_fraction = 0.85;    ///< failure needs the largest fragment below this share of the particles, (0, 1]
+  double post_failure_travel_ratio = 0.1;  ///< travel after the failure, x travel at failure
+  double max_travel_fraction = 0.25;  ///< stop after this x d0 of platen travel
+  std::size_t relax_steps = 2000;  ///< damped steps on the lower platen before loading
+  std::size_t max_steps = 50'000'000;  ///< hard limit of loading steps
+  std::size_t sample_every = 20;   ///< steps between samples (CSV rows)
+  int points_per_circle = 32;      ///< K of the contact-area hull
+
+  void validate() const {
+    rock.validate();
+    stone.validate();
+    if (particles < 10 || particles > 10'000'000) throw_invalid("particles", double(particles), "in [10, 1e7]");
+    require_range("radius_ratio", radius_ratio, 1.0, 10.0);
+    require_positive("reference_radius", reference_radius, "m");
+    require_range("packing_margin", packing_margin, 0.0, 100.0);
+    require_range("gravity", gravity, 0.0, 1e4, true, true, "m/s^2");
+    require_range("platen_speed", platen_speed, 0.0, 1e3, false, true, "m/s");
+    require_range("drop_fraction", drop_fraction, 0.0, 1.0, false, false);
+    require_range("split_fraction", split_fraction, 0.0, 1.0, false, true);
+    require_range("post_failure_travel_ratio", post_failure_travel_ratio, 0.0, 100.0);
+    require_range("max_travel_fraction", max_travel_fraction, 0.0, 0.9, false, true);
+    if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
+    if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
+    require_range("points_per_circle", points_per_circle, 3, 4096);
+    require_positive("placement_stiffness", placement_stiffness, "N/m");
+    require_range("min_bonds", min_bonds, 0, 12);
+    require_range("placement_damping_rate", placement_damping_rate, 0.0, 1e9, true, true, "1/s");
+  }
+
+  /// Mean particle radius (m) that gives `particles` particles in a stone on average.
+  [[nodiscard]] double radius_min_for_target() const {
+    const double ev = mean_stone_volume(stone);
+    const double v = rock.solid_fraction_guess * ev / double(particles);  // mean particle volume
+    const double q = radius_ratio;
+    // E[r^3] for r uniform in [rmin, q rmin] = rmin^3 (q^4 - 1) / (4 (q - 1)), or rmin^3 for q = 1
+    const double m3 = q > 1 ? (q * q * q * q - 1) / (4 * (q - 1)) : 1.0;
+    return std::cbrt(v / (4.0 / 3.0 * std::numbers::pi * m3));
+  }
+};
+
+/// A bonded stone, ready to be crushed.
+struct CrushStone {
+  BondedBody<double> body;         ///< particles (world frame), bonds, clusters
+  StoneShape shape;                ///< the half-spaces in the packing frame (before the rotation)
+  StoneDescriptors descriptors;    ///< of the stone cut from the packing
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< random rotation applied after the cut
+  std::size_t pruned = 0;          ///< particles inside the shape dropped as mechanisms (< min_bonds bonds) or outside the largest bonded part
+  std::size_t packing_particles = 0;
+  double packing_solid_fraction = 0;
+  double packing_wall_seconds = 0;
+  PackingStop packing_stop = PackingStop::max_steps;
+  double radius_min = 0, radius_max = 0;  ///< m
+  // placement
+  bool placed_at_rest = false;     ///< the rigid fall ended at rest
+  bool stable_face = false;        ///< the centre of mass projects inside the contact polygon at rest
+  std::size_t placement_steps = 0;
+  double placement_time = 0;       ///< simulated s
+  std::size_t placement_contacts = 0;  ///< particles within 1e-3 r of the platen after placement
+};
+
+/// Draws the shape, packs, cuts and bonds a stone (see the header comment). The particles are
+/// returned rotated about their centroid, with the lowest particle touching z = 0
+/// (place_stone then puts it on the platen).
+inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& rng) {
+  p.validate();
+  CrushStone cs;
+  StoneParams sp = p.stone;
+  sp.random_orientation = false;
+  cs.shape = make_stone(sp, rng);
+  const StonePolytope P = stone_polytope(cs.shape);
+
+  RockParams rp = p.rock;
+  rp.radius_min = p.radius_min_for_target();
+  rp.radius_max = rp.radius_min * p.radius_ratio;
+  rp.particles = 0;
+  const double rmean = 0.5 * (rp.radius_min + rp.radius_max);
+  const double rate_scale = p.reference_radius / rmean;
+  rp.growth_rate *= rate_scale;
+  rp.packing_damping_rate *= rate_scale;
+  cs.radius_min = rp.radius_min;
+  cs.radius_max = rp.radius_max;
+
+  const double margin = p.packing_margin * rp.radius_max;
+  const Vec3<double> L = (P.hi - P.lo).array() + 2 * margin;
+  RockPacking<double> pk = make_box_packing<double>(rp, L, rng);
+  cs.packing_particles = pk.system.size();
+  cs.packing_solid_fraction = pk.stats.solid_fraction;
+  cs.packing_wall_seconds = pk.wall_seconds;
+  cs.packing_stop = pk.stop;
+  cs.shape.translate(Eigen::Vector3d::Constant(margin) - P.lo);
+
+  const std::vector<Index> members = cut_stone(pk.system, cs.shape, p.cut);
+  if (members.size() < 10)
+    throw InvalidParameter("the stone holds " + std::to_string(members.size()) +
+                           " particles (fewer than 10): raise 'particles' or the stone size");
+  // Mechanisms out: a particle held by fewer than three central bonds can swing without
+  // resistance (a corner particle pushed by a platen would just slide away), so particles with
+  // fewer than min_bonds bonding partners inside the stone are dropped, repeatedly, and then
+  // everything outside the largest bonded component.
+  std::vector<Index> kept_idx = members;
+  {
+    System<double> probe;
+    for (Index i : members) probe.add(pk.system.x[i], pk.system.radius[i] * (1 + rp.bond_gap), rp.density);
+    const auto pairs = overlapping_pairs(probe);
+    const std::size_t n = members.size();
+    std::vector<std::vector<Index>> nb(n);
+    for (const auto& [a, b] : pairs) {
+      nb[a].push_back(b);
+      nb[b].push_back(a);
+    }
+    std::vector<char> gone(n, 0);
+    std::vector<int> deg(n);
+    for (std::size_t i = 0; i < n; ++i) deg[i] = int(nb[i].size());
+    std::vector<Index> queue;
+    for (std::size_t i = 0; i < n; ++i)
+      if (deg[i] < p.min_bonds) {
+        gone[i] = 1;
+        queue.push_back(Index(i));
+      }
+    while (!queue.empty()) {
+      const Index i = queue.back();
+      queue.pop_back();
+      for (Index j : nb[i])
+        if (!gone[j] && --deg[j] < p.min_bonds) {
+          gone[j] = 1;
+          queue.push_back(j);
+        }
+    }
+    std::vector<std::uint32_t> bi, bj;
+    std::vector<std::uint8_t> alive;
+    for (const auto& [a, b] : pairs)
+      if (!gone[a] && !gone[b]) {
+        bi.push_back(a);
+        bj.push_back(b);
+        alive.push_back(1);
+      }
+    const Fragments fr = fragments_of(n, bi, bj, alive);
+    kept_idx.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (!gone[i] && fr.label[i] == 0) kept_idx.push_back(members[i]);
+    cs.pruned = n - kept_idx.size();
+  }
+  if (kept_idx.size() < 10)
+    throw InvalidParameter("the stone holds " + std::to_string(kept_idx.size()) +
+                           " rigidly bonded particles (fewer than 10): raise 'particles' or the stone size");
+  cs.descriptors = describe_stone(pk.system, kept_idx, cs.shape);
+  System<double> kept;
+  kept.reserve(kept_idx.size());
+  for (Index i : kept_idx) kept.add(pk.system.x[i], pk.system.radius[i], rp.density);
+  cs.body = bond_body(rp, std::move(kept), rng, 0);
+
+  // uniformly random rotation about the centroid (Shoemake)
+  const double u1 = double(rng() >> 11) * 0x1.0p-53, u2 = double(rng() >> 11) * 0x1.0p-53, u3 = double(rng() >> 11) * 0x1.0p-53;
+  const double tau = 2.0 * std::numbers::pi;
+  const Eigen::Quaterniond q(std::sqrt(1 - u1) * std::sin(tau * u2), std::sqrt(1 - u1) * std::cos(tau * u2),
+                             std::sqrt(u1) * std::sin(tau * u3), std::sqrt(u1) * std::cos(tau * u3));
+  cs.rotation = q.normalized().toRotationMatrix();
+  auto& X = cs.body.system;
+  const Eigen::Vector3d c = cs.descriptors.centroid;
+  double zmin = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    X.x[i] = cs.rotation * (X.x[i] - c);
+    zmin = std::min(zmin, X.x[i].z() - X.radius[i]);
+  }
+  for (auto& x : X.x) x.z() -= zmin;
+  return cs;
+}
+
+/// One sample of the loading phase.
+struct CrushSample {
+  double time = 0;          ///< since the start of loading, s
+  double travel = 0;        ///< platen approach d0 - d, m
+  double distance = 0;      ///< platen distance d, m
+  double force = 0;         ///< mean of the two platen forces, N
+  double force_top = 0;     ///< N
+  double force_bottom = 0;  ///< N
+  std::size_t broken = 0;   ///< bonds broken since the start of loading
+  std::size_t compressive = 0;
+  double kinetic_energy = 0;  ///< J
+  std::size_t step = 0;
+};
+
+/// Result of one crushing test.
+struct CrushResult {
+  bool failed = false;               ///< a drop with a split was seen
+  double failure_force = 0;          ///< peak force before the failure drop (the largest force if none), N
+  double platen_distance_at_failure = 0;  ///< d at the peak, m
+  double platen_distance_at_contact = 0;  ///< d0, m
+  double sigma_char = 0;             ///< F / d^2, Pa
+  ContactArea upper, lower;          ///< at the peak
+  double area_max = 0, area_min = 0; ///< m^2
+  double p_min = 0;                  ///< F / A_max, Pa
+  double p_avg = 0;                  ///< 2 F / (A_min + A_max), Pa
+  double breakage_strain = 0;        ///< (d0 - d_failure) / d0
+  std::size_t broken_at_failure = 0;     ///< bonds broken during loading up to the peak
+  std::size_t compressive_at_failure = 0;
+  double compressive_failure_fraction = 0;
+  std::size_t broken_total = 0;      ///< during loading, to the end of the run
+  std::size_t compressive_total = 0;
+  std::size_t chip_drops = 0;        ///< drops without a split (local crushing)
+  double largest_fragment_fraction = 1;  ///< at the end
+  std::size_t fragments_over_10 = 0;     ///< fragments of >= 10 particles at the end
+  double kinetic_to_elastic_at_peak = 0;
+  std::size_t particles = 0, bonds = 0;
+  std::size_t relax_steps = 0, loading_steps = 0;
+  double time_step = 0, critical_time_step = 0;
+  double wall_seconds = 0;
+  std::string stopped_by;
+  std::vector<CrushSample> samples;
+};
+
+using StoneCrushSim = Simulator<StoneCrushConfig<double>>;
+
+/// Optional hooks: on_sample after every sample; on_step after every step.
+struct CrushCallbacks {
+  std::function<void(const CrushSample&)> on_sample;
+  std::function<void(const StoneCrushSim&, bool loading)> on_step;
+  std::function<void(const StoneCrushSim&)> on_end;  ///< once, after the last step
+};
+
+/// Places the stone on the lower platen z = 0 (see the header comment).
+inline void place_stone(const StoneCrushParams& p, CrushStone& st) {
+  p.validate();
+  auto& X = st.body.system;
+  st.placed_at_rest = false;
+  st.stable_face = false;
+  st.placement_steps = 0;
+  st.placement_time = 0;
+  st.placement_contacts = 0;
+  if (p.placement == StonePlacement::gravity) {
+    if (!(p.gravity > 0)) throw_invalid("gravity", p.gravity, "> 0 for placement = gravity (use as_cut without gravity)", "m/s^2");
+    PlaneSettleParams sp;
+    sp.plane_z = 0;
+    sp.gravity = p.gravity;
+    sp.stiffness = p.placement_stiffness;
+    sp.restitution = restitution_from_damping_ratio(p.rock.damping_ratio);
+    sp.damping_rate = p.placement_damping_rate;
+    const PlaneSettleResult r = settle_on_plane(X, sp);
+    apply_placement(X, active_particles(X), r);
+    st.placed_at_rest = r.at_rest;
+    st.stable_face = r.stable_face;
+    st.placement_steps = std::size_t(r.steps);
+    st.placement_time = r.time;
+  }
+  // the lowest particle exactly touching the platen (the rigid placement leaves an overlap of
+  // about M g / (n k_placement), which would otherwise load the platen contacts at once)
+  double zmin = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < X.size(); ++i) zmin = std::min(zmin, X.x[i].z() - X.radius[i]);
+  for (auto& x : X.x) x.z() -= zmin;
+  // particles within 1e-3 r of the platen: the resting contacts
+  for (std::size_t i = 0; i < X.size(); ++i) st.placement_contacts += X.x[i].z() - X.radius[i] <= 1e-3 * X.radius[i];
+}
+
+/// Crushes (a copy of) the stone. Throws InvalidParameter for bad parameters, Error if the run
+/// blows up.
+inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, const CrushCallbacks& cb = {}) {
+  using S = double;
+  using V = Vec3<S>;
+  p.validate();
+  const RockParams& rp = p.rock;
+  CrushResult res;
+  const auto t_start = std::chrono::steady_clock::now();
+  res.particles = st.body.system.size();
+  res.bonds = st.body.bonds.size();
+
+  const double kb = st.body.mean_bond_stiffness;
+  const double kc = rp.contact_stiffness > 0 ? rp.contact_stiffness : kb;
+  const double kw = rp.platen_stiffness > 0 ? rp.platen_stiffness : rp.platen_stiffness_factor * kb;
+  const double e = restitution_from_damping_ratio(rp.damping_ratio);
+
+  auto& X = st.body.system;
+  double zmin = std::numeric_limits<double>::max(), zmax = -zmin;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    zmin = std::min(zmin, X.x[i].z() - X.radius[i]);
+    zmax = std::max(zmax, X.x[i].z() + X.radius[i]);
+  }
+  if (!(zmin > -1e-3 * st.body.mean_radius))
+    throw InvalidParameter("the stone starts inside the lower platen: lowest particle surface at z = " + std::to_string(zmin) +
+                           " m, must be >= 0 (the platen is the plane z = 0)");
+  const double H = zmax - zmin;
+
+  PlaneWalls<S> walls;
+  const std::size_t bottom = walls.add_plane("bottom", V(0, 0, 0), V(0, 0, 1), kw, e);
+  const std::size_t top = walls.add_plane("top", V(0, 0, zmax + 10 * H), V(0, 0, -1), kw, e);
+
+  const double eta = std::numbers::pi * std::sqrt(rp.bond_modulus / rp.density) / H;
+  typename StoneCrushConfig<S>::integrator integ{};
+  integ.eta = S(eta);
+  Gravity<S> grav;
+  grav.g = V(0, 0, -p.gravity);
+  StoneCrushSim sim(std::move(X), {.neighbor = typename StoneCrushConfig<S>::neighbor(S(0.4 * st.body.mean_radius)),
+                                   .contact = {S(kc), S(e)},
+                                   .walls = std::move(walls),
+                                   .body_force = grav,
+                                   .integrator = integ,
+                                   .bonds = std::move(st.body.bonds),
+                                   .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
+  sim.set_max_contacts(rp.max_contacts);
+  res.critical_time_step = double(sim.critical_time_step());
+  double dt = std::min(rp.dt_fraction * res.critical_time_step, 0.1 / eta);
+  sim.set_time_step(S(dt));
+  res.time_step = dt;
+
+  auto check_finite = [&](const char* phase) {
+    const double ke = sim.kinetic_energy();
+    if (!std::isfinite(ke))
+      throw Error(std::string("stone_crushing: the kinetic energy became non-finite while ") + phase + " at step " +
+                  std::to_string(sim.steps()) + " (time step too large?)");
+    return ke;
+  };
+
+  // ---- relaxation on the lower platen ----
+  for (std::size_t k = 0; k < p.relax_steps; ++k) {
+    sim.step();
+    if (cb.on_step) cb.on_step(sim, false);
+    if (k % 1000 == 999) check_finite("relaxing");
+  }
+  res.relax_steps = p.relax_steps;
+  sim.integrator().eta = S(0);
+  check_finite("relaxing");
+
+  // ---- loading ----
+  auto& W = sim.walls();
+  {
+    double ztop = -std::numeric_limits<double>::max();
+    const auto& Y = sim.system();
+    for (std::size_t i = 0; i < Y.size(); ++i) ztop = std::max(ztop, Y.x[i].z() + Y.radius[i]);
+    W[top].point = V(0, 0, ztop);
+  }
+  W[top].velocity = V(0, 0, -p.platen_speed);
+  const double d0 = double(W[top].point.z() - W[bottom].point.z());
+  res.platen_distance_at_contact = d0;
+  const double t_load = sim.time();
+  const std::size_t log0 = sim.break_log().size();
+  std::size_t log_seen = log0, compressive = 0;
+  auto sample_now = [&](std::size_t step) {
+    CrushSample s;
+    s.step = step;
+    s.time = sim.time() - t_load;
+    s.distance = double(W[top].point.z() - W[bottom].point.z());
+    s.travel = d0 - s.distance;
+    s.force_top = double(W[top].normal_force());
+    s.force_bottom = double(W[bottom].normal_force());
+    s.force = 0.5 * (s.force_top + s.force_bottom);
+    const auto& log = sim.break_log();
+    for (; log_seen < log.size(); ++log_seen)
+      if (log[log_seen].mode == BreakMode::compression) ++compressive;
+    s.broken = log.size() - log0;
+    s.compressive = compressive;
+    s.kinetic_energy = check_finite("loading");
+    return s;
+  };
+  auto areas_now = [&](ContactArea& up, ContactArea& lo) {
+    up = contact_area(sim.system(), W[top].point, W[top].normal, p.points_per_circle);
+    lo = contact_area(sim.system(), W[bottom].point, W[bottom].normal, p.points_per_circle);
+  };
+
+  std::size_t peak = 0;
+  double elastic_at_peak = 0, ke_at_peak = 0;
+  res.samples.push_back(sample_now(0));
+  if (cb.on_sample) cb.on_sample(res.samples.back());
+  areas_now(res.upper, res.lower);
+  std::size_t step = 0;
+  double fail_travel = -1;
+  res.stopped_by = "max_steps";
+  while (step < p.max_steps) {
+    sim.step();
+    ++step;
+    if (cb.on_step) cb.on_step(sim, true);
+    if (step % p.sample_every != 0) continue;
+    const CrushSample s = sample_now(step);
+    res.samples.push_back(s);
+    if (cb.on_sample) cb.on_sample(s);
+    const std::size_t k = res.samples.size() - 1;
+    if (!res.failed) {
+      if (s.force > res.samples[peak].force) {
+        peak = k;
+        areas_now(res.upper, res.lower);
+        const Energies en = sim.energies();
+        elastic_at_peak = en.bond + en.contact + en.wall;
+        ke_at_peak = en.kinetic;
+      } else if (s.force < p.drop_fraction * res.samples[peak].force) {
+        const Fragments fr = fragments_of(sim.system().size(), sim.bonds());
+        if (fr.largest_fraction() < p.split_fraction) {
+          res.failed = true;
+          fail_travel = res.samples[peak].travel;
+        } else if (k > 0 && !(res.samples[k - 1].force < p.drop_fraction * res.samples[peak].force)) {
+          ++res.chip_drops;  // count each entry below the threshold once
+        }
+      }
+    }
+    if (res.failed && s.travel >= fail_travel * (1 + p.post_failure_travel_ratio)) {
+      res.stopped_by = "failure";
+      break;
+    }
+    if (s.travel >= p.max_travel_fraction * d0) {
+      res.stopped_by = "max_travel";
+      break;
+    }
+  }
+  res.loading_steps = step;
+
+  const CrushSample& pk = res.samples[peak];
+  res.failure_force = pk.force;
+  res.platen_distance_at_failure = pk.distance;
+  res.sigma_char = pk.distance > 0 ? pk.force / (pk.distance * pk.distance) : 0.0;
+  res.area_max = std::max(res.upper.hull_area, res.lower.hull_area);
+  res.area_min = std::min(res.upper.hull_area, res.lower.hull_area);
+  res.p_min = res.area_max > 0 ? pk.force / res.area_max : 0.0;
+  res.p_avg = res.area_max + res.area_min > 0 ? 2 * pk.force / (res.area_min + res.area_max) : 0.0;
+  res.breakage_strain = d0 > 0 ? (d0 - pk.distance) / d0 : 0.0;
+  res.broken_at_failure = pk.broken;
+  res.compressive_at_failure = pk.compressive;
+  res.compressive_failure_fraction = pk.broken ? double(pk.compressive) / double(pk.broken) : 0.0;
+  res.broken_total = res.samples.back().broken;
+  res.compressive_total = res.samples.back().compressive;
+  res.kinetic_to_elastic_at_peak = elastic_at_peak > 0 ? ke_at_peak / elastic_at_peak : 0.0;
+  {
+    const Fragments fr = fragments_of(sim.system().size(), sim.bonds());
+    res.largest_fragment_fraction = fr.largest_fraction();
+    res.fragments_over_10 = fr.count_at_least(10);
+  }
+  if (cb.on_end) cb.on_end(sim);
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+/// Adds the headline and diagnostic keys of one crushing test to a flat JSON summary.
+inline void add_crush_to_summary(io::JsonSummary& js, const CrushResult& r, const std::string& prefix = "") {
+  js.set(prefix + "failed", r.failed);
+  js.set(prefix + "failure_force_n", r.failure_force);
+  js.set(prefix + "platen_distance_at_failure_m", r.platen_distance_at_failure);
+  js.set(prefix + "platen_distance_at_contact_m", r.platen_distance_at_contact);
+  js.set(prefix + "sigma_char_pa", r.sigma_char);
+  js.set(prefix + "area_upper_m2", r.upper.hull_area);
+  js.set(prefix + "area_lower_m2", r.lower.hull_area);
+  js.set(prefix + "contact_particles_upper", static_cast<long long>(r.upper.particles));
+  js.set(prefix + "contact_particles_lower", static_cast<long long>(r.lower.particles));
+  js.set(prefix + "hull_to_circle_area_upper", r.upper.ratio());
+  js.set(prefix + "hull_to_circle_area_lower", r.lower.ratio());
+  js.set(prefix + "p_min_pa", r.p_min);
+  js.set(prefix + "p_avg_pa", r.p_avg);
+  js.set(prefix + "breakage_strain", r.breakage_strain);
+  js.set(prefix + "broken_bonds_at_failure", static_cast<long long>(r.broken_at_failure));
+  js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
+  js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_total));
+  js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_total));
+  js.set(prefix + "chip_drops", static_cast<long long>(r.chip_drops));
+  js.set(prefix + "largest_fragment_fraction", r.largest_fragment_fraction);
+  js.set(prefix + "fragments_of_10_or_more", static_cast<long long>(r.fragments_over_10));
+  js.set(prefix + "kinetic_to_elastic_at_peak", r.kinetic_to_elastic_at_peak);
+  js.set(prefix + "particles", static_cast<long long>(r.particles));
+  js.set(prefix + "bonds", static_cast<long long>(r.bonds));
+  js.set(prefix + "relax_steps", static_cast<long long>(r.relax_steps));
+  js.set(prefix + "loading_steps", static_cast<long long>(r.loading_steps));
+  js.set(prefix + "time_step_s", r.time_step);
+  js.set(prefix + "critical_time_step_s", r.critical_time_step);
+  js.set(prefix + "stopped_by", r.stopped_by);
+  js.set(prefix + "wall_seconds", r.wall_seconds);
+}
+
+/// Adds the stone's description to a flat JSON summary.
+inline void add_stone_to_summary(io::JsonSummary& js, const CrushStone& s, const std::string& prefix = "") {
+  const auto& d = s.descriptors;
+  js.set(prefix + "stone_volume_m3", d.polytope_volume);
+  js.set(prefix + "stone_equivalent_diameter_m", d.equivalent_diameter);
+  js.set(prefix + "stone_solid_fraction", d.solid_fraction);
+  js.set(prefix + "stone_elongation", d.elongation);
+  js.set(prefix + "stone_flatness", d.flatness);
+  js.set(prefix + "stone_axis_l_m", d.axis_lengths[0]);
+  js.set(prefix + "stone_axis_i_m", d.axis_lengths[1]);
+  js.set(prefix + "stone_axis_s_m", d.axis_lengths[2]);
+  js.set(prefix + "stone_polytope_faces", static_cast<long long>(d.polytope_faces));
+  js.set(prefix + "stone_surviving_faces", static_cast<long long>(d.surviving_faces));
+  js.set(prefix + "pruned_particles", static_cast<long long>(s.pruned));
+  js.set(prefix + "mean_radius_m", s.body.mean_radius);
+  js.set(prefix + "radius_min_m", s.radius_min);
+  js.set(prefix + "radius_max_m", s.radius_max);
+  js.set(prefix + "bond_coordination", s.body.bond_coordination);
+  js.set(prefix + "mean_bond_stiffness_n_per_m", s.body.mean_bond_stiffness);
+  js.set(prefix + "clusters", static_cast<long long>(s.body.clusters));
+  js.set(prefix + "packing_particles", static_cast<long long>(s.packing_particles));
+  js.set(prefix + "packing_solid_fraction", s.packing_solid_fraction);
+  js.set(prefix + "packing_stopped_by", bdem::to_string(s.packing_stop));
+  js.set(prefix + "packing_wall_seconds", s.packing_wall_seconds);
+  js.set(prefix + "placed_at_rest", s.placed_at_rest);
+  js.set(prefix + "placed_on_stable_face", s.stable_face);
+  js.set(prefix + "placement_steps", static_cast<long long>(s.placement_steps));
+  js.set(prefix + "placement_time_s", s.placement_time);
+  js.set(prefix + "placement_contacts", static_cast<long long>(s.placement_contacts));
+}
+
+}  // namespace bdem::scenes

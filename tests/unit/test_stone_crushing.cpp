@@ -1,0 +1,169 @@
+// Single-stone crushing (seed section 4): fragments of a bonded body, stone generation with a
+// target particle count, and a small crushing test whose reported measures must be consistent.
+#include <bdem/analysis/fragments.hpp>
+#include <bdem/core/parallel.hpp>
+#include <bdem/scenes/stone_crushing.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+struct ScopedThreads {
+  int saved;
+  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
+  ~ScopedThreads() { bdem::set_threads(saved); }
+};
+
+/// A small, quick stone: ~120 particles of the calibrated granite, short relaxation.
+bdem::scenes::StoneCrushParams small_params() {
+  bdem::scenes::StoneCrushParams p;
+  p.particles = 120;
+  p.relax_steps = 500;
+  p.rock.packing_relax_steps = 500;
+  p.rock.deflation_rounds = 3;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("Fragments are the connected components of intact bonds, largest first", "[fragments]") {
+  // 0-1-2 chain, 3-4 pair, 5 alone; the bond 2-3 is broken
+  const std::vector<std::uint32_t> bi{0, 1, 2, 3}, bj{1, 2, 3, 4};
+  std::vector<std::uint8_t> alive{1, 1, 0, 1};
+  auto f = bdem::fragments_of(6, bi, bj, alive);
+  REQUIRE(f.sizes == std::vector<std::size_t>{3, 2, 1});
+  CHECK(f.label == std::vector<std::uint32_t>{0, 0, 0, 1, 1, 2});
+  CHECK(f.largest_fraction() == Approx(0.5));
+  CHECK(f.count_at_least(2) == 2);
+  alive[2] = 1;  // mend: one body of 5 and the loner
+  f = bdem::fragments_of(6, bi, bj, alive);
+  CHECK(f.sizes == std::vector<std::size_t>{5, 1});
+  // ties: equal sizes are ordered by their smallest particle
+  const std::vector<std::uint32_t> ci{2, 0}, cj{3, 1};
+  const std::vector<std::uint8_t> ca{1, 1};
+  f = bdem::fragments_of(4, ci, cj, ca);
+  CHECK(f.label == std::vector<std::uint32_t>{0, 0, 1, 1});
+  const std::vector<std::uint32_t> bad{7};
+  const std::vector<std::uint8_t> one{1};
+  CHECK_THROWS_WITH(bdem::fragments_of(4, bad, bad, one), Contains("beyond"));
+}
+
+TEST_CASE("Particle size from the target count: stones hold about the target number", "[stone_crushing]") {
+  ScopedThreads one(1);
+  auto p = small_params();
+  // the mean over a few stones is within 15 % of the target (single stones vary with their
+  // volume, about +-20 %: polytope volume 5th-95th percentile 1.43-1.89 x the ellipsoid's)
+  double mean = 0;
+  const int n = 3;
+  for (int k = 0; k < n; ++k) {
+    std::mt19937_64 rng(100 + k);
+    const auto st = bdem::scenes::make_crush_stone(p, rng);
+    mean += double(st.body.system.size()) / n;
+    CHECK(st.body.bonds.size() > 5 * st.body.system.size() / 2);  // bonded solid: > 5 bonds per particle (interior ~8, surface fewer)
+    CHECK(st.descriptors.polytope_faces >= 8);
+    // the stone sits on z = 0 (lowest surface exactly at the platen)
+    double zmin = 1e9;
+    for (std::size_t i = 0; i < st.body.system.size(); ++i) zmin = std::min(zmin, st.body.system.x[i].z() - st.body.system.radius[i]);
+    CHECK(std::abs(zmin) < 1e-12);
+    // the radii span the requested ratio
+    CHECK(st.radius_max / st.radius_min == Approx(p.radius_ratio));
+  }
+  CHECK(mean == Approx(double(p.particles)).epsilon(0.15));
+  // halving the particle volume doubles the count (r scales with N^(-1/3))
+  auto q = p;
+  q.particles = 2 * p.particles;
+  CHECK(q.radius_min_for_target() == Approx(p.radius_min_for_target() / std::cbrt(2.0)).epsilon(1e-9));
+}
+
+TEST_CASE("A small stone is crushed: failure detected and the reported measures are consistent", "[stone_crushing][smoke]") {
+  ScopedThreads one(1);
+  auto p = small_params();
+  p.platen_speed = 0.4;
+  std::mt19937_64 rng(7);
+  auto st = bdem::scenes::make_crush_stone(p, rng);
+  bdem::scenes::place_stone(p, st);
+  std::size_t samples = 0;
+  bdem::scenes::CrushCallbacks cb;
+  cb.on_sample = [&](const bdem::scenes::CrushSample&) { ++samples; };
+  const auto r = bdem::scenes::run_stone_crushing(p, st, cb);
+  INFO("stopped by " << r.stopped_by << ", F " << r.failure_force << " N, strain " << r.breakage_strain);
+  CHECK(samples == r.samples.size());
+  REQUIRE(r.failure_force > 0);
+  CHECK(std::isfinite(r.failure_force));
+  // definitions (header comment of stone_crushing.hpp)
+  CHECK(r.sigma_char == Approx(r.failure_force / (r.platen_distance_at_failure * r.platen_distance_at_failure)));
+  CHECK(r.area_max == Approx(std::max(r.upper.hull_area, r.lower.hull_area)));
+  CHECK(r.p_min == Approx(r.failure_force / r.area_max));
+  CHECK(r.p_avg == Approx(2 * r.failure_force / (r.area_max + r.area_min)));
+  CHECK(r.breakage_strain == Approx((r.platen_distance_at_contact - r.platen_distance_at_failure) / r.platen_distance_at_contact));
+  CHECK(r.broken_at_failure <= r.broken_total);
+  CHECK(r.compressive_failure_fraction >= 0);
+  CHECK(r.compressive_failure_fraction <= 1);
+  // the peak sample is the largest force up to the failure
+  double fmax = 0;
+  for (const auto& s : r.samples) {
+    if (s.distance < r.platen_distance_at_failure - 1e-12) break;
+    fmax = std::max(fmax, s.force);
+  }
+  CHECK(fmax == Approx(r.failure_force));
+  // a hull of K-point circles is at least as large as the circles' union and, for several
+  // particles, covers the gaps between them too
+  if (r.lower.particles > 0) CHECK(r.lower.hull_area >= 0.9 * r.lower.circle_area);
+  if (r.failed) {
+    CHECK(r.stopped_by == "failure");
+    CHECK(r.largest_fragment_fraction < p.split_fraction);
+    CHECK(r.breakage_strain > 0);
+    CHECK(r.breakage_strain < p.max_travel_fraction);
+  }
+}
+
+TEST_CASE("Unbreakable bonds: no failure, the run stops at the travel limit with a rising force", "[stone_crushing]") {
+  ScopedThreads one(1);
+  auto p = small_params();
+  p.rock.tensile_strength = 1e13;
+  p.rock.compressive_strength = 1e13;
+  p.platen_speed = 1.0;
+  p.max_travel_fraction = 0.01;
+  std::mt19937_64 rng(3);
+  auto st = bdem::scenes::make_crush_stone(p, rng);
+  bdem::scenes::place_stone(p, st);
+  const auto r = bdem::scenes::run_stone_crushing(p, st);
+  CHECK_FALSE(r.failed);
+  CHECK(r.stopped_by == "max_travel");
+  CHECK(r.broken_total == 0);
+  CHECK(r.largest_fragment_fraction == 1.0);
+}
+
+TEST_CASE("Bad crushing parameters throw InvalidParameter naming the parameter", "[stone_crushing][errors]") {
+  auto p = small_params();
+  p.platen_speed = -1;
+  CHECK_THROWS_WITH(p.validate(), Contains("platen_speed"));
+  p = small_params();
+  p.particles = 3;
+  CHECK_THROWS_WITH(p.validate(), Contains("particles"));
+  p = small_params();
+  p.split_fraction = 0;
+  CHECK_THROWS_WITH(p.validate(), Contains("split_fraction"));
+  p = small_params();
+  p.rock.bond_modulus = 0;
+  CHECK_THROWS_WITH(p.validate(), Contains("bond_modulus"));
+  // a stone that starts inside the lower platen (a small bonded cube of 27 particles)
+  p = small_params();
+  bdem::System<double> cube;
+  const double r = 2e-3;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) cube.add(bdem::Vec3<double>(2 * r * i, 2 * r * j, 2 * r * k - 0.5 * r), r, 2650.0);
+  std::mt19937_64 rng(1);
+  bdem::scenes::CrushStone st;
+  st.body = bdem::scenes::bond_body(p.rock, cube, rng);
+  CHECK_THROWS_AS(bdem::scenes::run_stone_crushing(p, st), bdem::InvalidParameter);
+  CHECK_THROWS_WITH(bdem::scenes::run_stone_crushing(p, st), Contains("inside the lower platen"));
+}
