@@ -142,6 +142,33 @@ class BondStore {
     ++breaks_;
   }
 
+  // ---- checkpoint hooks (core/state_hooks.hpp): the edge list, damage state and the break
+  // counter (version(), which the Verlet lists compare); the incidence lists are rebuilt by
+  // finalize(), which the Simulator calls after read_state. ----
+  template <class W>
+  void write_state(W& w) const {
+    w.put(i); w.put(j); w.put(stiffness); w.put(damping); w.put(tensile_strength); w.put(compressive_strength);
+    w.put(alive); w.put(breakable); w.put(group); w.put(rest_length);
+    w.put(static_cast<std::uint64_t>(breaks_));
+    w.put(finalized_);
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(i); r.get(j); r.get(stiffness); r.get(damping); r.get(tensile_strength); r.get(compressive_strength);
+    r.get(alive); r.get(breakable); r.get(group); r.get(rest_length);
+    breaks_ = static_cast<std::size_t>(r.template get<std::uint64_t>());
+    r.get(finalized_);
+    const std::size_t n = i.size();
+    if (j.size() != n || stiffness.size() != n || damping.size() != n || tensile_strength.size() != n ||
+        compressive_strength.size() != n || alive.size() != n || breakable.size() != n || group.size() != n ||
+        (!rest_length.empty() && rest_length.size() != n))
+      throw Error("checkpoint: the bond arrays have different lengths (corrupted bonds section)");
+    start_.assign(1, 0);
+    incident_.clear();
+    count0_.clear();
+    count_.clear();
+  }
+
  private:
   std::vector<Index> start_{0}, incident_;
   std::vector<int> count0_, count_;

@@ -38,6 +38,21 @@ class LinearSpringDashpot {
   [[nodiscard]] S restitution() const { return e_; }
   [[nodiscard]] S damping_ratio() const { return zeta_; }
 
+  // checkpoint hooks (core/state_hooks.hpp): k and e; the damping constants are recomputed by
+  // the constructor, which gives the same bits.
+  template <class W>
+  void write_state(W& w) const {
+    w.put(k_);
+    w.put(e_);
+  }
+  template <class R>
+  void read_state(R& r) {
+    S k = 0, e = 0;
+    r.get(k);
+    r.get(e);
+    *this = LinearSpringDashpot(k, e);
+  }
+
  private:
   S k_, e_, zeta_, two_zeta_sqrt_k_;
 };

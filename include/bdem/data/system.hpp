@@ -134,6 +134,43 @@ class System {
     return m;
   }
   [[nodiscard]] bool is_mobile(std::size_t i) const { return inv_mass[i] > S(0); }
+
+  // ---- checkpoint hooks (core/state_hooks.hpp, io/checkpoint.hpp): every field, in order ----
+  template <class W>
+  void write_state(W& w) const {
+    w.put(x); w.put(v); w.put(f); w.put(radius); w.put(mass); w.put(inv_mass);
+    w.put(material); w.put(flags); w.put(id);
+    if constexpr (Rotation) {
+      w.put(rot.omega); w.put(rot.torque); w.put(rot.inv_inertia);
+    }
+    w.put(static_cast<std::uint64_t>(fields.size()));
+    for (const auto& fld : fields) {
+      w.put(fld.name);
+      w.put(fld.values);
+    }
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(x); r.get(v); r.get(f); r.get(radius); r.get(mass); r.get(inv_mass);
+    r.get(material); r.get(flags); r.get(id);
+    if constexpr (Rotation) {
+      r.get(rot.omega); r.get(rot.torque); r.get(rot.inv_inertia);
+    }
+    const auto nf = r.template get<std::uint64_t>();
+    fields.clear();
+    for (std::uint64_t k = 0; k < nf; ++k) {
+      ScalarField<S> fld;
+      r.get(fld.name);
+      r.get(fld.values);
+      fields.push_back(std::move(fld));
+    }
+    const std::size_t n = x.size();
+    bool same = v.size() == n && f.size() == n && radius.size() == n && mass.size() == n && inv_mass.size() == n &&
+                material.size() == n && flags.size() == n && id.size() == n;
+    if constexpr (Rotation) same = same && rot.omega.size() == n && rot.torque.size() == n && rot.inv_inertia.size() == n;
+    for (const auto& fld : fields) same = same && fld.values.size() == n;
+    if (!same) throw Error("checkpoint: the particle arrays have different lengths (corrupted System section)");
+  }
 };
 
 }  // namespace bdem

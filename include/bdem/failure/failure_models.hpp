@@ -55,6 +55,18 @@ struct ProgressiveFailure {
     return std::min(alpha * S(nb), b_max);
   }
 
+  /// Checkpoint hooks (core/state_hooks.hpp).
+  template <class W>
+  void write_state(W& w) const {
+    w.put(alpha);
+    w.put(b_max);
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(alpha);
+    r.get(b_max);
+  }
+
   [[nodiscard]] S strength_factor(int nci, int ncj, int nci0, int ncj0) const {
     const S a = exponent(nci, ncj, nci0, ncj0);
     if (a == S(0)) return S(1);

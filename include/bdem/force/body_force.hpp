@@ -19,6 +19,10 @@ struct Gravity {
   static constexpr bool enabled = true;
   Vec3<S> g = Vec3<S>(0, 0, S(-9.81));
   [[nodiscard]] Vec3<S> acceleration() const { return g; }
+  template <class W>
+  void write_state(W& w) const { w.put(g); }  ///< checkpoint hooks (core/state_hooks.hpp)
+  template <class R>
+  void read_state(R& r) { r.get(g); }
 };
 
 }  // namespace bdem

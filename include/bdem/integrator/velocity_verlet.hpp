@@ -76,6 +76,19 @@ struct AbsoluteDamping {
   S eta = 0;  ///< damping rate, 1/s (>= 0)
   Inner inner{};
 
+  /// Checkpoint hooks (core/state_hooks.hpp): eta, then the inner integrator's state if any.
+  template <class W>
+  void write_state(W& w) const {
+    w.put(eta);
+    if constexpr (requires { inner.write_state(w); }) inner.write_state(w);
+    else static_assert(std::is_empty_v<Inner>, "AbsoluteDamping: the inner integrator has state but no write_state");
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(eta);
+    if constexpr (requires { inner.read_state(r); }) inner.read_state(r);
+  }
+
   template <class Sys>
   void pre_force(Sys& s, S dt) const { inner.pre_force(s, dt); }
 

@@ -12,6 +12,8 @@ class BruteForce {
   using scalar = S;
   /// Bonded pairs are not filtered here; the Simulator skips them.
   static constexpr bool handles_exclusion = false;
+  /// Its members are rebuilt from the System at every update: nothing to checkpoint.
+  static constexpr bool checkpoint_stateless = true;
 
   /// Called once per step after the positions moved. Returns true (the "list" is always fresh).
   template <class Sys, class Excl = NoBonds>

@@ -14,6 +14,8 @@ class LinkedCells {
   using scalar = S;
   /// Bonded pairs are not filtered here; the Simulator skips them.
   static constexpr bool handles_exclusion = false;
+  /// Its members are rebuilt from the System at every update: nothing to checkpoint.
+  static constexpr bool checkpoint_stateless = true;
 
   template <class Sys, class Excl = NoBonds>
   bool update(const Sys& s, const Excl& = {}) {

@@ -73,6 +73,39 @@ class VerletList {
     return offset_.size() > 1 ? double(Half ? 2 : 1) * static_cast<double>(list_.size()) / static_cast<double>(offset_.size() - 1) : 0.0;
   }
 
+  // ---- checkpoint hooks (core/state_hooks.hpp). The lists are saved as they are, not rebuilt on
+  // restart: the order of the partners (cell order of the last rebuild) fixes the order of the
+  // force sums, and the reference positions fix the step of the next rebuild, so both are
+  // needed for a restarted run to continue bit for bit. The cell grid is only scratch of
+  // rebuild(). ----
+  template <class W>
+  void write_state(W& w) const {
+    w.put(skin_); w.put(valid_);
+    w.put(static_cast<std::uint64_t>(excl_version_));
+    w.put(static_cast<std::uint64_t>(rebuilds_));
+    w.put(x0_); w.put(r0_); w.put(offset_); w.put(list_);
+    w.put(first_); w.put(rev_offset_); w.put(rev_);
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(skin_); r.get(valid_);
+    excl_version_ = static_cast<std::size_t>(r.template get<std::uint64_t>());
+    rebuilds_ = static_cast<std::size_t>(r.template get<std::uint64_t>());
+    r.get(x0_); r.get(r0_); r.get(offset_); r.get(list_);
+    r.get(first_); r.get(rev_offset_); r.get(rev_);
+    const std::size_t n = x0_.size();
+    bool ok = r0_.size() == n && !offset_.empty() && offset_.back() == list_.size();
+    if (valid_) {
+      ok = ok && offset_.size() == n + 1;
+      if constexpr (Half) ok = ok && first_.size() == list_.size() && rev_offset_.size() == n + 1 && rev_.size() == list_.size();
+      for (std::size_t k = 0; ok && k + 1 < offset_.size(); ++k) ok = offset_[k] <= offset_[k + 1];
+      for (Index p : list_) ok = ok && p < n;
+      for (Index p : first_) ok = ok && p < n;
+      for (Index k : rev_) ok = ok && k < list_.size();
+    }
+    if (!(skin_ > S(0)) || !ok) throw Error("checkpoint: inconsistent Verlet list (corrupted neighbor section)");
+  }
+
  private:
   template <class Sys>
   bool needs_rebuild(const Sys& s) const {

@@ -22,6 +22,7 @@
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
+#include <bdem/core/state_hooks.hpp>
 #include <bdem/data/system.hpp>
 #include <bdem/failure/failure_models.hpp>
 #include <bdem/simulator/config.hpp>
@@ -436,6 +437,88 @@ class Simulator {
       return c;
     });
     return z / double(mobile);
+  }
+
+  // ---- checkpoint hooks (io/checkpoint.hpp has the file format and save/load_checkpoint) ----
+  //
+  // write_state(section) calls section("name") for each part of the state and writes into the
+  // StateWriter it returns: "system" (every particle field), one section per policy slot
+  // ("neighbor", "contact", "walls", "body_force", "integrator", "bonds", "failure"; a
+  // stateless policy writes nothing, see core/state_hooks.hpp) and "simulator" (last bond
+  // forces, strength factors, break log, escape bounds and log, time step, time, step counter,
+  // guard settings). read_state(section) reads the same sections back in the same order and
+  // leaves the Simulator exactly as it was when written, forces included, so the next step()
+  // continues bit for bit. Scratch arrays (pair forces, wall partial sums) are not saved.
+
+  template <class Out>
+  void write_state(Out&& section) const {
+    { auto w = section("system"); sys_.write_state(w); }
+    { auto w = section("neighbor"); detail::write_policy_state(w, p_.neighbor); }
+    { auto w = section("contact"); detail::write_policy_state(w, p_.contact); }
+    { auto w = section("walls"); detail::write_policy_state(w, p_.walls); }
+    { auto w = section("body_force"); detail::write_policy_state(w, p_.body_force); }
+    { auto w = section("integrator"); detail::write_policy_state(w, p_.integrator); }
+    { auto w = section("bonds"); detail::write_policy_state(w, p_.bonds); }
+    { auto w = section("failure"); detail::write_policy_state(w, p_.failure); }
+    auto w = section("simulator");
+    w.put(bond_force_);
+    w.put(factor_);
+    w.put(static_cast<std::uint64_t>(break_log_.size()));
+    for (const BreakEvent& e : break_log_) {
+      w.put(e.time); w.put(static_cast<std::uint64_t>(e.step)); w.put(e.position); w.put(e.mode);
+      w.put(e.i); w.put(e.j); w.put(e.group); w.put(e.force); w.put(e.strength);
+    }
+    w.put(dt_); w.put(time_); w.put(static_cast<std::uint64_t>(steps_));
+    w.put(max_contacts_); w.put(static_cast<std::uint64_t>(check_every_));
+    w.put(escape_); w.put(escape_lo_); w.put(escape_hi_); w.put(escape_action_);
+    w.put(static_cast<std::uint64_t>(escapes_.size()));
+    for (const EscapeEvent& e : escapes_) {
+      w.put(e.particle); w.put(static_cast<std::uint64_t>(e.step)); w.put(e.time); w.put(e.position); w.put(e.velocity);
+    }
+    w.put(forces_valid_);
+  }
+
+  template <class In>
+  void read_state(In&& section) {
+    { auto r = section("system"); sys_.read_state(r); r.expect_end(); }
+    { auto r = section("neighbor"); detail::read_policy_state(r, p_.neighbor); r.expect_end(); }
+    { auto r = section("contact"); detail::read_policy_state(r, p_.contact); r.expect_end(); }
+    { auto r = section("walls"); detail::read_policy_state(r, p_.walls); r.expect_end(); }
+    { auto r = section("body_force"); detail::read_policy_state(r, p_.body_force); r.expect_end(); }
+    { auto r = section("integrator"); detail::read_policy_state(r, p_.integrator); r.expect_end(); }
+    { auto r = section("bonds"); detail::read_policy_state(r, p_.bonds); r.expect_end(); }
+    { auto r = section("failure"); detail::read_policy_state(r, p_.failure); r.expect_end(); }
+    if constexpr (has_bonds) p_.bonds.finalize(sys_.size());
+    auto r = section("simulator");
+    r.get(bond_force_);
+    r.get(factor_);
+    const auto nbreaks = r.template get<std::uint64_t>();
+    break_log_.clear();
+    for (std::uint64_t k = 0; k < nbreaks; ++k) {
+      BreakEvent e;
+      r.get(e.time); e.step = static_cast<std::size_t>(r.template get<std::uint64_t>()); r.get(e.position); r.get(e.mode);
+      r.get(e.i); r.get(e.j); r.get(e.group); r.get(e.force); r.get(e.strength);
+      break_log_.push_back(e);
+    }
+    r.get(dt_); r.get(time_); steps_ = static_cast<std::size_t>(r.template get<std::uint64_t>());
+    r.get(max_contacts_); check_every_ = static_cast<std::size_t>(r.template get<std::uint64_t>());
+    r.get(escape_); r.get(escape_lo_); r.get(escape_hi_); r.get(escape_action_);
+    const auto nesc = r.template get<std::uint64_t>();
+    escapes_.clear();
+    for (std::uint64_t k = 0; k < nesc; ++k) {
+      EscapeEvent e;
+      r.get(e.particle); e.step = static_cast<std::size_t>(r.template get<std::uint64_t>()); r.get(e.time); r.get(e.position);
+      r.get(e.velocity);
+      escapes_.push_back(e);
+    }
+    r.get(forces_valid_);
+    r.expect_end();
+    const std::size_t nb = p_.bonds.size();
+    if (bond_force_.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
+      throw Error("checkpoint: bond forces or strength factors do not match the bond count (corrupted simulator section)");
+    broken_now_.assign(can_break ? nb : 0, 0);
+    pair_force_.clear();
+    wall_partial_.clear();
   }
 
  private:

@@ -119,6 +119,34 @@ class PlaneWalls {
     return z;
   }
 
+  // ---- checkpoint hooks (core/state_hooks.hpp): every plane with its position, velocity,
+  // contact law, start point and the reaction force of the last step. ----
+  template <class W>
+  void write_state(W& w) const {
+    w.put(static_cast<std::uint64_t>(walls_.size()));
+    for (const auto& p : walls_) {
+      w.put(p.name); w.put(p.point); w.put(p.normal); w.put(p.velocity);
+      p.law.write_state(w);
+      w.put(p.force); w.put(p.start_point);
+    }
+  }
+  template <class R>
+  void read_state(R& r) {
+    const auto n = r.template get<std::uint64_t>();
+    std::vector<wall_type> walls;
+    for (std::uint64_t k = 0; k < n; ++k) {
+      std::string name;
+      Vec3<S> point, normal, velocity;
+      r.get(name); r.get(point); r.get(normal); r.get(velocity);
+      LinearSpringDashpot<S> law(S(1), S(1));
+      law.read_state(r);
+      wall_type p{std::move(name), point, normal, velocity, law, Vec3<S>::Zero(), point};
+      r.get(p.force); r.get(p.start_point);
+      walls.push_back(std::move(p));
+    }
+    walls_ = std::move(walls);
+  }
+
  private:
   std::vector<wall_type> walls_;
 };
