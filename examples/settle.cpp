@@ -5,6 +5,13 @@
 //
 // Writes OUT/summary.json, OUT/settle.csv (time series), OUT/vtk/settle.pvd when --vtk-every is
 // set, and OUT/packing.txt (or --save-packing FILE) with the final packing.
+//
+// Checkpoints (docs/checkpoint.md): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N
+// steps, SIGINT or SIGTERM writes one and stops (exit status 128 + signal), and
+//   build/examples/settle --restart out/settle/checkpoint-20000.bin
+// continues that run to the end of its original command, in the checkpoint's folder unless
+// --out is given; its outputs equal those of the uninterrupted run (timings aside).
+#include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
@@ -18,6 +25,8 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <random>
+#include <span>
 
 namespace {
 
@@ -27,6 +36,41 @@ struct SettleConfig : bdem::DefaultConfig<S> {  // spring-dashpot, box of planes
   using integrator = bdem::AbsoluteDamping<bdem::VelocityVerlet<S>>;  // optional damping of absolute motion
 };
 using Sim = bdem::Simulator<SettleConfig>;
+
+/// Everything besides the Simulator that the loop and the summary need; saved in every
+/// checkpoint (section "settle/run") so that a restarted run ends where the original would.
+struct RunState {
+  std::string out;                  ///< output folder
+  std::string save_packing;         ///< --save-packing, "" = OUT/packing.txt
+  long long steps = 0;              ///< --steps (0 = until at rest)
+  long long max_steps = 0, min_steps = 0;
+  long long csv_every = 1000, vtk_every = 0, checkpoint_every = 0;
+  unsigned long long seed = 1;
+  double ke_rest = 0;               ///< J, at-rest threshold
+  double m_mean = 0;                ///< kg
+  double gravity = 9.81;            ///< m/s^2
+  double damping = 0;               ///< 1/s
+  double dt_crit = 0;               ///< s
+  Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();  ///< m
+  long long done = 0;               ///< steps done
+  double wall_before = 0;           ///< s of wall-clock time spent before this restart
+  std::vector<double> csv;          ///< rows of settle.csv so far, 5 values each
+  std::vector<double> vtk_times;    ///< s, times of the VTK snapshots so far
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(out); w.put(save_packing); w.put(steps); w.put(max_steps); w.put(min_steps); w.put(csv_every);
+    w.put(vtk_every); w.put(checkpoint_every); w.put(seed); w.put(ke_rest); w.put(m_mean); w.put(gravity);
+    w.put(damping); w.put(dt_crit); w.put(box_lo); w.put(box_hi); w.put(done); w.put(wall_before); w.put(csv);
+    w.put(vtk_times);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(out); r.get(save_packing); r.get(steps); r.get(max_steps); r.get(min_steps); r.get(csv_every);
+    r.get(vtk_every); r.get(checkpoint_every); r.get(seed); r.get(ke_rest); r.get(m_mean); r.get(gravity);
+    r.get(damping); r.get(dt_crit); r.get(box_lo); r.get(box_hi); r.get(done); r.get(wall_before); r.get(csv);
+    r.get(vtk_times);
+    r.expect_end();
+  }
+};
 
 int run(int argc, char** argv) {
   bdem::scenes::SettleParams p;
@@ -43,6 +87,7 @@ int run(int argc, char** argv) {
   std::string from_packing;
   long long csv_every = 1000;
 
+  bdem::app::CheckpointOptions ck;
   bdem::app::Cli cli("settle", "Pours polydisperse spheres into a closed box under gravity and lets them settle.");
   bdem::app::add_common_options(cli, common);
   cli.option("--particles", p.particles, "", "number of spheres", std::pair<std::size_t, std::size_t>{1, 100000000});
@@ -65,84 +110,159 @@ int run(int argc, char** argv) {
   cli.option("--csv-every", csv_every, "steps", "steps between rows of settle.csv", std::pair{1LL, 1000000000LL});
   cli.option("--save-packing", save_packing, "file", "where to write the final packing (default OUT/packing.txt)");
   cli.option("--packing", from_packing, "file", "start from this packing file (bdem packing v1: box and x y z r in m) instead of the lattice; its box becomes the walls");
+  bdem::app::add_checkpoint_options(cli, ck);
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
-  p.validate();
 
-  const std::filesystem::path out = common.out;
+  RunState st;
+  std::optional<Sim> sim_slot;
+  std::mt19937_64 rng(common.seed);
+  if (ck.restarting()) {
+    // Everything comes from the checkpoint; nothing is written before it was read successfully.
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    sim_slot.emplace(bdem::System<S>{}, Sim::Parts{.neighbor = bdem::HalfVerletList<S>(S(1)), .contact = {S(1), S(1)}});
+    try {
+      const auto extra = bdem::io::load_checkpoint(ck.restart, *sim_slot);
+      auto r = extra.reader("settle/run");
+      st.read(r);
+      auto rr = extra.reader("settle/rng");
+      bdem::io::get_rng(rr, rng);
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
+    st.out = cli.was_set("--out") ? common.out : std::filesystem::path(ck.restart).parent_path().string();
+    if (st.out.empty()) st.out = ".";
+    if (cli.was_set("--checkpoint-every")) st.checkpoint_every = ck.every;
+  } else {
+    p.validate();
+    bdem::io::ensure_output_directory(common.out);
+    st.out = common.out;
+    st.save_packing = save_packing;
+    st.steps = steps;
+    st.csv_every = csv_every;
+    st.vtk_every = common.vtk_every;
+    st.checkpoint_every = ck.every;
+    st.seed = common.seed;
+    st.gravity = p.gravity;
+    st.damping = damping;
+    auto setup = from_packing.empty() ? bdem::scenes::make_settle<S>(p, rng) : bdem::scenes::SettleSetup<S>{};
+    if (!from_packing.empty()) {
+      const auto pk = bdem::io::read_packing(from_packing);
+      setup.box_lo = pk.box_lo.cast<S>();
+      setup.box_hi = pk.box_hi.cast<S>();
+      for (std::size_t i = 0; i < pk.x.size(); ++i) setup.system.add(pk.x[i].cast<S>(), S(pk.r[i]), S(p.density));
+      setup.walls.add_box(setup.box_lo, setup.box_hi, S(p.wall_stiffness > 0 ? p.wall_stiffness : p.stiffness),
+                          S(p.wall_restitution > 0 ? p.wall_restitution : p.restitution));
+      p.particles = pk.x.size();
+      p.radius_min = setup.system.min_radius();
+      p.radius_max = setup.system.max_radius();
+    }
+    st.box_lo = setup.box_lo.cast<double>();
+    st.box_hi = setup.box_hi.cast<double>();
+    const S skin = S(skin_fraction * 2 * p.radius_max);
+    sim_slot.emplace(std::move(setup.system), Sim::Parts{.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
+                                                         .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}},
+                                                         .integrator = {.eta = S(damping)}});
+    Sim& s0 = *sim_slot;
+    st.dt_crit = double(s0.critical_time_step());
+    s0.set_time_step(time_step > 0 ? S(time_step) : S(dt_fraction) * S(st.dt_crit));
+    const double dt0 = s0.time_step();
+    const std::size_t n0 = s0.system().size();
+    for (S m : s0.system().mass) st.m_mean += m;
+    st.m_mean /= double(n0);
+    st.ke_rest = rest_tolerance * double(n0) * st.m_mean * p.gravity * (p.radius_min + p.radius_max);
+    const double fall_time = std::sqrt(2 * (st.box_hi.z() - st.box_lo.z()) / std::max(p.gravity, 1e-12));
+    st.max_steps = steps > 0 ? steps : static_cast<long long>(std::ceil(max_time / dt0));
+    st.min_steps = steps > 0 ? steps : std::min(st.max_steps, static_cast<long long>(std::ceil(fall_time / dt0)));
+  }
+  Sim& sim = *sim_slot;
+  const S dt = sim.time_step();
+  const double dt_crit = st.dt_crit;
+  const std::size_t n = sim.system().size();
+  const std::filesystem::path out = st.out;
   bdem::io::ensure_output_directory(out);
   bdem::set_threads(common.threads);
-  std::mt19937_64 rng(common.seed);
-  auto setup = from_packing.empty() ? bdem::scenes::make_settle<S>(p, rng) : bdem::scenes::SettleSetup<S>{};
-  if (!from_packing.empty()) {
-    const auto pk = bdem::io::read_packing(from_packing);
-    setup.box_lo = pk.box_lo.cast<S>();
-    setup.box_hi = pk.box_hi.cast<S>();
-    for (std::size_t i = 0; i < pk.x.size(); ++i) setup.system.add(pk.x[i].cast<S>(), S(pk.r[i]), S(p.density));
-    setup.walls.add_box(setup.box_lo, setup.box_hi, S(p.wall_stiffness > 0 ? p.wall_stiffness : p.stiffness),
-                        S(p.wall_restitution > 0 ? p.wall_restitution : p.restitution));
-    p.particles = pk.x.size();
-    p.radius_min = setup.system.min_radius();
-    p.radius_max = setup.system.max_radius();
+
+  if (!common.quiet) {
+    if (ck.restarting())
+      std::cerr << "settle: restarting from " << ck.restart << " at step " << st.done << " of " << st.max_steps << ", output in "
+                << out.string() << ", " << bdem::max_threads() << " threads\n";
+    else
+      std::cerr << "settle: " << n << " particles, box " << st.box_hi.transpose() << " m, dt " << dt << " s (" << dt / dt_crit
+                << " of critical " << dt_crit << " s), " << bdem::max_threads() << " threads\n";
   }
-  const S skin = S(skin_fraction * 2 * p.radius_max);
-  Sim sim(std::move(setup.system), {.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
-                                    .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}},
-                                    .integrator = {.eta = S(damping)}});
-  const S dt_crit = sim.critical_time_step();
-  sim.set_time_step(time_step > 0 ? S(time_step) : S(dt_fraction) * dt_crit);
-  const S dt = sim.time_step();
-
-  const std::size_t n = sim.system().size();
-  double m_mean = 0;
-  for (S m : sim.system().mass) m_mean += m;
-  m_mean /= double(n);
-  const double ke_rest = rest_tolerance * double(n) * m_mean * p.gravity * (p.radius_min + p.radius_max);
-  const double fall_time = std::sqrt(2 * double(setup.box_hi.z() - setup.box_lo.z()) / std::max(p.gravity, 1e-12));
-  const long long max_steps = steps > 0 ? steps : static_cast<long long>(std::ceil(max_time / dt));
-  const long long min_steps = steps > 0 ? steps : std::min(max_steps, static_cast<long long>(std::ceil(fall_time / dt)));
-
-  if (!common.quiet)
-    std::cerr << "settle: " << n << " particles, box " << setup.box_hi.transpose() << " m, dt " << dt << " s ("
-              << dt / dt_crit << " of critical " << dt_crit << " s), " << bdem::max_threads() << " threads\n";
 
   bdem::io::CsvWriter csv(out / "settle.csv", {"time_s", "kinetic_energy_j", "floor_force_n", "mean_coordination", "neighbor_rebuilds"});
+  for (std::size_t k = 0; k + 5 <= st.csv.size(); k += 5) csv.row(std::span<const double>(st.csv.data() + k, 5));
   std::optional<bdem::io::VtkSeries> vtk;
-  if (common.vtk_every > 0) {
+  if (st.vtk_every > 0) {
     bdem::io::ensure_output_directory(out / "vtk");
     vtk.emplace(out / "vtk", "settle");
-    vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
+    if (ck.restarting()) {
+      vtk->resume(st.vtk_times);
+    } else {
+      vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
+      st.vtk_times.push_back(sim.time());
+    }
   }
   const std::size_t floor = sim.walls().find("zmin");
   const auto t0 = std::chrono::steady_clock::now();
-  long long done = 0;
+  const auto wall_total = [&] { return st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const auto checkpoint = [&] {
+    bdem::io::CheckpointSections extra;
+    RunState now = st;
+    now.wall_before = wall_total();
+    auto w = extra.add("settle/run");
+    now.write(w);
+    auto wr = extra.add("settle/rng");
+    bdem::io::put_rng(wr, rng);
+    return bdem::app::write_checkpoint(out, st.done, sim, extra);
+  };
+  long long& done = st.done;
+  const long long max_steps = st.max_steps;
   bool at_rest = false;
   double ke = 0;
   bdem::app::Progress progress(max_steps, common.quiet);
+  bdem::app::install_interrupt_handlers();
   while (done < max_steps) {
     sim.step();
     ++done;
     progress.update(done, sim.time());
-    if (vtk && done % common.vtk_every == 0) vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
-    if (done % csv_every == 0 || done == max_steps) {
+    if (vtk && done % st.vtk_every == 0) {
+      vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
+      st.vtk_times.push_back(sim.time());
+    }
+    if (done % st.csv_every == 0 || done == max_steps) {
       ke = sim.kinetic_energy();
       if (!std::isfinite(ke)) throw bdem::Error("kinetic energy is not finite at step " + std::to_string(done));
-      csv.row(sim.time(), ke, sim.walls()[floor].normal_force(), sim.mean_coordination(), double(sim.neighbor().rebuilds()));
-      if (steps == 0 && done >= min_steps && ke < ke_rest) {
+      const double row[5] = {sim.time(), ke, double(sim.walls()[floor].normal_force()), sim.mean_coordination(),
+                             double(sim.neighbor().rebuilds())};
+      csv.row(std::span<const double>(row, 5));
+      st.csv.insert(st.csv.end(), row, row + 5);
+      if (st.steps == 0 && done >= st.min_steps && ke < st.ke_rest) {
         at_rest = true;
         break;
       }
     }
+    if (st.checkpoint_every > 0 && done % st.checkpoint_every == 0) checkpoint();
+    if (bdem::app::interrupt_requested()) {
+      const auto file = checkpoint();
+      progress.finish();
+      csv.close();
+      std::cerr << bdem::app::interrupt_message("settle", done, file);
+      return bdem::app::interrupted_exit_code();
+    }
   }
   progress.finish();
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s = wall_total();
   ke = sim.kinetic_energy();
-  at_rest = at_rest || ke < ke_rest;
+  at_rest = at_rest || ke < st.ke_rest;
   csv.close();
 
   // Final packing and summary.
   bdem::io::Packing pk;
-  pk.box_lo = setup.box_lo.cast<double>();
-  pk.box_hi = setup.box_hi.cast<double>();
+  pk.box_lo = st.box_lo;
+  pk.box_hi = st.box_hi;
   double max_overlap_ratio = 0;
   for (std::size_t i = 0; i < n; ++i) {
     pk.x.push_back(sim.system().x[i].cast<double>());
@@ -151,11 +271,11 @@ int run(int argc, char** argv) {
       max_overlap_ratio = std::max(max_overlap_ratio, double(delta) / double(std::min(sim.system().radius[i], sim.system().radius[j])));
     });
   }
-  bdem::io::write_packing(save_packing.empty() ? out / "packing.txt" : std::filesystem::path(save_packing), pk);
+  bdem::io::write_packing(st.save_packing.empty() ? out / "packing.txt" : std::filesystem::path(st.save_packing), pk);
   if (vtk) vtk->write(sim.time(), bdem::io::snapshot(sim.system()));
 
   const double z = sim.mean_coordination();
-  const double phi = bdem::scenes::interior_solid_fraction(sim.system(), setup.box_lo, setup.box_hi);
+  const double phi = bdem::scenes::interior_solid_fraction(sim.system(), st.box_lo, st.box_hi);
   bdem::io::JsonSummary js;
   js.set("scene", "settle");
   js.set("version", bdem::version_string);
@@ -167,16 +287,16 @@ int run(int argc, char** argv) {
   js.set("simulated_time_s", sim.time());
   js.set("wall_seconds", wall_s);
   js.set("threads", bdem::max_threads());
-  js.set("seed", static_cast<long long>(common.seed));
+  js.set("seed", static_cast<long long>(st.seed));
   js.set("particle_steps_per_second", double(n) * double(done) / wall_s);
   js.set("mean_coordination", z);
   js.set("solid_fraction", phi);
   js.set("kinetic_energy_j", ke);
   js.set("at_rest", at_rest);
   js.set("max_overlap_over_radius", max_overlap_ratio);
-  js.set("damping_per_s", damping);
+  js.set("damping_per_s", st.damping);
   js.set("floor_force_n", double(sim.walls()[floor].normal_force()));
-  js.set("total_weight_n", m_mean * double(n) * p.gravity);
+  js.set("total_weight_n", st.m_mean * double(n) * st.gravity);
   js.set("neighbor_rebuilds", static_cast<long long>(sim.neighbor().rebuilds()));
   js.write(out / "summary.json");
 

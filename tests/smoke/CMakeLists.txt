@@ -45,3 +45,12 @@ foreach(_case
     COMMAND sh -c "$<TARGET_FILE:rock_test> --out out ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -ne 0 ] && grep -qF -e \"${_expect}\" err.txt && echo bad-input-ok"
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
+
+# settle checkpoints (docs/checkpoint.md): a restart from a middle checkpoint ends exactly like the
+# uninterrupted run, SIGTERM writes a checkpoint that a restart finishes, bad restarts are refused
+# with exit 2 and a message naming --restart, before any output is written.
+foreach(_mode restart until_rest sigterm bad_missing bad_garbage bad_truncated bad_combined)
+  bdem_add_example_smoke_test(NAME settle_checkpoint_${_mode}
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/settle_checkpoint.sh" "$<TARGET_FILE:settle>" ${_mode}
+    PASS_REGULAR_EXPRESSION "checkpoint-ok")
+endforeach()

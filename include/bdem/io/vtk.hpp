@@ -298,6 +298,18 @@ public:
         return file;
     }
 
+    /// Continues a series written earlier (e.g. by the run a checkpoint restarts): snapshots
+    /// 0 .. times.size()-1 are taken as already on disk with these times (s), so the next
+    /// write() appends snapshot times.size() and lists them all in the .pvd. Writes nothing.
+    void resume(const std::vector<double>& times) {
+        snapshots_.clear();
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            std::string index = std::to_string(k);
+            if (index.size() < 6) index.insert(0, 6 - index.size(), '0');
+            snapshots_.push_back({times[k], dir_ / (base_ + "_" + index + ".vtu")});
+        }
+    }
+
     std::filesystem::path pvd_path() const { return dir_ / (base_ + ".pvd"); }
     const std::vector<Snapshot>& snapshots() const { return snapshots_; }
 
