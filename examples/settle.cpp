@@ -244,9 +244,10 @@ int run(int argc, char** argv) {
         break;
       }
     }
-    if (st.checkpoint_every > 0 && done % st.checkpoint_every == 0) checkpoint();
+    std::optional<std::filesystem::path> written;
+    if (st.checkpoint_every > 0 && done % st.checkpoint_every == 0) written = checkpoint();
     if (bdem::app::interrupt_requested()) {
-      const auto file = checkpoint();
+      const auto file = written ? *written : checkpoint();
       progress.finish();
       csv.close();
       std::cerr << bdem::app::interrupt_message("settle", done, file);

@@ -5,7 +5,8 @@
 #               one at 1 thread: packing, CSV, VTK collection and summary (timings aside) must equal
 #   until_rest  the same with --steps 0: the run stops when at rest, which the restarted run must find
 #               at the same step
-#   sigterm     SIGTERM after 2 s: non-zero exit, a checkpoint, and a restart from it finishes
+#   sigterm     SIGTERM during the run (after its first periodic checkpoint, about 1-2 s): non-zero
+#               exit, a final checkpoint named in the message, and a restart from it finishes
 #   bad_missing, bad_garbage, bad_truncated, bad_combined
 #               refused restarts: exit 2, a message naming the flag, no output folder
 set -u
@@ -61,18 +62,23 @@ case "$mode" in
     ;;
   sigterm)
     rm -rf sig
-    "$settle" --out sig --particles 1000 --steps 100000 --threads 1 --quiet 2> err.txt &
+    "$settle" --out sig --particles 1000 --steps 100000 --checkpoint-every 20000 --threads 1 --quiet 2> err.txt &
     pid=$!
-    sleep 2
+    # signal once the loop runs for sure: at the first periodic checkpoint (about 1 s), 60 s at most
+    waited=0
+    while [ ! -e sig/checkpoint-20000.bin ] && [ "$waited" -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
     kill -TERM "$pid" 2> /dev/null || fail "the run ended before the signal (make it longer)"
     wait "$pid"
     rc=$?
     cat err.txt
     [ "$rc" -ne 0 ] || fail "exit status 0 after SIGTERM"
     [ ! -e sig/summary.json ] || fail "an interrupted run wrote its summary"
-    ck=$(ls sig/checkpoint-*.bin 2> /dev/null | head -n 1)
-    [ -n "$ck" ] || fail "no checkpoint after SIGTERM"
-    grep -qF "$ck" err.txt || fail "the message does not say where the checkpoint is"
+    ls sig/*.tmp.* 2> /dev/null && fail "temporary files left"
+    step=$(ls sig | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ -n "$step" ] || fail "no checkpoint after SIGTERM"
+    ck="sig/checkpoint-$step.bin"
+    grep -qF "interrupted by SIGTERM at step $step; checkpoint written to '$ck'" err.txt ||
+      fail "the message does not say where the checkpoint is"
     "$settle" --restart "$ck" --threads 1 --quiet || fail "restart from $ck"
     grep -q '"steps": 100000,' sig/summary.json || fail "the restarted run did not reach step 100000"
     ;;

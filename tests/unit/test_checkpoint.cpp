@@ -75,7 +75,7 @@ void require_same_state(const Sim& a, const Sim& b) {
   const double ta = a.time(), tb = b.time();
   CHECK(std::memcmp(&ta, &tb, sizeof(double)) == 0);
   CHECK(a.steps() == b.steps());
-  CHECK(a.neighbor().rebuilds() == b.neighbor().rebuilds());
+  if constexpr (requires { a.neighbor().rebuilds(); }) CHECK(a.neighbor().rebuilds() == b.neighbor().rebuilds());
   if constexpr (Sim::has_walls) {
     REQUIRE(a.walls().size() == b.walls().size());
     for (std::size_t w = 0; w < a.walls().size(); ++w) {
@@ -428,4 +428,48 @@ TEST_CASE("Unreadable checkpoints are refused with a message naming the problem"
     for (const auto& e : fs::directory_iterator(dir.path)) files += e.is_regular_file();
     CHECK(files == 1);  // good.bin only: no temporary file
   }
+}
+
+namespace {
+// Every other shipped policy: stateless ones (BruteForce, LinkedCells, SymplecticEuler,
+// ThresholdFailure, NoWalls, NoBodyForce) and the rotation fields of the System.
+template <class Neighbor>
+struct OtherPoliciesConfig : bdem::DefaultConfig<double> {
+  static constexpr bool rotation = true;
+  using neighbor = Neighbor;
+  using integrator = bdem::SymplecticEuler<double>;
+  using walls = bdem::NoWalls<double>;
+  using body_force = bdem::NoBodyForce<double>;
+  using bonds = bdem::BondStore<double>;
+  using failure = bdem::ThresholdFailure<double>;
+};
+
+template <class Neighbor>
+void round_trip_other_policies(const fs::path& dir) {
+  using Sim = bdem::Simulator<OtherPoliciesConfig<Neighbor>>;
+  bdem::System<double, true> s;
+  for (int i = 0; i < 6; ++i) s.add(Vec(1.9e-3 * i, 0, 0), 1e-3, 2650.0, Vec(0, 1e-3 * i, 0));
+  s.rot.omega[2] = Vec(1, 2, 3);
+  bdem::BondStore<double> b;
+  for (bdem::Index i = 0; i + 1 < 6; ++i) b.add(i, i + 1, 1e6, 0.1, 0.05, 1.0);
+  auto make = [&] { return Sim(s, {.neighbor = Neighbor{}, .contact = {1e6, 0.8}, .bonds = b}); };
+  auto sim = make();
+  sim.set_time_step(0.2 * sim.critical_time_step());
+  sim.run(200);
+  const fs::path file = dir / "other.bin";
+  bdem::io::save_checkpoint(file, sim);
+  bdem::System<double, true> empty;
+  Sim back(empty, {.neighbor = Neighbor{}, .contact = {1.0, 1.0}});
+  bdem::io::load_checkpoint(file, back);
+  CHECK(bitwise_equal(back.system().rot.omega, sim.system().rot.omega));
+  sim.run(200);
+  back.run(200);
+  require_same_state(sim, back);
+}
+}  // namespace
+
+TEST_CASE("Stateless policies and rotation fields restart bit for bit too", "[checkpoint]") {
+  TempDir dir("other");
+  round_trip_other_policies<bdem::BruteForce<double>>(dir.path);
+  round_trip_other_policies<bdem::LinkedCells<double>>(dir.path);
 }

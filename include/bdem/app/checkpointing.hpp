@@ -44,10 +44,11 @@ extern "C" inline void bdem_on_interrupt(int sig) {
 }
 }  // namespace detail
 
-/// Installs handlers for SIGINT and SIGTERM that only record the signal (see above).
+/// Installs handlers for SIGINT and SIGTERM that only record the signal (see above). A signal
+/// the program was started with ignored (a background job of a script, nohup) stays ignored.
 inline void install_interrupt_handlers() {
-  std::signal(SIGINT, detail::bdem_on_interrupt);
-  std::signal(SIGTERM, detail::bdem_on_interrupt);
+  for (int sig : {SIGINT, SIGTERM})
+    if (std::signal(sig, detail::bdem_on_interrupt) == SIG_IGN) std::signal(sig, SIG_IGN);
 }
 
 /// True once SIGINT or SIGTERM arrived after install_interrupt_handlers().
