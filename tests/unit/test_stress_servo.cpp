@@ -1,0 +1,261 @@
+// StressServo: a plane held at a target stress on a single layer of spheres between a fixed
+// floor and the servo plane, a sample whose stiffness is known exactly: N spheres, each a mass
+// m between two wall springs k, so the apparent stiffness is N k / 2, the wall springs in
+// parallel N k, and the equilibrium gap 2 r - 2 sigma A / (N k). Constant target (tolerance,
+// overshoot after a step), ramp (lag), sudden softening (2/3 of the spheres removed) and loss of
+// contact (the spheres shrink): velocity limit, no NaN, no flying off.
+#include <bdem/bdem.hpp>
+#include <bdem/wall/stress_servo.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+using Catch::Matchers::Contains;
+using V3 = Eigen::Vector3d;
+
+namespace {
+
+struct LayerConfig : bdem::DefaultConfig<double> {
+  using body_force = bdem::NoBodyForce<double>;
+};
+using Sim = bdem::Simulator<LayerConfig>;
+
+constexpr double kR = 0.001, kK = 1e6, kRho = 2650.0;
+constexpr int kSide = 3;                           // 3 x 3 spheres
+constexpr double kPitch = 3 * kR;                  // not touching each other
+constexpr double kArea = (kSide * kPitch) * (kSide * kPitch);  // m^2
+
+/// The layer; `restitution` of the wall contacts (their dashpots damp the layer's vibration).
+Sim make_layer(double restitution) {
+  bdem::System<double> s;
+  for (int i = 0; i < kSide; ++i)
+    for (int j = 0; j < kSide; ++j) s.add(V3((i + 0.5) * kPitch, (j + 0.5) * kPitch, kR), kR, kRho);
+  bdem::PlaneWalls<double> walls;
+  walls.add_plane("floor", V3::Zero(), V3::UnitZ(), kK, restitution);
+  walls.add_plane("servo", V3(0, 0, 2.02 * kR), -V3::UnitZ(), kK, restitution);
+  Sim sim(std::move(s), {.neighbor = bdem::VerletList<double>(0.2 * kR), .contact = {kK, 0.5}, .walls = walls});
+  sim.set_time_step(0.5 * sim.critical_time_step());
+  return sim;
+}
+
+struct Trace {
+  double max_stress = -1e300, min_stress = 1e300, max_abs_v_over_limit = 0, min_wall_z = 1e300;
+  bool finite = true;
+  bool limited = false;  // the velocity limit was reached at least once
+  double sum_lag = 0;
+  long n_lag = 0;
+};
+
+/// Runs n steps; records the stress range, velocity against its limit, the lowest wall position.
+void run(Sim& sim, bdem::StressServo& servo, std::size_t n, Trace& tr, double lag_from = 1e300, double lag_to = -1) {
+  for (std::size_t k = 0; k < n; ++k) {
+    servo.update(sim);
+    tr.max_abs_v_over_limit = std::max(tr.max_abs_v_over_limit, std::abs(servo.velocity()) / servo.velocity_limit());
+    tr.limited = tr.limited || std::abs(servo.velocity()) >= servo.velocity_limit() * (1 - 1e-12);
+    sim.step();
+    const double sig = sim.walls()[1].normal_force() / kArea;
+    tr.finite = tr.finite && std::isfinite(sig) && sim.walls()[1].point.allFinite();
+    tr.max_stress = std::max(tr.max_stress, sig);
+    tr.min_stress = std::min(tr.min_stress, sig);
+    tr.min_wall_z = std::min(tr.min_wall_z, sim.walls()[1].point.z());
+    if (sim.time() >= lag_from && sim.time() <= lag_to) {
+      tr.sum_lag += servo.path().at(sim.time()) - sig;
+      ++tr.n_lag;
+    }
+  }
+}
+
+/// Equilibrium position of the servo plane with n spheres of radius r carrying stress sigma.
+double gap(double sigma, int n, double r) { return 2 * r - 2 * sigma * kArea / (n * kK); }
+
+}  // namespace
+
+TEST_CASE("StressServo: holds a constant target, overshoot after a step below the bound, follows a ramp with the predicted lag",
+          "[stress_servo]") {
+  const auto t0 = std::chrono::steady_clock::now();
+  // Undamped wall contacts (e = 1): the overshoot is the servo's own, the worst case.
+  Sim sim = make_layer(1.0);
+  const double dt = sim.time_step();
+  const double s1 = 1e5, s2 = 2e5, s3 = 4e5;  // Pa
+  bdem::StressServoParams p;
+  p.area = kArea;
+  bdem::StressServo servo(1, bdem::StressPath::constant(s1), p);
+
+  // Approach from a gap of 0.02 r, then hold.
+  Trace a;
+  run(sim, servo, 6000, a);
+  Trace hold;
+  run(sim, servo, 2000, hold);
+  const double z1 = sim.walls()[1].point.z();
+  const double m = sim.system().mass[0];
+  const double lambda = servo.rate();
+  // K = 9 k (the wall springs), M = 9 m: lambda = overshoot sqrt(k / m) (the inertia limit binds).
+  CHECK(servo.touching() == 9);
+  CHECK(servo.stiffness() == Approx(9 * kK));
+  CHECK(lambda == Approx(p.overshoot * std::sqrt(kK / m)).epsilon(1e-12));
+  CHECK(lambda < p.relaxation / dt);
+  std::cout << "[stress_servo] dt " << dt << " s, lambda " << lambda << " 1/s (relaxation limit " << p.relaxation / dt
+            << "), hold at " << s1 << " Pa: stress range [" << hold.min_stress << ", " << hold.max_stress
+            << "] Pa, wall at " << z1 << " m (exact " << gap(s1, 9, kR) << " m), approach v_max "
+            << a.max_abs_v_over_limit << " of limit, limited " << a.limited << "\n";
+  CHECK(a.finite);
+  CHECK(hold.finite);
+  CHECK(std::abs(hold.max_stress / s1 - 1) < 1e-4);
+  CHECK(std::abs(hold.min_stress / s1 - 1) < 1e-4);
+  const double delta1 = s1 * kArea / (9 * kK);  // overlap per wall contact, m
+  CHECK(std::abs(z1 - gap(s1, 9, kR)) < 1e-3 * delta1);
+
+  // Step of the target s1 -> s2 from equilibrium: overshoot <= p.overshoot (s2 - s1).
+  servo.set_path(bdem::StressPath::constant(s2));
+  Trace step;
+  run(sim, servo, 4000, step);
+  const double over = (step.max_stress - s2) / (s2 - s1);
+  // 1-DOF prediction without damping: lambda sqrt(m) k2 / (k1 + k2)^(3/2) with k1 = k2 = k.
+  const double predicted = lambda * std::sqrt(m) * kK / std::pow(2 * kK, 1.5);
+  Trace hold2;
+  run(sim, servo, 2000, hold2);
+  std::cout << "[stress_servo] step " << s1 << " -> " << s2 << " Pa: overshoot " << over << " of the step (bound "
+            << p.overshoot << ", undamped 1-DOF amplitude " << predicted << "), then stress range ["
+            << hold2.min_stress << ", " << hold2.max_stress << "] Pa\n";
+  CHECK(step.finite);
+  CHECK(over < p.overshoot);
+  CHECK(over < predicted * 1.05);  // the first-order rise hides most of the excited vibration
+  CHECK(std::abs(hold2.max_stress / s2 - 1) < 1e-4);
+  CHECK(std::abs(hold2.min_stress / s2 - 1) < 1e-4);
+
+  // Ramp s2 -> s3 over 3 ms: steady lag r (K / K_a - 1) / lambda = r / lambda (K = 2 K_a here).
+  const double rate = (s3 - s2) / 3e-3;  // Pa/s
+  const double tr0 = sim.time();
+  servo.set_path(bdem::StressPath::ramp(s2, rate, s3, tr0));
+  Trace ramp;
+  run(sim, servo, std::size_t(3.5e-3 / dt), ramp, tr0 + 1e-3, tr0 + 2.5e-3);
+  const double lag = ramp.sum_lag / double(ramp.n_lag);
+  const double lag_pred = rate / lambda;
+  Trace hold3;
+  run(sim, servo, 2000, hold3);
+  std::cout << "[stress_servo] ramp at " << rate << " Pa/s: mean lag " << lag << " Pa (predicted r / lambda = " << lag_pred
+            << " Pa, bound r K / (K_a lambda) = " << 2 * lag_pred << " Pa; without feed-forward it would be "
+            << 2 * lag_pred << " Pa), overshoot at the end " << (ramp.max_stress - s3) / s3 << " of the target, then ["
+            << hold3.min_stress << ", " << hold3.max_stress << "] Pa; wall " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s\n";
+  CHECK(ramp.finite);
+  CHECK(ramp.n_lag > 1000);
+  CHECK(lag < 2 * lag_pred);           // the stated bound
+  CHECK(lag == Approx(lag_pred).epsilon(0.15));  // the analysis (dashpots shift it a little)
+  CHECK(ramp.max_stress < s3 * (1 + 0.01));
+  CHECK(std::abs(hold3.max_stress / s3 - 1) < 1e-4);
+  CHECK(std::abs(sim.walls()[1].point.z() - gap(s3, 9, kR)) < 1e-3 * (s3 * kArea / (9 * kK)));
+}
+
+TEST_CASE("StressServo: the overshoot after a step grows with the gain and stays below its bound", "[stress_servo]") {
+  std::vector<double> over;
+  for (const double beta : {0.1, 0.3, 1.0}) {
+    Sim sim = make_layer(1.0);
+    bdem::StressServoParams p;
+    p.area = kArea;
+    p.overshoot = beta;
+    bdem::StressServo servo(1, bdem::StressPath::constant(1e5), p);
+    Trace a, step;
+    run(sim, servo, 8000, a);
+    servo.set_path(bdem::StressPath::constant(2e5));
+    run(sim, servo, 4000, step);
+    over.push_back((step.max_stress - 2e5) / 1e5);
+    const double m = sim.system().mass[0];
+    const double amp = servo.rate() * std::sqrt(m) * kK / std::pow(2 * kK, 1.5);
+    std::cout << "[stress_servo] overshoot parameter " << beta << ": lambda " << servo.rate() << " 1/s, overshoot "
+              << over.back() << " of the step (undamped 1-DOF vibration amplitude " << amp << ")\n";
+    CHECK(step.finite);
+    CHECK(over.back() < beta);
+    CHECK(over.back() < amp);
+  }
+  CHECK(over[2] > 10 * std::max(over[0], 1e-6));  // a stiffer loop does overshoot more
+}
+
+TEST_CASE("StressServo: stays stable when the sample softens and when it lets go of the plane", "[stress_servo]") {
+  Sim sim = make_layer(0.5);
+  const double dt = sim.time_step();
+  const double s = 2e5;
+  bdem::StressServoParams p;
+  p.area = kArea;
+  bdem::StressServo servo(1, bdem::StressPath::constant(s), p);
+  Trace warm;
+  run(sim, servo, 8000, warm);
+  REQUIRE(std::abs(sim.walls()[1].normal_force() / kArea / s - 1) < 1e-4);
+  const double vlim0 = servo.velocity_limit();
+
+  // Softening: 6 of the 9 spheres are taken out (crushed); the stiffness drops to a third.
+  {
+    auto& sys = sim.mutable_system();
+    for (std::size_t i = 0; i < sys.size(); ++i)
+      if (i % 3 != 1) {
+        sys.flags[i] |= bdem::flag::removed;
+        sys.inv_mass[i] = 0;
+        sys.v[i].setZero();
+      }
+  }
+  Trace soft;
+  run(sim, servo, 6000, soft);
+  const double over_soft = (soft.max_stress - s) / s;
+  std::cout << "[stress_servo] softening (9 -> 3 spheres): stress fell to " << soft.min_stress << " Pa, peak "
+            << soft.max_stress << " Pa (overshoot " << over_soft << " of the target), |v|/v_max <= "
+            << soft.max_abs_v_over_limit << ", wall at " << sim.walls()[1].point.z() << " m (exact "
+            << gap(s, 3, kR) << " m)\n";
+  CHECK(soft.finite);
+  CHECK(soft.max_abs_v_over_limit <= 1.0);
+  CHECK(soft.min_stress < 0.4 * s);            // it really softened
+  CHECK(over_soft < p.overshoot * (2.0 / 3));  // a step of 2/3 of the target
+  CHECK(servo.touching() == 3);
+  CHECK(std::abs(sim.walls()[1].normal_force() / kArea / s - 1) < 1e-3);
+  CHECK(std::abs(sim.walls()[1].point.z() - gap(s, 3, kR)) < 1e-2 * (s * kArea / (3 * kK)));
+
+  // Loss of contact: the remaining spheres shrink to 0.9 r; the plane must travel 0.2 r at most
+  // at the velocity limit, and must not go further than the new equilibrium.
+  for (std::size_t i = 1; i < sim.system().size(); i += 3) sim.set_radius(bdem::Index(i), 0.9 * kR);
+  const double z_before = sim.walls()[1].point.z();
+  const double t_before = sim.time();
+  Trace lost;
+  run(sim, servo, 30000, lost);
+  const double z_eq = gap(s, 3, 0.9 * kR);
+  const double vmax = servo.velocity_limit();
+  // Re-contact overshoot bound: v_max sqrt(K_a M) / A with K_a = 3 k / 2, M = 3 m.
+  const double m = sim.system().mass[1];
+  const double recontact = vmax * std::sqrt(1.5 * kK * 3 * m) / kArea;
+  std::cout << "[stress_servo] loss of contact: v_max " << vmax << " m/s (automatic; " << vlim0
+            << " m/s with 9 spheres), limit reached " << lost.limited << ", |v|/v_max <= " << lost.max_abs_v_over_limit
+            << ", wall travelled " << z_before - sim.walls()[1].point.z() << " m in " << sim.time() - t_before
+            << " s (lowest " << lost.min_wall_z << " m, equilibrium " << z_eq << " m), peak stress " << lost.max_stress
+            << " Pa (bound s + v_max sqrt(K_a M) / A = " << s + recontact << " Pa)\n";
+  CHECK(lost.finite);
+  CHECK(lost.limited);                       // the plane did run at its velocity limit
+  CHECK(lost.max_abs_v_over_limit <= 1.0 + 1e-12);
+  CHECK(vmax <= vlim0 * (1 + 1e-12));        // the automatic limit keeps the stiffest state's value
+  CHECK(z_before - lost.min_wall_z <= vmax * (sim.time() - t_before) + 1e-15);
+  CHECK(lost.min_wall_z > z_eq - 0.05 * (z_before - z_eq));  // no flying past the new equilibrium
+  CHECK(lost.max_stress < s + recontact);
+  CHECK(lost.max_stress < s * (1 + p.overshoot));
+  CHECK(std::abs(sim.walls()[1].normal_force() / kArea / s - 1) < 1e-3);
+  CHECK(std::abs(sim.walls()[1].point.z() - z_eq) < 1e-2 * (s * kArea / (3 * kK)));
+  (void)dt;
+}
+
+TEST_CASE("StressServo: bad parameters throw InvalidParameter naming the parameter", "[stress_servo]") {
+  bdem::StressServoParams p;
+  CHECK_THROWS_WITH(bdem::StressServo(0, bdem::StressPath::constant(1), p), Contains("area"));
+  p.area = 1;
+  p.relaxation = 0;
+  CHECK_THROWS_WITH(bdem::StressServo(0, bdem::StressPath::constant(1), p), Contains("relaxation"));
+  p.relaxation = 0.1;
+  p.max_velocity = -1;
+  CHECK_THROWS_WITH(bdem::StressServo(0, bdem::StressPath::constant(1), p), Contains("max_velocity"));
+  const auto r = bdem::StressPath::ramp(1, 2, 5, 1);
+  CHECK(r.at(0.5) == 1);
+  CHECK(r.at(2) == 3);
+  CHECK(r.at(10) == 5);
+  CHECK(r.slope(2) == 2);
+  CHECK(r.slope(10) == 0);
+}
