@@ -212,6 +212,12 @@ int run(int argc, char** argv) {
   cli.option("--drop-fraction", p.drop_fraction, "", "a drop: force below this x peak", std::pair{1e-6, 0.999999});
   cli.option("--split-fraction", p.split_fraction, "", "failure needs the largest fragment below this share of the particles",
              std::pair{1e-6, 1.0});
+  cli.option("--recovery-travel-ratio", p.recovery_travel_ratio, "",
+             "a drop not followed by a new peak within this x the travel at the peak is the failure", std::pair{1e-6, 100.0});
+  cli.option("--recovery-min-strain", p.recovery_min_strain, "", "... or within this x the initial platen distance, if larger",
+             std::pair{0.0, 0.9});
+  cli.option("--min-failure-breaks", p.min_failure_breaks, "", "... and at least this share of the bonds broke since the peak",
+             std::pair{0.0, 1.0});
   cli.option("--max-travel-fraction", p.max_travel_fraction, "", "stop after this x initial platen distance of travel",
              std::pair{1e-6, 0.9});
   cli.option("--relax-steps", p.relax_steps, "steps", "damped steps on the lower platen before loading",

@@ -300,6 +300,8 @@ TEST_CASE("The break log of a small uniaxial test is identical at 1 and 2 thread
   for (std::size_t e = 0; e < log1.size(); ++e) {
     INFO("break " << e);
     CHECK(log1[e].step == log2[e].step);
+    // a break found in the n-th step is logged with step n and time n dt
+    CHECK(log1[e].time == Approx(double(log1[e].step) * res1.time_step).epsilon(1e-9));
     CHECK(log1[e].i == log2[e].i);
     CHECK(log1[e].j == log2[e].j);
     CHECK(log1[e].mode == log2[e].mode);

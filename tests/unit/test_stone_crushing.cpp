@@ -118,7 +118,9 @@ TEST_CASE("A small stone is crushed: failure detected and the reported measures 
   if (r.lower.particles > 0) CHECK(r.lower.hull_area >= 0.9 * r.lower.circle_area);
   if (r.failed) {
     CHECK(r.stopped_by == "failure");
-    CHECK(r.largest_fragment_fraction < p.split_fraction);
+    CHECK(r.drops >= 1);
+    CHECK((r.failure_mode == "split" || r.failure_mode == "no_recovery"));
+    if (r.failure_mode == "split") CHECK(r.largest_fragment_fraction < p.split_fraction);
     CHECK(r.breakage_strain > 0);
     CHECK(r.breakage_strain < p.max_travel_fraction);
   }

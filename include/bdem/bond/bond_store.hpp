@@ -23,7 +23,7 @@ enum class BreakMode : std::uint8_t { tension = 0, compression = 1 };
 /// One entry of the break log.
 struct BreakEvent {
   double time;                ///< s
-  std::size_t step;           ///< step in which the bond broke
+  std::size_t step;           ///< steps taken when it broke: n for a break found in the n-th step() (time = n dt), 0 before the first step
   Eigen::Vector3d position;   ///< midpoint between the two centres, m
   BreakMode mode;
   Index i, j;                 ///< the two particles (i < j)

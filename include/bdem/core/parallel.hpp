@@ -32,6 +32,13 @@ inline int max_threads() {
 #endif
 }
 
+/// Loops over fewer items run on the calling thread alone (an `if` clause on every parallel
+/// loop): below these sizes the fork and join of a parallel region cost more than the loop
+/// (tens of microseconds when idle threads sleep, OMP_WAIT_POLICY=PASSIVE). Results do not
+/// depend on it, by the determinism rule above.
+inline constexpr std::ptrdiff_t parallel_min_heavy = 1024;   ///< items with contact or bond work each
+inline constexpr std::ptrdiff_t parallel_min_light = 16384;  ///< streaming updates (integrator, checks)
+
 /// Block size of the deterministic reductions, particles per block.
 inline constexpr std::size_t reduction_block = 2048;
 
@@ -41,7 +48,7 @@ template <class T, class F>
 T deterministic_sum(std::size_t n, const T& zero, F&& f) {
   const std::size_t nb = (n + reduction_block - 1) / reduction_block;
   std::vector<T> partial(nb, zero);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nb > 1)
   for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
     const std::size_t lo = static_cast<std::size_t>(b) * reduction_block;
     const std::size_t hi = lo + reduction_block < n ? lo + reduction_block : n;

@@ -413,7 +413,7 @@ void count_contacts(const Sim& sim, ContactCounts& cc) {
   cc.wall.assign(n, 0);
   cc.overlap.assign(n, 0.0);
   cc.max_overlap.assign(n, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(n) >= bdem::parallel_min_heavy)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<Index>(ii);
     const S ri = sys.radius[i];

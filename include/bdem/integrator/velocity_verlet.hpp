@@ -9,6 +9,7 @@
 //
 // SymplecticEuler: v += dt f/m; x += dt v (forces at the old x). First order; kept as a cheaper
 // and simpler reference and to show the order test can tell the two apart.
+#include <bdem/core/parallel.hpp>
 #include <bdem/core/types.hpp>
 
 #include <cstddef>
@@ -25,7 +26,7 @@ struct VelocityVerlet {
   void pre_force(Sys& s, S dt) const {
     const S h = S(0.5) * dt;
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       s.v[i] += (h * s.inv_mass[i]) * s.f[i];
       s.x[i] += dt * s.v[i];
@@ -36,7 +37,7 @@ struct VelocityVerlet {
   void post_force(Sys& s, S dt) const {
     const S h = S(0.5) * dt;
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
     for (std::ptrdiff_t i = 0; i < n; ++i) s.v[i] += (h * s.inv_mass[i]) * s.f[i];
   }
 };
@@ -52,7 +53,7 @@ struct SymplecticEuler {
   template <class Sys>
   void post_force(Sys& s, S dt) const {
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       s.v[i] += (dt * s.inv_mass[i]) * s.f[i];
       s.x[i] += dt * s.v[i];
@@ -99,7 +100,7 @@ struct AbsoluteDamping {
       inner.post_force(s, dt);
       if (eta > S(0)) {
         const S shrink = S(1) / (S(1) + S(0.5) * eta * dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
         for (std::ptrdiff_t i = 0; i < n; ++i) {
           if (!(s.inv_mass[i] > S(0))) continue;
           s.v[i] *= shrink;
@@ -108,7 +109,7 @@ struct AbsoluteDamping {
       }
     } else {
       if (eta > S(0)) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
         for (std::ptrdiff_t i = 0; i < n; ++i) s.f[i] -= (eta * s.mass[i]) * s.v[i];
       }
       inner.post_force(s, dt);

@@ -2,6 +2,7 @@
 // A uniform grid of cubic cells over the particles' bounding box, filled by a stable counting
 // sort: particles of a cell are listed in increasing index, so every traversal order is fixed.
 // Used by LinkedCells (rebuilt every step) and VerletList (rebuilt when the skin is used up).
+#include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 
 #include <algorithm>
@@ -28,6 +29,10 @@ class CellGrid {
       hi = hi.cwiseMax(x[i]);
     }
     if (n == 0) lo = hi = Vec3<S>::Zero();
+    // A non-finite position would make the cell doubling below loop for ever.
+    if (!lo.allFinite() || !hi.allFinite())
+      throw Error("neighbor grid: a particle position is not finite (NaN or Inf): the run has diverged "
+                  "(time step too large?) or a position was set to a non-finite value");
     lo_ = lo;
     const std::size_t cap = std::max<std::size_t>(64, 4 * n);
     h_ = cell;

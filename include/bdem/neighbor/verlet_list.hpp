@@ -15,6 +15,7 @@
 // particle in that fixed order: half the pair arithmetic of full lists, still independent of
 // the thread count. for_each_candidate keeps the full-list meaning for either layout.
 #include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/data/system.hpp>
 #include <bdem/neighbor/cell_grid.hpp>
@@ -115,7 +116,7 @@ class VerletList {
     // displacement and the largest growth may belong to different particles: adding them is
     // conservative and spares a square root per particle.
     S disp2 = 0, grow = 0;
-#pragma omp parallel for schedule(static) reduction(max : disp2, grow)
+#pragma omp parallel for schedule(static) reduction(max : disp2, grow) if (n >= bdem::parallel_min_light)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       disp2 = std::max(disp2, (s.x[i] - x0_[i]).squaredNorm());
       grow = std::max(grow, s.radius[i] - r0_[i]);
@@ -142,7 +143,7 @@ class VerletList {
         if ((xi - s.x[j]).squaredNorm() < cut * cut && !excl.excluded(i, j)) emit(j);
       });
     };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni >= bdem::parallel_min_heavy)
     for (std::ptrdiff_t i = 0; i < ni; ++i) {
       Index c = 0;
       visit(static_cast<Index>(i), [&](Index) { ++c; });
@@ -150,7 +151,7 @@ class VerletList {
     }
     for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
     list_.resize(offset_[n]);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (ni >= bdem::parallel_min_heavy)
     for (std::ptrdiff_t i = 0; i < ni; ++i) {
       Index k = offset_[static_cast<std::size_t>(i)];
       visit(static_cast<Index>(i), [&](Index j) { list_[k++] = j; });

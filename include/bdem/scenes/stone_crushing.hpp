@@ -43,11 +43,16 @@
 //   * Force F = mean of the two platen reaction forces; platen distance d = z_top - z_bottom;
 //     travel = d0 - d (d0 at the start of loading, i.e. first contact).
 //   * Failure criterion: a force peak followed by a drop. The peak is the largest F so far; a
-//     drop is a sample with F < drop_fraction x peak. Local crushing at a contact (a corner
-//     particle pushed off) can also make F drop, so a drop counts as failure only if the stone
-//     has split: the largest fragment (connected component of intact bonds, analysis/
-//     fragments.hpp) holds less than split_fraction of the particles. Otherwise loading goes
-//     on. failure_force = the peak before that drop; platen_distance_at_failure = d at the peak.
+//     drop is a sample with F < drop_fraction x peak. Local crushing at a contact (a corner or
+//     a chip pushed off) also makes F drop, after which the stone is loaded again and may reach
+//     a higher peak. A drop is therefore the failure if (a) the stone has split: the largest
+//     fragment (connected component of intact bonds, analysis/fragments.hpp) holds less than
+//     split_fraction of the particles ("split"), or (b) the force has not risen above the peak
+//     again within a further travel of max(recovery_travel_ratio x the travel at the peak,
+//     recovery_min_strain x d0) while at least min_failure_breaks of the bonds broke since the
+//     peak ("no_recovery"; the absolute travel keeps the bounces of the first contacts from
+//     counting, the broken bonds a stone that tips or slides on the frictionless platens). failure_force = that peak, the largest force of the test up to the
+//     failure; platen_distance_at_failure = d at the peak.
 //   * After the failure the platen moves post_failure_travel_ratio x the travel at failure
 //     further (to record the post-peak curve), then the run stops. Also stops at
 //     max_travel_fraction x d0 of travel ("max_travel", failed = false) or max_steps.
@@ -112,7 +117,10 @@ struct StoneCrushParams {
   double gravity = 9.81;           ///< m/s^2, along -z
   double platen_speed = 0.2;       ///< m/s
   double drop_fraction = 0.5;      ///< a drop: F < this x peak, (0, 1)
-  double split_fraction = 0.85;    ///< failure needs the largest fragment below this share of the particles, (0, 1]
+  double split_fraction = 0.85;    ///< a drop with the largest fragment below this share of the particles is a failure, (0, 1]
+  double recovery_travel_ratio = 0.5;  ///< ... and so is a drop not followed by a new peak within this x the travel at the peak ...
+  double recovery_min_strain = 0.01;   ///< ... or within this x d0 of travel, whichever is larger (the first contacts bounce) ...
+  double min_failure_breaks = 0.005;   ///< ... and if at least this share of the bonds (at least 1) broke since the peak
   double post_failure_travel_ratio = 0.1;  ///< travel after the failure, x travel at failure
   double max_travel_fraction = 0.25;  ///< stop after this x d0 of platen travel
   std::size_t relax_steps = 2000;  ///< damped steps on the lower platen before loading
@@ -131,6 +139,9 @@ struct StoneCrushParams {
     require_range("platen_speed", platen_speed, 0.0, 1e3, false, true, "m/s");
     require_range("drop_fraction", drop_fraction, 0.0, 1.0, false, false);
     require_range("split_fraction", split_fraction, 0.0, 1.0, false, true);
+    require_range("recovery_travel_ratio", recovery_travel_ratio, 0.0, 100.0, false, true);
+    require_range("recovery_min_strain", recovery_min_strain, 0.0, 0.9);
+    require_range("min_failure_breaks", min_failure_breaks, 0.0, 1.0);
     require_range("post_failure_travel_ratio", post_failure_travel_ratio, 0.0, 100.0);
     require_range("max_travel_fraction", max_travel_fraction, 0.0, 0.9, false, true);
     if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
@@ -311,7 +322,8 @@ struct CrushResult {
   double compressive_failure_fraction = 0;
   std::size_t broken_total = 0;      ///< during loading, to the end of the run
   std::size_t compressive_total = 0;
-  std::size_t chip_drops = 0;        ///< drops without a split (local crushing)
+  std::string failure_mode = "none"; ///< "split", "no_recovery" or "none"
+  std::size_t drops = 0;             ///< drops below drop_fraction x the running peak (chips and the failure)
   double largest_fragment_fraction = 1;  ///< at the end
   std::size_t fragments_over_10 = 0;     ///< fragments of >= 10 particles at the end
   double kinetic_to_elastic_at_peak = 0;
@@ -476,6 +488,7 @@ inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, 
   areas_now(res.upper, res.lower);
   std::size_t step = 0;
   double fail_travel = -1;
+  bool dropped = false;  // a drop below drop_fraction x peak since the last peak
   res.stopped_by = "max_steps";
   while (step < p.max_steps) {
     sim.step();
@@ -487,21 +500,32 @@ inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, 
     if (cb.on_sample) cb.on_sample(s);
     const std::size_t k = res.samples.size() - 1;
     if (!res.failed) {
-      if (s.force > res.samples[peak].force) {
+      const CrushSample& pk = res.samples[peak];
+      if (s.force > pk.force) {
         peak = k;
+        dropped = false;
         areas_now(res.upper, res.lower);
         const Energies en = sim.energies();
         elastic_at_peak = en.bond + en.contact + en.wall;
         ke_at_peak = en.kinetic;
-      } else if (s.force < p.drop_fraction * res.samples[peak].force) {
+      } else if (s.force < p.drop_fraction * pk.force) {
+        if (!dropped) ++res.drops;
+        dropped = true;
         const Fragments fr = fragments_of(sim.system().size(), sim.bonds());
         if (fr.largest_fraction() < p.split_fraction) {
           res.failed = true;
-          fail_travel = res.samples[peak].travel;
-        } else if (k > 0 && !(res.samples[k - 1].force < p.drop_fraction * res.samples[peak].force)) {
-          ++res.chip_drops;  // count each entry below the threshold once
+          res.failure_mode = "split";
         }
       }
+      // a drop without broken bonds is a rearrangement (the stone tips or slides on the
+      // frictionless platens), not a fracture
+      const bool fractured = double(s.broken - pk.broken) >= std::max(1.0, p.min_failure_breaks * double(res.bonds));
+      if (!res.failed && dropped && fractured &&
+          s.travel >= pk.travel + std::max(p.recovery_travel_ratio * pk.travel, p.recovery_min_strain * d0)) {
+        res.failed = true;
+        res.failure_mode = "no_recovery";
+      }
+      if (res.failed) fail_travel = res.samples[peak].travel;
     }
     if (res.failed && s.travel >= fail_travel * (1 + p.post_failure_travel_ratio)) {
       res.stopped_by = "failure";
@@ -559,7 +583,8 @@ inline void add_crush_to_summary(io::JsonSummary& js, const CrushResult& r, cons
   js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
   js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_total));
   js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_total));
-  js.set(prefix + "chip_drops", static_cast<long long>(r.chip_drops));
+  js.set(prefix + "failure_mode", r.failure_mode);
+  js.set(prefix + "drops", static_cast<long long>(r.drops));
   js.set(prefix + "largest_fragment_fraction", r.largest_fragment_fraction);
   js.set(prefix + "fragments_of_10_or_more", static_cast<long long>(r.fragments_over_10));
   js.set(prefix + "kinetic_to_elastic_at_peak", r.kinetic_to_elastic_at_peak);

@@ -137,7 +137,7 @@ class Simulator {
       }
     }
     // Forces, neighbor structures and measurements are valid from the start.
-    forces_at(time_);
+    forces_at(time_, steps_);
   }
 
   // ---- time step ---------------------------------------------------------------------------
@@ -213,7 +213,7 @@ class Simulator {
     if (!forces_valid_) compute_forces();
     p_.integrator.pre_force(sys_, dt_);
     if constexpr (has_walls) p_.walls.advance(dt_);
-    forces_at(time_ + dt_);
+    forces_at(time_ + dt_, steps_ + 1);
     p_.integrator.post_force(sys_, dt_);
     time_ += dt_;
     ++steps_;
@@ -264,7 +264,7 @@ class Simulator {
     }
     if (removed_any) {
       if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
-      forces_at(time_);
+      forces_at(time_, steps_);
     }
   }
 
@@ -277,7 +277,7 @@ class Simulator {
   void check_finite() const {
     const auto n = static_cast<std::ptrdiff_t>(sys_.size());
     std::ptrdiff_t bad = n;  // min is exact and order independent
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= bdem::parallel_min_light)
     for (std::ptrdiff_t i = 0; i < n; ++i)
       if (!(sys_.x[i].allFinite() && sys_.v[i].allFinite() && sys_.f[i].allFinite())) bad = std::min(bad, i);
     if (bad == n) return;
@@ -322,7 +322,7 @@ class Simulator {
 
   /// Recomputes forces at the current state (done automatically before the first step and
   /// after anything changed the system through `mutable_system()`).
-  void compute_forces() { forces_at(time_); }
+  void compute_forces() { forces_at(time_, steps_); }
 
   [[nodiscard]] const bonds_type& bonds() const { return p_.bonds; }
   [[nodiscard]] const failure_type& failure() const { return p_.failure; }
@@ -563,7 +563,7 @@ class Simulator {
       // Pass 1: each listed pair once, into pair_force_ (force on the pair's smaller index).
       pair_force_.resize(p_.neighbor.pair_count());
       vec3* pf = pair_force_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nb * force_block >= std::size_t(bdem::parallel_min_heavy))
       for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
@@ -578,7 +578,7 @@ class Simulator {
       }
     }
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nb * force_block >= std::size_t(bdem::parallel_min_heavy))
     for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
       const std::size_t lo = static_cast<std::size_t>(b) * force_block;
       const std::size_t hi = std::min(n, lo + force_block);
@@ -633,7 +633,8 @@ class Simulator {
   }
 
   /// Neighbor update, bonds, forces and breaks, with t (s) the time the positions refer to.
-  void forces_at(double t) {
+  /// Forces at time t, the state after `step` steps (breaks are logged with that step number).
+  void forces_at(double t, std::size_t step) {
     if constexpr (has_bonds) {
       p_.neighbor.update(sys_, p_.bonds);
       bond_phase();
@@ -641,7 +642,7 @@ class Simulator {
       p_.neighbor.update(sys_);
     }
     force_phase();
-    if constexpr (can_break) apply_breaks(t);
+    if constexpr (can_break) apply_breaks(t, step);
     forces_valid_ = true;
   }
 
@@ -661,7 +662,7 @@ class Simulator {
   void bond_phase() {
     const auto& B = p_.bonds;
     const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nbonds >= bdem::parallel_min_heavy)
     for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) {
       const auto b = static_cast<std::size_t>(bb);
       if (!B.alive[b]) {
@@ -688,7 +689,7 @@ class Simulator {
 
   /// Applies the breaks found in this step in increasing bond index, logs them, and updates the
   /// strength factors of the bonds that share a particle with a broken one.
-  void apply_breaks(double t) {
+  void apply_breaks(double t, std::size_t step) {
     auto& B = p_.bonds;
     const std::size_t first = break_log_.size();
     for (std::size_t b = 0; b < B.size(); ++b) {
@@ -700,7 +701,7 @@ class Simulator {
       const S spring = B.stiffness[b] * delta;
       BreakEvent ev;
       ev.time = t;
-      ev.step = steps_;
+      ev.step = step;
       ev.position = (0.5 * (sys_.x[i] + sys_.x[j])).template cast<double>();
       ev.mode = spring > S(0) ? BreakMode::compression : BreakMode::tension;
       ev.i = i;
