@@ -11,10 +11,13 @@
 #include <bdem/data/system.hpp>
 #include <bdem/failure/failure_models.hpp>
 #include <bdem/force/body_force.hpp>
+#include <bdem/integrator/rigid_clusters.hpp>
 #include <bdem/integrator/velocity_verlet.hpp>
 #include <bdem/neighbor/brute_force.hpp>
 #include <bdem/neighbor/linked_cells.hpp>
 #include <bdem/neighbor/verlet_list.hpp>
 #include <bdem/simulator/config.hpp>
 #include <bdem/simulator/simulator.hpp>
+#include <bdem/rigid/rigid_body.hpp>
 #include <bdem/wall/plane_walls.hpp>
+#include <bdem/wall/stress_servo.hpp>
