@@ -323,18 +323,22 @@ int run(int argc, char** argv) {
     table.row(double(k), double(common.seed + k), double(r.particles), double(r.bonds), r.failed ? 1.0 : 0.0, r.failure_force,
               r.platen_distance_at_failure, r.sigma_char, r.upper.hull_area, r.lower.hull_area, r.p_min, r.p_avg, r.breakage_strain,
               r.compressive_failure_fraction, runs[k]->stone.descriptors.equivalent_diameter, r.wall_seconds);
+    parts += double(r.particles);
+    if (!r.failed) continue;  // never loaded to failure (e.g. squeezed out): not a strength sample
     sig.push_back(r.sigma_char);
     pmin.push_back(r.p_min);
     pavg.push_back(r.p_avg);
     area += 0.5 * (r.upper.hull_area + r.lower.hull_area);
     strain += r.breakage_strain;
     comp += r.compressive_failure_fraction;
-    parts += double(r.particles);
     lower_larger += r.lower.hull_area > r.upper.hull_area ? 1 : 0;
-    failed += r.failed ? 1 : 0;
+    failed += 1;
   }
+  if (sig.size() < 2)
+    throw bdem::Error("only " + std::to_string(sig.size()) + " of " + std::to_string(stones) +
+                      " stones failed: a Weibull fit needs at least 2 (see OUT/stone_KK/summary.json, stopped_by)");
   table.close();
-  const double M = double(stones);
+  const double M = double(stones), Mf = failed;
   bdem::io::JsonSummary js;
   js.set("scene", "stone_crushing_series");
   js.set("version", bdem::version_string);
@@ -342,10 +346,12 @@ int run(int argc, char** argv) {
   js.set("target_particles", static_cast<long long>(p.particles));
   js.set("mean_particles", parts / M);
   js.set("stones_failed", failed);
-  js.set("mean_contact_area_m2", area / M);
-  js.set("share_lower_area_larger", lower_larger / M);
-  js.set("mean_breakage_strain", strain / M);
-  js.set("mean_compressive_failure_fraction", comp / M);
+  // means and the Weibull analysis over the stones that failed
+  js.set("weibull_stones", static_cast<long long>(sig.size()));
+  js.set("mean_contact_area_m2", area / Mf);
+  js.set("share_lower_area_larger", lower_larger / Mf);
+  js.set("mean_breakage_strain", strain / Mf);
+  js.set("mean_compressive_failure_fraction", comp / Mf);
   auto weibull = [&](const std::string& name, const std::vector<double>& v) {
     const bdem::WeibullFit f = bdem::weibull_fit(v);
     const bdem::WeibullMle m = bdem::weibull_mle(v);
@@ -376,7 +382,7 @@ int run(int argc, char** argv) {
                 stones, parts / M, fs.sigma0 / 1e6, fs.modulus, fs.r_squared, fm.sigma0 / 1e6, fm.modulus, fm.r_squared,
                 fa.sigma0 / 1e6, fa.modulus, fa.r_squared);
     std::printf("mean contact area %.4g mm^2, mean breakage strain %.3g %%, %.0f %% compressive bond failures, %.0f of %zu failed\n",
-                1e6 * area / M, 100 * strain / M, 100 * comp / M, failed, stones);
+                1e6 * area / Mf, 100 * strain / Mf, 100 * comp / Mf, failed, stones);
     std::printf("output: %s/summary.json, %s/series.csv, %s/weibull.csv (plot: python3 scripts/plot_stone_crushing.py %s)\n",
                 dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
   }

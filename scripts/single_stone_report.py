@@ -54,6 +54,58 @@ def mean(v):
     return sum(v) / len(v) if v else float("nan")
 
 
+def read_rows(series_dir):
+    import csv
+    with open(os.path.join(series_dir, "series.csv"), newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def weibull_fit(values):
+    """Seed Eq. 5 as analysis/weibull.hpp: P_s = 1 - k/(M+1), least squares of ln(ln(1/P_s)) on ln(stress)."""
+    v = sorted(values)
+    M = len(v)
+    x = [math.log(s) for s in v]
+    y = [math.log(math.log(1.0 / (1.0 - (k + 1) / (M + 1)))) for k in range(M)]
+    mx, my = mean(x), mean(y)
+    sxx = sum((a - mx) ** 2 for a in x)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
+    syy = sum((b - my) ** 2 for b in y)
+    m = sxy / sxx
+    c = my - m * mx
+    return {"sigma0": math.exp(-c / m), "m": m, "r2": sxy * sxy / (sxx * syy), "x": x, "y": y, "sorted": v}
+
+
+def failed_fits(series_dir):
+    """Weibull fits of the stones that failed (a stone squeezed out between the frictionless
+    platens, or never loaded to failure, is no strength sample)."""
+    rows = [r for r in read_rows(series_dir) if float(r["failed"]) > 0]
+    fits = {name: weibull_fit([float(r[name + "_pa"]) for r in rows]) for name in ("sigma_char", "p_min", "p_avg")}
+    return rows, fits
+
+
+def plot_weibull(series_dir, fits, n_stones, n_failed, mean_n, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for name, label, marker in (("sigma_char", "sigma_char = F/d^2", "o"), ("p_min", "p_min = F/A_max", "s"),
+                                ("p_avg", "p_avg = 2F/(A_min+A_max)", "^")):
+        f = fits[name]
+        x = [a - math.log(1e6) for a in f["x"]]
+        pts = ax.plot(x, f["y"], marker, ms=4, mfc="none",
+                      label=f"{label}: sigma0 {f['sigma0'] / 1e6:.3g} MPa, m {f['m']:.2f}, R^2 {f['r2']:.2f}")
+        xs = [min(x) - 0.1, max(x) + 0.1]
+        ax.plot(xs, [f["m"] * (v - math.log(f["sigma0"] / 1e6)) for v in xs], "-", lw=0.8, color=pts[0].get_color())
+    ax.set_xlabel("ln(stress / MPa)")
+    ax.set_ylabel("ln(ln(1/P_s))")
+    ax.set_title(f"Weibull plot, {n_failed} of {n_stones} stones failed, ~{mean_n:.0f} particles (cf. seed Fig. 6)", fontsize=10)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.text(0.01, 0.005, f"{series_dir}; {machine()}", fontsize=5, color="0.4")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.savefig(path, dpi=130)
+
+
 def main(argv):
     if len(argv) != 4:
         print(__doc__, file=sys.stderr)
@@ -79,43 +131,60 @@ def main(argv):
     if series:
         L.append("## Table 2: Weibull statistics (seed Eq. 5, least-squares fit), ours / paper")
         L.append("")
-        L.append("| N target | stones | mean N | sigma0 MPa | m_sigma | R2_sigma | p_min,0 MPa | m_pmin | R2_pmin | p_avg,0 MPa | m_pavg | R2_pavg |")
+        L.append("Fits over the stones that failed (column 2; a stone squeezed out sideways between the frictionless")
+        L.append("platens, or not failed within the travel limit, is no strength sample). Least-squares estimates of m at")
+        L.append("M = 20 are biased low by about 11 % (tests/unit/test_weibull.cpp).")
+        L.append("")
+        L.append("| N target | failed stones | mean N | sigma0 MPa | m_sigma | R2_sigma | p_min,0 MPa | m_pmin | R2_pmin | p_avg,0 MPa | m_pavg | R2_pavg |")
         L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
         for n in sorted(series):
             s = load(os.path.join(series[n], "summary.json"))
+            rows, fits = failed_fits(series[n])
             pp = PAPER.get(n)
             cells = []
-            for k, (name, unit) in enumerate((("sigma_char", 1e6), ("p_min", 1e6), ("p_avg", 1e6))):
-                ours = (s[name + "_sigma0_pa"] / unit, s[name + "_weibull_modulus"], s[name + "_r_squared"])
+            for k, name in enumerate(("sigma_char", "p_min", "p_avg")):
+                f = fits[name]
+                ours = (f["sigma0"] / 1e6, f["m"], f["r2"])
                 for j, v in enumerate(ours):
                     ref = f" / {pp[3 * k + j]:.3g}" if pp else ""
                     cells.append(f"{v:.3g}{ref}")
-            L.append(f"| {n} | {s['stones']} | {s['mean_particles']:.0f} | " + " | ".join(cells) + " |")
+            L.append(f"| {n} | {len(rows)} of {s['stones']} | {s['mean_particles']:.0f} | " + " | ".join(cells) + " |")
         L.append("")
         L.append("## Other single-stone checks (means over each series), ours; the paper's value and the suggested band")
         L.append("")
-        L.append("| N target | failed | mean contact area mm^2 (paper ~600, band 450-750) | hull / circle area (paper ~2) | "
+        L.append("| N target | outcome (failure mode or stop) | mean contact area mm^2 (paper ~600, band 450-750) | hull / circle area (paper ~2) | "
                  "lower area larger (paper: usually) | breakage strain % (paper ~4, band 3-5) | compressive share of breaks "
                  "(paper ~30 %) | contact particles upper / lower | mean wall s per stone |")
         L.append("|---|---|---|---|---|---|---|---|---|")
         for n in sorted(series):
             s = load(os.path.join(series[n], "summary.json"))
-            st = stones_of(series[n])
+            rows, _ = failed_fits(series[n])
+            ok = {int(float(r["stone"])) for r in rows}
+            st = [x for k, x in enumerate(stones_of(series[n])) if k in ok]
+            area = mean([0.5 * (x["area_upper_m2"] + x["area_lower_m2"]) for x in st])
+            lower = mean([1.0 if x["area_lower_m2"] > x["area_upper_m2"] else 0.0 for x in st])
+            strain = mean([x["breakage_strain"] for x in st])
+            comp = mean([x["compressive_failure_fraction"] for x in st])
             ratio = mean([0.5 * (x["hull_to_circle_area_upper"] + x["hull_to_circle_area_lower"]) for x in st])
             cu = mean([x["contact_particles_upper"] for x in st])
             cl = mean([x["contact_particles_lower"] for x in st])
-            wall = mean([x["wall_seconds"] + x.get("packing_wall_seconds", 0) for x in st])
-            L.append(f"| {n} | {s['stones_failed']:.0f} of {s['stones']} | {1e6 * s['mean_contact_area_m2']:.0f} | {ratio:.2f} | "
-                     f"{100 * s['share_lower_area_larger']:.0f} % | {100 * s['mean_breakage_strain']:.2f} | "
-                     f"{100 * s['mean_compressive_failure_fraction']:.0f} % | {cu:.1f} / {cl:.1f} | {wall:.0f} |")
+            wall = mean([x["wall_seconds"] + x.get("packing_wall_seconds", 0) for x in stones_of(series[n])])
+            modes = {}
+            for x in stones_of(series[n]):
+                key = x["failure_mode"] if x["failed"] else x["stopped_by"]
+                modes[key] = modes.get(key, 0) + 1
+            mode_text = ", ".join(f"{v} {k}" for k, v in sorted(modes.items()))
+            L.append(f"| {n} | {mode_text} | {1e6 * area:.0f} | {ratio:.2f} | "
+                     f"{100 * lower:.0f} % | {100 * strain:.2f} | "
+                     f"{100 * comp:.0f} % | {cu:.1f} / {cl:.1f} | {wall:.0f} |")
         L.append("")
         for n in sorted(series):
-            png = os.path.join(series[n], "weibull.png")
-            if os.path.exists(png):
-                dst = os.path.join(figdir, f"single_stone_weibull_N{n}.png")
-                shutil.copyfile(png, dst)
-                L.append(f"![Weibull plot N = {n}](figures/{os.path.basename(dst)})")
-                L.append("")
+            s = load(os.path.join(series[n], "summary.json"))
+            rows, fits = failed_fits(series[n])
+            dst = os.path.join(figdir, f"single_stone_weibull_N{n}.png")
+            plot_weibull(series[n], fits, s["stones"], len(rows), s["mean_particles"], dst)
+            L.append(f"![Weibull plot N = {n}](figures/{os.path.basename(dst)})")
+            L.append("")
     if speeds:
         ref = min(speeds)
         sref = load(os.path.join(speeds[ref], "summary.json"))
@@ -124,19 +193,28 @@ def main(argv):
         L.append(f"Error: relative to the slowest speed ({ref:g} m/s). Wall time: mean crushing time per stone (the packing, ")
         L.append("the same at every speed, excluded).")
         L.append("")
-        L.append("| platen speed m/s | sigma0 MPa | error sigma0 | mean sigma_char MPa | error mean | m_sigma | mean breakage strain % | "
+        L.append("| platen speed m/s | failed | sigma0 MPa | error sigma0 | mean sigma_char MPa | error mean | m_sigma | mean breakage strain % | "
                  "mean kinetic / elastic at peak | mean crushing wall s |")
         L.append("|---|---|---|---|---|---|---|---|---|")
+        _, fref = failed_fits(speeds[ref])
+        ref_rows = {int(float(r["stone"])): float(r["sigma_char_pa"]) for r in failed_fits(speeds[ref])[0]}
         for v in sorted(speeds):
             s = load(os.path.join(speeds[v], "summary.json"))
+            rows, fits = failed_fits(speeds[v])
             st = stones_of(speeds[v])
-            ms = mean([x["sigma_char_pa"] for x in st])
-            ms_ref = mean([x["sigma_char_pa"] for x in stones_of(speeds[ref])])
+            both = [k for k in ref_rows if any(int(float(r["stone"])) == k for r in rows)]
+            mine = {int(float(r["stone"])): float(r["sigma_char_pa"]) for r in rows}
+            ms = mean([mine[k] for k in both])
+            ms_ref = mean([ref_rows[k] for k in both])
             ke = mean([x["kinetic_to_elastic_at_peak"] for x in st])
             wall = mean([x["wall_seconds"] for x in st])
-            L.append(f"| {v:g} | {s['sigma_char_sigma0_pa'] / 1e6:.4g} | {100 * (s['sigma_char_sigma0_pa'] / sref['sigma_char_sigma0_pa'] - 1):+.1f} % | "
-                     f"{ms / 1e6:.4g} | {100 * (ms / ms_ref - 1):+.1f} % | {s['sigma_char_weibull_modulus']:.3g} | "
-                     f"{100 * s['mean_breakage_strain']:.2f} | {ke:.3g} | {wall:.1f} |")
+            strain = mean([float(r["breakage_strain"]) for r in rows])
+            L.append(f"| {v:g} | {len(rows)} of {s['stones']} | {fits['sigma_char']['sigma0'] / 1e6:.4g} | "
+                     f"{100 * (fits['sigma_char']['sigma0'] / fref['sigma_char']['sigma0'] - 1):+.1f} % | "
+                     f"{ms / 1e6:.4g} | {100 * (ms / ms_ref - 1):+.1f} % | {fits['sigma_char']['m']:.3g} | "
+                     f"{100 * strain:.2f} | {ke:.3g} | {wall:.1f} |")
+        L.append("")
+        L.append("The mean of sigma_char is over the stones that failed at both this speed and the slowest one (paired).")
         L.append("")
     with open(md + ".tmp", "w") as f:
         f.write("\n".join(L))

@@ -481,6 +481,18 @@ inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, 
     lo = contact_area(sim.system(), W[bottom].point, W[bottom].normal, p.points_per_circle);
   };
 
+  auto centre_xy = [&] {
+    const auto& Y = sim.system();
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    double m = 0;
+    for (std::size_t i = 0; i < Y.size(); ++i) {
+      c += Y.mass[i] * Y.x[i].head<2>();
+      m += Y.mass[i];
+    }
+    return Eigen::Vector2d(c / m);
+  };
+  const Eigen::Vector2d c0 = centre_xy();
+  auto lateral_shift = [&] { return (centre_xy() - c0).norm(); };
   std::size_t peak = 0;
   double elastic_at_peak = 0, ke_at_peak = 0;
   res.samples.push_back(sample_now(0));
@@ -533,6 +545,12 @@ inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, 
     }
     if (s.travel >= p.max_travel_fraction * d0) {
       res.stopped_by = "max_travel";
+      break;
+    }
+    if (!res.failed && step % (p.sample_every * 50) == 0 && lateral_shift() > 0.5 * d0) {
+      // frictionless platens can squeeze a stone out sideways (a contact on an inclined face);
+      // it is then no longer loaded
+      res.stopped_by = "ejected";
       break;
     }
   }
