@@ -11,6 +11,16 @@
 // OUT/stress_strain_triaxial_1mpa.csv and OUT/stress_strain_triaxial_10mpa.csv) and, with
 // --vtk-every N, OUT/vtk/rock_test.pvd (particles with their broken-bond counts).
 // See include/bdem/scenes/rock_test.hpp for the definitions of every reported quantity.
+//
+// Checkpoints (docs/checkpoint.md): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N
+// steps of the test (relaxation and loading), SIGINT or SIGTERM writes one and stops (exit
+// status 128 + signal), and
+//   build/examples/rock_test --restart out/ucs/checkpoint-20000.bin
+// continues that test to the end of its original command (the specimen is not built again),
+// in the checkpoint's folder unless --out is given; its summary (timings aside), CSV files and
+// VTK series equal those of the uninterrupted run. Not with --test friction (three tests on one
+// specimen): it refuses --checkpoint-every.
+#include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/bdem.hpp>
 #include <bdem/io/csv.hpp>
@@ -20,16 +30,20 @@
 #include <bdem/scenes/rock_test.hpp>
 
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 namespace {
 
 using bdem::scenes::RockParams;
 using bdem::scenes::RockResult;
 using bdem::scenes::RockTestKind;
+using bdem::scenes::RockTestRun;
 
 struct Output {
   std::filesystem::path dir;
@@ -37,71 +51,26 @@ struct Output {
   bool quiet = false;
 };
 
-/// Runs one test, writing its CSV (and VTK series) under out.dir.
-RockResult run_one(const RockParams& p, RockTestKind kind, const bdem::scenes::Specimen<double>& sp, const Output& out,
-                   const std::string& csv_name, const std::string& vtk_name) {
-  bdem::io::CsvWriter csv(out.dir / csv_name, {"time_s", "strain", "stress_pa", "broken_bonds", "compressive_breaks",
-                                               "kinetic_energy_j", "stress_top_pa", "stress_bottom_pa", "lateral_stress_pa"});
-  std::string base = csv_name.substr(0, csv_name.size() - 4);
-  bdem::io::CsvWriter breaks(out.dir / ("breaks" + base.substr(std::string("stress_strain").size()) + ".csv"),
-                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
-  std::size_t breaks_written = 0;
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
-  std::vector<double> cluster(sp.cluster.begin(), sp.cluster.end());
-  long long step = 0;
-  bdem::scenes::RockCallbacks cb;
-  cb.on_sample = [&](const bdem::scenes::RockSample& s) {
-    csv.row(s.time, s.strain, s.stress, double(s.broken), double(s.compressive), s.kinetic_energy, s.stress_top,
-            s.stress_bottom, s.lateral_stress);
-  };
-  cb.on_step = [&](const bdem::scenes::RockSim& sim, bool loading) {
-    const auto& log = sim.break_log();
-    for (; breaks_written < log.size(); ++breaks_written) {
-      const auto& ev = log[breaks_written];
-      breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
-                 ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
-    }
-    if (vtk) {
-      if (step++ % out.vtk_every != 0) return;
-      auto d = bdem::io::snapshot(sim.system());
-      const auto& B = sim.bonds();
-      std::vector<double> nb(sim.system().size());
-      for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
-      d.add_scalar("broken_bonds", nb);
-      d.add_scalar("cluster", cluster);
-      vtk->write(sim.time(), d);
-    }
-  };
-  if (!out.quiet)
-    std::cerr << "rock_test: " << bdem::scenes::to_string(kind)
-              << (kind == RockTestKind::triaxial ? " at " + std::to_string(p.confinement / 1e6) + " MPa" : std::string())
-              << ", " << sp.system.size() << " particles, " << sp.bonds.size() << " bonds\n";
-  RockResult r = bdem::scenes::run_rock_test(p, kind, sp, cb);
-  csv.close();
-  breaks.close();
-  if (!out.quiet)
-    std::fprintf(stderr, "  relaxation: %zu breaks (%zu compressive); bond stress percentiles 1/50/99 %%: %.4g / %.4g / %.4g MPa\n",
-                 r.broken_before_loading, r.compressive_before_loading, r.bond_stress_p01 / 1e6, r.bond_stress_p50 / 1e6,
-                 r.bond_stress_p99 / 1e6);
-  if (!out.quiet)
-    std::fprintf(stderr, "  peak %.4g MPa at strain %.4g, E %.4g GPa, sigma0 %.4g MPa, %zu breaks (%.0f %% compressive), %s, "
-                         "%zu + %zu steps, %.1f s\n",
-                 r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.initial_stress / 1e6, r.broken_bonds,
-                 100 * r.compressive_failure_fraction, r.stopped_by.c_str(), r.relax_steps, r.loading_steps, r.wall_seconds);
-  return r;
-}
-
-int run(int argc, char** argv) {
+/// Every flag of the program.
+struct Options {
   RockParams p;
   bdem::app::CommonOptions common;
-  common.out = "out/rock_test";
   std::string test = "uniaxial", shape = "prism", save_packing, load_packing;
+  bdem::app::CheckpointOptions ck;
+};
 
-  bdem::app::Cli cli("rock_test",
-                     "Laboratory tests on the bonded granular solid of Ergenzinger et al. (2012): unconfined (uniaxial) and "
+const char* const description =
+    "Laboratory tests on the bonded granular solid of Ergenzinger et al. (2012): unconfined (uniaxial) and "
                      "triaxial compression of a prism or cylinder between platens, Brazilian disc test, and Mohr-Coulomb "
-                     "friction angles (uniaxial + triaxial at 1 and 10 MPa on the same specimen). All values in SI units.");
+                     "friction angles (uniaxial + triaxial at 1 and 10 MPa on the same specimen). All values in SI units.";
+
+void define_options(bdem::app::Cli& cli, Options& o) {
+  RockParams& p = o.p;
+  bdem::app::CommonOptions& common = o.common;
+  std::string& test = o.test;
+  std::string& shape = o.shape;
+  std::string& save_packing = o.save_packing;
+  std::string& load_packing = o.load_packing;
   bdem::app::add_common_options(cli, common);
   const double inf = std::numeric_limits<double>::infinity();
   cli.choice("--test", test, {"uniaxial", "brazilian", "triaxial", "friction"}, "which test");
@@ -175,67 +144,266 @@ int run(int argc, char** argv) {
   cli.option("--load-packing", load_packing, "file",
              "use this packing (bdem packing v1, box [0, L] of the test) instead of a new radius expansion");
   (void)inf;
-  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
-  p.shape = shape == "cylinder" ? bdem::scenes::SpecimenShape::cylinder : bdem::scenes::SpecimenShape::prism;
-  if ((test == "triaxial" || test == "friction") && shape != "prism")
+  bdem::app::add_checkpoint_options(cli, o.ck);
+}
+
+/// The checks of a parsed command line beyond the ranges of the single flags.
+void check_options(const bdem::app::Cli& cli, Options& o) {
+  RockParams& p = o.p;
+  const std::string& test = o.test;
+  p.shape = o.shape == "cylinder" ? bdem::scenes::SpecimenShape::cylinder : bdem::scenes::SpecimenShape::prism;
+  if ((test == "triaxial" || test == "friction") && o.shape != "prism")
     throw bdem::app::CliError("--test " + test + " needs --shape prism (the confining planes are flat)");
   if (test == "triaxial" && !(p.confinement > 0)) throw bdem::app::CliError("--test triaxial needs --confinement > 0 (Pa)");
   if (test != "triaxial" && cli.was_set("--confinement"))
     throw bdem::app::CliError("--confinement applies to --test triaxial only (friction uses 1 and 10 MPa)");
+  if (test == "friction" && o.ck.every > 0)
+    throw bdem::app::CliError("--checkpoint-every is not supported with --test friction (three tests in a row on one specimen); "
+                              "run --test uniaxial and --test triaxial --confinement 1e6 / 10e6 one by one to checkpoint them");
   p.validate();
+}
+
+/// The program's own state of one test's output files, saved in checkpoints (section
+/// "rock_test/output"): the VTK snapshots so far and the rows of the breaks CSV so far (its
+/// rows are the Simulator's break log in order, the first breaks_relax of them written while
+/// relaxing; the stress-strain rows are the test's samples).
+struct TestOutput {
+  long long vtk_step = 0;            ///< on_step calls so far (the VTK counter)
+  std::vector<double> vtk_times;     ///< s, times of the VTK snapshots so far
+  std::uint64_t breaks_written = 0;  ///< rows of the breaks CSV
+  std::uint64_t breaks_relax = 0;    ///< of which written while relaxing (column loading = 0)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(vtk_step); w.put(vtk_times); w.put(breaks_written); w.put(breaks_relax);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(vtk_step); r.get(vtk_times); r.get(breaks_written); r.get(breaks_relax);
+    r.expect_end();
+  }
+};
+
+/// Everything else a restart needs (section "rock_test/run"): the original command line (the
+/// parameters are parsed from it again), the checkpoint interval in force and the wall time.
+struct RunState {
+  std::vector<std::string> args;   ///< argv[1..] of the original command
+  long long checkpoint_every = 0;
+  double wall_before = 0;          ///< s of wall-clock time spent before this process (packing included)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(args); w.put(checkpoint_every); w.put(wall_before);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(args); r.get(checkpoint_every); r.get(wall_before);
+    r.expect_end();
+  }
+};
+
+/// Runs (or, with `resumed`, continues) one test, writing its CSV files (and VTK series)
+/// under out.dir. after_step, if set, is called after every step; when it returns false the
+/// test stops there and run_one returns nothing (the CSV files then hold the rows so far).
+std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32_t>& cluster_ids, const Output& out,
+                                  const std::string& csv_name, const std::string& vtk_name, TestOutput& to, bool resumed,
+                                  const std::function<bool()>& after_step = {}) {
+  bdem::io::CsvWriter csv(out.dir / csv_name, {"time_s", "strain", "stress_pa", "broken_bonds", "compressive_breaks",
+                                               "kinetic_energy_j", "stress_top_pa", "stress_bottom_pa", "lateral_stress_pa"});
+  std::string base = csv_name.substr(0, csv_name.size() - 4);
+  bdem::io::CsvWriter breaks(out.dir / ("breaks" + base.substr(std::string("stress_strain").size()) + ".csv"),
+                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
+  const auto sample_row = [&](const bdem::scenes::RockSample& s) {
+    csv.row(s.time, s.strain, s.stress, double(s.broken), double(s.compressive), s.kinetic_energy, s.stress_top,
+            s.stress_bottom, s.lateral_stress);
+  };
+  const auto break_row = [&](const bdem::BreakEvent& ev, bool loading) {
+    breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
+               ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
+  };
+  std::optional<bdem::io::VtkSeries> vtk;
+  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
+  if (resumed) {
+    // the rows and snapshots written before the checkpoint
+    for (const auto& s : run.state().res.samples) sample_row(s);
+    const auto& log = run.sim().break_log();
+    for (std::uint64_t k = 0; k < to.breaks_written && k < log.size(); ++k) break_row(log[k], k >= to.breaks_relax);
+    if (vtk) vtk->resume(to.vtk_times);
+  }
+  std::vector<double> cluster(cluster_ids.begin(), cluster_ids.end());
+  bdem::scenes::RockCallbacks cb;
+  cb.on_sample = sample_row;
+  cb.on_step = [&](const bdem::scenes::RockSim& sim, bool loading) {
+    const auto& log = sim.break_log();
+    for (; to.breaks_written < log.size(); ++to.breaks_written) break_row(log[to.breaks_written], loading);
+    if (!loading) to.breaks_relax = to.breaks_written;
+    if (vtk) {
+      if (to.vtk_step++ % out.vtk_every != 0) return;
+      auto d = bdem::io::snapshot(sim.system());
+      const auto& B = sim.bonds();
+      std::vector<double> nb(sim.system().size());
+      for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
+      d.add_scalar("broken_bonds", nb);
+      d.add_scalar("cluster", cluster);
+      vtk->write(sim.time(), d);
+      to.vtk_times.push_back(sim.time());
+    }
+  };
+  const RockTestKind kind = run.state().kind;
+  const RockParams& p = run.params();
+  if (!out.quiet && !resumed)
+    std::cerr << "rock_test: " << bdem::scenes::to_string(kind)
+              << (kind == RockTestKind::triaxial ? " at " + std::to_string(p.confinement / 1e6) + " MPa" : std::string())
+              << ", " << run.sim().system().size() << " particles, " << run.sim().bonds().size() << " bonds\n";
+  while (!run.finished()) {
+    run.advance(cb);
+    if (after_step && !after_step()) {
+      csv.close();
+      breaks.close();
+      return std::nullopt;
+    }
+  }
+  const RockResult r = run.finish();
+  csv.close();
+  breaks.close();
+  if (!out.quiet)
+    std::fprintf(stderr, "  relaxation: %zu breaks (%zu compressive); bond stress percentiles 1/50/99 %%: %.4g / %.4g / %.4g MPa\n",
+                 r.broken_before_loading, r.compressive_before_loading, r.bond_stress_p01 / 1e6, r.bond_stress_p50 / 1e6,
+                 r.bond_stress_p99 / 1e6);
+  if (!out.quiet)
+    std::fprintf(stderr, "  peak %.4g MPa at strain %.4g, E %.4g GPa, sigma0 %.4g MPa, %zu breaks (%.0f %% compressive), %s, "
+                         "%zu + %zu steps, %.1f s\n",
+                 r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.initial_stress / 1e6, r.broken_bonds,
+                 100 * r.compressive_failure_fraction, r.stopped_by.c_str(), r.relax_steps, r.loading_steps, r.wall_seconds);
+  return r;
+}
+
+/// Parses a saved command line into `o` (as the original run did) and checks it.
+void parse_saved(const std::vector<std::string>& args, Options& o) {
+  bdem::app::Cli cli("rock_test", description);
+  define_options(cli, o);
+  std::vector<const char*> av{"rock_test"};
+  for (const auto& a : args) av.push_back(a.c_str());
+  std::ostringstream ignored;
+  cli.parse(int(av.size()), av.data(), ignored);
+  check_options(cli, o);
+}
+
+int run(int argc, char** argv) {
+  Options o;
+  o.common.out = "out/rock_test";
+  bdem::app::Cli cli("rock_test", description);
+  define_options(cli, o);
+  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+
+  RunState rs;
+  std::optional<RockTestRun> single;  // the test of a single-test run (checkpointed)
+  bdem::scenes::Specimen<double> sp;
+  TestOutput to;
+  const bool restarting = o.ck.restarting();
+  if (restarting) {
+    // Everything comes from the checkpoint; nothing is written before it was read successfully.
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    bdem::scenes::RockSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    bdem::scenes::RockTestState st;
+    Options saved;
+    saved.common.out = "out/rock_test";
+    try {
+      const auto extra = bdem::io::load_checkpoint(o.ck.restart, sim);
+      auto r = extra.reader("rock_test/run");
+      rs.read(r);
+      auto rsp = extra.reader("rock_test/specimen");
+      bdem::scenes::read_specimen_info(rsp, sp);
+      auto rt = extra.reader("rock_test/test");
+      st.read(rt);
+      auto ro = extra.reader("rock_test/output");
+      to.read(ro);
+      parse_saved(rs.args, saved);
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
+    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
+    if (saved.common.out.empty()) saved.common.out = ".";
+    saved.common.threads = o.common.threads;
+    saved.common.quiet = o.common.quiet;
+    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
+    saved.ck.restart = o.ck.restart;
+    o = saved;
+    single.emplace(o.p, std::move(sim), std::move(st));
+  } else {
+    check_options(cli, o);
+    rs.args.assign(argv + 1, argv + argc);
+    rs.checkpoint_every = o.ck.every;
+  }
+  const RockParams& p = o.p;
+  const std::string& test = o.test;
+  const auto& common = o.common;
 
   Output out{common.out, common.vtk_every, common.quiet};
   bdem::io::ensure_output_directory(out.dir);
   bdem::set_threads(common.threads);
   std::mt19937_64 rng(common.seed);
   const auto t0 = std::chrono::steady_clock::now();
+  const auto wall_total = [&] { return rs.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   const RockTestKind kind = test == "brazilian" ? RockTestKind::brazilian
                             : test == "triaxial" ? RockTestKind::triaxial
                                                  : RockTestKind::uniaxial;
-  bdem::scenes::RockPacking<double> pk;
-  if (!load_packing.empty()) {
-    const auto f = bdem::io::read_packing(load_packing);
-    pk.box_lo = f.box_lo;
-    pk.box_hi = f.box_hi;
-    for (std::size_t i = 0; i < f.x.size(); ++i) pk.system.add(f.x[i], f.r[i], p.density);
-  } else {
-    pk = bdem::scenes::make_rock_packing<double>(p, kind, rng);
+  if (!restarting) {
+    bdem::scenes::RockPacking<double> pk;
+    if (!o.load_packing.empty()) {
+      const auto f = bdem::io::read_packing(o.load_packing);
+      pk.box_lo = f.box_lo;
+      pk.box_hi = f.box_hi;
+      for (std::size_t i = 0; i < f.x.size(); ++i) pk.system.add(f.x[i], f.r[i], p.density);
+    } else {
+      pk = bdem::scenes::make_rock_packing<double>(p, kind, rng);
+    }
+    if (!o.save_packing.empty()) {
+      bdem::io::Packing f;
+      f.box_lo = pk.box_lo;
+      f.box_hi = pk.box_hi;
+      f.x = pk.system.x;
+      f.r = pk.system.radius;
+      bdem::io::write_packing(o.save_packing, f);
+    }
+    sp = bdem::scenes::make_specimen_from<double>(p, kind, pk, rng);
+    if (!common.quiet)
+      std::fprintf(stderr, "rock_test: packing of %zu particles (%s after %zu steps, %.1f s), specimen %zu particles, %zu bonds, "
+                           "bond coordination %.3f (packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
+                   sp.packing_particles, bdem::to_string(sp.packing_stop), sp.packing_steps, sp.packing_wall_seconds,
+                   sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.packing.interior_mean_coordination,
+                   sp.packing.mean_overlap, sp.deflation_rounds, sp.clusters, sp.mean_radius);
+    if (test != "friction") single.emplace(p, kind, sp);
+  } else if (!common.quiet) {
+    std::cerr << "rock_test: restarting " << test << " from " << o.ck.restart << " at step " << single->sim().steps()
+              << ", output in " << out.dir.string() << ", " << bdem::max_threads() << " threads\n";
   }
-  if (!save_packing.empty()) {
-    bdem::io::Packing f;
-    f.box_lo = pk.box_lo;
-    f.box_hi = pk.box_hi;
-    f.x = pk.system.x;
-    f.r = pk.system.radius;
-    bdem::io::write_packing(save_packing, f);
-  }
-  auto sp = bdem::scenes::make_specimen_from<double>(p, kind, pk, rng);
-  if (!common.quiet)
-    std::fprintf(stderr, "rock_test: packing of %zu particles (%s after %zu steps, %.1f s), specimen %zu particles, %zu bonds, "
-                         "bond coordination %.3f (packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
-                 sp.packing_particles, bdem::to_string(sp.packing_stop), sp.packing_steps, sp.packing_wall_seconds,
-                 sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.packing.interior_mean_coordination,
-                 sp.packing.mean_overlap, sp.deflation_rounds, sp.clusters, sp.mean_radius);
 
   bdem::io::JsonSummary js;
   js.set("scene", "rock_test");
   js.set("test", test);
   js.set("version", bdem::version_string);
-  js.set("particles", static_cast<long long>(sp.system.size()));
-  js.set("bonds", static_cast<long long>(sp.bonds.size()));
+  if (single) {
+    js.set("particles", static_cast<long long>(single->state().res.particles));
+    js.set("bonds", static_cast<long long>(single->state().res.bonds));
+  } else {
+    js.set("particles", static_cast<long long>(sp.system.size()));
+    js.set("bonds", static_cast<long long>(sp.bonds.size()));
+  }
 
   long long steps = 0;
   double dt = 0, dtc = 0;
   if (test == "friction") {
     RockParams pu = p;
     pu.confinement = 0;
-    const RockResult u = run_one(pu, RockTestKind::uniaxial, sp, out, "stress_strain.csv", "rock_test_uniaxial");
+    TestOutput tu, t1o, t10o;
+    RockTestRun ru(pu, RockTestKind::uniaxial, sp);
+    const RockResult u = *run_one(ru, sp.cluster, out, "stress_strain.csv", "rock_test_uniaxial", tu, false);
     RockParams p1 = p, p10 = p;
     p1.confinement = 1e6;
     p10.confinement = 10e6;
-    const RockResult t1 = run_one(p1, RockTestKind::triaxial, sp, out, "stress_strain_triaxial_1mpa.csv", "rock_test_triaxial_1mpa");
-    const RockResult t10 = run_one(p10, RockTestKind::triaxial, sp, out, "stress_strain_triaxial_10mpa.csv", "rock_test_triaxial_10mpa");
+    RockTestRun r1(p1, RockTestKind::triaxial, sp);
+    const RockResult t1 = *run_one(r1, sp.cluster, out, "stress_strain_triaxial_1mpa.csv", "rock_test_triaxial_1mpa", t1o, false);
+    RockTestRun r10(p10, RockTestKind::triaxial, sp);
+    const RockResult t10 = *run_one(r10, sp.cluster, out, "stress_strain_triaxial_10mpa.csv", "rock_test_triaxial_10mpa", t10o, false);
     steps = static_cast<long long>(u.relax_steps + u.loading_steps + t1.relax_steps + t1.loading_steps + t10.relax_steps + t10.loading_steps);
     dt = u.time_step;
     dtc = u.critical_time_step;
@@ -262,7 +430,40 @@ int run(int argc, char** argv) {
                   "%.3g deg (tangent)\n",
                   c0 / 1e6, t1.peak_stress / 1e6, t10.peak_stress / 1e6, phi1, phi10, phit);
   } else {
-    const RockResult r = run_one(p, kind, sp, out, "stress_strain.csv", "rock_test");
+    // checkpoints: every rs.checkpoint_every steps of the test, and on SIGINT / SIGTERM
+    const auto checkpoint = [&] {
+      bdem::io::CheckpointSections extra;
+      RunState now = rs;
+      now.wall_before = wall_total();
+      auto w = extra.add("rock_test/run");
+      now.write(w);
+      auto wsp = extra.add("rock_test/specimen");
+      bdem::scenes::write_specimen_info(wsp, sp);
+      auto wt = extra.add("rock_test/test");
+      single->state_for_checkpoint().write(wt);
+      auto wo = extra.add("rock_test/output");
+      to.write(wo);
+      return bdem::app::write_checkpoint(out.dir, static_cast<long long>(single->sim().steps()), single->sim(), extra);
+    };
+    std::optional<std::filesystem::path> stopped_at;
+    const auto after_step = [&]() -> bool {
+      if (single->finished()) return true;
+      std::optional<std::filesystem::path> written;
+      const auto step = static_cast<long long>(single->sim().steps());
+      if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint();
+      if (bdem::app::interrupt_requested()) {
+        stopped_at = written ? *written : checkpoint();
+        return false;
+      }
+      return true;
+    };
+    bdem::app::install_interrupt_handlers();
+    const auto res = run_one(*single, sp.cluster, out, "stress_strain.csv", "rock_test", to, restarting, after_step);
+    if (!res) {
+      std::cerr << bdem::app::interrupt_message("rock_test", static_cast<long long>(single->sim().steps()), *stopped_at);
+      return bdem::app::interrupted_exit_code();
+    }
+    const RockResult& r = *res;
     steps = static_cast<long long>(r.relax_steps + r.loading_steps);
     dt = r.time_step;
     dtc = r.critical_time_step;
@@ -277,7 +478,7 @@ int run(int argc, char** argv) {
                     r.residual_stress / 1e6, 100 * r.compressive_failure_fraction);
     }
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s = wall_total();
   js.set("steps", steps);
   js.set("time_step_s", dt);
   js.set("critical_time_step_s", dtc);
@@ -285,7 +486,7 @@ int run(int argc, char** argv) {
   js.set("threads", bdem::max_threads());
   js.set("seed", static_cast<long long>(common.seed));
   bdem::scenes::add_specimen_to_summary(js, sp);
-  js.set("packing_loaded_from", load_packing);
+  js.set("packing_loaded_from", o.load_packing);
   bdem::scenes::add_params_to_summary(js, p, sp);
   js.write(out.dir / "summary.json");
   if (!common.quiet) std::printf("output: %s/summary.json\n", out.dir.c_str());

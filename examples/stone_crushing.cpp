@@ -14,8 +14,19 @@
 // scripts/plot_stone_crushing.py draws the force-displacement curve or the Weibull plot as PNG.
 // Stone k of a series uses the random seed `--seed` + k; stones run in parallel, one thread each.
 // See include/bdem/scenes/stone_crushing.hpp for the definition of every reported quantity.
+//
+// Checkpoints (docs/checkpoint.md), single stones only: --checkpoint-every N writes
+// OUT/checkpoint-STEP.bin every N steps of the test (relaxation and loading), SIGINT or SIGTERM
+// writes one and stops (exit status 128 + signal), and
+//   build/examples/stone_crushing --restart out/stone_crushing/checkpoint-20000.bin
+// continues that test to the end of its original command (the stone is not cut and placed
+// again), in the checkpoint's folder unless --out is given; its summary (timings aside), CSV
+// files and VTK output equal those of the uninterrupted run. A series (--stones M > 1) refuses
+// --checkpoint-every; an interrupted series continues with the same command plus
+// --resume-series, which keeps every stone whose stone_KK/summary.json exists.
 #include <bdem/analysis/fragments.hpp>
 #include <bdem/analysis/weibull.hpp>
+#include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
@@ -28,9 +39,12 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <fstream>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 namespace {
@@ -38,6 +52,7 @@ namespace {
 using bdem::scenes::CrushResult;
 using bdem::scenes::CrushStone;
 using bdem::scenes::StoneCrushParams;
+using bdem::scenes::StoneCrushRun;
 
 struct Output {
   std::filesystem::path dir;
@@ -66,68 +81,122 @@ std::vector<double> distance_from_centre(const bdem::System<double>& s) {
   return d;
 }
 
-StoneRun run_stone(const StoneCrushParams& p, unsigned long long seed, const Output& out) {
-  std::mt19937_64 rng(seed);
+/// The program's own state of a stone's output files, saved in checkpoints (section
+/// "stone_crushing/output"): the step counter of the VTK series and progress line, the VTK
+/// snapshot times so far and the rows of breaks.csv so far (its rows are the Simulator's break
+/// log in order, the first breaks_relax of them written while relaxing; the rows of
+/// force_displacement.csv are the test's samples).
+struct StoneOutput {
+  long long step = 0;                ///< on_step calls so far
+  std::vector<double> vtk_times;     ///< s
+  std::uint64_t breaks_written = 0;  ///< rows of breaks.csv
+  std::uint64_t breaks_relax = 0;    ///< of which written while relaxing (column loading = 0)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(step); w.put(vtk_times); w.put(breaks_written); w.put(breaks_relax);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(step); r.get(vtk_times); r.get(breaks_written); r.get(breaks_relax);
+    r.expect_end();
+  }
+};
+
+/// A test read back from a checkpoint.
+struct Resumed {
+  bdem::scenes::StoneCrushSim sim;
+  bdem::scenes::StoneCrushState state;
+  CrushStone stone;  ///< its description only (read_stone_info)
+  StoneOutput output;
+};
+
+/// Called after every step of a single-stone run with the test, the stone and the output
+/// state; returning false stops the run there (run_stone then returns nothing).
+using AfterStep = std::function<bool(const StoneCrushRun&, const CrushStone&, const StoneOutput&)>;
+
+/// Cuts, places and crushes one stone (or, with `resumed`, continues its test), writing its
+/// files under out.dir.
+std::optional<StoneRun> run_stone(const StoneCrushParams& p, unsigned long long seed, const Output& out,
+                                  std::optional<Resumed> resumed = std::nullopt, const AfterStep& after_step = {}) {
   bdem::io::ensure_output_directory(out.dir);
   StoneRun run;
-  run.stone = bdem::scenes::make_crush_stone(p, rng);
-  bdem::scenes::place_stone(p, run.stone);
+  StoneOutput so;
+  std::optional<StoneCrushRun> crush;
+  if (resumed) {
+    run.stone = std::move(resumed->stone);
+    so = std::move(resumed->output);
+    crush.emplace(p, std::move(resumed->sim), std::move(resumed->state));
+  } else {
+    std::mt19937_64 rng(seed);
+    run.stone = bdem::scenes::make_crush_stone(p, rng);
+    bdem::scenes::place_stone(p, run.stone);
+  }
   const auto& body = run.stone.body;
   std::vector<double> cluster(body.cluster.begin(), body.cluster.end());
-  if (out.vtk_snapshots) {
-    auto d = bdem::io::snapshot(body.system);
-    d.add_scalar("distance_from_centre_m", distance_from_centre(body.system));
-    d.add_scalar("cluster", cluster);
-    bdem::io::ensure_output_directory(out.dir / "vtk");
-    bdem::io::write_vtu(out.dir / "vtk" / "stone_initial.vtu", d);
+  if (!resumed) {
+    if (out.vtk_snapshots) {
+      auto d = bdem::io::snapshot(body.system);
+      d.add_scalar("distance_from_centre_m", distance_from_centre(body.system));
+      d.add_scalar("cluster", cluster);
+      bdem::io::ensure_output_directory(out.dir / "vtk");
+      bdem::io::write_vtu(out.dir / "vtk" / "stone_initial.vtu", d);
+    }
+    if (!out.quiet)
+      std::fprintf(stderr,
+                   "stone_crushing: stone of %zu particles (target %zu), %zu bonds, equivalent diameter %.4g mm, mean radius %.3g mm, "
+                   "%zu faces; cut from a packing of %zu particles (%.1f s); placed %s in %zu steps on %zu particles\n",
+                   body.system.size(), p.particles, body.bonds.size(), 1e3 * run.stone.descriptors.equivalent_diameter,
+                   1e3 * body.mean_radius, run.stone.descriptors.surviving_faces, run.stone.packing_particles,
+                   run.stone.packing_wall_seconds, run.stone.placed_at_rest ? "at rest" : "(not at rest)",
+                   run.stone.placement_steps, run.stone.placement_contacts);
+    crush.emplace(p, run.stone);
   }
-  if (!out.quiet)
-    std::fprintf(stderr,
-                 "stone_crushing: stone of %zu particles (target %zu), %zu bonds, equivalent diameter %.4g mm, mean radius %.3g mm, "
-                 "%zu faces; cut from a packing of %zu particles (%.1f s); placed %s in %zu steps on %zu particles\n",
-                 body.system.size(), p.particles, body.bonds.size(), 1e3 * run.stone.descriptors.equivalent_diameter,
-                 1e3 * body.mean_radius, run.stone.descriptors.surviving_faces, run.stone.packing_particles,
-                 run.stone.packing_wall_seconds, run.stone.placed_at_rest ? "at rest" : "(not at rest)",
-                 run.stone.placement_steps, run.stone.placement_contacts);
 
   bdem::io::CsvWriter csv(out.dir / "force_displacement.csv",
                           {"time_s", "travel_m", "platen_distance_m", "force_n", "force_top_n", "force_bottom_n", "broken_bonds",
                            "compressive_breaks", "kinetic_energy_j"});
   bdem::io::CsvWriter breaks(out.dir / "breaks.csv",
                              {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
-  std::size_t breaks_written = 0;
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", "stone_crushing");
-  // progress estimate: failure at ~4 % strain, a little more travel after it
-  const double expected_travel = 0.05 * (run.stone.descriptors.axis_lengths[2] > 0 ? run.stone.descriptors.axis_lengths[2] : 0.05);
-  std::optional<bdem::app::Progress> progress;
-  long long step = 0;
-  bdem::scenes::CrushCallbacks cb;
-  cb.on_sample = [&](const bdem::scenes::CrushSample& s) {
+  const auto sample_row = [&](const bdem::scenes::CrushSample& s) {
     csv.row(s.time, s.travel, s.distance, s.force, s.force_top, s.force_bottom, double(s.broken), double(s.compressive),
             s.kinetic_energy);
   };
+  const auto break_row = [&](const bdem::BreakEvent& ev, bool loading) {
+    breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
+               ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
+  };
+  std::optional<bdem::io::VtkSeries> vtk;
+  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", "stone_crushing");
+  if (resumed) {
+    // the rows and snapshots written before the checkpoint
+    for (const auto& s : crush->state().res.samples) sample_row(s);
+    const auto& log = crush->sim().break_log();
+    for (std::uint64_t k = 0; k < so.breaks_written && k < log.size(); ++k) break_row(log[k], k >= so.breaks_relax);
+    if (vtk) vtk->resume(so.vtk_times);
+  }
+  // progress estimate: failure at ~4 % strain, a little more travel after it
+  const double expected_travel = 0.05 * (run.stone.descriptors.axis_lengths[2] > 0 ? run.stone.descriptors.axis_lengths[2] : 0.05);
+  std::optional<bdem::app::Progress> progress;
+  bdem::scenes::CrushCallbacks cb;
+  cb.on_sample = sample_row;
   cb.on_step = [&](const bdem::scenes::StoneCrushSim& sim, bool loading) {
     const auto& log = sim.break_log();
-    for (; breaks_written < log.size(); ++breaks_written) {
-      const auto& ev = log[breaks_written];
-      breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
-                 ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
-    }
+    for (; so.breaks_written < log.size(); ++so.breaks_written) break_row(log[so.breaks_written], loading);
+    if (!loading) so.breaks_relax = so.breaks_written;
     if (loading && out.progress) {
       if (!progress)
         progress.emplace(static_cast<long long>(expected_travel / (p.platen_speed * double(sim.time_step()))) + 1, out.quiet);
-      progress->update(step, sim.time());
+      progress->update(so.step, sim.time());
     }
-    if (vtk && step % out.vtk_every == 0) {
+    if (vtk && so.step % out.vtk_every == 0) {
       auto d = bdem::io::snapshot(sim.system());
       const auto& B = sim.bonds();
       std::vector<double> nb(sim.system().size());
       for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
       d.add_scalar("broken_bonds", nb);
       vtk->write(sim.time(), d);
+      so.vtk_times.push_back(sim.time());
     }
-    ++step;
+    ++so.step;
   };
   std::optional<bdem::System<double>> final_state;
   std::optional<bdem::BondStore<double>> final_bonds;
@@ -135,7 +204,16 @@ StoneRun run_stone(const StoneCrushParams& p, unsigned long long seed, const Out
     final_state = sim.system();
     final_bonds = sim.bonds();
   };
-  run.result = bdem::scenes::run_stone_crushing(p, run.stone, cb);
+  while (!crush->finished()) {
+    crush->advance(cb);
+    if (after_step && !after_step(*crush, run.stone, so)) {
+      if (progress) progress->finish();
+      csv.close();
+      breaks.close();
+      return std::nullopt;
+    }
+  }
+  run.result = crush->finish(cb);
   if (progress) progress->finish();
   csv.close();
   breaks.close();
@@ -150,9 +228,53 @@ StoneRun run_stone(const StoneCrushParams& p, unsigned long long seed, const Out
     d.add_scalar("broken_bonds", nb);
     d.add_scalar("fragment", frag);
     d.add_scalar("cluster", cluster);
+    bdem::io::ensure_output_directory(out.dir / "vtk");
     bdem::io::write_vtu(out.dir / "vtk" / "stone_final.vtu", d);
   }
   return run;
+}
+
+/// What a series needs of a stone whose stone_KK/summary.json exists (--resume-series).
+StoneRun stone_from_summary(const std::filesystem::path& file, const StoneCrushParams& p, unsigned long long seed) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw bdem::Error("--resume-series: cannot read '" + file.string() + "'");
+  const auto m = bdem::io::parse_flat_json(text.str());
+  const auto num = [&](const char* key) {
+    const auto it = m.find(key);
+    if (it == m.end()) throw bdem::Error("--resume-series: '" + file.string() + "' has no key '" + key + "'");
+    return bdem::io::json_number(it->second);
+  };
+  const auto flag = [&](const char* key) {
+    const auto it = m.find(key);
+    if (it == m.end() || !std::holds_alternative<bool>(it->second))
+      throw bdem::Error("--resume-series: '" + file.string() + "' has no boolean '" + key + "'");
+    return std::get<bool>(it->second);
+  };
+  if (num("seed") != double(seed) || num("target_particles") != double(p.particles))
+    throw bdem::Error("--resume-series: '" + file.string() + "' belongs to another run (seed " + std::to_string(num("seed")) +
+                      ", target particles " + std::to_string(num("target_particles")) + "; this stone: seed " +
+                      std::to_string(seed) + ", " + std::to_string(p.particles) + "); remove it or run without --resume-series");
+  StoneRun r;
+  auto& c = r.result;
+  c.particles = std::size_t(num("particles"));
+  c.bonds = std::size_t(num("bonds"));
+  c.failed = flag("failed");
+  c.failure_force = num("failure_force_n");
+  c.platen_distance_at_failure = num("platen_distance_at_failure_m");
+  c.sigma_char = num("sigma_char_pa");
+  c.upper.hull_area = num("area_upper_m2");
+  c.lower.hull_area = num("area_lower_m2");
+  c.p_min = num("p_min_pa");
+  c.p_avg = num("p_avg_pa");
+  c.breakage_strain = num("breakage_strain");
+  c.compressive_failure_fraction = num("compressive_failure_fraction");
+  c.wall_seconds = num("wall_seconds");
+  const auto it = m.find("stopped_by");
+  if (it != m.end() && std::holds_alternative<std::string>(it->second)) c.stopped_by = std::get<std::string>(it->second);
+  r.stone.descriptors.equivalent_diameter = num("stone_equivalent_diameter_m");
+  return r;
 }
 
 void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const StoneRun& r, unsigned long long seed) {
@@ -181,17 +303,27 @@ void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const
   js.set("param_stone_normal_perturbation", p.stone.normal_perturbation);
 }
 
-int run(int argc, char** argv) {
+/// Every flag of the program.
+struct Options {
   StoneCrushParams p;
   bdem::app::CommonOptions common;
-  common.out = "out/stone_crushing";
   std::size_t stones = 1;
   std::string cut = "centre", placement = "gravity";
+  bool resume_series = false;
+  bdem::app::CheckpointOptions ck;
+};
 
-  bdem::app::Cli cli("stone_crushing",
-                     "Single ballast stones of the bonded granite of Ergenzinger et al. (2012), cut from a dense packing by 12 "
+const char* const description =
+    "Single ballast stones of the bonded granite of Ergenzinger et al. (2012), cut from a dense packing by 12 "
                      "tangent planes of a perturbed ellipsoid and crushed between parallel platens; with --stones M, a series "
-                     "and its Weibull statistics (Table 2). All values in SI units.");
+                     "and its Weibull statistics (Table 2). All values in SI units.";
+
+void define_options(bdem::app::Cli& cli, Options& o) {
+  StoneCrushParams& p = o.p;
+  bdem::app::CommonOptions& common = o.common;
+  std::size_t& stones = o.stones;
+  std::string& cut = o.cut;
+  std::string& placement = o.placement;
   bdem::app::add_common_options(cli, common);
   cli.option("--stones", stones, "", "stones in the series (seeds --seed, --seed + 1, ...)",
              std::pair<std::size_t, std::size_t>{1, 100000});
@@ -233,23 +365,153 @@ int run(int argc, char** argv) {
   cli.option("--platen-stiffness-factor", p.rock.platen_stiffness_factor, "", "platen / mean bond stiffness",
              std::pair{1e-6, 1e6});
   cli.option("--dt-fraction", p.rock.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
-  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
-  p.cut = cut == "sphere" ? bdem::StoneCut::sphere_inside : bdem::StoneCut::centre_inside;
-  p.placement = placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut : bdem::scenes::StonePlacement::gravity;
+  cli.option("--resume-series", o.resume_series,
+             "a series: keep every stone whose OUT/stone_KK/summary.json exists and run only the others (same command otherwise)");
+  bdem::app::add_checkpoint_options(cli, o.ck);
+}
+
+/// The checks of a parsed command line beyond the ranges of the single flags.
+void check_options(Options& o) {
+  StoneCrushParams& p = o.p;
+  p.cut = o.cut == "sphere" ? bdem::StoneCut::sphere_inside : bdem::StoneCut::centre_inside;
+  p.placement = o.placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut : bdem::scenes::StonePlacement::gravity;
+  if (o.stones > 1 && o.ck.every > 0)
+    throw bdem::app::CliError("--checkpoint-every is for single stones only (a series of --stones " + std::to_string(o.stones) +
+                              " runs its stones in parallel threads); an interrupted series continues with the same command "
+                              "plus --resume-series (stones with a summary.json are kept)");
+  if (o.stones == 1 && o.resume_series)
+    throw bdem::app::CliError("--resume-series applies to a series (--stones > 1); a single stone continues from a checkpoint "
+                              "with --restart");
   p.validate();
+}
+
+/// Everything else a restart needs (section "stone_crushing/run"): the original command line
+/// (the parameters are parsed from it again), the checkpoint interval in force and the wall time.
+struct RunState {
+  std::vector<std::string> args;   ///< argv[1..] of the original command
+  long long checkpoint_every = 0;
+  double wall_before = 0;          ///< s of wall-clock time spent before this process (stone making included)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(args); w.put(checkpoint_every); w.put(wall_before);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(args); r.get(checkpoint_every); r.get(wall_before);
+    r.expect_end();
+  }
+};
+
+/// Parses a saved command line into `o` (as the original run did) and checks it.
+void parse_saved(const std::vector<std::string>& args, Options& o) {
+  bdem::app::Cli cli("stone_crushing", description);
+  define_options(cli, o);
+  std::vector<const char*> av{"stone_crushing"};
+  for (const auto& a : args) av.push_back(a.c_str());
+  std::ostringstream ignored;
+  cli.parse(int(av.size()), av.data(), ignored);
+  check_options(o);
+}
+
+int run(int argc, char** argv) {
+  Options o;
+  o.common.out = "out/stone_crushing";
+  bdem::app::Cli cli("stone_crushing", description);
+  define_options(cli, o);
+  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+
+  RunState rs;
+  std::optional<Resumed> resumed;
+  const bool restarting = o.ck.restarting();
+  if (restarting) {
+    // Everything comes from the checkpoint; nothing is written before it was read successfully.
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    Resumed rd{bdem::scenes::StoneCrushSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
+               {}, {}, {}};
+    Options saved;
+    saved.common.out = "out/stone_crushing";
+    try {
+      const auto extra = bdem::io::load_checkpoint(o.ck.restart, rd.sim);
+      auto r = extra.reader("stone_crushing/run");
+      rs.read(r);
+      auto rst = extra.reader("stone_crushing/stone");
+      bdem::scenes::read_stone_info(rst, rd.stone);
+      auto rt = extra.reader("stone_crushing/test");
+      rd.state.read(rt);
+      auto ro = extra.reader("stone_crushing/output");
+      rd.output.read(ro);
+      parse_saved(rs.args, saved);
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
+    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
+    if (saved.common.out.empty()) saved.common.out = ".";
+    saved.common.threads = o.common.threads;
+    saved.common.quiet = o.common.quiet;
+    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
+    saved.ck.restart = o.ck.restart;
+    o = saved;
+    resumed.emplace(std::move(rd));
+  } else {
+    check_options(o);
+    rs.args.assign(argv + 1, argv + argc);
+    rs.checkpoint_every = o.ck.every;
+  }
+  const StoneCrushParams& p = o.p;
+  const auto& common = o.common;
+  const std::size_t stones = o.stones;
 
   const std::filesystem::path dir = common.out;
   bdem::io::ensure_output_directory(dir);
   const auto t0 = std::chrono::steady_clock::now();
+  const auto wall_total = [&] { return rs.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   if (stones == 1) {
     bdem::set_threads(common.threads);
     Output out{dir, common.vtk_every, common.quiet, !common.quiet, true};
-    const StoneRun r = run_stone(p, common.seed, out);
+    if (restarting && !common.quiet)
+      std::cerr << "stone_crushing: restarting from " << o.ck.restart << " at step " << resumed->sim.steps() << ", output in "
+                << dir.string() << ", " << bdem::max_threads() << " threads\n";
+    // checkpoints: every rs.checkpoint_every steps of the test, and on SIGINT / SIGTERM
+    const auto checkpoint = [&](const StoneCrushRun& crush, const CrushStone& stone, const StoneOutput& so) {
+      bdem::io::CheckpointSections extra;
+      RunState now = rs;
+      now.wall_before = wall_total();
+      auto w = extra.add("stone_crushing/run");
+      now.write(w);
+      auto wst = extra.add("stone_crushing/stone");
+      bdem::scenes::write_stone_info(wst, stone);
+      auto wt = extra.add("stone_crushing/test");
+      crush.state_for_checkpoint().write(wt);
+      auto wo = extra.add("stone_crushing/output");
+      so.write(wo);
+      return bdem::app::write_checkpoint(dir, static_cast<long long>(crush.sim().steps()), crush.sim(), extra);
+    };
+    std::optional<std::filesystem::path> stopped_at;
+    long long stopped_step = 0;
+    const AfterStep after_step = [&](const StoneCrushRun& crush, const CrushStone& stone, const StoneOutput& so) -> bool {
+      if (crush.finished()) return true;
+      std::optional<std::filesystem::path> written;
+      const auto step = static_cast<long long>(crush.sim().steps());
+      if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint(crush, stone, so);
+      if (bdem::app::interrupt_requested()) {
+        stopped_at = written ? *written : checkpoint(crush, stone, so);
+        stopped_step = step;
+        return false;
+      }
+      return true;
+    };
+    bdem::app::install_interrupt_handlers();
+    const std::optional<StoneRun> res = run_stone(p, common.seed, out, std::move(resumed), after_step);
+    if (!res) {
+      std::cerr << bdem::app::interrupt_message("stone_crushing", stopped_step, *stopped_at);
+      return bdem::app::interrupted_exit_code();
+    }
+    const StoneRun& r = *res;
     bdem::io::JsonSummary js;
     add_run_summary(js, p, r, common.seed);
     js.set("threads", bdem::max_threads());
-    js.set("total_wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    js.set("total_wall_seconds", wall_total());
     js.write(dir / "summary.json");
     const auto& c = r.result;
     if (!common.quiet) {
@@ -280,18 +542,27 @@ int run(int argc, char** argv) {
       char name[32];
       std::snprintf(name, sizeof name, "stone_%02zu", k);
       Output out{dir / name, 0, true, false, true};
+      bool kept = false;
       try {
-        runs[k] = run_stone(p, common.seed + k, out);
-        bdem::io::JsonSummary js;
-        add_run_summary(js, p, *runs[k], common.seed + k);
-        js.write(out.dir / "summary.json");
+        if (o.resume_series && std::filesystem::exists(out.dir / "summary.json")) {
+          runs[k] = stone_from_summary(out.dir / "summary.json", p, common.seed + k);
+          kept = true;
+        } else {
+          runs[k] = run_stone(p, common.seed + k, out);
+          bdem::io::JsonSummary js;
+          add_run_summary(js, p, *runs[k], common.seed + k);
+          js.write(out.dir / "summary.json");
+        }
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
       const std::size_t n = ++done;
       if (!common.quiet) {
         std::lock_guard<std::mutex> lock(print);
-        if (runs[k])
+        if (runs[k] && kept)
+          std::fprintf(stderr, "stone %zu (%zu of %zu done): kept from %s/summary.json (--resume-series)\n", k, n, stones,
+                       out.dir.c_str());
+        else if (runs[k])
           std::fprintf(stderr, "stone %zu (%zu of %zu done): %zu particles, F %.4g kN, sigma_char %.4g MPa, breakage strain %.3g %%, %s, %.0f s\n",
                        k, n, stones, runs[k]->result.particles, runs[k]->result.failure_force / 1e3, runs[k]->result.sigma_char / 1e6,
                        100 * runs[k]->result.breakage_strain, runs[k]->result.stopped_by.c_str(), runs[k]->result.wall_seconds);
@@ -362,7 +633,7 @@ int run(int argc, char** argv) {
     wcsv.close();
   }
   js.set("threads", workers);
-  js.set("total_wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  js.set("total_wall_seconds", wall_total());
   js.write(dir / "summary.json");
   if (!common.quiet) {
     std::printf("%zu stones of ~%.0f particles: sigma0 %.4g MPa (m %.3g, R^2 %.3g); p_min,0 %.4g MPa (m %.3g, R^2 %.3g); "

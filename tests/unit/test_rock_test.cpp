@@ -1,5 +1,6 @@
 // rock_test scene: a smoke-sized unconfined compression test finishes, fails with a finite peak
 // stress and writes its summary; bad parameters are refused.
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/scenes/rock_test.hpp>
 
@@ -8,6 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <string>
+#include <unistd.h>
 
 namespace {
 
@@ -87,6 +90,57 @@ TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and wr
   }
   CHECK(bdem::io::json_number(back.at("ucs_pa")) == r.peak_stress);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("A rock test saved between two steps and continued ends exactly like the uninterrupted test", "[rock_test][checkpoint]") {
+  ScopedThreads one(1);
+  using bdem::scenes::RockTestKind;
+  auto p = smoke_params();
+  p.width = 0.006;  // about 110 particles
+  p.relax_steps = 400;
+  std::mt19937_64 rng(3);
+  const auto sp = bdem::scenes::make_specimen<double>(p, RockTestKind::triaxial, rng);
+  p.confinement = 2e6;
+  const auto full = bdem::scenes::run_rock_test(p, RockTestKind::triaxial, sp);
+  REQUIRE(full.loading_steps > 100);
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_rock_test_ckpt_" + std::to_string(::getpid()) + ".bin");
+  // interrupted in the relaxation, at its last step, and in the loading
+  for (const std::size_t at : {std::size_t(150), p.relax_steps, p.relax_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    bdem::scenes::RockTestRun run(p, RockTestKind::triaxial, sp);
+    while (run.steps_done() < at) run.advance();
+    {
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/rock");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::RockSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::RockTestState st;
+    auto r = extra.reader("test/rock");
+    st.read(r);
+    bdem::scenes::RockTestRun cont(p, std::move(sim), std::move(st));
+    CHECK(cont.steps_done() == at);
+    while (!cont.finished()) cont.advance();
+    const auto res = cont.finish();
+    CHECK(res.stopped_by == full.stopped_by);
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.peak_stress == full.peak_stress);
+    CHECK(res.strain_at_peak == full.strain_at_peak);
+    CHECK(res.youngs_modulus == full.youngs_modulus);
+    CHECK(res.lateral_stress_error == full.lateral_stress_error);
+    CHECK(res.broken_bonds == full.broken_bonds);
+    CHECK(res.bond_stress_p50 == full.bond_stress_p50);
+    CHECK(res.kinetic_to_elastic_at_peak == full.kinetic_to_elastic_at_peak);
+    REQUIRE(res.samples.size() == full.samples.size());
+    bool same = true;
+    for (std::size_t k = 0; k < res.samples.size(); ++k)
+      same = same && res.samples[k].stress == full.samples[k].stress && res.samples[k].strain == full.samples[k].strain &&
+             res.samples[k].lateral_stress == full.samples[k].lateral_stress && res.samples[k].broken == full.samples[k].broken;
+    CHECK(same);
+  }
+  std::filesystem::remove(file);
 }
 
 TEST_CASE("Bad rock-test parameters throw InvalidParameter naming the parameter", "[rock_test][errors]") {

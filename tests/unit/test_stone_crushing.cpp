@@ -2,13 +2,17 @@
 // target particle count, and a small crushing test whose reported measures must be consistent.
 #include <bdem/analysis/fragments.hpp>
 #include <bdem/core/parallel.hpp>
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <random>
+#include <string>
+#include <unistd.h>
 #include <vector>
 
 using Catch::Matchers::Contains;
@@ -139,6 +143,55 @@ TEST_CASE("Unbreakable bonds: no failure, the run stops at the travel limit with
   CHECK(r.stopped_by == "max_travel");
   CHECK(r.broken_total == 0);
   CHECK(r.largest_fragment_fraction == 1.0);
+}
+
+TEST_CASE("A crushing test saved between two steps and continued ends exactly like the uninterrupted test", "[stone_crushing][checkpoint]") {
+  ScopedThreads one(1);
+  auto p = small_params();
+  p.particles = 60;
+  p.platen_speed = 0.5;
+  p.relax_steps = 300;
+  p.max_travel_fraction = 0.02;  // short: the test only needs some loading after the checkpoint
+  std::mt19937_64 rng(11);
+  auto st = bdem::scenes::make_crush_stone(p, rng);
+  bdem::scenes::place_stone(p, st);
+  const auto full = bdem::scenes::run_stone_crushing(p, st);
+  REQUIRE(full.loading_steps > 100);
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_stone_ckpt_" + std::to_string(::getpid()) + ".bin");
+  for (const std::size_t at : {std::size_t(100), p.relax_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    bdem::scenes::StoneCrushRun run(p, st);
+    while (run.steps_done() < at) run.advance();
+    {
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/stone");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::StoneCrushSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::StoneCrushState state;
+    auto r = extra.reader("test/stone");
+    state.read(r);
+    bdem::scenes::StoneCrushRun cont(p, std::move(sim), std::move(state));
+    while (!cont.finished()) cont.advance();
+    const auto res = cont.finish();
+    CHECK(res.stopped_by == full.stopped_by);
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.failure_force == full.failure_force);
+    CHECK(res.sigma_char == full.sigma_char);
+    CHECK(res.upper.hull_area == full.upper.hull_area);
+    CHECK(res.lower.hull_area == full.lower.hull_area);
+    CHECK(res.broken_total == full.broken_total);
+    CHECK(res.chip_drops == full.chip_drops);
+    CHECK(res.largest_fragment_fraction == full.largest_fragment_fraction);
+    REQUIRE(res.samples.size() == full.samples.size());
+    bool same = true;
+    for (std::size_t k = 0; k < res.samples.size(); ++k)
+      same = same && res.samples[k].force == full.samples[k].force && res.samples[k].travel == full.samples[k].travel;
+    CHECK(same);
+  }
+  std::filesystem::remove(file);
 }
 
 TEST_CASE("Bad crushing parameters throw InvalidParameter naming the parameter", "[stone_crushing][errors]") {

@@ -23,7 +23,9 @@
 //   The packing stage (make_rock_packing) and the carving/bonding stage (make_specimen_from) are
 //   separate so that a packing can be saved and reused (io/packing.hpp).
 //
-// Test (run_rock_test):
+// Test (run_rock_test; RockTestRun is the same test advanced step by step, whose state
+// RockTestState a checkpoint saves so that a restarted test ends bit for bit like the
+// uninterrupted one, docs/checkpoint.md):
 //   * Platens are PlaneWalls planes normal to z: "bottom" fixed, "top" moving down at
 //     v = strain_rate x H0 once loading starts. Faces of the specimen that were box walls
 //     (prism: x and y faces; disc: its two flat faces) keep planes named xmin ... ymax.
@@ -88,6 +90,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -741,276 +744,486 @@ inline double tangent_slope(const std::vector<RockSample>& s, std::size_t peak, 
 
 }  // namespace detail
 
-/// Runs one test on (a copy of) the specimen. Throws InvalidParameter for bad parameters and
-/// Error if the run blows up (non-finite energy).
-inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen<double> sp,
-                                const RockCallbacks& cb = {}) {
+/// Where a rock test stands between two steps: everything besides the Simulator that the
+/// relaxation and loading loops need (phase, step counters, servo, loading constants, the
+/// peak and drop tracking, the samples so far). RockTestRun keeps one; a checkpoint saves it
+/// (write / read) next to the Simulator, so that a run continued from it ends bit for bit
+/// like the uninterrupted one.
+struct RockTestState {
+  enum class Phase : std::uint8_t { relaxing = 0, loading = 1, finished = 2 };
+  Phase phase = Phase::relaxing;
+  RockTestKind kind = RockTestKind::uniaxial;
+  SpecimenShape shape = SpecimenShape::prism;
+  double specimen_area = 0, specimen_width = 0, specimen_thickness = 0;  ///< of the Specimen, m^2 and m
+  double rmean = 0;                ///< mean particle radius, m
+  double H_box = 0;                ///< platen distance of the setup, m
+  std::size_t bottom = 0, top = 1; ///< platen indices in the walls
+  std::vector<std::size_t> faces;  ///< face plane indices
+  ConfiningServo servo;
+  bool top_servo = false;          ///< the top platen is servo-controlled while relaxing
+  std::size_t relax_done = 0;      ///< relaxation steps done
+  std::size_t step = 0;            ///< loading steps done
+  // loading constants (set when loading starts)
+  double H0 = 0, A0 = 0, stress_scale = 0, t_load = 0;
+  std::size_t log0 = 0, log_seen = 0, compressive = 0;
+  // peak and drop tracking
+  std::size_t peak = 0;            ///< index of the peak sample
+  std::size_t drop_index = 0;      ///< first sample below drop_fraction x peak (0: none)
+  double elastic_at_peak = 0, ke_at_peak = 0;
+  double wall_before = 0;          ///< s of wall-clock time spent before the current process
+  RockResult res;                  ///< what is known so far: set-up values, relaxation results, samples
+
+  template <class W>
+  void write(W& w) const {
+    w.put(phase); w.put(kind); w.put(shape); w.put(specimen_area); w.put(specimen_width); w.put(specimen_thickness);
+    w.put(rmean); w.put(H_box); w.put(bottom); w.put(top); w.put(faces);
+    w.put(servo.gain); w.put(servo.max_velocity); w.put(static_cast<std::uint64_t>(servo.members.size()));
+    for (const auto& m : servo.members) {
+      w.put(m.wall); w.put(m.target); w.put(m.a0); w.put(m.a1); w.put(m.b0); w.put(m.b1); w.put(m.fixed_area);
+    }
+    w.put(top_servo); w.put(relax_done); w.put(step); w.put(H0); w.put(A0); w.put(stress_scale); w.put(t_load);
+    w.put(log0); w.put(log_seen); w.put(compressive); w.put(peak); w.put(drop_index); w.put(elastic_at_peak);
+    w.put(ke_at_peak); w.put(wall_before);
+    // the result fields set before the evaluation (see RockTestRun::finish)
+    w.put(res.kind); w.put(res.confinement); w.put(res.particles); w.put(res.bonds); w.put(res.critical_time_step);
+    w.put(res.time_step); w.put(res.relax_steps); w.put(res.broken_before_loading); w.put(res.compressive_before_loading);
+    w.put(res.bond_stress_p01); w.put(res.bond_stress_p50); w.put(res.bond_stress_p99); w.put(res.platen_velocity);
+    w.put(res.height0); w.put(res.area0); w.put(res.initial_stress); w.put(res.stopped_by); w.put(res.loading_steps);
+    w.put(static_cast<std::uint64_t>(res.samples.size()));
+    for (const RockSample& s : res.samples) {
+      w.put(s.time); w.put(s.strain); w.put(s.stress); w.put(s.stress_top); w.put(s.stress_bottom); w.put(s.lateral_stress);
+      w.put(s.broken); w.put(s.compressive); w.put(s.kinetic_energy); w.put(s.step);
+    }
+  }
+  template <class R>
+  void read(R& r) {
+    r.get(phase); r.get(kind); r.get(shape); r.get(specimen_area); r.get(specimen_width); r.get(specimen_thickness);
+    r.get(rmean); r.get(H_box); r.get(bottom); r.get(top); r.get(faces);
+    r.get(servo.gain); r.get(servo.max_velocity);
+    servo.members.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
+    for (auto& m : servo.members) {
+      r.get(m.wall); r.get(m.target); r.get(m.a0); r.get(m.a1); r.get(m.b0); r.get(m.b1); r.get(m.fixed_area);
+    }
+    r.get(top_servo); r.get(relax_done); r.get(step); r.get(H0); r.get(A0); r.get(stress_scale); r.get(t_load);
+    r.get(log0); r.get(log_seen); r.get(compressive); r.get(peak); r.get(drop_index); r.get(elastic_at_peak);
+    r.get(ke_at_peak); r.get(wall_before);
+    res = RockResult{};
+    r.get(res.kind); r.get(res.confinement); r.get(res.particles); r.get(res.bonds); r.get(res.critical_time_step);
+    r.get(res.time_step); r.get(res.relax_steps); r.get(res.broken_before_loading); r.get(res.compressive_before_loading);
+    r.get(res.bond_stress_p01); r.get(res.bond_stress_p50); r.get(res.bond_stress_p99); r.get(res.platen_velocity);
+    r.get(res.height0); r.get(res.area0); r.get(res.initial_stress); r.get(res.stopped_by); r.get(res.loading_steps);
+    res.samples.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
+    for (RockSample& s : res.samples) {
+      r.get(s.time); r.get(s.strain); r.get(s.stress); r.get(s.stress_top); r.get(s.stress_bottom); r.get(s.lateral_stress);
+      r.get(s.broken); r.get(s.compressive); r.get(s.kinetic_energy); r.get(s.step);
+    }
+    r.expect_end();
+  }
+};
+
+/// One rock test that can be advanced step by step, saved between two steps and continued:
+///
+///   RockTestRun run(p, kind, specimen);            // platens, face planes, Simulator
+///   while (!run.finished()) run.advance(cb);       // one step each (relaxation, then loading)
+///   RockResult r = run.finish();
+///
+/// run_rock_test is exactly this loop. To checkpoint, save run.sim() with io::save_checkpoint
+/// and run.state() (RockTestState::write, with state_for_checkpoint() for the wall time) in a
+/// section of the scene; RockTestRun(p, restored_sim, restored_state) continues it. The
+/// specimen is not needed again: its particles and bonds are part of the Simulator.
+class RockTestRun {
+ public:
+  /// Sets up the test on (a copy of) the specimen. Throws InvalidParameter for bad
+  /// parameters or a specimen that does not fit the test.
+  RockTestRun(const RockParams& p, RockTestKind kind, Specimen<double> sp)
+      : p_(p), t_start_(std::chrono::steady_clock::now()), sim_(setup(kind, std::move(sp))) {}
+
+  /// Continues a test from a Simulator and a state saved between two steps (same parameters).
+  RockTestRun(const RockParams& p, RockSim sim, RockTestState state)
+      : p_(p), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
+    p_.validate();
+  }
+
+  [[nodiscard]] bool finished() const { return st_.phase == RockTestState::Phase::finished; }
+  [[nodiscard]] const RockSim& sim() const { return sim_; }
+  [[nodiscard]] const RockTestState& state() const { return st_; }
+  [[nodiscard]] const RockParams& params() const { return p_; }
+  /// Steps done so far, relaxation and loading.
+  [[nodiscard]] std::size_t steps_done() const { return st_.relax_done + st_.step; }
+  /// The state with wall_before including the time spent in this process (what a checkpoint saves).
+  [[nodiscard]] RockTestState state_for_checkpoint() const {
+    RockTestState s = st_;
+    s.wall_before = wall_seconds();
+    return s;
+  }
+
+  /// One step: a relaxation step, or (the first time after the relaxation: the start of the
+  /// loading, with its sample at strain 0) a loading step with its sample and stop tests.
+  /// Does nothing once finished.
+  void advance(const RockCallbacks& cb = {}) {
+    using Phase = RockTestState::Phase;
+    if (st_.phase == Phase::finished) return;
+    if (st_.phase == Phase::relaxing && st_.relax_done >= p_.relax_steps) begin_loading(cb);
+    if (st_.phase == Phase::relaxing) {
+      const std::size_t k = st_.relax_done;
+      if (!st_.servo.members.empty()) st_.servo.update(sim_);
+      sim_.step();
+      ++st_.relax_done;
+      if (cb.on_step) cb.on_step(sim_, false);
+      if (k % 1000 == 999) check_finite("relaxing");
+      return;
+    }
+    load_step(cb);
+  }
+
+  /// The evaluation of a finished test (see the header comment for every quantity).
+  [[nodiscard]] RockResult finish() const {
+    if (!finished()) throw Error("RockTestRun::finish: the test has not finished");
+    RockResult res = st_.res;
+    const RockParams& p = p_;
+    const bool disc = st_.shape == SpecimenShape::disc;
+    const std::size_t peak = st_.peak, drop_index = st_.drop_index;
+    const auto& smp = res.samples;
+    const RockSample& pk = smp[peak];
+    res.peak_stress = pk.stress;
+    res.peak_force = disc ? pk.stress / st_.stress_scale : pk.stress * st_.A0;
+    res.strain_at_peak = pk.strain;
+    res.broken_at_peak = pk.broken;
+    res.final_strain = smp.back().strain;
+    res.broken_bonds = smp.back().broken;
+    res.compressive_breaks = smp.back().compressive;
+    res.compressive_failure_fraction = res.broken_bonds ? double(res.compressive_breaks) / double(res.broken_bonds) : 0.0;
+    res.kinetic_to_elastic_at_peak = st_.elastic_at_peak > 0 ? st_.ke_at_peak / st_.elastic_at_peak : 0.0;
+    res.inertial_number_at_peak = pk.stress > 0 ? p.strain_rate * 2 * st_.rmean * std::sqrt(p.density / pk.stress) : 0.0;
+    if (st_.kind == RockTestKind::triaxial) {
+      // tracking error up to the peak (after it the specimen may dilate faster than the servo follows)
+      double err = 0;
+      for (std::size_t k = 0; k <= peak; ++k) err += std::abs(smp[k].lateral_stress - p.confinement) / p.confinement;
+      res.lateral_stress_error = err / double(peak + 1);
+    }
+    // secant modulus at 50 % of the peak: first pre-peak crossing, linearly interpolated
+    const double s50 = 0.5 * pk.stress;
+    if (peak > 0 && smp[0].stress < s50) {
+      for (std::size_t k = 1; k <= peak; ++k)
+        if (smp[k].stress >= s50) {
+          const double f = (s50 - smp[k - 1].stress) / (smp[k].stress - smp[k - 1].stress);
+          const double e50 = smp[k - 1].strain + f * (smp[k].strain - smp[k - 1].strain);
+          if (e50 > 0) res.youngs_modulus = (s50 - smp[0].stress) / e50;
+          break;
+        }
+    }
+    res.tangent_modulus = detail::tangent_slope(smp, peak, 0.4 * pk.stress, 0.6 * pk.stress);
+    if (drop_index > 0) {
+      res.failed = true;
+      res.drop_strain = smp[drop_index].strain - pk.strain;
+      res.class_ii = res.drop_strain <= p.class_ii_strain_ratio * pk.strain;
+      res.residual_stress = smp[drop_index].stress;
+      res.post_drop_min_stress = smp[drop_index].stress;
+      for (std::size_t k = drop_index; k < smp.size(); ++k) {
+        res.residual_stress = std::max(res.residual_stress, smp[k].stress);
+        res.post_drop_min_stress = std::min(res.post_drop_min_stress, smp[k].stress);
+      }
+    }
+    res.wall_seconds = wall_seconds();
+    return res;
+  }
+
+ private:
   using S = double;
   using V = Vec3<S>;
-  p.validate();
-  if (kind == RockTestKind::brazilian && sp.shape != SpecimenShape::disc)
-    throw InvalidParameter("the Brazilian test needs a disc specimen (make_specimen with RockTestKind::brazilian)");
-  if (kind != RockTestKind::brazilian && sp.shape == SpecimenShape::disc)
-    throw InvalidParameter("a disc specimen is for the Brazilian test only");
-  if (kind == RockTestKind::triaxial && sp.shape != SpecimenShape::prism)
-    throw InvalidParameter("the triaxial test needs a prism specimen");
-  if (kind == RockTestKind::triaxial && !(p.confinement > 0))
-    throw_invalid("confinement", p.confinement, "> 0 for the triaxial test", "Pa");
 
-  RockResult res;
-  res.kind = kind;
-  res.confinement = kind == RockTestKind::triaxial ? p.confinement : 0.0;
-  res.particles = sp.system.size();
-  res.bonds = sp.bonds.size();
-  const auto t_start = std::chrono::steady_clock::now();
-
-  const double kb = sp.mean_bond_stiffness;
-  const double kc = p.contact_stiffness > 0 ? p.contact_stiffness : kb;
-  const double kw = p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * kb;
-  const double e = restitution_from_damping_ratio(p.damping_ratio);
-
-  // Platens and face planes.
-  PlaneWalls<S> walls;
-  double zlo = sp.box_lo.z(), zhi = sp.box_hi.z();
-  if (sp.shape == SpecimenShape::disc) {
-    zlo = std::numeric_limits<double>::max();
-    zhi = -zlo;
-    for (std::size_t i = 0; i < sp.system.size(); ++i) {
-      zlo = std::min(zlo, double(sp.system.x[i].z() - sp.system.radius[i]));
-      zhi = std::max(zhi, double(sp.system.x[i].z() + sp.system.radius[i]));
-    }
-  }
-  const std::size_t bottom = walls.add_plane("bottom", V(0, 0, zlo), V(0, 0, 1), kw, e);
-  const std::size_t top = walls.add_plane("top", V(0, 0, zhi), V(0, 0, -1), kw, e);
-  ConfiningServo servo;
-  servo.gain = p.servo_gain;
-  servo.max_velocity = p.servo_max_velocity;
-  std::vector<std::size_t> faces;
-  const double lateral_target = kind == RockTestKind::triaxial ? p.confinement : 0.0;
-  if (sp.shape == SpecimenShape::prism) {
-    const std::size_t x0 = walls.add_plane("xmin", sp.box_lo, V(1, 0, 0), kw, e);
-    const std::size_t x1 = walls.add_plane("xmax", sp.box_hi, V(-1, 0, 0), kw, e);
-    const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
-    const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
-    for (std::size_t w : {x0, x1}) servo.members.push_back({w, lateral_target, bottom, top, y0, y1});
-    for (std::size_t w : {y0, y1}) servo.members.push_back({w, lateral_target, bottom, top, x0, x1});
-    faces = {x0, x1, y0, y1};
-  } else if (sp.shape == SpecimenShape::disc) {
-    const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
-    const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
-    const double face = std::numbers::pi / 4 * sp.width * sp.width;
-    for (std::size_t w : {y0, y1}) servo.members.push_back({w, 0.0, 0, 0, 0, 0, face});
-    faces = {y0, y1};
+  [[nodiscard]] double wall_seconds() const {
+    return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
   }
 
-  const double rmean = sp.mean_radius;
-  const double H_box = zhi - zlo;
-  double eta = p.relax_damping_rate;
-  if (!(eta > 0)) eta = std::numbers::pi * std::sqrt(p.bond_modulus / p.density) / H_box;
-
-  typename RockConfig<S>::integrator integ{};
-  integ.eta = S(eta);
-  const S skin = S(0.4 * rmean);
-  const std::size_t nbonds = sp.bonds.size();
-  RockSim sim(std::move(sp.system), {.neighbor = typename RockConfig<S>::neighbor(skin),
-                                     .contact = {S(kc), S(e)},
-                                     .walls = std::move(walls),
-                                     .integrator = integ,
-                                     .bonds = std::move(sp.bonds),
-                                     .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
-  (void)nbonds;
-  sim.set_max_contacts(p.max_contacts);
-  res.critical_time_step = double(sim.critical_time_step());
-  double dt = p.dt_fraction * res.critical_time_step;
-  dt = std::min(dt, 0.1 / eta);
-  sim.set_time_step(S(dt));
-  res.time_step = dt;
-
-  auto check_finite = [&](const char* phase) {
-    const double ke = sim.kinetic_energy();
+  double check_finite(const char* phase) const {
+    const double ke = sim_.kinetic_energy();
     if (!std::isfinite(ke))
       throw Error(std::string("rock_test: the kinetic energy became non-finite while ") + phase + " at step " +
-                  std::to_string(sim.steps()) + " (time step too large?)");
+                  std::to_string(sim_.steps()) + " (time step too large?)");
     return ke;
-  };
-
-  // ---- relaxation ----
-  auto& W = sim.walls();
-  const bool disc = sp.shape == SpecimenShape::disc;
-  const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
-  if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
-  else if (p.preload >= 0) {
-    ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
-    servo.members.push_back(m);
-  }
-  const bool top_servo = kind == RockTestKind::triaxial || p.preload >= 0;
-  for (std::size_t k = 0; k < p.relax_steps; ++k) {
-    if (!servo.members.empty()) servo.update(sim);
-    sim.step();
-    if (cb.on_step) cb.on_step(sim, false);
-    if (k % 1000 == 999) check_finite("relaxing");
-  }
-  res.relax_steps = p.relax_steps;
-  res.broken_before_loading = sim.break_log().size();
-  for (const auto& ev : sim.break_log()) res.compressive_before_loading += ev.mode == BreakMode::compression;
-  if (top_servo) servo.members.pop_back();
-  if (kind != RockTestKind::triaxial) {
-    // free faces: park the face planes far away
-    for (std::size_t w : faces) {
-      W[w].velocity = V::Zero();
-      W[w].point -= W[w].normal * S(10 * H_box);
-    }
-    servo.members.clear();
-  }
-  W[top].velocity = V::Zero();
-  sim.integrator().eta = S(0);
-  check_finite("relaxing");
-  {
-    // prestress left in the bonds
-    const auto& B = sim.bonds();
-    const auto& X = sim.system();
-    std::vector<double> st;
-    for (std::size_t b = 0; b < B.size(); ++b) {
-      if (!B.alive[b] || !B.breakable[b]) continue;
-      const Index i = B.i[b], j = B.j[b];
-      const double rb = 0.5 * double(X.radius[i] + X.radius[j]);
-      const double ref = detail::bond_rest_length(B, b, double(X.radius[i] + X.radius[j]));
-      const double delta = ref - double((X.x[i] - X.x[j]).norm());
-      st.push_back(double(B.stiffness[b]) * delta / (std::numbers::pi * rb * rb));
-    }
-    if (!st.empty()) {
-      std::sort(st.begin(), st.end());
-      auto pct = [&](double q) { return st[std::min(st.size() - 1, std::size_t(q * double(st.size() - 1) + 0.5))]; };
-      res.bond_stress_p01 = pct(0.01);
-      res.bond_stress_p50 = pct(0.5);
-      res.bond_stress_p99 = pct(0.99);
-    }
   }
 
-  // ---- loading ----
-  const double H0 = double(W[top].point.z() - W[bottom].point.z());
-  double A0 = sp.area;
-  if (kind == RockTestKind::triaxial) A0 = double((W[faces[1]].point.x() - W[faces[0]].point.x()) * (W[faces[3]].point.y() - W[faces[2]].point.y()));
-  const double stress_scale = disc ? 2.0 / (std::numbers::pi * sp.width * sp.thickness) : 1.0 / A0;
-  const double vplat = p.strain_rate * H0;
-  res.platen_velocity = vplat;
-  res.height0 = H0;
-  res.area0 = disc ? sp.width * sp.thickness : A0;
-  W[top].velocity = V(0, 0, S(-vplat));
-  const double t_load = sim.time();
-  const std::size_t log0 = sim.break_log().size();
-  std::size_t log_seen = log0, compressive = 0;
+  /// Platens, face planes, servo and Simulator (called once, from the first constructor).
+  RockSim setup(RockTestKind kind, Specimen<double> sp) {
+    const RockParams& p = p_;
+    p.validate();
+    if (kind == RockTestKind::brazilian && sp.shape != SpecimenShape::disc)
+      throw InvalidParameter("the Brazilian test needs a disc specimen (make_specimen with RockTestKind::brazilian)");
+    if (kind != RockTestKind::brazilian && sp.shape == SpecimenShape::disc)
+      throw InvalidParameter("a disc specimen is for the Brazilian test only");
+    if (kind == RockTestKind::triaxial && sp.shape != SpecimenShape::prism)
+      throw InvalidParameter("the triaxial test needs a prism specimen");
+    if (kind == RockTestKind::triaxial && !(p.confinement > 0))
+      throw_invalid("confinement", p.confinement, "> 0 for the triaxial test", "Pa");
 
-  auto sample_now = [&](std::size_t step) {
+    RockResult& res = st_.res;
+    st_.kind = kind;
+    st_.shape = sp.shape;
+    st_.specimen_area = sp.area;
+    st_.specimen_width = sp.width;
+    st_.specimen_thickness = sp.thickness;
+    res.kind = kind;
+    res.confinement = kind == RockTestKind::triaxial ? p.confinement : 0.0;
+    res.particles = sp.system.size();
+    res.bonds = sp.bonds.size();
+
+    const double kb = sp.mean_bond_stiffness;
+    const double kc = p.contact_stiffness > 0 ? p.contact_stiffness : kb;
+    const double kw = p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * kb;
+    const double e = restitution_from_damping_ratio(p.damping_ratio);
+
+    // Platens and face planes.
+    PlaneWalls<S> walls;
+    double zlo = sp.box_lo.z(), zhi = sp.box_hi.z();
+    if (sp.shape == SpecimenShape::disc) {
+      zlo = std::numeric_limits<double>::max();
+      zhi = -zlo;
+      for (std::size_t i = 0; i < sp.system.size(); ++i) {
+        zlo = std::min(zlo, double(sp.system.x[i].z() - sp.system.radius[i]));
+        zhi = std::max(zhi, double(sp.system.x[i].z() + sp.system.radius[i]));
+      }
+    }
+    const std::size_t bottom = walls.add_plane("bottom", V(0, 0, zlo), V(0, 0, 1), kw, e);
+    const std::size_t top = walls.add_plane("top", V(0, 0, zhi), V(0, 0, -1), kw, e);
+    st_.bottom = bottom;
+    st_.top = top;
+    ConfiningServo& servo = st_.servo;
+    servo.gain = p.servo_gain;
+    servo.max_velocity = p.servo_max_velocity;
+    std::vector<std::size_t>& faces = st_.faces;
+    const double lateral_target = kind == RockTestKind::triaxial ? p.confinement : 0.0;
+    if (sp.shape == SpecimenShape::prism) {
+      const std::size_t x0 = walls.add_plane("xmin", sp.box_lo, V(1, 0, 0), kw, e);
+      const std::size_t x1 = walls.add_plane("xmax", sp.box_hi, V(-1, 0, 0), kw, e);
+      const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
+      const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
+      for (std::size_t w : {x0, x1}) servo.members.push_back({w, lateral_target, bottom, top, y0, y1});
+      for (std::size_t w : {y0, y1}) servo.members.push_back({w, lateral_target, bottom, top, x0, x1});
+      faces = {x0, x1, y0, y1};
+    } else if (sp.shape == SpecimenShape::disc) {
+      const std::size_t y0 = walls.add_plane("ymin", sp.box_lo, V(0, 1, 0), kw, e);
+      const std::size_t y1 = walls.add_plane("ymax", sp.box_hi, V(0, -1, 0), kw, e);
+      const double face = std::numbers::pi / 4 * sp.width * sp.width;
+      for (std::size_t w : {y0, y1}) servo.members.push_back({w, 0.0, 0, 0, 0, 0, face});
+      faces = {y0, y1};
+    }
+
+    st_.rmean = sp.mean_radius;
+    st_.H_box = zhi - zlo;
+    double eta = p.relax_damping_rate;
+    if (!(eta > 0)) eta = std::numbers::pi * std::sqrt(p.bond_modulus / p.density) / st_.H_box;
+
+    typename RockConfig<S>::integrator integ{};
+    integ.eta = S(eta);
+    const S skin = S(0.4 * st_.rmean);
+    RockSim sim(std::move(sp.system), {.neighbor = typename RockConfig<S>::neighbor(skin),
+                                       .contact = {S(kc), S(e)},
+                                       .walls = std::move(walls),
+                                       .integrator = integ,
+                                       .bonds = std::move(sp.bonds),
+                                       .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
+    sim.set_max_contacts(p.max_contacts);
+    res.critical_time_step = double(sim.critical_time_step());
+    double dt = p.dt_fraction * res.critical_time_step;
+    dt = std::min(dt, 0.1 / eta);
+    sim.set_time_step(S(dt));
+    res.time_step = dt;
+
+    // servo of the top platen while relaxing
+    const bool disc = sp.shape == SpecimenShape::disc;
+    const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
+    if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
+    else if (p.preload >= 0) {
+      ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
+      servo.members.push_back(m);
+    }
+    st_.top_servo = kind == RockTestKind::triaxial || p.preload >= 0;
+    return sim;
+  }
+
+  /// End of the relaxation and start of the loading: free faces parked, damping off, the
+  /// bond prestress percentiles, the loading constants and the sample at strain 0.
+  void begin_loading(const RockCallbacks& cb) {
+    const RockParams& p = p_;
+    RockResult& res = st_.res;
+    auto& W = sim_.walls();
+    const std::size_t top = st_.top, bottom = st_.bottom;
+    const auto& faces = st_.faces;
+    res.relax_steps = p.relax_steps;
+    res.broken_before_loading = sim_.break_log().size();
+    for (const auto& ev : sim_.break_log()) res.compressive_before_loading += ev.mode == BreakMode::compression;
+    if (st_.top_servo) st_.servo.members.pop_back();
+    if (st_.kind != RockTestKind::triaxial) {
+      // free faces: park the face planes far away
+      for (std::size_t w : faces) {
+        W[w].velocity = V::Zero();
+        W[w].point -= W[w].normal * S(10 * st_.H_box);
+      }
+      st_.servo.members.clear();
+    }
+    W[top].velocity = V::Zero();
+    sim_.integrator().eta = S(0);
+    check_finite("relaxing");
+    {
+      // prestress left in the bonds
+      const auto& B = sim_.bonds();
+      const auto& X = sim_.system();
+      std::vector<double> st;
+      for (std::size_t b = 0; b < B.size(); ++b) {
+        if (!B.alive[b] || !B.breakable[b]) continue;
+        const Index i = B.i[b], j = B.j[b];
+        const double rb = 0.5 * double(X.radius[i] + X.radius[j]);
+        const double ref = detail::bond_rest_length(B, b, double(X.radius[i] + X.radius[j]));
+        const double delta = ref - double((X.x[i] - X.x[j]).norm());
+        st.push_back(double(B.stiffness[b]) * delta / (std::numbers::pi * rb * rb));
+      }
+      if (!st.empty()) {
+        std::sort(st.begin(), st.end());
+        auto pct = [&](double q) { return st[std::min(st.size() - 1, std::size_t(q * double(st.size() - 1) + 0.5))]; };
+        res.bond_stress_p01 = pct(0.01);
+        res.bond_stress_p50 = pct(0.5);
+        res.bond_stress_p99 = pct(0.99);
+      }
+    }
+
+    // ---- loading ----
+    const bool disc = st_.shape == SpecimenShape::disc;
+    st_.H0 = double(W[top].point.z() - W[bottom].point.z());
+    st_.A0 = st_.specimen_area;
+    if (st_.kind == RockTestKind::triaxial)
+      st_.A0 = double((W[faces[1]].point.x() - W[faces[0]].point.x()) * (W[faces[3]].point.y() - W[faces[2]].point.y()));
+    st_.stress_scale = disc ? 2.0 / (std::numbers::pi * st_.specimen_width * st_.specimen_thickness) : 1.0 / st_.A0;
+    const double vplat = p.strain_rate * st_.H0;
+    res.platen_velocity = vplat;
+    res.height0 = st_.H0;
+    res.area0 = disc ? st_.specimen_width * st_.specimen_thickness : st_.A0;
+    W[top].velocity = V(0, 0, S(-vplat));
+    st_.t_load = sim_.time();
+    st_.log0 = sim_.break_log().size();
+    st_.log_seen = st_.log0;
+    st_.compressive = 0;
+    st_.peak = 0;
+    st_.elastic_at_peak = 0;
+    st_.ke_at_peak = 0;
+    st_.drop_index = 0;
+    res.samples.push_back(sample_now(0));
+    if (cb.on_sample) cb.on_sample(res.samples.back());
+    res.initial_stress = res.samples[0].stress;
+    st_.step = 0;
+    res.stopped_by = "max_steps";
+    st_.phase = RockTestState::Phase::loading;
+  }
+
+  RockSample sample_now(std::size_t step) {
+    const auto& W = sim_.walls();
+    const std::size_t top = st_.top, bottom = st_.bottom;
     RockSample s;
     s.step = step;
-    s.time = sim.time() - t_load;
-    s.strain = (H0 - double(W[top].point.z() - W[bottom].point.z())) / H0;
-    s.stress_top = double(W[top].normal_force()) * stress_scale;
-    s.stress_bottom = double(W[bottom].normal_force()) * stress_scale;
+    s.time = sim_.time() - st_.t_load;
+    s.strain = (st_.H0 - double(W[top].point.z() - W[bottom].point.z())) / st_.H0;
+    s.stress_top = double(W[top].normal_force()) * st_.stress_scale;
+    s.stress_bottom = double(W[bottom].normal_force()) * st_.stress_scale;
     s.stress = 0.5 * (s.stress_top + s.stress_bottom);
-    const auto& log = sim.break_log();
-    for (; log_seen < log.size(); ++log_seen)
-      if (log[log_seen].mode == BreakMode::compression) ++compressive;
-    s.broken = log.size() - log0;
-    s.compressive = compressive;
+    const auto& log = sim_.break_log();
+    for (; st_.log_seen < log.size(); ++st_.log_seen)
+      if (log[st_.log_seen].mode == BreakMode::compression) ++st_.compressive;
+    s.broken = log.size() - st_.log0;
+    s.compressive = st_.compressive;
     s.kinetic_energy = check_finite("loading");
-    if (kind == RockTestKind::triaxial) {
+    if (st_.kind == RockTestKind::triaxial) {
       double acc = 0;
-      for (const auto& m : servo.members) acc += ConfiningServo::stress(W, m);
-      s.lateral_stress = acc / double(servo.members.size());
+      for (const auto& m : st_.servo.members) acc += ConfiningServo::stress(W, m);
+      s.lateral_stress = acc / double(st_.servo.members.size());
     }
     return s;
-  };
-
-  std::size_t peak = 0;        // index of the peak sample
-  double elastic_at_peak = 0, ke_at_peak = 0;
-  std::size_t drop_index = 0;  // first sample below drop_fraction x peak (0: none)
-  res.samples.push_back(sample_now(0));
-  if (cb.on_sample) cb.on_sample(res.samples.back());
-  res.initial_stress = res.samples[0].stress;
-  std::size_t step = 0;
-  res.stopped_by = "max_steps";
-  while (step < p.max_steps) {
-    if (!servo.members.empty()) servo.update(sim);
-    sim.step();
-    ++step;
-    if (cb.on_step) cb.on_step(sim, true);
-    if (step % p.sample_every != 0) continue;
-    const RockSample s = sample_now(step);
-    res.samples.push_back(s);
-    if (cb.on_sample) cb.on_sample(s);
-    const std::size_t k = res.samples.size() - 1;
-
-    if (drop_index == 0 && s.stress > res.samples[peak].stress) {
-      peak = k;
-      const Energies en = sim.energies();
-      elastic_at_peak = en.bond + en.contact + en.wall;
-      ke_at_peak = en.kinetic;
-    }
-    const RockSample& pk = res.samples[peak];
-    const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain;
-    if (drop_index == 0 && real_peak && s.stress < p.drop_fraction * pk.stress) drop_index = k;
-    if (drop_index > 0 && s.strain >= res.samples[drop_index].strain + p.post_failure_strain_ratio * pk.strain) {
-      res.stopped_by = "failure";
-      break;
-    }
-    if (drop_index == 0 && real_peak && s.strain > pk.strain * (1 + p.max_post_peak_ratio) &&
-        s.strain > pk.strain + p.min_post_peak_strain) {
-      res.stopped_by = "post_peak_plateau";
-      break;
-    }
-    if (s.strain >= p.max_strain) {
-      res.stopped_by = "max_strain";
-      break;
-    }
   }
-  res.loading_steps = step;
 
-  // ---- evaluation ----
-  const auto& smp = res.samples;
-  const RockSample& pk = smp[peak];
-  res.peak_stress = pk.stress;
-  res.peak_force = disc ? pk.stress / stress_scale : pk.stress * A0;
-  res.strain_at_peak = pk.strain;
-  res.broken_at_peak = pk.broken;
-  res.final_strain = smp.back().strain;
-  res.broken_bonds = smp.back().broken;
-  res.compressive_breaks = smp.back().compressive;
-  res.compressive_failure_fraction = res.broken_bonds ? double(res.compressive_breaks) / double(res.broken_bonds) : 0.0;
-  res.kinetic_to_elastic_at_peak = elastic_at_peak > 0 ? ke_at_peak / elastic_at_peak : 0.0;
-  res.inertial_number_at_peak = pk.stress > 0 ? p.strain_rate * 2 * rmean * std::sqrt(p.density / pk.stress) : 0.0;
-  if (kind == RockTestKind::triaxial) {
-    // tracking error up to the peak (after it the specimen may dilate faster than the servo follows)
-    double err = 0;
-    for (std::size_t k = 0; k <= peak; ++k) err += std::abs(smp[k].lateral_stress - p.confinement) / p.confinement;
-    res.lateral_stress_error = err / double(peak + 1);
-  }
-  // secant modulus at 50 % of the peak: first pre-peak crossing, linearly interpolated
-  const double s50 = 0.5 * pk.stress;
-  if (peak > 0 && smp[0].stress < s50) {
-    for (std::size_t k = 1; k <= peak; ++k)
-      if (smp[k].stress >= s50) {
-        const double f = (s50 - smp[k - 1].stress) / (smp[k].stress - smp[k - 1].stress);
-        const double e50 = smp[k - 1].strain + f * (smp[k].strain - smp[k - 1].strain);
-        if (e50 > 0) res.youngs_modulus = (s50 - smp[0].stress) / e50;
-        break;
+  void load_step(const RockCallbacks& cb) {
+    const RockParams& p = p_;
+    RockResult& res = st_.res;
+    if (!st_.servo.members.empty()) st_.servo.update(sim_);
+    sim_.step();
+    const std::size_t step = ++st_.step;
+    if (cb.on_step) cb.on_step(sim_, true);
+    bool stop = false;
+    if (step % p.sample_every == 0) {
+      const RockSample s = sample_now(step);
+      res.samples.push_back(s);
+      if (cb.on_sample) cb.on_sample(s);
+      const std::size_t k = res.samples.size() - 1;
+      std::size_t& peak = st_.peak;
+      std::size_t& drop_index = st_.drop_index;
+      if (drop_index == 0 && s.stress > res.samples[peak].stress) {
+        peak = k;
+        const Energies en = sim_.energies();
+        st_.elastic_at_peak = en.bond + en.contact + en.wall;
+        st_.ke_at_peak = en.kinetic;
       }
-  }
-  res.tangent_modulus = detail::tangent_slope(smp, peak, 0.4 * pk.stress, 0.6 * pk.stress);
-  if (drop_index > 0) {
-    res.failed = true;
-    res.drop_strain = smp[drop_index].strain - pk.strain;
-    res.class_ii = res.drop_strain <= p.class_ii_strain_ratio * pk.strain;
-    res.residual_stress = smp[drop_index].stress;
-    res.post_drop_min_stress = smp[drop_index].stress;
-    for (std::size_t k = drop_index; k < smp.size(); ++k) {
-      res.residual_stress = std::max(res.residual_stress, smp[k].stress);
-      res.post_drop_min_stress = std::min(res.post_drop_min_stress, smp[k].stress);
+      const RockSample& pk = res.samples[peak];
+      const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain;
+      if (drop_index == 0 && real_peak && s.stress < p.drop_fraction * pk.stress) drop_index = k;
+      if (drop_index > 0 && s.strain >= res.samples[drop_index].strain + p.post_failure_strain_ratio * pk.strain) {
+        res.stopped_by = "failure";
+        stop = true;
+      } else if (drop_index == 0 && real_peak && s.strain > pk.strain * (1 + p.max_post_peak_ratio) &&
+                 s.strain > pk.strain + p.min_post_peak_strain) {
+        res.stopped_by = "post_peak_plateau";
+        stop = true;
+      } else if (s.strain >= p.max_strain) {
+        res.stopped_by = "max_strain";
+        stop = true;
+      }
+    }
+    if (stop || step >= p.max_steps) {
+      res.loading_steps = step;
+      st_.phase = RockTestState::Phase::finished;
     }
   }
-  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  return res;
+
+  RockParams p_;
+  RockTestState st_;
+  std::chrono::steady_clock::time_point t_start_;
+  RockSim sim_;
+};
+
+/// Runs one test on (a copy of) the specimen. Throws InvalidParameter for bad parameters and
+/// Error if the run blows up (non-finite energy). The loop of RockTestRun, which see for a
+/// test that can be checkpointed.
+inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen<double> sp,
+                                const RockCallbacks& cb = {}) {
+  RockTestRun run(p, kind, std::move(sp));
+  while (!run.finished()) run.advance(cb);
+  return run.finish();
+}
+
+/// Writes the description of a specimen (everything but its particles and bonds: those are in
+/// the Simulator of a test) for a checkpoint; read_specimen_info reads it.
+template <class W, class S>
+void write_specimen_info(W& w, const Specimen<S>& sp) {
+  w.put(sp.cluster); w.put(sp.clusters); w.put(sp.shape); w.put(sp.box_lo); w.put(sp.box_hi); w.put(sp.height);
+  w.put(sp.width); w.put(sp.thickness); w.put(sp.area); w.put(sp.mean_radius); w.put(sp.bond_coordination);
+  w.put(sp.mean_bond_stiffness); w.put(sp.mean_bond_overlap); w.put(sp.packing_particles); w.put(sp.packing_stop);
+  w.put(sp.packing_steps); w.put(sp.deflation_rounds); w.put(sp.packing_wall_seconds);
+  const PackingStats& s = sp.packing;
+  w.put(s.solid_fraction); w.put(s.solid_fraction_net); w.put(s.interior_solid_fraction); w.put(s.mean_coordination);
+  w.put(s.interior_mean_coordination); w.put(s.rattler_fraction); w.put(s.mean_coordination_non_rattlers); w.put(s.contacts);
+  w.put(s.wall_contacts); w.put(s.interior_particles); w.put(s.mean_overlap); w.put(s.max_overlap); w.put(s.max_wall_overlap);
+  w.put(s.wall_pressure); w.put(s.kinetic_energy); w.put(s.elastic_energy); w.put(s.radius_min); w.put(s.radius_max); w.put(s.radius_mean);
+}
+/// Reads what write_specimen_info wrote (the specimen's system and bonds stay as they are).
+template <class R, class S>
+void read_specimen_info(R& r, Specimen<S>& sp) {
+  r.get(sp.cluster); r.get(sp.clusters); r.get(sp.shape); r.get(sp.box_lo); r.get(sp.box_hi); r.get(sp.height);
+  r.get(sp.width); r.get(sp.thickness); r.get(sp.area); r.get(sp.mean_radius); r.get(sp.bond_coordination);
+  r.get(sp.mean_bond_stiffness); r.get(sp.mean_bond_overlap); r.get(sp.packing_particles); r.get(sp.packing_stop);
+  r.get(sp.packing_steps); r.get(sp.deflation_rounds); r.get(sp.packing_wall_seconds);
+  PackingStats& s = sp.packing;
+  r.get(s.solid_fraction); r.get(s.solid_fraction_net); r.get(s.interior_solid_fraction); r.get(s.mean_coordination);
+  r.get(s.interior_mean_coordination); r.get(s.rattler_fraction); r.get(s.mean_coordination_non_rattlers); r.get(s.contacts);
+  r.get(s.wall_contacts); r.get(s.interior_particles); r.get(s.mean_overlap); r.get(s.max_overlap); r.get(s.max_wall_overlap);
+  r.get(s.wall_pressure); r.get(s.kinetic_energy); r.get(s.elastic_energy); r.get(s.radius_min); r.get(s.radius_max); r.get(s.radius_mean);
+  r.expect_end();
 }
 
 /// Adds the results of one test to a flat JSON summary, every key prefixed with `prefix`.

@@ -34,7 +34,8 @@
 // bonded solid again. placement = as_cut: the stone is only moved down until its lowest
 // particle touches the platen.
 //
-// Test (run_stone_crushing):
+// Test (run_stone_crushing; StoneCrushRun is the same test advanced step by step, whose state
+// StoneCrushState a checkpoint saves, docs/checkpoint.md):
 //   * Lower platen: plane z = 0, normal +z. Gravity g along -z acts on every particle.
 //   * Relaxation: relax_steps damped steps (absolute damping eta = pi sqrt(E_b / rho) / H,
 //     H the stone height) with the upper platen out of reach.
@@ -74,6 +75,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -365,178 +367,362 @@ inline void place_stone(const StoneCrushParams& p, CrushStone& st) {
   for (std::size_t i = 0; i < X.size(); ++i) st.placement_contacts += X.x[i].z() - X.radius[i] <= 1e-3 * X.radius[i];
 }
 
-/// Crushes (a copy of) the stone. Throws InvalidParameter for bad parameters, Error if the run
-/// blows up.
-inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, const CrushCallbacks& cb = {}) {
+/// Where a crushing test stands between two steps: everything besides the Simulator that the
+/// relaxation and loading loops need (phase, step counters, the loading constants, the peak,
+/// drops and failure tracking, the contact areas at the peak, the samples so far). A
+/// checkpoint saves it (write / read) next to the Simulator; see StoneCrushRun.
+struct StoneCrushState {
+  enum class Phase : std::uint8_t { relaxing = 0, loading = 1, finished = 2 };
+  Phase phase = Phase::relaxing;
+  std::size_t bottom = 0, top = 1;  ///< platen indices in the walls
+  std::size_t relax_done = 0;       ///< relaxation steps done
+  std::size_t step = 0;             ///< loading steps done
+  double d0 = 0, t_load = 0;        ///< platen distance and time when loading starts
+  std::size_t log0 = 0, log_seen = 0, compressive = 0;
+  std::size_t peak = 0;             ///< index of the peak sample
+  double elastic_at_peak = 0, ke_at_peak = 0;
+  double fail_travel = -1;          ///< travel at the failure peak (-1: not failed)
+  double wall_before = 0;           ///< s of wall-clock time spent before the current process
+  CrushResult res;                  ///< what is known so far: set-up values, samples, areas at the peak, chip drops, failure
+
+  template <class W>
+  static void put_area(W& w, const ContactArea& a) {
+    w.put(a.hull_area); w.put(a.circle_area); w.put(a.particles); w.put(a.hull_vertices); w.put(a.hull);
+  }
+  template <class R>
+  static void get_area(R& r, ContactArea& a) {
+    r.get(a.hull_area); r.get(a.circle_area); r.get(a.particles); r.get(a.hull_vertices); r.get(a.hull);
+  }
+  template <class W>
+  void write(W& w) const {
+    w.put(phase); w.put(bottom); w.put(top); w.put(relax_done); w.put(step); w.put(d0); w.put(t_load); w.put(log0);
+    w.put(log_seen); w.put(compressive); w.put(peak); w.put(elastic_at_peak); w.put(ke_at_peak); w.put(fail_travel);
+    w.put(wall_before);
+    // the result fields set before the evaluation (see StoneCrushRun::finish)
+    w.put(res.failed); w.put(res.platen_distance_at_contact); put_area(w, res.upper); put_area(w, res.lower);
+    w.put(res.chip_drops); w.put(res.particles); w.put(res.bonds); w.put(res.relax_steps);
+    w.put(res.loading_steps); w.put(res.time_step); w.put(res.critical_time_step); w.put(res.stopped_by);
+    w.put(static_cast<std::uint64_t>(res.samples.size()));
+    for (const CrushSample& s : res.samples) {
+      w.put(s.time); w.put(s.travel); w.put(s.distance); w.put(s.force); w.put(s.force_top); w.put(s.force_bottom);
+      w.put(s.broken); w.put(s.compressive); w.put(s.kinetic_energy); w.put(s.step);
+    }
+  }
+  template <class R>
+  void read(R& r) {
+    r.get(phase); r.get(bottom); r.get(top); r.get(relax_done); r.get(step); r.get(d0); r.get(t_load); r.get(log0);
+    r.get(log_seen); r.get(compressive); r.get(peak); r.get(elastic_at_peak); r.get(ke_at_peak); r.get(fail_travel);
+    r.get(wall_before);
+    res = CrushResult{};
+    r.get(res.failed); r.get(res.platen_distance_at_contact); get_area(r, res.upper); get_area(r, res.lower);
+    r.get(res.chip_drops); r.get(res.particles); r.get(res.bonds); r.get(res.relax_steps);
+    r.get(res.loading_steps); r.get(res.time_step); r.get(res.critical_time_step); r.get(res.stopped_by);
+    res.samples.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
+    for (CrushSample& s : res.samples) {
+      r.get(s.time); r.get(s.travel); r.get(s.distance); r.get(s.force); r.get(s.force_top); r.get(s.force_bottom);
+      r.get(s.broken); r.get(s.compressive); r.get(s.kinetic_energy); r.get(s.step);
+    }
+    r.expect_end();
+  }
+};
+
+/// One crushing test that can be advanced step by step, saved between two steps and continued:
+///
+///   StoneCrushRun run(p, stone);                   // platens and Simulator
+///   while (!run.finished()) run.advance(cb);       // one step each (relaxation, then loading)
+///   CrushResult r = run.finish(cb);                // evaluation, then cb.on_end
+///
+/// run_stone_crushing is exactly this loop. To checkpoint, save run.sim() and
+/// run.state_for_checkpoint() (StoneCrushState::write); StoneCrushRun(p, restored_sim,
+/// restored_state) continues it. The stone is not needed again: its particles and bonds are
+/// part of the Simulator.
+class StoneCrushRun {
+ public:
+  /// Sets up the test on (a copy of) the placed stone. Throws InvalidParameter for bad
+  /// parameters or a stone inside the lower platen.
+  StoneCrushRun(const StoneCrushParams& p, CrushStone st)
+      : p_(p), t_start_(std::chrono::steady_clock::now()), sim_(setup(std::move(st))) {}
+
+  /// Continues a test from a Simulator and a state saved between two steps (same parameters).
+  StoneCrushRun(const StoneCrushParams& p, StoneCrushSim sim, StoneCrushState state)
+      : p_(p), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
+    p_.validate();
+  }
+
+  [[nodiscard]] bool finished() const { return st_.phase == StoneCrushState::Phase::finished; }
+  [[nodiscard]] const StoneCrushSim& sim() const { return sim_; }
+  [[nodiscard]] const StoneCrushState& state() const { return st_; }
+  [[nodiscard]] const StoneCrushParams& params() const { return p_; }
+  /// Steps done so far, relaxation and loading.
+  [[nodiscard]] std::size_t steps_done() const { return st_.relax_done + st_.step; }
+  /// The state with wall_before including the time spent in this process (what a checkpoint saves).
+  [[nodiscard]] StoneCrushState state_for_checkpoint() const {
+    StoneCrushState s = st_;
+    s.wall_before = wall_seconds();
+    return s;
+  }
+
+  /// One step: a relaxation step, or (the first time after the relaxation: the start of the
+  /// loading with the upper platen put on the stone) a loading step with its sample and the
+  /// failure tests. Does nothing once finished.
+  void advance(const CrushCallbacks& cb = {}) {
+    using Phase = StoneCrushState::Phase;
+    if (st_.phase == Phase::finished) return;
+    if (st_.phase == Phase::relaxing && st_.relax_done >= p_.relax_steps) begin_loading(cb);
+    if (st_.phase == Phase::relaxing) {
+      const std::size_t k = st_.relax_done;
+      sim_.step();
+      ++st_.relax_done;
+      if (cb.on_step) cb.on_step(sim_, false);
+      if (k % 1000 == 999) check_finite("relaxing");
+      return;
+    }
+    load_step(cb);
+  }
+
+  /// The evaluation of a finished test (see the header comment), then cb.on_end.
+  CrushResult finish(const CrushCallbacks& cb = {}) const {
+    if (!finished()) throw Error("StoneCrushRun::finish: the test has not finished");
+    CrushResult res = st_.res;
+    const double d0 = st_.d0;
+    const CrushSample& pk = res.samples[st_.peak];
+    res.failure_force = pk.force;
+    res.platen_distance_at_failure = pk.distance;
+    res.sigma_char = pk.distance > 0 ? pk.force / (pk.distance * pk.distance) : 0.0;
+    res.area_max = std::max(res.upper.hull_area, res.lower.hull_area);
+    res.area_min = std::min(res.upper.hull_area, res.lower.hull_area);
+    res.p_min = res.area_max > 0 ? pk.force / res.area_max : 0.0;
+    res.p_avg = res.area_max + res.area_min > 0 ? 2 * pk.force / (res.area_min + res.area_max) : 0.0;
+    res.breakage_strain = d0 > 0 ? (d0 - pk.distance) / d0 : 0.0;
+    res.broken_at_failure = pk.broken;
+    res.compressive_at_failure = pk.compressive;
+    res.compressive_failure_fraction = pk.broken ? double(pk.compressive) / double(pk.broken) : 0.0;
+    res.broken_total = res.samples.back().broken;
+    res.compressive_total = res.samples.back().compressive;
+    res.kinetic_to_elastic_at_peak = st_.elastic_at_peak > 0 ? st_.ke_at_peak / st_.elastic_at_peak : 0.0;
+    {
+      const Fragments fr = fragments_of(sim_.system().size(), sim_.bonds());
+      res.largest_fragment_fraction = fr.largest_fraction();
+      res.fragments_over_10 = fr.count_at_least(10);
+    }
+    if (cb.on_end) cb.on_end(sim_);
+    res.wall_seconds = wall_seconds();
+    return res;
+  }
+
+ private:
   using S = double;
   using V = Vec3<S>;
-  p.validate();
-  const RockParams& rp = p.rock;
-  CrushResult res;
-  const auto t_start = std::chrono::steady_clock::now();
-  res.particles = st.body.system.size();
-  res.bonds = st.body.bonds.size();
 
-  const double kb = st.body.mean_bond_stiffness;
-  const double kc = rp.contact_stiffness > 0 ? rp.contact_stiffness : kb;
-  const double kw = rp.platen_stiffness > 0 ? rp.platen_stiffness : rp.platen_stiffness_factor * kb;
-  const double e = restitution_from_damping_ratio(rp.damping_ratio);
-
-  auto& X = st.body.system;
-  double zmin = std::numeric_limits<double>::max(), zmax = -zmin;
-  for (std::size_t i = 0; i < X.size(); ++i) {
-    zmin = std::min(zmin, X.x[i].z() - X.radius[i]);
-    zmax = std::max(zmax, X.x[i].z() + X.radius[i]);
+  [[nodiscard]] double wall_seconds() const {
+    return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
   }
-  if (!(zmin > -1e-3 * st.body.mean_radius))
-    throw InvalidParameter("the stone starts inside the lower platen: lowest particle surface at z = " + std::to_string(zmin) +
-                           " m, must be >= 0 (the platen is the plane z = 0)");
-  const double H = zmax - zmin;
 
-  PlaneWalls<S> walls;
-  const std::size_t bottom = walls.add_plane("bottom", V(0, 0, 0), V(0, 0, 1), kw, e);
-  const std::size_t top = walls.add_plane("top", V(0, 0, zmax + 10 * H), V(0, 0, -1), kw, e);
-
-  const double eta = std::numbers::pi * std::sqrt(rp.bond_modulus / rp.density) / H;
-  typename StoneCrushConfig<S>::integrator integ{};
-  integ.eta = S(eta);
-  Gravity<S> grav;
-  grav.g = V(0, 0, -p.gravity);
-  StoneCrushSim sim(std::move(X), {.neighbor = typename StoneCrushConfig<S>::neighbor(S(0.4 * st.body.mean_radius)),
-                                   .contact = {S(kc), S(e)},
-                                   .walls = std::move(walls),
-                                   .body_force = grav,
-                                   .integrator = integ,
-                                   .bonds = std::move(st.body.bonds),
-                                   .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
-  sim.set_max_contacts(rp.max_contacts);
-  res.critical_time_step = double(sim.critical_time_step());
-  double dt = std::min(rp.dt_fraction * res.critical_time_step, 0.1 / eta);
-  sim.set_time_step(S(dt));
-  res.time_step = dt;
-
-  auto check_finite = [&](const char* phase) {
-    const double ke = sim.kinetic_energy();
+  double check_finite(const char* phase) const {
+    const double ke = sim_.kinetic_energy();
     if (!std::isfinite(ke))
       throw Error(std::string("stone_crushing: the kinetic energy became non-finite while ") + phase + " at step " +
-                  std::to_string(sim.steps()) + " (time step too large?)");
+                  std::to_string(sim_.steps()) + " (time step too large?)");
     return ke;
-  };
-
-  // ---- relaxation on the lower platen ----
-  for (std::size_t k = 0; k < p.relax_steps; ++k) {
-    sim.step();
-    if (cb.on_step) cb.on_step(sim, false);
-    if (k % 1000 == 999) check_finite("relaxing");
   }
-  res.relax_steps = p.relax_steps;
-  sim.integrator().eta = S(0);
-  check_finite("relaxing");
 
-  // ---- loading ----
-  auto& W = sim.walls();
-  {
-    double ztop = -std::numeric_limits<double>::max();
-    const auto& Y = sim.system();
-    for (std::size_t i = 0; i < Y.size(); ++i) ztop = std::max(ztop, Y.x[i].z() + Y.radius[i]);
-    W[top].point = V(0, 0, ztop);
+  /// Platens and Simulator (called once, from the first constructor).
+  StoneCrushSim setup(CrushStone st) {
+    const StoneCrushParams& p = p_;
+    p.validate();
+    const RockParams& rp = p.rock;
+    CrushResult& res = st_.res;
+    res.particles = st.body.system.size();
+    res.bonds = st.body.bonds.size();
+
+    const double kb = st.body.mean_bond_stiffness;
+    const double kc = rp.contact_stiffness > 0 ? rp.contact_stiffness : kb;
+    const double kw = rp.platen_stiffness > 0 ? rp.platen_stiffness : rp.platen_stiffness_factor * kb;
+    const double e = restitution_from_damping_ratio(rp.damping_ratio);
+
+    auto& X = st.body.system;
+    double zmin = std::numeric_limits<double>::max(), zmax = -zmin;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      zmin = std::min(zmin, X.x[i].z() - X.radius[i]);
+      zmax = std::max(zmax, X.x[i].z() + X.radius[i]);
+    }
+    if (!(zmin > -1e-3 * st.body.mean_radius))
+      throw InvalidParameter("the stone starts inside the lower platen: lowest particle surface at z = " + std::to_string(zmin) +
+                             " m, must be >= 0 (the platen is the plane z = 0)");
+    const double H = zmax - zmin;
+
+    PlaneWalls<S> walls;
+    st_.bottom = walls.add_plane("bottom", V(0, 0, 0), V(0, 0, 1), kw, e);
+    st_.top = walls.add_plane("top", V(0, 0, zmax + 10 * H), V(0, 0, -1), kw, e);
+
+    const double eta = std::numbers::pi * std::sqrt(rp.bond_modulus / rp.density) / H;
+    typename StoneCrushConfig<S>::integrator integ{};
+    integ.eta = S(eta);
+    Gravity<S> grav;
+    grav.g = V(0, 0, -p.gravity);
+    StoneCrushSim sim(std::move(X), {.neighbor = typename StoneCrushConfig<S>::neighbor(S(0.4 * st.body.mean_radius)),
+                                     .contact = {S(kc), S(e)},
+                                     .walls = std::move(walls),
+                                     .body_force = grav,
+                                     .integrator = integ,
+                                     .bonds = std::move(st.body.bonds),
+                                     .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
+    sim.set_max_contacts(rp.max_contacts);
+    res.critical_time_step = double(sim.critical_time_step());
+    double dt = std::min(rp.dt_fraction * res.critical_time_step, 0.1 / eta);
+    sim.set_time_step(S(dt));
+    res.time_step = dt;
+    return sim;
   }
-  W[top].velocity = V(0, 0, -p.platen_speed);
-  const double d0 = double(W[top].point.z() - W[bottom].point.z());
-  res.platen_distance_at_contact = d0;
-  const double t_load = sim.time();
-  const std::size_t log0 = sim.break_log().size();
-  std::size_t log_seen = log0, compressive = 0;
-  auto sample_now = [&](std::size_t step) {
+
+  /// End of the relaxation: damping off, the upper platen put on the stone and set moving,
+  /// the sample at travel 0 and its contact areas.
+  void begin_loading(const CrushCallbacks& cb) {
+    const StoneCrushParams& p = p_;
+    CrushResult& res = st_.res;
+    res.relax_steps = p.relax_steps;
+    sim_.integrator().eta = S(0);
+    check_finite("relaxing");
+    auto& W = sim_.walls();
+    const std::size_t top = st_.top, bottom = st_.bottom;
+    {
+      double ztop = -std::numeric_limits<double>::max();
+      const auto& Y = sim_.system();
+      for (std::size_t i = 0; i < Y.size(); ++i) ztop = std::max(ztop, Y.x[i].z() + Y.radius[i]);
+      W[top].point = V(0, 0, ztop);
+    }
+    W[top].velocity = V(0, 0, -p.platen_speed);
+    st_.d0 = double(W[top].point.z() - W[bottom].point.z());
+    res.platen_distance_at_contact = st_.d0;
+    st_.t_load = sim_.time();
+    st_.log0 = sim_.break_log().size();
+    st_.log_seen = st_.log0;
+    st_.compressive = 0;
+    st_.peak = 0;
+    st_.elastic_at_peak = 0;
+    st_.ke_at_peak = 0;
+    res.samples.push_back(sample_now(0));
+    if (cb.on_sample) cb.on_sample(res.samples.back());
+    areas_now(res.upper, res.lower);
+    st_.step = 0;
+    st_.fail_travel = -1;
+    res.stopped_by = "max_steps";
+    st_.phase = StoneCrushState::Phase::loading;
+  }
+
+  CrushSample sample_now(std::size_t step) {
+    const auto& W = sim_.walls();
+    const std::size_t top = st_.top, bottom = st_.bottom;
     CrushSample s;
     s.step = step;
-    s.time = sim.time() - t_load;
+    s.time = sim_.time() - st_.t_load;
     s.distance = double(W[top].point.z() - W[bottom].point.z());
-    s.travel = d0 - s.distance;
+    s.travel = st_.d0 - s.distance;
     s.force_top = double(W[top].normal_force());
     s.force_bottom = double(W[bottom].normal_force());
     s.force = 0.5 * (s.force_top + s.force_bottom);
-    const auto& log = sim.break_log();
-    for (; log_seen < log.size(); ++log_seen)
-      if (log[log_seen].mode == BreakMode::compression) ++compressive;
-    s.broken = log.size() - log0;
-    s.compressive = compressive;
+    const auto& log = sim_.break_log();
+    for (; st_.log_seen < log.size(); ++st_.log_seen)
+      if (log[st_.log_seen].mode == BreakMode::compression) ++st_.compressive;
+    s.broken = log.size() - st_.log0;
+    s.compressive = st_.compressive;
     s.kinetic_energy = check_finite("loading");
     return s;
-  };
-  auto areas_now = [&](ContactArea& up, ContactArea& lo) {
-    up = contact_area(sim.system(), W[top].point, W[top].normal, p.points_per_circle);
-    lo = contact_area(sim.system(), W[bottom].point, W[bottom].normal, p.points_per_circle);
-  };
+  }
 
-  std::size_t peak = 0;
-  double elastic_at_peak = 0, ke_at_peak = 0;
-  res.samples.push_back(sample_now(0));
-  if (cb.on_sample) cb.on_sample(res.samples.back());
-  areas_now(res.upper, res.lower);
-  std::size_t step = 0;
-  double fail_travel = -1;
-  res.stopped_by = "max_steps";
-  while (step < p.max_steps) {
-    sim.step();
-    ++step;
-    if (cb.on_step) cb.on_step(sim, true);
-    if (step % p.sample_every != 0) continue;
-    const CrushSample s = sample_now(step);
-    res.samples.push_back(s);
-    if (cb.on_sample) cb.on_sample(s);
-    const std::size_t k = res.samples.size() - 1;
-    if (!res.failed) {
-      if (s.force > res.samples[peak].force) {
-        peak = k;
-        areas_now(res.upper, res.lower);
-        const Energies en = sim.energies();
-        elastic_at_peak = en.bond + en.contact + en.wall;
-        ke_at_peak = en.kinetic;
-      } else if (s.force < p.drop_fraction * res.samples[peak].force) {
-        const Fragments fr = fragments_of(sim.system().size(), sim.bonds());
-        if (fr.largest_fraction() < p.split_fraction) {
-          res.failed = true;
-          fail_travel = res.samples[peak].travel;
-        } else if (k > 0 && !(res.samples[k - 1].force < p.drop_fraction * res.samples[peak].force)) {
-          ++res.chip_drops;  // count each entry below the threshold once
+  void areas_now(ContactArea& up, ContactArea& lo) const {
+    const auto& W = sim_.walls();
+    up = contact_area(sim_.system(), W[st_.top].point, W[st_.top].normal, p_.points_per_circle);
+    lo = contact_area(sim_.system(), W[st_.bottom].point, W[st_.bottom].normal, p_.points_per_circle);
+  }
+
+  void load_step(const CrushCallbacks& cb) {
+    const StoneCrushParams& p = p_;
+    CrushResult& res = st_.res;
+    sim_.step();
+    const std::size_t step = ++st_.step;
+    if (cb.on_step) cb.on_step(sim_, true);
+    bool stop = false;
+    if (step % p.sample_every == 0) {
+      const CrushSample s = sample_now(step);
+      res.samples.push_back(s);
+      if (cb.on_sample) cb.on_sample(s);
+      const std::size_t k = res.samples.size() - 1;
+      std::size_t& peak = st_.peak;
+      if (!res.failed) {
+        if (s.force > res.samples[peak].force) {
+          peak = k;
+          areas_now(res.upper, res.lower);
+          const Energies en = sim_.energies();
+          st_.elastic_at_peak = en.bond + en.contact + en.wall;
+          st_.ke_at_peak = en.kinetic;
+        } else if (s.force < p.drop_fraction * res.samples[peak].force) {
+          const Fragments fr = fragments_of(sim_.system().size(), sim_.bonds());
+          if (fr.largest_fraction() < p.split_fraction) {
+            res.failed = true;
+            st_.fail_travel = res.samples[peak].travel;
+          } else if (k > 0 && !(res.samples[k - 1].force < p.drop_fraction * res.samples[peak].force)) {
+            ++res.chip_drops;  // count each entry below the threshold once
+          }
         }
       }
+      if (res.failed && s.travel >= st_.fail_travel * (1 + p.post_failure_travel_ratio)) {
+        res.stopped_by = "failure";
+        stop = true;
+      } else if (s.travel >= p.max_travel_fraction * st_.d0) {
+        res.stopped_by = "max_travel";
+        stop = true;
+      }
     }
-    if (res.failed && s.travel >= fail_travel * (1 + p.post_failure_travel_ratio)) {
-      res.stopped_by = "failure";
-      break;
-    }
-    if (s.travel >= p.max_travel_fraction * d0) {
-      res.stopped_by = "max_travel";
-      break;
+    if (stop || step >= p.max_steps) {
+      res.loading_steps = step;
+      st_.phase = StoneCrushState::Phase::finished;
     }
   }
-  res.loading_steps = step;
 
-  const CrushSample& pk = res.samples[peak];
-  res.failure_force = pk.force;
-  res.platen_distance_at_failure = pk.distance;
-  res.sigma_char = pk.distance > 0 ? pk.force / (pk.distance * pk.distance) : 0.0;
-  res.area_max = std::max(res.upper.hull_area, res.lower.hull_area);
-  res.area_min = std::min(res.upper.hull_area, res.lower.hull_area);
-  res.p_min = res.area_max > 0 ? pk.force / res.area_max : 0.0;
-  res.p_avg = res.area_max + res.area_min > 0 ? 2 * pk.force / (res.area_min + res.area_max) : 0.0;
-  res.breakage_strain = d0 > 0 ? (d0 - pk.distance) / d0 : 0.0;
-  res.broken_at_failure = pk.broken;
-  res.compressive_at_failure = pk.compressive;
-  res.compressive_failure_fraction = pk.broken ? double(pk.compressive) / double(pk.broken) : 0.0;
-  res.broken_total = res.samples.back().broken;
-  res.compressive_total = res.samples.back().compressive;
-  res.kinetic_to_elastic_at_peak = elastic_at_peak > 0 ? ke_at_peak / elastic_at_peak : 0.0;
-  {
-    const Fragments fr = fragments_of(sim.system().size(), sim.bonds());
-    res.largest_fragment_fraction = fr.largest_fraction();
-    res.fragments_over_10 = fr.count_at_least(10);
-  }
-  if (cb.on_end) cb.on_end(sim);
-  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  return res;
+  StoneCrushParams p_;
+  StoneCrushState st_;
+  std::chrono::steady_clock::time_point t_start_;
+  StoneCrushSim sim_;
+};
+
+/// Crushes (a copy of) the stone. Throws InvalidParameter for bad parameters, Error if the run
+/// blows up. The loop of StoneCrushRun, which see for a test that can be checkpointed.
+inline CrushResult run_stone_crushing(const StoneCrushParams& p, CrushStone st, const CrushCallbacks& cb = {}) {
+  StoneCrushRun run(p, std::move(st));
+  while (!run.finished()) run.advance(cb);
+  return run.finish(cb);
+}
+
+/// Writes the description of a stone (everything but its particles and bonds, which are in
+/// the Simulator of the test, and its half-spaces) for a checkpoint; read_stone_info reads it.
+template <class W>
+void write_stone_info(W& w, const CrushStone& s) {
+  const auto& d = s.descriptors;
+  w.put(s.body.cluster); w.put(s.body.clusters); w.put(s.body.mean_radius); w.put(s.body.bond_coordination);
+  w.put(s.body.mean_bond_stiffness); w.put(s.body.mean_bond_overlap);
+  w.put(d.particles); w.put(d.particle_volume); w.put(d.polytope_volume); w.put(d.equivalent_diameter);
+  w.put(d.solid_fraction); w.put(d.centroid); w.put(d.axis_lengths); w.put(d.principal_axes); w.put(d.elongation);
+  w.put(d.flatness); w.put(d.polytope_faces); w.put(d.surviving_faces); w.put(d.face_particles);
+  w.put(s.rotation); w.put(s.pruned); w.put(s.packing_particles); w.put(s.packing_solid_fraction);
+  w.put(s.packing_wall_seconds); w.put(s.packing_stop); w.put(s.radius_min); w.put(s.radius_max);
+  w.put(s.placed_at_rest); w.put(s.stable_face); w.put(s.placement_steps); w.put(s.placement_time);
+  w.put(s.placement_contacts);
+}
+/// Reads what write_stone_info wrote (the stone's system, bonds and shape stay as they are).
+template <class R>
+void read_stone_info(R& r, CrushStone& s) {
+  auto& d = s.descriptors;
+  r.get(s.body.cluster); r.get(s.body.clusters); r.get(s.body.mean_radius); r.get(s.body.bond_coordination);
+  r.get(s.body.mean_bond_stiffness); r.get(s.body.mean_bond_overlap);
+  r.get(d.particles); r.get(d.particle_volume); r.get(d.polytope_volume); r.get(d.equivalent_diameter);
+  r.get(d.solid_fraction); r.get(d.centroid); r.get(d.axis_lengths); r.get(d.principal_axes); r.get(d.elongation);
+  r.get(d.flatness); r.get(d.polytope_faces); r.get(d.surviving_faces); r.get(d.face_particles);
+  r.get(s.rotation); r.get(s.pruned); r.get(s.packing_particles); r.get(s.packing_solid_fraction);
+  r.get(s.packing_wall_seconds); r.get(s.packing_stop); r.get(s.radius_min); r.get(s.radius_max);
+  r.get(s.placed_at_rest); r.get(s.stable_face); r.get(s.placement_steps); r.get(s.placement_time);
+  r.get(s.placement_contacts);
+  r.expect_end();
 }
 
 /// Adds the headline and diagnostic keys of one crushing test to a flat JSON summary.
