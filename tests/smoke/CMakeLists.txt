@@ -79,3 +79,30 @@ foreach(_mode restart until_rest sigterm bad_missing bad_garbage bad_truncated b
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/settle_checkpoint.sh" "$<TARGET_FILE:settle>" ${_mode}
     PASS_REGULAR_EXPRESSION "checkpoint-ok")
 endforeach()
+
+# oedometer: 6 stones of ~30 particles, sedimented, compacted, converted and loaded to 2 MPa at a
+# fast ramp; the summary must hold the oedometer keys and the CSVs must be written. Bad input:
+# exit 2 naming the flag (an unwritable output folder: exit 1, as in the other programs).
+bdem_add_example_smoke_test(NAME oedometer_small
+  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in yield_stress_pa yielded strain_at_max_stress broken_bonds_total stones_intact_fraction solid_fraction stones_per_side coordination sediment_at_rest particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && test -s out/stones.csv && test -s out/vtk/final.vtu && test -s out/vtk/aggregate_converted.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+foreach(_case
+    "zero_stones|--stones 0|--stones"
+    "too_few_particles|--particles 3|--particles"
+    "negative_rate|--stress-rate -1e6|--stress-rate"
+    "negative_stone_size|--stone-size -0.05|--stone-size"
+    "max_below_compaction|--max-stress 1e5|max_stress"
+    "box_too_small|--box-width 0.01|box_width"
+    "bad_dt_fraction|--dt-fraction 2|--dt-fraction"
+    "bad_strength_scale|--strength-scale 0|--strength-scale"
+    "unknown_flag|--stonse 8|did you mean '--stones'"
+    "unwritable_out|--out /proc/version/sub|cannot be written")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _args)
+  list(GET _parts 2 _expect)
+  bdem_add_example_smoke_test(NAME oedometer_bad_${_name}
+    COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 2 --particles 20 ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; { [ $rc -eq 2 ] || { [ ${_name} = unwritable_out ] && [ $rc -ne 0 ]; }; } && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json && echo bad-input-ok"
+    PASS_REGULAR_EXPRESSION "bad-input-ok")
+endforeach()

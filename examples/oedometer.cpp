@@ -1,0 +1,317 @@
+// oedometer: oedometric compression of a small aggregate of breakable ballast stones (seed
+// section 5.1, Figs. 7-8). Stones of the bonded granite are sedimented as rigid bodies into a box
+// of frictionless planes, compacted at 0.25 MPa, turned into the bonded solid again and loaded by
+// a stress-controlled lid up to 10 MPa.
+//
+//   build/examples/oedometer                                   the seed's size: 90 stones x ~175 particles
+//   build/examples/oedometer --stones 8 --particles 40 --max-stress 2e6 --stress-rate 2e9 --out out/oedo_small
+//
+// Output in OUT: summary.json (flat, SI units), loading.csv (one row per sample: time, target and
+// measured stress, strain, broken bonds, ...), fragments.csv (fragments at the end, by size),
+// stones.csv (bonds and broken bonds per stone), vtk/aggregate_converted.vtu (after the
+// conversion), vtk/collapse_onset.vtu (at the collapse onset, if detected: lost bonds per
+// particle, lost_two_or_more, stone id), vtk/final.vtu; --vtk-every N adds vtk/oedometer.pvd.
+// Definitions: include/bdem/scenes/oedometer.hpp; method and measurements: docs/oedometer.md.
+#include <bdem/app/cli.hpp>
+#include <bdem/app/progress.hpp>
+#include <bdem/bdem.hpp>
+#include <bdem/io/csv.hpp>
+#include <bdem/io/json.hpp>
+#include <bdem/io/system_vtk.hpp>
+#include <bdem/scenes/oedometer.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <optional>
+
+namespace {
+
+using bdem::scenes::OedometerParams;
+using bdem::scenes::OedometerSim;
+
+bdem::io::VtkPointData aggregate_vtk(const OedometerSim& sim, const bdem::scenes::OedometerAssembly& a) {
+  auto d = bdem::io::snapshot(sim.system());
+  const std::vector<double> lost = bdem::scenes::lost_bonds(sim);
+  std::vector<double> two(lost.size()), stone(lost.size()), cluster(lost.size());
+  for (std::size_t i = 0; i < lost.size(); ++i) {
+    two[i] = lost[i] >= 2 ? 1.0 : 0.0;
+    stone[i] = a.stone_of[i];
+    cluster[i] = a.cluster[i];
+  }
+  d.add_scalar("lost_bonds", lost);
+  d.add_scalar("lost_two_or_more", two);
+  d.add_scalar("stone", stone);
+  d.add_scalar("cluster", cluster);
+  return d;
+}
+
+void add_rigid(bdem::io::JsonSummary& js, const std::string& pre, const bdem::scenes::RigidPhaseResult& r) {
+  js.set(pre + "at_rest", r.at_rest);
+  js.set(pre + "steps", static_cast<long long>(r.steps));
+  js.set(pre + "time_s", r.time);
+  js.set(pre + "time_step_s", r.time_step);
+  js.set(pre + "rigid_time_step_bound_s", r.rigid_bound);
+  js.set(pre + "contact_stiffness_n_per_m", r.contact_stiffness);
+  js.set(pre + "wall_stiffness_n_per_m", r.wall_stiffness);
+  js.set(pre + "kinetic_energy_j", r.kinetic_energy);
+  js.set(pre + "floor_force_n", r.floor_force);
+  js.set(pre + "assumed_particle_contacts_per_stone", static_cast<long long>(r.assumed_contacts));
+  js.set(pre + "assumed_wall_contacts_per_stone", static_cast<long long>(r.assumed_wall_contacts));
+  js.set(pre + "max_particle_contacts_per_stone", static_cast<long long>(r.contacts.max_particle_contacts));
+  js.set(pre + "max_wall_contacts_per_stone", static_cast<long long>(r.contacts.max_wall_contacts));
+  js.set(pre + "height_m", r.packing.height);
+  js.set(pre + "solid_fraction", r.packing.solid_fraction);
+  js.set(pre + "sphere_solid_fraction", r.packing.sphere_solid_fraction);
+  js.set(pre + "stones_per_side", r.packing.stones_per_side);
+  js.set(pre + "coordination", r.packing.coordination);
+  js.set(pre + "stones_on_walls", static_cast<long long>(r.packing.stones_on_walls));
+  js.set(pre + "max_overlap_over_radius", r.packing.max_overlap);
+  js.set(pre + "all_inside_box", r.packing.inside);
+  js.set(pre + "wall_seconds", r.wall_seconds);
+}
+
+int run(int argc, char** argv) {
+  OedometerParams p;
+  bdem::app::CommonOptions common;
+  common.out = "out/oedometer";
+
+  bdem::app::Cli cli("oedometer",
+                     "Oedometric compression of an aggregate of breakable ballast stones (Ergenzinger et al. 2012, section 5.1): "
+                     "rigid-stone sedimentation and compaction at a constant vertical stress, conversion to the bonded granite, "
+                     "stress-controlled loading. All values in SI units.");
+  bdem::app::add_common_options(cli, common);
+  cli.option("--stones", p.stones, "", "stones in the aggregate (the seed: 90)", std::pair<std::size_t, std::size_t>{1, 100000});
+  cli.option("--particles", p.stone.particles, "", "target particles per stone (the seed: about 175)",
+             std::pair<std::size_t, std::size_t>{10, 10000000});
+  cli.option("--stone-size", p.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
+  cli.option("--box-width", p.box_width, "m", "width W of the square box; 0 = cbrt(stones x mean stone volume / fill fraction)",
+             std::pair{0.0, 1e3});
+  cli.option("--fill-solid-fraction", p.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
+             std::pair{0.05, 0.9});
+  cli.option("--strength-scale", p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
+             std::pair{1e-6, 1e6});
+  cli.option("--compaction-stress", p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
+             std::pair{1e-3, 1e10});
+  cli.option("--max-stress", p.max_stress, "Pa", "largest target stress of the loading (the seed: 10 MPa)", std::pair{1e-3, 1e11});
+  cli.option("--stress-rate", p.stress_rate, "Pa/s", "rate of the target stress during loading", std::pair{1e-3, 1e15});
+  cli.option("--hold-time-ratio", p.hold_time_ratio, "", "hold at the largest stress for this x the ramp duration", std::pair{0.0, 100.0});
+  cli.option("--max-strain", p.max_strain, "", "stop at this vertical strain", std::pair{1e-6, 0.9});
+  cli.option("--dt-fraction", p.stone.rock.dt_fraction, "", "time step / critical time step of the bonded solid", std::pair{1e-6, 1.0});
+  cli.option("--rigid-dt-fraction", p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
+  cli.option("--grid-gap", p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
+  cli.option("--sediment-damping-rate", p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
+  cli.option("--sediment-max-time", p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
+  cli.option("--compaction-damping-rate", p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
+  cli.option("--compaction-max-time", p.compaction_max_time, "s", "longest compaction", std::pair{1e-9, 1e3});
+  cli.option("--relax-time", p.relax_time, "s", "damped relaxation at the compaction stress after the conversion", std::pair{0.0, 1e3});
+  cli.option("--relax-damping-rate", p.relax_damping_rate, "1/s", "absolute damping of that relaxation", std::pair{0.0, 1e9});
+  cli.option("--loading-damping-rate", p.loading_damping_rate, "1/s", "absolute damping during loading", std::pair{0.0, 1e9});
+  cli.option("--collapse-break-rate", p.collapse_break_rate, "1/MPa",
+             "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
+  cli.option("--yield-factor", p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
+  cli.option("--linear-to-fraction", p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
+  cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
+             std::pair<std::size_t, std::size_t>{1, 1000000000});
+  if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+  p.validate();
+  const std::filesystem::path dir = common.out;
+  bdem::io::ensure_output_directory(dir);
+  bdem::io::ensure_output_directory(dir / "vtk");
+  bdem::set_threads(common.threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto say = [&](const char* fmt, auto... args) {
+    if (!common.quiet) std::fprintf(stderr, fmt, args...);
+  };
+
+  // ---- stones ----
+  const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
+  const double t_stones = since();
+  std::mt19937_64 rng(common.seed);
+  bdem::scenes::OedometerAssembly a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  a.stone_wall_seconds = t_stones;
+  say("oedometer: %zu stones of %zu-%zu particles (mean %.1f, target %zu), %zu particles, %zu bonds, box width %.4g m, %.1f s\n",
+      p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
+      a.bonds.size(), a.width, t_stones);
+
+  // ---- generation ----
+  const auto sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+    if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+  });
+  say("sedimentation: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest",
+      sed.steps, sed.time, sed.time_step, sed.packing.height, sed.wall_seconds);
+  const auto comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+    if (r.steps % (50 * p.rest_check_every) == 0)
+      say("  compaction: t %.4g s, lid stress %.4g MPa, KE %.3g J\n", r.time, r.lid_stress / 1e6, r.kinetic_energy);
+  });
+  const auto& comp = comps.stiff;
+  say("soft compaction: %s after %zu steps (t = %.4g s, dt %.3g s, k %.3g N/m), height %.4g m, solid fraction %.4f, %.1f s\n",
+      comps.soft.at_rest ? "at rest" : "NOT at rest", comps.soft.steps, comps.soft.time, comps.soft.time_step,
+      comps.soft.contact_stiffness, comps.soft.packing.height, comps.soft.packing.solid_fraction, comps.soft.wall_seconds);
+  say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
+      "coordination %.2f, %.1f s\n",
+      comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
+      comp.packing.stones_per_side, comp.packing.coordination, comp.wall_seconds);
+
+  // ---- conversion and loading ----
+  bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
+                                                "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "servo_stiffness_n_per_m",
+                                                "wall_velocity_m_per_s"});
+  std::optional<bdem::io::VtkSeries> vtk;
+  if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
+  std::optional<bdem::app::Progress> progress;
+  long long step = 0;
+  bool collapse_written = false;
+  std::vector<double> stone_broken(a.stone_volume.size(), 0.0), stone_bonds(a.stone_volume.size(), 0.0);
+  bdem::scenes::OedometerCallbacks cb;
+  cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
+    csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
+            s.kinetic_energy, s.servo_stiffness, s.wall_velocity);
+  };
+  cb.on_converted = [&](const OedometerSim& sim) {
+    bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", aggregate_vtk(sim, a));
+    say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
+        sim.system().size(), sim.bonds().size(), sim.break_log().size(), double(sim.time_step()), p.max_stress / 1e6,
+        p.stress_rate / 1e6);
+  };
+  cb.on_collapse = [&](const OedometerSim& sim, const bdem::scenes::OedometerSample& s) {
+    bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", aggregate_vtk(sim, a));
+    collapse_written = true;
+    say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
+  };
+  cb.on_step = [&](const OedometerSim& sim, bool loading) {
+    if (loading && !common.quiet) {
+      if (!progress)
+        progress.emplace(static_cast<long long>((p.max_stress - p.compaction_stress) / p.stress_rate * (1 + p.hold_time_ratio) /
+                                                double(sim.time_step())) + 1,
+                         common.quiet);
+      progress->update(step, sim.time());
+    }
+    if (vtk && step % common.vtk_every == 0) vtk->write(sim.time(), aggregate_vtk(sim, a));
+    ++step;
+  };
+  cb.on_end = [&](const OedometerSim& sim) {
+    bdem::io::write_vtu(dir / "vtk" / "final.vtu", aggregate_vtk(sim, a));
+    const auto& B = sim.bonds();
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      if (!B.breakable[b] || B.group[b] < 0) continue;
+      stone_bonds[std::size_t(B.group[b])] += 1;
+      if (!B.alive[b]) stone_broken[std::size_t(B.group[b])] += 1;
+    }
+  };
+  const auto res = bdem::scenes::load_oedometer(p, a, cb);
+  if (progress) progress->finish();
+  csv.close();
+  {
+    bdem::io::CsvWriter f(dir / "fragments.csv", {"rank", "particles", "mass_kg", "mass_fraction_cumulative", "stone"});
+    double total = 0, cum = 0;
+    for (const auto& r : res.fragment_rows) total += r.mass;
+    for (std::size_t k = 0; k < res.fragment_rows.size(); ++k) {
+      const auto& r = res.fragment_rows[k];
+      cum += r.mass;
+      f.row(double(k), double(r.particles), r.mass, total > 0 ? cum / total : 0.0, double(r.stone));
+    }
+    f.close();
+    bdem::io::CsvWriter st(dir / "stones.csv", {"stone", "particles", "polytope_volume_m3", "breakable_bonds", "broken_bonds"});
+    for (std::size_t k = 0; k < a.stone_volume.size(); ++k)
+      st.row(double(k), double(a.stone_particles[k]), a.stone_volume[k], stone_bonds[k], stone_broken[k]);
+    st.close();
+  }
+
+  bdem::io::JsonSummary js;
+  js.set("scene", "oedometer");
+  js.set("version", bdem::version_string);
+  js.set("seed", static_cast<long long>(common.seed));
+  js.set("stones", static_cast<long long>(p.stones));
+  js.set("target_particles_per_stone", static_cast<long long>(p.stone.particles));
+  js.set("stone_particles_min", static_cast<long long>(a.stone_particles_min));
+  js.set("stone_particles_max", static_cast<long long>(a.stone_particles_max));
+  js.set("stone_particles_mean", a.stone_particles_mean);
+  js.set("mean_stone_equivalent_diameter_m", a.mean_stone_diameter);
+  js.set("max_stone_diameter_m", a.max_stone_diameter);
+  js.set("box_width_m", a.width);
+  js.set("grid_per_row", static_cast<long long>(a.grid_per_row));
+  js.set("grid_layers", static_cast<long long>(a.grid_layers));
+  js.set("mean_radius_m", a.mean_radius);
+  js.set("mean_bond_stiffness_n_per_m", a.mean_bond_stiffness);
+  js.set("particles", static_cast<long long>(a.system.size()));
+  js.set("bonds", static_cast<long long>(a.bonds.size()));
+  js.set("breakable_bonds", static_cast<long long>(res.breakable_bonds));
+  js.set("stones_wall_seconds", a.stone_wall_seconds);
+  add_rigid(js, "sediment_", sed);
+  add_rigid(js, "compaction_soft_", comps.soft);
+  add_rigid(js, "compaction_", comp);
+  js.set("solid_fraction", comp.packing.solid_fraction);
+  js.set("sphere_solid_fraction", comp.packing.sphere_solid_fraction);
+  js.set("stones_per_side", comp.packing.stones_per_side);
+  js.set("coordination", comp.packing.coordination);
+  js.set("relax_steps", static_cast<long long>(res.relax_steps));
+  js.set("broken_bonds_relaxation", static_cast<long long>(res.broken_in_relaxation));
+  js.set("stress_after_relaxation_pa", res.stress_after_relaxation);
+  js.set("height_at_loading_m", res.height_at_loading);
+  js.set("lid_gap_after_relaxation_m", res.lid_gap_after_relaxation);
+  js.set("max_bond_strain_at_conversion", res.max_bond_strain_at_conversion);
+  js.set("max_measured_stress_pa", res.max_measured_stress);
+  js.set("strain_at_max_stress", res.strain_at_max_stress);
+  js.set("final_strain", res.final_strain);
+  js.set("yielded", res.yielded);
+  js.set("yield_stress_pa", res.yield_stress);
+  js.set("strain_at_yield", res.strain_at_yield);
+  js.set("linear_compliance_per_pa", res.linear_compliance);
+  js.set("constrained_modulus_pa", res.constrained_modulus);
+  js.set("collapse_detected", res.collapse_detected);
+  js.set("collapse_snapshot_written", collapse_written);
+  js.set("collapse_stress_pa", res.collapse_stress);
+  js.set("collapse_target_stress_pa", res.collapse_target);
+  js.set("collapse_strain", res.collapse_strain);
+  js.set("broken_bonds_loading", static_cast<long long>(res.broken_loading));
+  js.set("broken_bonds_total", static_cast<long long>(res.broken_total));
+  js.set("compressive_breaks", static_cast<long long>(res.compressive_total));
+  js.set("broken_bond_fraction", res.breakable_bonds ? double(res.broken_total) / double(res.breakable_bonds) : 0.0);
+  js.set("stones_intact", static_cast<long long>(res.stones_intact));
+  js.set("stones_intact_fraction", res.stones_intact_fraction);
+  js.set("largest_fragment_fraction", res.largest_fragment_fraction);
+  js.set("fragments", static_cast<long long>(res.fragments));
+  js.set("fragments_of_10_or_more", static_cast<long long>(res.fragments_over_10));
+  js.set("max_servo_lag_pa", res.max_servo_lag);
+  js.set("kinetic_to_work_max", res.kinetic_to_work_max);
+  js.set("max_wall_speed_m_per_s", res.max_wall_speed);
+  js.set("loading_steps", static_cast<long long>(res.loading_steps));
+  js.set("steps", static_cast<long long>(sed.steps + comps.soft.steps + comp.steps + res.relax_steps + res.loading_steps));
+  js.set("time_step_s", res.time_step);
+  js.set("critical_time_step_s", res.critical_time_step);
+  js.set("stopped_by", res.stopped_by);
+  js.set("loading_wall_seconds", res.wall_seconds);
+  js.set("param_strength_scale", p.strength_scale);
+  js.set("param_compaction_stress_pa", p.compaction_stress);
+  js.set("param_max_stress_pa", p.max_stress);
+  js.set("param_stress_rate_pa_per_s", p.stress_rate);
+  js.set("param_dt_fraction", p.stone.rock.dt_fraction);
+  js.set("param_stone_size_m", p.stone.stone.size);
+  js.set("param_tensile_strength_pa", p.stone.rock.tensile_strength * p.strength_scale);
+  js.set("param_compressive_strength_pa", p.stone.rock.compressive_strength * p.strength_scale);
+  js.set("param_yield_factor", p.yield_factor);
+  js.set("param_linear_range_pa_from", p.linear_low());
+  js.set("param_linear_range_pa_to", p.linear_high());
+  js.set("param_collapse_break_rate_per_mpa", p.collapse_break_rate);
+  js.set("threads", bdem::max_threads());
+  js.set("wall_seconds", since());
+  js.write(dir / "summary.json");
+  if (!common.quiet) {
+    std::printf("oedometer: %zu stones, %zu particles; solid fraction %.4f after compaction, %.2f stones per side, coordination %.2f\n",
+                p.stones, a.system.size(), comp.packing.solid_fraction, comp.packing.stones_per_side, comp.packing.coordination);
+    std::printf("loading to %.4g MPa: max measured %.4g MPa at strain %.4g %%; %s; %zu bonds broken (%.3g %%), %.0f %% of the stones "
+                "intact; stopped by %s; %zu loading steps, %.1f s in total\n",
+                p.max_stress / 1e6, res.max_measured_stress / 1e6, 100 * res.strain_at_max_stress,
+                res.yielded ? ("yield at " + std::to_string(res.yield_stress / 1e6) + " MPa").c_str() : "no yield",
+                res.broken_total, res.breakable_bonds ? 100.0 * double(res.broken_total) / double(res.breakable_bonds) : 0.0,
+                100 * res.stones_intact_fraction, res.stopped_by.c_str(), res.loading_steps, since());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return bdem::app::run_main("oedometer", [&] { return run(argc, argv); });
+}

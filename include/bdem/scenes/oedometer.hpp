@@ -1,0 +1,1043 @@
+#pragma once
+// Scene: oedometric compression of a small aggregate of breakable ballast stones (seed section
+// 5.1, Figs. 7-8; model.md §8.3). docs/oedometer.md describes the method and what was measured.
+//
+// Stones (make_oedometer_stones): `stones` stones (default 90), each made by make_crush_stone
+// (scenes/stone_crushing.hpp) with its own dense packing, cut, pruned, bonded with the bond
+// parameters of the rock (the calibrated granite of rock_test, strengths multiplied by
+// strength_scale) and turned by a uniformly random rotation. Stone k uses the random stream
+// seed_seq{seed, k}, so a stone does not depend on how many stones are made or on the threads.
+// The bonds of a stone are made once, here; the aggregate keeps them with the particle indices
+// remapped into the aggregate system and group id = stone id.
+//
+// Assembly (assemble_oedometer): a box [0, W] x [0, W] x [0, H_box] of rigid frictionless
+// planes (PlaneWalls::add_box). W = box_width, or by default W = cbrt(stones x mean stone volume
+// / fill_solid_fraction) (a cubic cell filled to that stone-volume fraction; the seed: 4.5
+// stones per side). The stones (centred on their centres of mass) sit in a loose square grid of
+// pitch D = (1 + grid_gap) x the largest stone diameter (2 x the largest distance of a member
+// surface from its stone's centre of mass), n = floor(W / D) per row, layers stacked upwards
+// from the floor, each stone moved by a random offset within its cell's slack.
+//
+// Generation, with every stone a rigid body (integrator/rigid_clusters.hpp, absolute damping of
+// body velocity and angular momentum, contact dashpots with the sphere masses):
+//   1. Sedimentation (sediment_oedometer) under gravity with a soft sphere stiffness k_s = M g /
+//      (sediment_overlap x r_mean) (M the mass of all stones: even the whole weight on one
+//      contact overlaps it by at most sediment_overlap x r_mean), walls 2 k_s, damping rate
+//      sediment_damping_rate, until at rest: for rest_checks consecutive checks rest_check_every
+//      steps apart the exact kinetic energy of the bodies < rest_kinetic_ratio x M g W and the
+//      floor force equals the weight within 1e-3 (or sediment_max_time).
+//   2. Compaction (compact_oedometer): the lid is put on the highest particle and driven by
+//      AdaptiveStressServo (StressServo of wall/stress_servo.hpp with a secant stiffness, below).
+//      A soft stage (k_1 = sigma_c d^2 / (compaction_overlap r_mean), walls 2 k_1, damping
+//      compaction_damping_rate) ramps the lid stress from 0 to compaction_stress (0.25 MPa) in
+//      compaction_ramp_time; then stages holding sigma_c raise the stiffness by
+//      compaction_stiffness_step each up to the stiffness of the bonded solid (k_c = the mean
+//      breakable bond stiffness, walls 2 k_c, the seed's choice), damped with
+//      stiffening_damping_rate so that the released contact energy does not launch stones. A
+//      stage ends at rest (rest_checks consecutive checks with body kinetic energy <
+//      compaction_kinetic_ratio x sigma_c W^3 and the lid stress within compaction_tolerance of
+//      sigma_c) or at its time limit. Status (docs/oedometer.md): in the small runs so far the
+//      stages end at their time limits, not at rest.
+//   Reported after compaction: solid fraction = sum of stone polytope volumes / (W^2 h), h the lid
+//   height; the same with the sphere volumes; stones per box side = cbrt(stones x W / h) (stones
+//   in a cube of side W); stone-stone coordination = 2 x (pairs of stones with at least one
+//   sphere contact) / stones; stones touching a wall.
+//
+// Conversion and loading (load_oedometer), the bonded granular solid (StoneCrushConfig: bonds,
+// ProgressiveFailure as in rock_test and stone_crushing, gravity): the stones' own bonds are
+// switched on; unbonded pairs (between stones, and broken bonds) are repulsive contacts of the
+// linear law with k_c; walls 2 x k_c (the seed: twice the bond stiffness), frictionless. Time step
+// dt_fraction (stone.rock.dt_fraction) x Simulator::critical_time_step().
+//   3. Relaxation: relax_time at sigma_c (servo holding the lid), damping relax_damping_rate.
+//   4. Loading: damping loading_damping_rate (default 0: only the bond and contact dashpots), the
+//      lid stress follows sigma*(t) = sigma_c + stress_rate (t - t0) up to max_stress, then is
+//      held for hold_time_ratio x the ramp duration. Stop also at max_strain.
+//      Stress sigma = lid normal force / W^2 (compressive positive); strain = (h0 - h) / h0, h the
+//      lid height above the floor, h0 at the start of loading (after the relaxation at sigma_c).
+//   Servo: StressServo with apparent_stiffness = K_est, the secant stiffness of the aggregate
+//   over the last servo_window x (max_stress / stress_rate) of simulated time, K_est = W^2 Delta
+//   sigma / (-Delta h), times servo_stiffness_margin (> 1: the stable, lagging side), clamped to
+//   [1e-4, 1] x (touching particles x wall stiffness); recomputed at every sample. The wall
+//   springs alone (the servo's default) would overestimate the aggregate stiffness ~1000 times
+//   and the lid would lag the target by many MPa. The lid speed is limited to max_wall_speed
+//   (default 0.2 h0 x stress_rate / max_stress: 2 x the mean speed of a ramp giving 10 % strain), so
+//   in a collapse the lid follows at that speed. Each CSV row records target and measured stress.
+//
+// Definitions of the results (OedometerResult):
+//   * yield_stress: the curve is resampled at stress levels sigma_k = sigma_c + k Delta, Delta =
+//     (max_stress - sigma_c) / yield_bins, with eps_k the strain when the measured stress first
+//     reaches sigma_k. Compliance C_k = (eps_{k+1} - eps_k) / Delta. The mean compliance over the
+//     linear range [linear_from, linear_to] (default [2 sigma_c, 0.3 max_stress]; the seed: linear
+//     between 0.5 and 5 MPa) is C_lin = (eps(linear_to) - eps(linear_from)) / (linear_to -
+//     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
+//     C_lin. A level reached but the next one never (the run stopped at max_strain) counts as
+//     C_k = infinity. yielded = false (yield_stress 0) when no level qualifies.
+//     constrained_modulus = 1 / C_lin.
+//   * strain_at_max_stress: strain at the sample of the largest measured stress.
+//   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
+//     servo_window of time, (broken bonds / breakable bonds) / (Delta sigma* in MPa), exceeds
+//     collapse_break_rate (default 0.02, i.e. 2 % of the bonds per MPa). on_collapse is called
+//     there (the example writes the VTK snapshot).
+//   * broken_bonds_total: bonds broken from the conversion on (relaxation + loading).
+//   * stones_intact_fraction: share of stones none of whose bonds broke (bond group ids).
+//   * fragments: connected components of intact bonds at the end (analysis/fragments.hpp).
+#include <bdem/analysis/fragments.hpp>
+#include <bdem/bond/bond_store.hpp>
+#include <bdem/contact/restitution.hpp>
+#include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
+#include <bdem/force/body_force.hpp>
+#include <bdem/integrator/rigid_clusters.hpp>
+#include <bdem/scenes/stone_crushing.hpp>
+#include <bdem/simulator/simulator.hpp>
+#include <bdem/wall/plane_walls.hpp>
+#include <bdem/wall/stress_servo.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <random>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace bdem::scenes {
+
+/// Rigid stones of spheres (generation phases): gravity, plane walls, half Verlet lists.
+template <class S = double>
+struct OedometerRigidConfig : DefaultConfig<S> {
+  using integrator = RigidClusters<S>;
+  using neighbor = HalfVerletList<S>;
+};
+using OedometerRigidSim = Simulator<OedometerRigidConfig<double>>;
+/// The bonded aggregate (conversion and loading): the crushing test's configuration.
+using OedometerSim = Simulator<StoneCrushConfig<double>>;
+
+/// Parameters of the oedometer test, SI units (see the header comment).
+struct OedometerParams {
+  StoneCrushParams stone = [] {
+    StoneCrushParams s;
+    s.particles = 175;  // the seed: about 175 particles per stone
+    return s;
+  }();
+  std::size_t stones = 90;            ///< the seed: 90
+  double box_width = 0;               ///< W, m; 0 = cbrt(stones x mean stone volume / fill_solid_fraction)
+  double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
+  double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
+  double gravity = 9.81;              ///< m/s^2, along -z
+  // ---- sedimentation (rigid stones) ----
+  double grid_gap = 0.1;              ///< grid pitch = (1 + this) x the largest stone diameter
+  double sediment_overlap = 0.01;     ///< k_s = M g / (this x r_mean)
+  double sediment_damping_rate = 10;  ///< 1/s
+  double sediment_max_time = 5;       ///< s
+  double rest_kinetic_ratio = 1e-8;   ///< at rest: body kinetic energy < this x M g W
+  int rest_checks = 10;               ///< consecutive checks that must find rest
+  std::size_t rest_check_every = 100; ///< steps between checks
+  int rigid_max_contacts = 30;        ///< sphere contacts per body assumed by the rigid time-step bound
+  int rigid_max_wall_contacts = 15;   ///< wall contacts per body assumed by the rigid time-step bound
+  double rigid_dt_fraction = 0.5;     ///< rigid time step / rigid bound
+  // ---- compaction (rigid stones) ----
+  double compaction_stress = 0.25e6;  ///< sigma_c, Pa (the seed: 0.25 MPa)
+  double compaction_ramp_time = 2e-3; ///< s
+  double compaction_damping_rate = 200;  ///< 1/s
+  double compaction_max_time = 0.05;  ///< s, soft stage
+  double stiff_compaction_max_time = 0.005;  ///< s, per stiffening stage
+  double compaction_stiffness_step = 4;  ///< stiffness factor between compaction stages, > 1
+  double compaction_overlap = 0.01;   ///< soft stage stiffness: a stone's share of the load overlaps one contact by this x r_mean
+  double stiffening_damping_rate = 5000;  ///< 1/s, stiffening stages (overdamped: the released contact energy must not launch stones)
+  double servo_initial_stiffness_ratio = 0.01;  ///< compaction servo: initial apparent stiffness = this x one wall spring
+  double compaction_max_speed = 0.5;  ///< lid speed limit during compaction, m/s
+  double compaction_servo_window = 2e-4;  ///< s, secant window of the compaction servo
+  double compaction_tolerance = 0.01; ///< |sigma - sigma_c| < this x sigma_c at rest
+  double compaction_kinetic_ratio = 1e-6;  ///< at rest: body kinetic energy < this x sigma_c W^3
+  // ---- conversion and loading (bonded) ----
+  double relax_time = 1e-3;           ///< s at sigma_c after the conversion
+  double relax_damping_rate = 2000;   ///< 1/s
+  double max_stress = 10e6;           ///< Pa (the seed: 10 MPa)
+  double stress_rate = 200e6;         ///< Pa/s
+  double hold_time_ratio = 0.05;      ///< hold at max_stress for this x the ramp duration
+  double max_strain = 0.3;            ///< stop at this strain
+  double loading_damping_rate = 0;    ///< 1/s
+  double servo_window = 0.02;         ///< secant window, x (max_stress / stress_rate) of time
+  double servo_stiffness_margin = 1.5;///< apparent stiffness given to the servo = this x the secant estimate
+  double max_wall_speed = 0;          ///< m/s; 0 = 0.2 x h0 x stress_rate / max_stress
+  std::size_t sample_every = 50;      ///< steps between samples (CSV rows)
+  std::size_t max_steps = 200'000'000;///< hard limit of bonded steps
+  // ---- analysis ----
+  double linear_from = 0;             ///< Pa; 0 = 2 x compaction_stress
+  double linear_to_fraction = 0.3;    ///< linear range ends at this x max_stress
+  double yield_factor = 3;            ///< yield: compliance > this x the mean compliance of the linear range
+  int yield_bins = 50;                ///< stress levels of the resampled curve
+  double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
+
+  [[nodiscard]] double linear_low() const { return linear_from > 0 ? linear_from : 2 * compaction_stress; }
+  [[nodiscard]] double linear_high() const { return linear_to_fraction * max_stress; }
+
+  void validate() const {
+    stone.validate();
+    if (stones < 1 || stones > 1'000'000) throw_invalid("stones", double(stones), "in [1, 1e6]");
+    require_range("box_width", box_width, 0.0, 1e3, true, true, "m");
+    require_range("fill_solid_fraction", fill_solid_fraction, 0.05, 0.9);
+    require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
+    require_range("gravity", gravity, 0.0, 1e4, false, true, "m/s^2");
+    require_range("grid_gap", grid_gap, 0.0, 10.0);
+    require_range("sediment_overlap", sediment_overlap, 1e-6, 0.5);
+    require_range("sediment_damping_rate", sediment_damping_rate, 0.0, 1e6, false, true, "1/s");
+    require_positive("sediment_max_time", sediment_max_time, "s");
+    require_positive("rest_kinetic_ratio", rest_kinetic_ratio);
+    require_range("rest_checks", rest_checks, 1, 1000000);
+    if (rest_check_every < 1) throw_invalid("rest_check_every", 0.0, ">= 1", "steps");
+    require_range("rigid_max_contacts", rigid_max_contacts, 1, 100000);
+    require_range("rigid_max_wall_contacts", rigid_max_wall_contacts, 1, 100000);
+    require_range("rigid_dt_fraction", rigid_dt_fraction, 0.0, 1.0, false, true);
+    require_positive("compaction_stress", compaction_stress, "Pa");
+    require_range("compaction_ramp_time", compaction_ramp_time, 0.0, 1e3, false, true, "s");
+    require_range("compaction_damping_rate", compaction_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_positive("compaction_max_time", compaction_max_time, "s");
+    require_positive("stiff_compaction_max_time", stiff_compaction_max_time, "s");
+    require_range("compaction_stiffness_step", compaction_stiffness_step, 1.0, 1e6, false, true);
+    require_range("stiffening_damping_rate", stiffening_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_range("servo_initial_stiffness_ratio", servo_initial_stiffness_ratio, 1e-6, 1.0);
+    require_range("compaction_overlap", compaction_overlap, 1e-6, 0.5);
+    require_positive("compaction_max_speed", compaction_max_speed, "m/s");
+    require_positive("compaction_servo_window", compaction_servo_window, "s");
+    require_range("compaction_tolerance", compaction_tolerance, 0.0, 1.0, false, true);
+    require_positive("compaction_kinetic_ratio", compaction_kinetic_ratio);
+    require_range("relax_time", relax_time, 0.0, 1e3, true, true, "s");
+    require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_positive("max_stress", max_stress, "Pa");
+    if (!(max_stress > compaction_stress))
+      throw_invalid("max_stress", max_stress, "> compaction_stress (" + std::to_string(compaction_stress) + " Pa)", "Pa");
+    require_positive("stress_rate", stress_rate, "Pa/s");
+    require_range("hold_time_ratio", hold_time_ratio, 0.0, 100.0);
+    require_range("max_strain", max_strain, 0.0, 0.9, false, true);
+    require_range("loading_damping_rate", loading_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_range("servo_window", servo_window, 1e-6, 1.0);
+    require_range("servo_stiffness_margin", servo_stiffness_margin, 1.0, 1e3);
+    require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
+    if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
+    if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
+    require_range("linear_from", linear_from, 0.0, 1e12, true, true, "Pa");
+    require_range("linear_to_fraction", linear_to_fraction, 0.0, 1.0, false, true);
+    if (!(linear_high() > linear_low()))
+      throw_invalid("linear_to_fraction", linear_to_fraction,
+                    "such that linear_to_fraction x max_stress > the start of the linear range (" + std::to_string(linear_low()) +
+                        " Pa)");
+    require_range("yield_factor", yield_factor, 1.0, 1e6, false, true);
+    require_range("yield_bins", yield_bins, 4, 100000);
+    require_positive("collapse_break_rate", collapse_break_rate);
+  }
+
+  /// The stone parameters with the strengths scaled by strength_scale.
+  [[nodiscard]] StoneCrushParams scaled_stone() const {
+    StoneCrushParams s = stone;
+    s.rock.tensile_strength *= strength_scale;
+    s.rock.compressive_strength *= strength_scale;
+    return s;
+  }
+
+  /// Box width W (m): box_width, or the default cubic cell of the header comment.
+  [[nodiscard]] double width() const {
+    if (box_width > 0) return box_width;
+    return std::cbrt(double(stones) * mean_stone_volume(stone.stone) / fill_solid_fraction);
+  }
+};
+
+/// Makes the stones (see the header comment); `threads` workers (0 = all cores), one OpenMP
+/// thread each. The result does not depend on `threads`.
+inline std::vector<CrushStone> make_oedometer_stones(const OedometerParams& p, unsigned long long seed, int threads = 1) {
+  p.validate();
+  const StoneCrushParams sp = p.scaled_stone();
+  std::vector<CrushStone> out(p.stones);
+  std::vector<std::string> errors(p.stones);
+  std::atomic<std::size_t> next{0};
+  auto work = [&](bool own_thread) {
+    if (own_thread) set_threads(1);
+    for (std::size_t k; (k = next.fetch_add(1)) < p.stones;) {
+      try {
+        std::seed_seq sq{std::uint64_t(seed) & 0xffffffffu, std::uint64_t(seed) >> 32, std::uint64_t(k) & 0xffffffffu,
+                         std::uint64_t(k) >> 32};
+        std::mt19937_64 rng(sq);
+        out[k] = make_crush_stone(sp, rng);
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+    }
+  };
+  int workers = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  workers = int(std::min<std::size_t>(std::size_t(workers), p.stones));
+  if (workers <= 1) {
+    work(false);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < workers; ++t) pool.emplace_back(work, true);
+    for (auto& t : pool) t.join();
+  }
+  for (std::size_t k = 0; k < p.stones; ++k)
+    if (!errors[k].empty()) throw InvalidParameter("stone " + std::to_string(k) + ": " + errors[k]);
+  return out;
+}
+
+/// The aggregate: every stone's particles and bonds in one system (stone id = bond group).
+struct OedometerAssembly {
+  System<double> system;
+  BondStore<double> bonds;                 ///< all stones' bonds, group = stone id
+  std::vector<std::int32_t> stone_of;      ///< stone id per particle
+  std::vector<std::int32_t> cluster;       ///< cluster id per particle (unique over the aggregate), -1 if none
+  std::vector<double> stone_volume;        ///< polytope volume per stone, m^3
+  std::vector<std::size_t> stone_particles;///< particles per stone
+  double width = 0;                        ///< W, m
+  double box_height = 0;                   ///< H_box of the sedimentation box, m
+  double lid = 0;                          ///< current height of the lid plane, m
+  double mean_radius = 0;                  ///< m
+  double mean_bond_stiffness = 0;          ///< mean breakable bond stiffness over all stones, N/m
+  double max_stone_diameter = 0;           ///< 2 x the largest member reach from a stone's centre of mass, m
+  double grid_pitch = 0;                   ///< m
+  std::size_t grid_per_row = 0, grid_layers = 0;
+  std::size_t stone_particles_min = 0, stone_particles_max = 0;
+  double stone_particles_mean = 0;
+  double mean_stone_diameter = 0;          ///< mean equivalent diameter of the polytopes, m
+  double stones_volume = 0;                ///< sum of polytope volumes, m^3
+  double spheres_volume = 0;               ///< sum of sphere volumes, m^3
+  double total_mass = 0;                   ///< kg
+  double stone_wall_seconds = 0;           ///< making the stones
+};
+
+/// Places the stones in the loose grid of the header comment and merges their bonds.
+inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std::vector<CrushStone>& stones, std::mt19937_64& rng) {
+  p.validate();
+  if (stones.empty()) throw InvalidParameter("invalid parameter 'stones': no stones to assemble");
+  OedometerAssembly a;
+  a.width = p.width();
+  const double W = a.width;
+  // centres of mass and reach
+  std::vector<Eigen::Vector3d> com(stones.size());
+  double reach = 0;
+  for (std::size_t k = 0; k < stones.size(); ++k) {
+    const auto& X = stones[k].body.system;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double m = 0;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      c += X.mass[i] * X.x[i];
+      m += X.mass[i];
+    }
+    com[k] = c / m;
+    for (std::size_t i = 0; i < X.size(); ++i) reach = std::max(reach, (X.x[i] - com[k]).norm() + X.radius[i]);
+  }
+  a.max_stone_diameter = 2 * reach;
+  const double D = (1 + p.grid_gap) * 2 * reach;
+  a.grid_pitch = D;
+  const auto n = std::size_t(std::floor(W / D));
+  if (n < 1)
+    throw_invalid("box_width", W, "at least the grid pitch (1 + grid_gap) x the largest stone diameter = " + std::to_string(D) + " m", "m");
+  a.grid_per_row = n;
+  a.grid_layers = (stones.size() + n * n - 1) / (n * n);
+  a.box_height = (double(a.grid_layers) + 1.0) * D;
+  a.lid = a.box_height;
+  const double cell = W / double(n), slack = 0.5 * (cell - D);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+
+  std::size_t total = 0;
+  for (const auto& s : stones) total += s.body.system.size();
+  a.system.reserve(total);
+  a.stone_of.reserve(total);
+  const bool rest = !stones.front().body.bonds.rest_length.empty();
+  std::int32_t cluster_offset = 0;
+  double ksum = 0, rsum = 0, dsum = 0;
+  std::size_t kn = 0;
+  a.stone_particles_min = std::numeric_limits<std::size_t>::max();
+  for (std::size_t k = 0; k < stones.size(); ++k) {
+    const auto& body = stones[k].body;
+    const auto& X = body.system;
+    const std::size_t layer = k / (n * n), ix = (k % (n * n)) % n, iy = (k % (n * n)) / n;
+    const Eigen::Vector3d c((double(ix) + 0.5) * cell + slack * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng),
+                            (double(layer) + 0.5) * D);
+    const auto offset = Index(a.system.size());
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      a.system.add(c + (X.x[i] - com[k]), X.radius[i], X.mass[i] / sphere_volume(X.radius[i]));
+      a.stone_of.push_back(std::int32_t(k));
+      a.cluster.push_back(body.cluster.empty() || body.cluster[i] < 0 ? -1 : body.cluster[i] + cluster_offset);
+      rsum += X.radius[i];
+      a.spheres_volume += sphere_volume(X.radius[i]);
+      a.total_mass += X.mass[i];
+    }
+    std::int32_t cmax = -1;
+    for (auto cl : body.cluster) cmax = std::max(cmax, cl);
+    cluster_offset += cmax + 1;
+    const auto& B = body.bonds;
+    if (rest != !B.rest_length.empty() || (rest && B.rest_length.size() != B.size()))
+      throw Error("assemble_oedometer: stones with and without bond rest lengths");
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      a.bonds.add(B.i[b] + offset, B.j[b] + offset, B.stiffness[b], B.damping[b], B.tensile_strength[b], B.compressive_strength[b],
+                  B.breakable[b] != 0, std::int32_t(k));
+      if (rest) a.bonds.rest_length.push_back(B.rest_length[b]);
+      if (B.breakable[b]) {
+        ksum += B.stiffness[b];
+        ++kn;
+      }
+    }
+    a.stone_volume.push_back(stones[k].descriptors.polytope_volume);
+    a.stones_volume += stones[k].descriptors.polytope_volume;
+    dsum += stones[k].descriptors.equivalent_diameter;
+    a.stone_particles.push_back(X.size());
+    a.stone_particles_min = std::min(a.stone_particles_min, X.size());
+    a.stone_particles_max = std::max(a.stone_particles_max, X.size());
+  }
+  a.stone_particles_mean = double(total) / double(stones.size());
+  a.mean_radius = rsum / double(total);
+  a.mean_bond_stiffness = kn ? ksum / double(kn) : stones.front().body.mean_bond_stiffness;
+  a.mean_stone_diameter = dsum / double(stones.size());
+  return a;
+}
+
+/// Geometry of the packed aggregate in a rigid-stone simulation.
+struct PackingState {
+  double height = 0;              ///< lid height (compaction) or top of the highest particle (sedimentation), m
+  double solid_fraction = 0;      ///< stone polytope volumes / (W^2 height)
+  double sphere_solid_fraction = 0;
+  double stones_per_side = 0;     ///< cbrt(stones x W / height)
+  double coordination = 0;        ///< 2 x stone pairs in contact / stones
+  std::size_t stone_contacts = 0; ///< stone pairs with at least one sphere contact
+  std::size_t stones_on_walls = 0;
+  double max_overlap = 0;         ///< largest sphere-sphere (between stones) or sphere-wall overlap / radius
+  double top = 0;                 ///< top of the highest particle, m
+  bool inside = true;             ///< every particle centre inside the box
+};
+
+/// Result of a rigid phase (sedimentation or compaction).
+struct RigidPhaseResult {
+  bool at_rest = false;
+  std::size_t steps = 0;
+  double time = 0;                ///< simulated, s
+  double time_step = 0;           ///< s
+  double rigid_bound = 0;         ///< RigidClusters::critical_time_step, s
+  double contact_stiffness = 0, wall_stiffness = 0;  ///< N/m
+  double kinetic_energy = 0;      ///< of the bodies at the end, J
+  double floor_force = 0;         ///< N
+  double lid_stress = 0;          ///< Pa (compaction)
+  BodyContactCounts contacts;     ///< largest seen at the checks
+  int assumed_contacts = 0, assumed_wall_contacts = 0;  ///< Z, Z_w of the time-step bound (raised to 1.5 x the counts seen)
+  PackingState packing;
+  double wall_seconds = 0;
+};
+
+namespace detail {
+
+template <class Sim>
+PackingState measure_rigid_packing(Sim& sim, const OedometerAssembly& a, double height) {
+  const auto& rc = sim.integrator();
+  const auto& s = sim.system();
+  PackingState ps;
+  std::set<std::pair<int, int>> pairs;
+  for (std::size_t b = 0; b < rc.body_count(); ++b) {
+    bool on_wall = false;
+    for (Index i : rc.members(b)) {
+      sim.for_each_contact(i, [&](Index j, double d, const auto&) {
+        const int bj = rc.body_index(j);
+        if (bj != int(b)) {
+          pairs.insert({std::min(int(b), bj), std::max(int(b), bj)});
+          ps.max_overlap = std::max(ps.max_overlap, d / double(s.radius[i]));
+        }
+      });
+      for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+        const auto& pl = sim.walls()[w];
+        const double ov = double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point));
+        if (ov > 0) {
+          on_wall = true;
+          ps.max_overlap = std::max(ps.max_overlap, ov / double(s.radius[i]));
+        }
+      }
+      ps.top = std::max(ps.top, double(s.x[i].z() + s.radius[i]));
+      ps.inside = ps.inside && s.x[i].x() > 0 && s.x[i].x() < a.width && s.x[i].y() > 0 && s.x[i].y() < a.width &&
+                  s.x[i].z() > 0 && s.x[i].z() < a.lid;
+    }
+    ps.stones_on_walls += on_wall;
+  }
+  ps.height = height > 0 ? height : ps.top;
+  const double nb = double(rc.body_count());
+  ps.stone_contacts = pairs.size();
+  ps.coordination = nb > 0 ? 2.0 * double(pairs.size()) / nb : 0.0;
+  const double V = a.width * a.width * ps.height;
+  ps.solid_fraction = a.stones_volume / V;
+  ps.sphere_solid_fraction = a.spheres_volume / V;
+  ps.stones_per_side = std::cbrt(nb * a.width / ps.height);
+  return ps;
+}
+
+inline void max_counts(BodyContactCounts& acc, const BodyContactCounts& c) {
+  acc.max_particle_contacts = std::max(acc.max_particle_contacts, c.max_particle_contacts);
+  acc.max_wall_contacts = std::max(acc.max_wall_contacts, c.max_wall_contacts);
+}
+
+inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wall, double e) {
+  PlaneWalls<double> w;
+  w.add_box(Vec3<double>::Zero(), Vec3<double>(a.width, a.width, a.lid), k_wall, e);
+  return w;
+}
+
+}  // namespace detail
+
+/// StressServo whose apparent stiffness follows the aggregate (header comment, "Servo"):
+/// at every record() the secant stiffness K_sec = W^2 Delta sigma / (-Delta h) over the last
+/// `window` seconds (when stress and compression change in the same direction), times `margin`,
+/// clamped to [1e-4, 1] x (touching particles x wall stiffness), becomes the servo's
+/// apparent_stiffness if it is larger than the previous value, else the previous value times 0.9
+/// if that is larger (falls slowly: a noisy low estimate, i.e. a high gain, makes the lid
+/// overshoot, lose contact and bounce). Before a window of history exists, or while the lid stands
+/// still, the previous value stays (initially: the servo's default, the wall springs).
+class AdaptiveStressServo {
+ public:
+  /// k0: initial apparent stiffness (N/m), 0 = the servo's default (the wall springs).
+  AdaptiveStressServo(std::size_t lid, std::size_t floor, StressPath path, StressServoParams sp, double window, double margin,
+                      double k0 = 0)
+      : lid_(lid), floor_(floor), path_(path), sp_(with_k(sp, k0)), window_(window), margin_(margin), servo_(lid, path, sp_),
+        k_(k0) {}
+
+  template <class Sim>
+  void update(Sim& sim) { servo_.update(sim); }
+
+  /// Records (t, sigma, h) and updates the apparent stiffness.
+  template <class Sim>
+  void record(const Sim& sim) {
+    const auto& W = sim.walls();
+    const double t = sim.time(), sig = double(W[lid_].normal_force()) / sp_.area;
+    const double h = double(W[lid_].point.z() - W[floor_].point.z());
+    hist_.push_back({t, sig, h});
+    while (back_ + 1 < hist_.size() && hist_[back_ + 1].t <= t - window_) ++back_;
+    const Rec& o = hist_[back_];
+    if (t - o.t >= 0.5 * window_) {
+      const double dh = o.h - h, ds = sig - o.s;
+      const double kw = double(std::max<std::size_t>(servo_.touching(), 1)) * double(W[lid_].law.stiffness());
+      // secant when stress and compression change together (advancing or backing off); an
+      // advancing lid with falling stress (softening, collapse): the lower limit
+      double knew = -1;
+      if (dh != 0 && ds * dh > 0) knew = std::clamp(margin_ * sp_.area * ds / dh, 1e-4 * kw, kw);
+      if (knew > 0) {
+        // rises at once, falls by at most decay_ per record: a noisy low estimate (high gain)
+        // would make the lid overshoot, lose contact and bounce
+        k_ = k_ > 0 ? std::max(knew, decay_ * k_) : knew;
+        sp_.apparent_stiffness = k_;
+        servo_ = StressServo(lid_, path_, sp_);
+      }
+    }
+    // keep the history short
+    if (back_ > 4096 && back_ * 2 > hist_.size()) {
+      hist_.erase(hist_.begin(), hist_.begin() + std::ptrdiff_t(back_));
+      back_ = 0;
+    }
+  }
+  [[nodiscard]] double stiffness() const { return k_ > 0 ? k_ : servo_.stiffness(); }
+  [[nodiscard]] const StressServo& servo() const { return servo_; }
+
+ private:
+  struct Rec {
+    double t, s, h;
+  };
+  static StressServoParams with_k(StressServoParams sp, double k0) {
+    if (k0 > 0) sp.apparent_stiffness = k0;
+    return sp;
+  }
+  std::size_t lid_, floor_;
+  StressPath path_;
+  StressServoParams sp_;
+  double window_, margin_;
+  StressServo servo_;
+  std::vector<Rec> hist_;
+  std::size_t back_ = 0;
+  double k_ = 0;
+  double decay_ = 0.9;
+};
+
+/// Progress hook of the rigid phases: called after every rest check.
+using RigidCheckCallback = std::function<void(const OedometerRigidSim&, const RigidPhaseResult&)>;
+
+namespace detail {
+
+/// Sets the rigid time step from the bound with at least the assumed contact counts, raised to
+/// 1.5 x the counts seen when these exceed them (z, zw updated).
+inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw) {
+  const BodyContactCounts c = max_contacts_per_body(sim);
+  max_counts(r.contacts, c);
+  bool changed = r.time_step == 0;
+  if (int(c.max_particle_contacts) > z) {
+    z = int(1.5 * double(c.max_particle_contacts)) + 1;
+    changed = true;
+  }
+  if (int(c.max_wall_contacts) > zw) {
+    zw = int(1.5 * double(c.max_wall_contacts)) + 1;
+    changed = true;
+  }
+  if (!changed) return;
+  r.rigid_bound = sim.integrator().critical_time_step(sim, z, zw);
+  r.time_step = p.rigid_dt_fraction * r.rigid_bound;
+  r.assumed_contacts = z;
+  r.assumed_wall_contacts = zw;
+  sim.set_time_step(r.time_step, TimeStepCheck::allow_unstable);
+}
+
+}  // namespace detail
+
+/// Sedimentation of the rigid stones under gravity (header comment, step 1). Updates
+/// a.system (positions; inverse masses restored) and leaves the lid where it was.
+inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAssembly& a, const RigidCheckCallback& cb = {}) {
+  p.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  RigidPhaseResult r;
+  const double e = restitution_from_damping_ratio(p.stone.rock.damping_ratio);
+  const double weight = a.total_mass * p.gravity;
+  const double ks = weight / (p.sediment_overlap * a.mean_radius);
+  r.contact_stiffness = ks;
+  r.wall_stiffness = 2 * ks;
+  RigidClusters<double> rc(a.system, a.stone_of, {.damping_rate = p.sediment_damping_rate, .contact_mass = ContactMass::particle});
+  Gravity<double> g;
+  g.g = Vec3<double>(0, 0, -p.gravity);
+  OedometerRigidSim sim(a.system, {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+                                   .contact = {ks, e},
+                                   .walls = detail::oedometer_box(a, 2 * ks, e),
+                                   .body_force = g,
+                                   .integrator = std::move(rc)});
+  int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
+  detail::set_rigid_step(sim, p, r, z, zw);
+  const std::size_t floor = sim.walls().find("zmin");
+  int quiet = 0;
+  while (sim.time() < p.sediment_max_time && quiet < p.rest_checks) {
+    sim.run(p.rest_check_every);
+    r.kinetic_energy = sim.integrator().kinetic_energy(sim.system());
+    if (!std::isfinite(r.kinetic_energy))
+      throw Error("oedometer sedimentation: the kinetic energy became non-finite at step " + std::to_string(sim.steps()));
+    r.floor_force = sim.walls()[floor].normal_force();
+    const bool still = r.kinetic_energy < p.rest_kinetic_ratio * weight * a.width && std::abs(r.floor_force / weight - 1) < 1e-3;
+    quiet = still ? quiet + 1 : 0;
+    detail::set_rigid_step(sim, p, r, z, zw);
+    r.steps = sim.steps();
+    r.time = sim.time();
+    if (cb) cb(sim, r);
+  }
+  r.at_rest = quiet >= p.rest_checks;
+  r.steps = sim.steps();
+  r.time = sim.time();
+  r.packing = detail::measure_rigid_packing(sim, a, 0.0);
+  a.system = to_system_bodies(sim.system(), sim.integrator()).system;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+/// One compaction stage of the rigid stones at contact stiffness k (walls 2 k): the lid servo-
+/// controlled along `path` until at rest or max_time. Updates a.system and a.lid.
+inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembly& a, double k, StressPath path, double max_time,
+                                      double eta, const RigidCheckCallback& cb) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RigidPhaseResult r;
+  const double e = restitution_from_damping_ratio(p.stone.rock.damping_ratio);
+  r.contact_stiffness = k;
+  r.wall_stiffness = 2 * k;
+  RigidClusters<double> rc(a.system, a.stone_of, {.damping_rate = eta, .contact_mass = ContactMass::particle});
+  Gravity<double> g;
+  g.g = Vec3<double>(0, 0, -p.gravity);
+  OedometerRigidSim sim(a.system, {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+                                   .contact = {k, e},
+                                   .walls = detail::oedometer_box(a, 2 * k, e),
+                                   .body_force = g,
+                                   .integrator = std::move(rc)});
+  int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
+  detail::set_rigid_step(sim, p, r, z, zw);
+  const double A = a.width * a.width;
+  const std::size_t lid = sim.walls().find("zmax"), floor = sim.walls().find("zmin");
+  AdaptiveStressServo servo(lid, floor, path, {.area = A, .max_velocity = p.compaction_max_speed}, p.compaction_servo_window,
+                            p.servo_stiffness_margin, p.servo_initial_stiffness_ratio * 2 * k);
+  const double e_ref = p.compaction_stress * A * a.width;
+  const double t_ramped = path.start_time + (path.rate > 0 ? (path.limit - path.initial) / path.rate : 0.0);
+  int quiet = 0;
+  const std::size_t record_every = std::max<std::size_t>(1, p.rest_check_every / 10);
+  while (sim.time() < max_time && quiet < p.rest_checks) {
+    for (std::size_t n = 0; n < p.rest_check_every; ++n) {
+      servo.update(sim);
+      sim.step();
+      if (n % record_every == 0) servo.record(sim);
+    }
+    r.kinetic_energy = sim.integrator().kinetic_energy(sim.system());
+    if (!std::isfinite(r.kinetic_energy))
+      throw Error("oedometer compaction: the kinetic energy became non-finite at step " + std::to_string(sim.steps()));
+    r.floor_force = sim.walls()[floor].normal_force();
+    r.lid_stress = sim.walls()[lid].normal_force() / A;
+    const bool still = sim.time() >= t_ramped && r.kinetic_energy < p.compaction_kinetic_ratio * e_ref &&
+                       std::abs(r.lid_stress / p.compaction_stress - 1) < p.compaction_tolerance;
+    quiet = still ? quiet + 1 : 0;
+    detail::set_rigid_step(sim, p, r, z, zw);
+    r.steps = sim.steps();
+    r.time = sim.time();
+    if (cb) cb(sim, r);
+  }
+  r.at_rest = quiet >= p.rest_checks;
+  r.steps = sim.steps();
+  r.time = sim.time();
+  a.lid = double(sim.walls()[lid].point.z());
+  r.packing = detail::measure_rigid_packing(sim, a, a.lid);
+  a.system = to_system_bodies(sim.system(), sim.integrator()).system;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+/// Compaction of the rigid stones at compaction_stress (header comment, step 2): a soft stage
+/// (k_1 = compaction_stress x mean stone diameter^2 / (compaction_overlap x r_mean): a stone's
+/// share of the load on one contact overlaps it by compaction_overlap x r_mean) with the ramp,
+/// then stages holding compaction_stress with the stiffness raised by compaction_stiffness_step
+/// each up to the stiffness of the bonded solid (each stiffening multiplies the contact forces
+/// of the current overlaps by at most that factor; the servo lets the lid back off).
+struct CompactionResult {
+  RigidPhaseResult soft;   ///< the soft stage with the ramp
+  RigidPhaseResult stiff;  ///< the last stage (at the bonded stiffness); steps, time and wall_seconds summed over the stiffening stages
+  int stiff_stages = 0;
+};
+
+inline CompactionResult compact_oedometer(const OedometerParams& p, OedometerAssembly& a, const RigidCheckCallback& cb = {}) {
+  p.validate();
+  double top = 0;
+  for (std::size_t i = 0; i < a.system.size(); ++i) top = std::max(top, double(a.system.x[i].z() + a.system.radius[i]));
+  a.lid = top;
+  CompactionResult out;
+  const double d = a.mean_stone_diameter, kc = a.mean_bond_stiffness;
+  double k = std::min(kc, p.compaction_stress * d * d / (p.compaction_overlap * a.mean_radius));
+  out.soft = compact_stage(p, a, k, StressPath::ramp(0.0, p.compaction_stress / p.compaction_ramp_time, p.compaction_stress, 0.0),
+                           p.compaction_max_time, p.compaction_damping_rate, cb);
+  out.stiff = out.soft;
+  out.stiff_stages = 0;
+  while (k < kc) {
+    k = std::min(kc, k * p.compaction_stiffness_step);
+    RigidPhaseResult r = compact_stage(p, a, k, StressPath::constant(p.compaction_stress), p.stiff_compaction_max_time,
+                                      p.stiffening_damping_rate, cb);
+    r.wall_seconds += out.stiff_stages ? out.stiff.wall_seconds : 0.0;
+    const std::size_t steps = r.steps + (out.stiff_stages ? out.stiff.steps : 0);
+    const double time = r.time + (out.stiff_stages ? out.stiff.time : 0.0);
+    out.stiff = r;
+    out.stiff.steps = steps;
+    out.stiff.time = time;
+    ++out.stiff_stages;
+  }
+  return out;
+}
+
+/// One sample of the loading phase.
+struct OedometerSample {
+  double time = 0;            ///< since the start of loading, s
+  double target = 0;          ///< sigma*, Pa
+  double stress = 0;          ///< lid normal force / W^2, Pa
+  double stress_bottom = 0;   ///< floor normal force / W^2, Pa (includes the weight)
+  double strain = 0;          ///< (h0 - h) / h0
+  double height = 0;          ///< h, m
+  std::size_t broken = 0;     ///< bonds broken since the start of loading
+  std::size_t broken_total = 0;  ///< since the conversion
+  double kinetic_energy = 0;  ///< J
+  double servo_stiffness = 0; ///< apparent stiffness given to the servo, N/m
+  double wall_velocity = 0;   ///< lid velocity into the sample, m/s
+  std::size_t step = 0;       ///< loading steps
+};
+
+/// One fragment at the end.
+struct FragmentRow {
+  std::size_t particles = 0;
+  double mass = 0;            ///< kg
+  std::int32_t stone = -1;    ///< stone of its lowest-index particle
+};
+
+/// Result of the conversion and loading.
+struct OedometerResult {
+  // conversion and relaxation
+  std::size_t relax_steps = 0;
+  std::size_t broken_in_relaxation = 0;
+  double stress_after_relaxation = 0;   ///< Pa
+  double max_bond_strain_at_conversion = 0;  ///< largest |rest length - distance| / (r_i + r_j) of the bonds at the conversion
+  double lid_gap_after_relaxation = 0;  ///< lid height - top of the highest particle, m (< 0: touching)
+  double height_at_loading = 0;         ///< h0, m
+  // loading
+  double max_measured_stress = 0;       ///< Pa
+  double strain_at_max_stress = 0;
+  double final_strain = 0;
+  bool yielded = false;
+  double yield_stress = 0;              ///< Pa (0 when not yielded)
+  double strain_at_yield = 0;
+  double linear_compliance = 0;         ///< C_lin, 1/Pa
+  double constrained_modulus = 0;       ///< 1 / C_lin, Pa
+  bool collapse_detected = false;
+  double collapse_stress = 0;           ///< measured stress at the collapse onset, Pa
+  double collapse_target = 0;           ///< target stress there, Pa
+  double collapse_strain = 0;
+  std::size_t broken_loading = 0;       ///< bonds broken during loading
+  std::size_t broken_total = 0;         ///< since the conversion
+  std::size_t compressive_total = 0;    ///< of which in compression
+  std::size_t breakable_bonds = 0;
+  double stones_intact_fraction = 0;
+  std::size_t stones_intact = 0;
+  double largest_fragment_fraction = 0;
+  std::size_t fragments = 0, fragments_over_10 = 0;
+  std::vector<FragmentRow> fragment_rows;  ///< by size, descending
+  double max_servo_lag = 0;             ///< largest (target - stress) during the ramp, Pa
+  double kinetic_to_work_max = 0;       ///< largest kinetic energy / (stress W^2 (h0 - h)) before the yield (or the end), after 1 % strain
+  std::size_t loading_steps = 0;
+  double time_step = 0, critical_time_step = 0;
+  double max_wall_speed = 0;            ///< m/s
+  std::string stopped_by;
+  std::vector<OedometerSample> samples;
+  double wall_seconds = 0;
+};
+
+/// Hooks of the bonded phase.
+struct OedometerCallbacks {
+  std::function<void(const OedometerSample&)> on_sample;
+  std::function<void(const OedometerSim&)> on_converted;  ///< after the relaxation, before loading
+  std::function<void(const OedometerSim&, const OedometerSample&)> on_collapse;  ///< once, at the collapse onset
+  std::function<void(const OedometerSim&)> on_end;
+  std::function<void(const OedometerSim&, bool loading)> on_step;
+};
+
+/// Yield analysis of a loading curve (header comment). Returns {yielded, yield stress, strain
+/// at yield, C_lin}.
+struct YieldAnalysis {
+  bool yielded = false;
+  double stress = 0, strain = 0, linear_compliance = 0;
+};
+
+inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain) {
+  YieldAnalysis y;
+  const int nb = p.yield_bins;
+  const double s0 = p.compaction_stress, delta = (p.max_stress - s0) / nb;
+  auto strain_at = [&](double level) {  // strain when the measured stress first reaches `level`; NaN if never
+    for (const auto& s : samples)
+      if (s.stress >= level) return s.strain;
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  const double lo = p.linear_low(), hi = p.linear_high();
+  const double elo = strain_at(lo), ehi = strain_at(hi);
+  if (!std::isfinite(elo) || !std::isfinite(ehi)) return y;
+  y.linear_compliance = (ehi - elo) / (hi - lo);
+  std::vector<double> eps(std::size_t(nb) + 1);
+  for (int k = 0; k <= nb; ++k) eps[std::size_t(k)] = strain_at(s0 + k * delta);
+  for (int k = 0; k < nb; ++k) {
+    const double sk = s0 + k * delta;
+    if (sk < lo - 1e-9 * delta) continue;
+    const double a = eps[std::size_t(k)], b = eps[std::size_t(k) + 1];
+    if (!std::isfinite(a)) break;
+    const bool runaway = !std::isfinite(b) && stopped_by_strain;
+    if (!std::isfinite(b) && !runaway) break;
+    const double C = runaway ? std::numeric_limits<double>::infinity() : (b - a) / delta;
+    if (C > p.yield_factor * y.linear_compliance) {
+      y.yielded = true;
+      y.stress = sk;
+      y.strain = a;
+      break;
+    }
+  }
+  return y;
+}
+
+/// Conversion to the bonded solid, relaxation and stress-controlled loading (header comment,
+/// steps 3-4). `a` is the compacted aggregate (lid at a.lid).
+inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerAssembly& a, const OedometerCallbacks& cb = {}) {
+  using S = double;
+  p.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  const RockParams& rp = p.stone.rock;
+  OedometerResult res;
+  const double e = restitution_from_damping_ratio(rp.damping_ratio);
+  const double kc = a.mean_bond_stiffness, kw = rp.platen_stiffness_factor * kc;
+  const double A = a.width * a.width;
+  for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+
+  {
+    const auto& B = a.bonds;
+    const auto& X = a.system;
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      const Index i = B.i[b], j = B.j[b];
+      const double rs = double(X.radius[i] + X.radius[j]);
+      const double d = double((X.x[i] - X.x[j]).norm());
+      res.max_bond_strain_at_conversion = std::max(res.max_bond_strain_at_conversion, std::abs(double(B.reference(b, S(rs))) - d) / rs);
+    }
+  }
+  typename StoneCrushConfig<S>::integrator integ{};
+  integ.eta = S(p.relax_damping_rate);
+  Gravity<S> g;
+  g.g = Vec3<S>(0, 0, -p.gravity);
+  System<S> sys = a.system;
+  for (auto& v : sys.v) v.setZero();
+  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
+                                    .contact = {S(kc), S(e)},
+                                    .walls = detail::oedometer_box(a, kw, e),
+                                    .body_force = g,
+                                    .integrator = integ,
+                                    .bonds = a.bonds,
+                                    .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
+  sim.set_max_contacts(rp.max_contacts);
+  res.critical_time_step = double(sim.critical_time_step());
+  double dt = rp.dt_fraction * res.critical_time_step;
+  if (p.relax_damping_rate > 0) dt = std::min(dt, 0.1 / p.relax_damping_rate);
+  if (p.loading_damping_rate > 0) dt = std::min(dt, 0.1 / p.loading_damping_rate);
+  sim.set_time_step(S(dt));
+  res.time_step = dt;
+  auto& W = sim.walls();
+  const std::size_t lid = W.find("zmax"), floor = W.find("zmin");
+  auto check = [&](const char* phase) {
+    const double ke = sim.kinetic_energy();
+    if (!std::isfinite(ke))
+      throw Error(std::string("oedometer: the kinetic energy became non-finite while ") + phase + " at step " +
+                  std::to_string(sim.steps()) + " (time step too large?)");
+    return ke;
+  };
+
+  // ---- relaxation at sigma_c ----
+  {
+    AdaptiveStressServo hold(lid, floor, StressPath::constant(p.compaction_stress), {.area = A, .max_velocity = p.compaction_max_speed},
+                             p.compaction_servo_window, p.servo_stiffness_margin, p.servo_initial_stiffness_ratio * kw);
+    res.relax_steps = std::size_t(std::ceil(p.relax_time / dt));
+    for (std::size_t k = 0; k < res.relax_steps; ++k) {
+      hold.update(sim);
+      sim.step();
+      if (k % 10 == 0) hold.record(sim);
+      if (cb.on_step) cb.on_step(sim, false);
+      if (k % 1000 == 999) check("relaxing");
+    }
+    check("relaxing");
+    res.broken_in_relaxation = sim.break_log().size();
+    res.lid_gap_after_relaxation = 0;
+    {
+      double top = 0;
+      for (std::size_t i = 0; i < sim.system().size(); ++i) top = std::max(top, double(sim.system().x[i].z() + sim.system().radius[i]));
+      res.lid_gap_after_relaxation = double(W[lid].point.z()) - top;
+    }
+    res.stress_after_relaxation = double(W[lid].normal_force()) / A;
+  }
+  sim.integrator().eta = S(p.loading_damping_rate);
+  if (cb.on_converted) cb.on_converted(sim);
+
+  // ---- loading ----
+  const double t0 = sim.time();
+  const double h0 = double(W[lid].point.z() - W[floor].point.z());
+  res.height_at_loading = h0;
+  const double ramp_time = (p.max_stress - p.compaction_stress) / p.stress_rate;
+  const double t_end = ramp_time * (1 + p.hold_time_ratio);
+  const double window = p.servo_window * p.max_stress / p.stress_rate;  // s
+  res.max_wall_speed = p.max_wall_speed > 0 ? p.max_wall_speed : 0.2 * h0 * p.stress_rate / p.max_stress;
+  const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, t0);
+  AdaptiveStressServo servo(lid, floor, path, {.area = A, .max_velocity = res.max_wall_speed}, window, p.servo_stiffness_margin,
+                            p.servo_initial_stiffness_ratio * kw);
+  const std::size_t log0 = sim.break_log().size();
+  auto sample_now = [&](std::size_t step) {
+    OedometerSample s;
+    s.step = step;
+    s.time = sim.time() - t0;
+    s.target = path.at(sim.time());
+    s.stress = double(W[lid].normal_force()) / A;
+    s.stress_bottom = double(W[floor].normal_force()) / A;
+    s.height = double(W[lid].point.z() - W[floor].point.z());
+    s.strain = (h0 - s.height) / h0;
+    s.broken_total = sim.break_log().size();
+    s.broken = s.broken_total - log0;
+    s.kinetic_energy = check("loading");
+    s.servo_stiffness = servo.stiffness();
+    s.wall_velocity = servo.servo().velocity();
+    return s;
+  };
+  res.samples.push_back(sample_now(0));
+  if (cb.on_sample) cb.on_sample(res.samples.back());
+  std::size_t step = 0, back = 0;  // back: index of the sample one window ago
+  res.stopped_by = "max_steps";
+  while (step < p.max_steps) {
+    servo.update(sim);
+    sim.step();
+    ++step;
+    if (cb.on_step) cb.on_step(sim, true);
+    if (step % p.sample_every != 0) continue;
+    const OedometerSample s = sample_now(step);
+    servo.record(sim);
+    res.samples.push_back(s);
+    if (cb.on_sample) cb.on_sample(s);
+    while (back + 1 < res.samples.size() && res.samples[back + 1].time <= s.time - window) ++back;
+    const OedometerSample& o = res.samples[back];
+    const bool ramping = s.time <= ramp_time;
+    if (ramping) res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
+    if (s.time - o.time >= 0.5 * window) {
+      // collapse onset
+      const double dtarget = (s.target - o.target) / 1e6;
+      if (!res.collapse_detected && ramping && dtarget > 0 && res.breakable_bonds > 0) {
+        const double rate = double(s.broken - o.broken) / double(res.breakable_bonds) / dtarget;
+        if (rate > p.collapse_break_rate) {
+          res.collapse_detected = true;
+          res.collapse_stress = s.stress;
+          res.collapse_target = s.target;
+          res.collapse_strain = s.strain;
+          if (cb.on_collapse) cb.on_collapse(sim, s);
+        }
+      }
+    }
+    if (s.strain >= p.max_strain) {
+      res.stopped_by = "max_strain";
+      break;
+    }
+    if (s.time >= t_end) {
+      res.stopped_by = "max_stress_held";
+      break;
+    }
+  }
+  res.loading_steps = step;
+
+  // ---- results ----
+  std::size_t kmax = 0;
+  for (std::size_t k = 0; k < res.samples.size(); ++k)
+    if (res.samples[k].stress > res.samples[kmax].stress) kmax = k;
+  res.max_measured_stress = res.samples[kmax].stress;
+  res.strain_at_max_stress = res.samples[kmax].strain;
+  res.final_strain = res.samples.back().strain;
+  const YieldAnalysis y = analyse_yield(p, res.samples, res.stopped_by == "max_strain");
+  res.yielded = y.yielded;
+  res.yield_stress = y.stress;
+  res.strain_at_yield = y.strain;
+  res.linear_compliance = y.linear_compliance;
+  res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
+  for (const auto& s : res.samples) {
+    if (y.yielded && s.stress >= y.stress) break;
+    const double work = s.stress * A * (h0 - s.height);
+    if (s.strain > 0.01 && work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / work);
+  }
+  const auto& log = sim.break_log();
+  res.broken_total = log.size();
+  res.broken_loading = log.size() - log0;
+  std::vector<char> damaged(a.stone_volume.size(), 0);
+  for (const auto& ev : log) {
+    if (ev.mode == BreakMode::compression) ++res.compressive_total;
+    if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
+  }
+  for (char d : damaged) res.stones_intact += d == 0;
+  res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
+  {
+    const auto& X = sim.system();
+    const Fragments fr = fragments_of(X.size(), sim.bonds());
+    res.largest_fragment_fraction = fr.largest_fraction();
+    res.fragments = fr.sizes.size();
+    res.fragments_over_10 = fr.count_at_least(10);
+    res.fragment_rows.resize(fr.sizes.size());
+    for (std::size_t f = 0; f < fr.sizes.size(); ++f) res.fragment_rows[f].particles = fr.sizes[f];
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      auto& row = res.fragment_rows[fr.label[i]];
+      row.mass += double(X.mass[i]);
+      if (row.stone < 0) row.stone = a.stone_of[i];
+    }
+  }
+  if (cb.on_end) cb.on_end(sim);
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+/// Number of bonds each particle lost (initial - intact).
+template <class Sim>
+std::vector<double> lost_bonds(const Sim& sim) {
+  const auto& B = sim.bonds();
+  std::vector<double> nb(sim.system().size());
+  for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(Index(i)) - B.count(Index(i));
+  return nb;
+}
+
+}  // namespace bdem::scenes

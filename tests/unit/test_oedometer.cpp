@@ -1,0 +1,87 @@
+// Oedometer scene: the rigid-stone sedimentation of a handful of small bonded stones reaches rest
+// with bounded overlaps and every particle inside the box; the stones keep their bonds (group id =
+// stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve.
+#include <bdem/scenes/oedometer.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <iostream>
+
+namespace {
+
+bdem::scenes::OedometerParams small_params() {
+  bdem::scenes::OedometerParams p;
+  p.stones = 6;
+  p.stone.particles = 40;
+  p.grid_gap = 0.05;
+  p.max_stress = 2e6;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("oedometer: sedimentation of 6 small stones reaches rest, overlaps bounded, all inside the box", "[oedometer]") {
+  bdem::set_threads(1);
+  const auto p = small_params();
+  const auto stones = bdem::scenes::make_oedometer_stones(p, 7, 2);
+  REQUIRE(stones.size() == 6);
+  std::mt19937_64 rng(7);
+  auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  // bonds remapped into the aggregate, group = stone id, both ends in that stone
+  std::size_t nb = 0;
+  for (const auto& s : stones) nb += s.body.bonds.size();
+  REQUIRE(a.bonds.size() == nb);
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    REQUIRE(a.bonds.group[b] >= 0);
+    CHECK(a.stone_of[a.bonds.i[b]] == a.bonds.group[b]);
+    CHECK(a.stone_of[a.bonds.j[b]] == a.bonds.group[b]);
+  }
+  const double weight = a.total_mass * p.gravity;
+  const auto r = bdem::scenes::sediment_oedometer(p, a);
+  std::cout << "[oedometer] sedimentation: " << a.system.size() << " particles, " << r.steps << " steps, t = " << r.time
+            << " s, dt " << r.time_step << " s, KE " << r.kinetic_energy << " J, floor/weight " << r.floor_force / weight
+            << ", max overlap/r " << r.packing.max_overlap << " (bound " << p.sediment_overlap << "), height "
+            << r.packing.height << " m (start grid " << a.box_height << " m), coordination " << r.packing.coordination
+            << ", wall " << r.wall_seconds << " s\n";
+  CHECK(r.at_rest);
+  CHECK(r.kinetic_energy < p.rest_kinetic_ratio * weight * a.width);
+  CHECK(std::abs(r.floor_force / weight - 1) < 1e-3);
+  CHECK(r.packing.inside);
+  CHECK(r.packing.max_overlap > 0);                   // they touch
+  CHECK(r.packing.max_overlap < p.sediment_overlap);  // the whole weight on one contact gives sediment_overlap x r_mean
+  CHECK(r.packing.stone_contacts >= 2);               // stacked: 6 stones on a floor of 2 x 2 cells
+  CHECK(r.packing.height < 0.7 * a.box_height);       // they fell
+  CHECK(r.contacts.max_particle_contacts <= std::size_t(r.assumed_contacts));
+  CHECK(r.contacts.max_wall_contacts <= std::size_t(r.assumed_wall_contacts));
+  // rigid motion: every bond keeps its length (the stones become the bonded solid unstressed)
+  double worst = 0;
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    const auto i = a.bonds.i[b], j = a.bonds.j[b];
+    const double rs = a.system.radius[i] + a.system.radius[j];
+    worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
+  }
+  CHECK(worst < 1e-9);
+  for (std::size_t i = 0; i < a.system.size(); ++i) CHECK(a.system.inv_mass[i] == Approx(1.0 / a.system.mass[i]).epsilon(1e-12));
+}
+
+TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[oedometer]") {
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 10e6;
+  std::vector<bdem::scenes::OedometerSample> s;
+  // strain = C (sigma - 0.25 MPa) up to 6 MPa, then 5 C beyond
+  const double C = 1e-8;
+  for (int k = 0; k <= 2000; ++k) {
+    bdem::scenes::OedometerSample x;
+    x.stress = 0.25e6 + k * (9.75e6 / 2000);
+    x.strain = x.stress <= 6e6 ? C * (x.stress - 0.25e6) : C * (5.75e6) + 5 * C * (x.stress - 6e6);
+    s.push_back(x);
+  }
+  const auto y = bdem::scenes::analyse_yield(p, s, false);
+  CHECK(y.yielded);
+  CHECK(y.linear_compliance == Approx(C).epsilon(1e-3));
+  CHECK(std::abs(y.stress - 6e6) <= 9.75e6 / p.yield_bins + 1);
+  // a straight line does not yield
+  for (auto& x : s) x.strain = C * (x.stress - 0.25e6);
+  CHECK_FALSE(bdem::scenes::analyse_yield(p, s, false).yielded);
+}
