@@ -1,23 +1,24 @@
 #!/usr/bin/env bash
 # Regenerates docs/single-stone-results.md and docs/figures/single_stone_weibull_N*.png: series of
 # M stones (default 20) for N = 300, 500, 700, 1000 particles per stone with the shipped defaults
-# (seed Table 2), and a platen-speed check (STONES_SPEED stones of N = 300 at four speeds).
+# (seed Table 2), and a platen-speed check (STONES_SPEED stones of N = 300 at five speeds).
 # About 40-60 minutes on 2 cores for the full set.
 #
 # Usage: scripts/single_stone_series.sh [OUT_DIR]        (default build/single_stone)
-#   environment: STONES (20), SIZES ("300 500 700 1000"), SPEEDS ("0.05 0.1 0.2 0.4"),
+#   environment: STONES (20), SIZES ("300 500 700 1000"), SPEEDS ("0.025 0.05 0.1 0.2 0.4"),
 #                STONES_SPEED (6), THREADS (2), BUILD_DIR (build)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/single_stone}"
 stones="${STONES:-20}"
 sizes="${SIZES:-300 500 700 1000}"
-speeds="${SPEEDS:-0.05 0.1 0.2 0.4}"
+speeds="${SPEEDS:-0.025 0.05 0.1 0.2 0.4}"
 stones_speed="${STONES_SPEED:-6}"
 threads="${THREADS:-2}"
 bdir="${BUILD_DIR:-build}"
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
 mkdir -p "$out"
+echo "git $(git describe --always --dirty 2>/dev/null || echo unknown), Release build in $bdir, $(date -u +%Y-%m-%d)" > "$out/source.txt"
 cmake -S . -B "$bdir" -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
 cmake --build "$bdir" -j"$(nproc)" --target stone_crushing > "$out/build.log"
 sc="$bdir/examples/stone_crushing"
