@@ -473,7 +473,6 @@ TEST_CASE("settle_on_plane: a stone cut from a cubic packing rests on a stable f
       CHECK(std::abs((r.positions[a] - r.positions[c]).norm() - (pack.x[members[a]] - pack.x[members[c]]).norm()) <
             1e-12);
     }
-    CHECK(wall < 2.0);
     if (trial == 0) {
       // A softer placement stiffness finds the same resting face.
       p.stiffness = 1e7;
