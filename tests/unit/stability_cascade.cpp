@@ -132,13 +132,7 @@ void check_log(const Sim& sim, std::size_t bonds) {
     CHECK(std::tie(log[e - 1].time, log[e - 1].i, log[e - 1].j) < std::tie(log[e].time, log[e].i, log[e].j));
 }
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 struct CascadeRun {
   std::vector<bdem::BreakEvent> log;

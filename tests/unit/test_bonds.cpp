@@ -51,13 +51,7 @@ bdem::scenes::RockParams smoke_params() {
   return p;
 }
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 /// Two particles of radii r1, r2 on the x axis at centre distance d, bonded (k, c, strengths).
 template <class Failure>

@@ -26,13 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using Vec = bdem::Vec3<double>;
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 /// A fresh folder under the system temp dir, removed at scope exit.
 struct TempDir {

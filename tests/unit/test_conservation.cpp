@@ -16,13 +16,7 @@ using Vec = bdem::Vec3<double>;
 constexpr double kDensity = 2600.0;
 
 /// Small systems (a few hundred particles) run serially: threads would only add fork/join cost.
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 /// A free cloud: no walls, no gravity.
 struct CloudConfig : bdem::DefaultConfig<double> {

@@ -20,13 +20,7 @@ constexpr double kGravity = 9.81;    // m/s^2
 
 /// Runs the enclosed code with n OpenMP threads and restores the previous setting. The systems
 /// here hold one or two particles: a parallel region per loop would only add fork/join cost.
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 /// Two free spheres, nothing else: no walls, no gravity, every pair tested.
 struct PairConfig : bdem::DefaultConfig<double> {

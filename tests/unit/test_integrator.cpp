@@ -13,13 +13,7 @@ namespace {
 
 using Vec = bdem::Vec3<double>;
 
-struct ScopedThreads {  // one particle: no threads (see test_contact.cpp)
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 template <class I>
 struct OscillatorConfig : bdem::DefaultConfig<double> {

@@ -24,13 +24,7 @@ constexpr double kDensity = 2600.0;
 /// tests run serially: a thousand particles gain nothing from threads, while every parallel loop
 /// pays a fork/join (milliseconds per step when the machine is oversubscribed). The parallel
 /// Verlet rebuild is covered by the static tests, which keep the default thread count.
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 template <class N>
 struct BoxConfig : bdem::DefaultConfig<double> {

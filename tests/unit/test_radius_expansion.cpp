@@ -13,13 +13,7 @@
 namespace {
 
 /// Runs the enclosed code with n OpenMP threads and restores the previous setting.
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 /// Cubic box edge (m) that gives the initial solid fraction phi0 for p's particles.
 double edge_for(const bdem::RadiusExpansionParams& p, double phi0) {

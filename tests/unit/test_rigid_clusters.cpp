@@ -28,13 +28,7 @@ constexpr double kDensity = 2650.0;
 
 namespace {
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 struct FreeSpaceConfig : bdem::DefaultConfig<double> {
   using integrator = bdem::RigidClusters<double>;

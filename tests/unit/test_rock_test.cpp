@@ -14,13 +14,7 @@
 
 namespace {
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 bdem::scenes::RockParams smoke_params() {
   bdem::scenes::RockParams p;

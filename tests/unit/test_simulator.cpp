@@ -19,13 +19,7 @@ namespace {
 using Vec = bdem::Vec3<double>;
 constexpr double kDensity = 2600.0;
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-  ScopedThreads(const ScopedThreads&) = delete;
-  ScopedThreads& operator=(const ScopedThreads&) = delete;
-};
+using bdem::ScopedThreads;
 
 struct WithWallsConfig : bdem::DefaultConfig<double> {};  // default neighbor: a Verlet list
 struct FullListConfig : bdem::DefaultConfig<double> {

@@ -19,11 +19,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-struct ScopedThreads {
-  int saved;
-  explicit ScopedThreads(int n) : saved(bdem::max_threads()) { bdem::set_threads(n); }
-  ~ScopedThreads() { bdem::set_threads(saved); }
-};
+using bdem::ScopedThreads;
 
 /// A small, quick stone: ~120 particles of the calibrated granite, short relaxation.
 bdem::scenes::StoneCrushParams small_params() {

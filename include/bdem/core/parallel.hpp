@@ -32,6 +32,20 @@ inline int max_threads() {
 #endif
 }
 
+/// Sets the thread count for the lifetime of the object and restores the previous count after
+/// it (e.g. a test or a stage of a scene that must run on one thread):
+///   { bdem::ScopedThreads one(1); run(); }
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int n) : saved_(max_threads()) { set_threads(n); }
+  ~ScopedThreads() { set_threads(saved_); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int saved_;
+};
+
 /// Loops over fewer items run on the calling thread alone (an `if` clause on every parallel
 /// loop): below these sizes the fork and join of a parallel region cost more than the loop
 /// (tens of microseconds when idle threads sleep, OMP_WAIT_POLICY=PASSIVE). Results do not
