@@ -133,12 +133,16 @@ class BondStore {
   [[nodiscard]] int count(Index p) const { return count_[p]; }
   [[nodiscard]] int initial_count(Index p) const { return count0_[p]; }
 
-  /// Marks bond b broken and updates the counts.
+  /// Marks bond b broken and updates the counts (before finalize() the counts do not exist
+  /// yet; finalize counts the bonds that are alive then, and every bond as initial).
   void kill(std::size_t b) {
+    if (b >= size()) throw InvalidParameter("kill: bond " + std::to_string(b) + " out of range (" + std::to_string(size()) + " bonds)");
     if (!alive[b]) return;
     alive[b] = 0;
-    --count_[i[b]];
-    --count_[j[b]];
+    if (finalized_) {
+      --count_[i[b]];
+      --count_[j[b]];
+    }
     ++breaks_;
   }
 

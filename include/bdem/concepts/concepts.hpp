@@ -8,7 +8,10 @@
 //   depends only on the particle data (never on the thread count).
 // - ContactLaw<L>: `l.force(delta, delta_dot, inv_mass_sum)` returns the normal force
 //   magnitude (N, >= 0: repulsive only) for overlap delta (m), approach rate (m/s) and
-//   1/m_i + 1/m_j (1/kg); `stiffness()` (N/m) and `damping_ratio()` feed the time-step guard.
+//   1/m_i + 1/m_j (1/kg); `stiffness()` (N/m, an upper bound over all pairs) and
+//   `damping_ratio()` feed the time-step guard. A law whose stiffness depends on the pair
+//   (SizeDependentContactLaw) has `force(delta, delta_dot, inv_mass_sum, r_i, r_j)` and
+//   `pair_stiffness(r_i, r_j)` instead of the three-argument force.
 // - Integrator<I, Sys>: `pre_force(sys, dt)` before and `post_force(sys, dt)` after the force
 //   evaluation; `order` is the convergence order in dt.
 // - WallSet<W>: `enabled` (false compiles the wall phase away); when enabled: `size()`,
@@ -35,12 +38,34 @@ concept NeighborSearch = requires(N n, const N cn, const Sys& s, Index i) {
 };
 
 template <class L>
+concept SizeDependentContactLaw = requires(const L l, typename L::scalar x) {
+  typename L::scalar;
+  { l.force(x, x, x, x, x) } -> std::convertible_to<typename L::scalar>;
+  { l.pair_stiffness(x, x) } -> std::convertible_to<typename L::scalar>;
+};
+
+template <class L>
 concept ContactLaw = requires(const L l, typename L::scalar x) {
   typename L::scalar;
-  { l.force(x, x, x) } -> std::convertible_to<typename L::scalar>;
   { l.stiffness() } -> std::convertible_to<typename L::scalar>;
   { l.damping_ratio() } -> std::convertible_to<typename L::scalar>;
-};
+} && (SizeDependentContactLaw<L> || requires(const L l, typename L::scalar x) {
+  { l.force(x, x, x) } -> std::convertible_to<typename L::scalar>;
+});
+
+/// The normal force of law `l` on a pair of radii r_i, r_j (N), whichever form the law has.
+template <ContactLaw L, class S>
+[[nodiscard]] inline S contact_force(const L& l, S delta, S delta_dot, S inv_mass_sum, S ri, S rj) {
+  if constexpr (SizeDependentContactLaw<L>) return l.force(delta, delta_dot, inv_mass_sum, ri, rj);
+  else return l.force(delta, delta_dot, inv_mass_sum);
+}
+
+/// The spring stiffness of law `l` on a pair of radii r_i, r_j (N/m).
+template <ContactLaw L, class S>
+[[nodiscard]] inline S contact_stiffness(const L& l, S ri, S rj) {
+  if constexpr (SizeDependentContactLaw<L>) return l.pair_stiffness(ri, rj);
+  else return l.stiffness();
+}
 
 template <class I, class Sys>
 concept Integrator = requires(const I in, Sys& s, typename I::scalar dt) {
@@ -83,7 +108,7 @@ consteval bool check_config() {
   static_assert(requires { { C::failure::can_fail } -> std::convertible_to<bool>; }, "bdem config: `failure` must declare `static constexpr bool can_fail`");
   static_assert(requires { { C::rotation } -> std::convertible_to<bool>; }, "bdem config: missing `static constexpr bool rotation`");
   static_assert(ContactLaw<typename C::contact>,
-                "bdem config: `contact` must model bdem::ContactLaw: force(delta, delta_dot, inv_mass_sum), stiffness(), damping_ratio()");
+                "bdem config: `contact` must model bdem::ContactLaw: force(delta, delta_dot, inv_mass_sum) (or force(delta, delta_dot, inv_mass_sum, r_i, r_j) with pair_stiffness(r_i, r_j)), stiffness(), damping_ratio()");
   static_assert(WallSet<typename C::walls>,
                 "bdem config: `walls` must model bdem::WallSet: `enabled`, and when enabled size(), advance(dt), touches(...), force_on(...), max_stiffness(), max_damping_ratio()");
   static_assert(BodyForce<typename C::body_force>, "bdem config: `body_force` must model bdem::BodyForce: `enabled` and acceleration()");

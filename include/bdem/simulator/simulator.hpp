@@ -296,7 +296,8 @@ class Simulator {
       if (++listed > 12) return;
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
-      const S fn = p_.contact.force(rs - dist, -(sys_.v[i] - sys_.v[j]).dot(nrm), sys_.inv_mass[i] + sys_.inv_mass[j]);
+      const S fn = contact_force(p_.contact, S(rs - dist), S(-(sys_.v[i] - sys_.v[j]).dot(nrm)),
+                                 S(sys_.inv_mass[i] + sys_.inv_mass[j]), sys_.radius[i], sys_.radius[j]);
       os << " [j = " << j << ", overlap " << rs - dist << " m, force (" << (fn * nrm).transpose() << ") N]";
     });
     if (listed == 0) os << " none in contact";
@@ -373,12 +374,14 @@ class Simulator {
   [[nodiscard]] Energies energies() const {
     Energies e;
     e.kinetic = kinetic_energy();
-    const double k = p_.contact.stiffness();
     // full neighbor lists see every pair twice: 1/4 k delta^2 per ordered pair
     e.contact = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
       double acc = 0;
       if (sys_.flags[i] & flag::removed) return acc;
-      for_each_contact(static_cast<Index>(i), [&](Index, S delta, const vec3&) { acc += 0.25 * k * double(delta) * delta; });
+      for_each_contact(static_cast<Index>(i), [&](Index j, S delta, const vec3&) {
+        const double k = double(contact_stiffness(p_.contact, sys_.radius[i], sys_.radius[j]));
+        acc += 0.25 * k * double(delta) * delta;
+      });
       return acc;
     });
     if constexpr (has_walls) {
@@ -556,7 +559,7 @@ class Simulator {
       // one division for the unit normal; coincident centres get a fixed, antisymmetric normal
       const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, i < j ? S(1) : S(-1));
       const S rate = -(vi - v[j]).dot(nrm);
-      return law.force(rs - dist, rate, ims) * nrm;
+      return contact_force(law, S(rs - dist), rate, ims, ri, r[j]) * nrm;
     };
 
     if constexpr (half_pairs) {
