@@ -21,6 +21,7 @@
 
 #include <bdem/bdem.hpp>
 #include <bdem/generate/bonding.hpp>
+#include <bdem/simulator/spectral_time_step.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -295,4 +296,22 @@ TEST_CASE("The time-step guard refuses 1.1 x its limit before anything runs, its
     CHECK(diverged_at > 0);
     CHECK(diverged_at < 1000);
   }
+}
+
+TEST_CASE("spectral_time_step finds the lattice's true limit: the dense eigenvalue within 1e-6", "[stability][bonds][timestep]") {
+  bdem::set_threads(1);
+  const Lattice L = make_lattice(11);
+  Sim sim = make_sim(L, 5);
+  sim.compute_forces();  // the neighbor lists exist: contacts can be listed (there are none)
+  Lattice now = L;  // the dense eigenvalue at the displaced start, where the estimate is taken
+  now.sys.x = sim.system().x;
+  const double w2 = omega_max_squared(now);
+  const bdem::SpectralTimeStep st = bdem::spectral_time_step(sim);
+  std::cout << "[stability_bonded_lattice] spectral: omega_max^2 " << st.omega_max_squared << " (dense " << w2 << "), residual "
+            << st.residual << ", " << st.iterations << " Lanczos iterations, step " << st.time_step << " s = "
+            << st.time_step / sim.critical_time_step() << " x the guard's\n";
+  CHECK(st.omega_max_squared == Approx(w2).epsilon(1e-6));
+  CHECK(st.residual <= 1e-5 * w2);
+  CHECK(st.time_step == Approx(2 / std::sqrt(w2)).epsilon(1e-5));
+  CHECK(st.time_step > sim.critical_time_step());
 }

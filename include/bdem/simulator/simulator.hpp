@@ -148,6 +148,7 @@ class Simulator {
     require_range("max_contacts", z, 1, 1000000);
     max_contacts_ = z;
   }
+  [[nodiscard]] int max_contacts() const { return max_contacts_; }
 
   /// Largest stable time step (s) of the explicit integration, from the Gershgorin bound on the
   /// highest angular frequency: omega^2 <= max_i sum_c k_c (1/m_i + 1/sqrt(m_i m_c)) over the
