@@ -5,6 +5,7 @@
 //   build/examples/rock_test --test uniaxial --out out/ucs --threads 1
 //   build/examples/rock_test --test brazilian --out out/bts
 //   build/examples/rock_test --test triaxial --confinement 10e6 --out out/tri10
+//   build/examples/rock_test --test tension --out out/tension
 //   build/examples/rock_test --test friction --out out/friction
 //
 // Writes OUT/summary.json (one flat object, SI units), OUT/stress_strain.csv (friction: also
@@ -73,12 +74,14 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   std::string& load_packing = o.load_packing;
   bdem::app::add_common_options(cli, common);
   const double inf = std::numeric_limits<double>::infinity();
-  cli.choice("--test", test, {"uniaxial", "brazilian", "triaxial", "friction"}, "which test");
+  cli.choice("--test", test, {"uniaxial", "brazilian", "triaxial", "tension", "friction"}, "which test");
   cli.choice("--shape", shape, {"prism", "cylinder"}, "uniaxial specimen shape (triaxial and friction need a prism)");
   cli.option("--width", p.width, "m", "prism side or cylinder diameter", std::pair{1e-6, 10.0});
   cli.option("--aspect", p.aspect, "", "specimen height / width", std::pair{0.1, 20.0});
   cli.option("--disc-diameter", p.disc_diameter, "m", "Brazilian disc diameter D", std::pair{1e-6, 10.0});
   cli.option("--disc-thickness", p.disc_thickness, "m", "Brazilian disc thickness t", std::pair{1e-6, 10.0});
+  cli.option("--grip-length", p.grip_length, "m",
+             "tension: particles with centres within this of an end face are gripped, 0 = 2 x radius-max", std::pair{0.0, 10.0});
   cli.option("--radius-min", p.radius_min, "m", "smallest particle radius aimed at", std::pair{1e-9, 1.0});
   cli.option("--radius-max", p.radius_max, "m", "largest particle radius aimed at", std::pair{1e-9, 1.0});
   cli.option("--particles", p.particles, "", "particles in the packing box, 0 = from the radii (radii are scaled to fit otherwise)",
@@ -345,6 +348,7 @@ int run(int argc, char** argv) {
 
   const RockTestKind kind = test == "brazilian" ? RockTestKind::brazilian
                             : test == "triaxial" ? RockTestKind::triaxial
+                            : test == "tension"  ? RockTestKind::tension
                                                  : RockTestKind::uniaxial;
   if (!restarting) {
     bdem::scenes::RockPacking<double> pk;
@@ -472,6 +476,9 @@ int run(int argc, char** argv) {
     if (!common.quiet) {
       if (kind == RockTestKind::brazilian)
         std::printf("Brazilian tensile strength %.4g MPa (peak force %.4g N)\n", r.peak_stress / 1e6, r.peak_force);
+      else if (kind == RockTestKind::tension)
+        std::printf("direct tensile strength %.4g MPa (peak force %.4g N), E %.4g GPa, %.0f %% compressive breaks\n",
+                    r.peak_stress / 1e6, r.peak_force, r.youngs_modulus / 1e9, 100 * r.compressive_failure_fraction);
       else
         std::printf("%s peak %.4g MPa at strain %.4g, E %.4g GPa, class II %s, residual %.4g MPa, %.0f %% compressive breaks\n",
                     test.c_str(), r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.class_ii ? "yes" : "no",

@@ -32,11 +32,18 @@ bdem_add_example_smoke_test(NAME rock_test_uniaxial_small
   COMMAND sh -c "$<TARGET_FILE:rock_test> --test uniaxial --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in ucs_pa youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction residual_stress_pa particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# rock_test --test tension: direct tension of the same small prism (grips at both ends); the
+# summary carries the tensile strength and the compressive share of the breaks.
+bdem_add_example_smoke_test(NAME rock_test_tension_small
+  COMMAND sh -c "$<TARGET_FILE:rock_test> --test tension --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in tensile_strength_pa peak_force_n youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction class_ii particles bonds steps wall_seconds; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"failure\"' out/summary.json && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
     "unknown_test|--test shear|--test"
     "negative_width|--width -0.01|--width"
     "unknown_flag|--widht 0.01|did you mean '--width'"
-    "missing_packing|--load-packing /nonexistent/p.txt|/nonexistent/p.txt")
+    "missing_packing|--load-packing /nonexistent/p.txt|/nonexistent/p.txt"
+    "grips_without_gauge|--test tension --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --grip-length 0.01|'grip_length'")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)
   list(GET _parts 1 _args)

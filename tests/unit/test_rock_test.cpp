@@ -92,6 +92,54 @@ TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and wr
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tension, strength follows the bond tensile strength",
+          "[rock_test][tension]") {
+  ScopedThreads one(1);
+  using bdem::scenes::RockTestKind;
+  auto p = smoke_params();
+  p.compressive_strength = 40e9;  // no compressive breaks: the tensile strength alone sets the peak
+  // the shipped bond rule (gap bonds, stress free): the smoke packing's overlaps would otherwise
+  // store several hundred MPa of prestress, which breaks bonds as soon as the specimen is free
+  p.bond_gap = 0.08;
+  p.prestress_fraction = 0;
+  std::mt19937_64 rng(5);
+  const auto pk = bdem::scenes::make_rock_packing<double>(p, RockTestKind::tension, rng);
+  std::mt19937_64 r1(7), r2(7);
+  const auto sp = bdem::scenes::make_specimen_from<double>(p, RockTestKind::tension, pk, r1);
+  const auto r = bdem::scenes::run_rock_test(p, RockTestKind::tension, sp);
+  CHECK(r.stopped_by == "failure");
+  CHECK(r.failed);
+  CHECK(r.peak_stress > 1e6);
+  CHECK(r.strain_at_peak > 0);
+  REQUIRE(r.broken_bonds > 0);
+  CHECK(r.compressive_failure_fraction < 0.5);
+  CHECK(r.youngs_modulus > 0);
+  CHECK(r.peak_force == Approx(r.peak_stress * r.area0));
+  // quasi-static pulling: both grips carry the same force until the first bond breaks (within
+  // 5 % of the peak; a break sends stress waves through the specimen)
+  std::size_t intact = 0;
+  for (const auto& s : r.samples) {
+    if (s.broken > 0) break;
+    ++intact;
+    CHECK(std::abs(s.stress_top - s.stress_bottom) < 0.05 * r.peak_stress);
+  }
+  CHECK(intact > 20);
+  // strain = grip displacement / H0 at the platen velocity
+  CHECK(r.samples.back().strain == Approx(r.platen_velocity * r.samples.back().time / r.height0));
+
+  // twice the bond tensile strength: about twice the peak (the same specimen and clusters)
+  auto p2 = p;
+  p2.tensile_strength = 2 * p.tensile_strength;
+  const auto sp2 = bdem::scenes::make_specimen_from<double>(p2, RockTestKind::tension, pk, r2);
+  const auto q = bdem::scenes::run_rock_test(p2, RockTestKind::tension, sp2);
+  CHECK(q.peak_stress / r.peak_stress == Approx(2.0).epsilon(0.1));
+
+  // the grips must leave a gauge section
+  auto bad = p;
+  bad.grip_length = 0.5 * bad.width * bad.aspect;
+  CHECK_THROWS_AS(bdem::scenes::run_rock_test(bad, RockTestKind::tension, sp), bdem::InvalidParameter);
+}
+
 TEST_CASE("A rock test saved between two steps and continued ends exactly like the uninterrupted test", "[rock_test][checkpoint]") {
   ScopedThreads one(1);
   using bdem::scenes::RockTestKind;

@@ -1,7 +1,7 @@
 #pragma once
 // Scene: laboratory tests on the seed's bonded granular solid ("granite"): unconfined (uniaxial)
-// compression, Brazilian (diametral) compression of a disc, and triaxial compression with a
-// lateral confining pressure. Seed section 2.3; calibration targets in model.md §8.1.
+// compression, Brazilian (diametral) compression of a disc, triaxial compression with a
+// lateral confining pressure, and direct (uniaxial) tension of the prism or cylinder. Seed section 2.3; calibration targets in model.md §8.1.
 //
 // Specimen (make_specimen):
 //   1. A dense packing by radius expansion (seed Eq. 1, generate/radius_expansion.hpp) in a box
@@ -38,6 +38,12 @@
 //     triaxial tests. Stress = mean of the two platen forces / A0 (A0: initial cross-section;
 //     Brazilian: the reported stress is 2F / (pi D t)); strain = platen approach / H0 (H0: the
 //     platen distance when loading starts; Brazilian: / D).
+//   * Direct tension: the specimen relaxes free of end forces (platens parked far away); when
+//     loading starts, the particles whose centres lie within grip_length of the lowest / highest
+//     centre are gripped (fixed: not integrated); the top grip then moves up rigidly at
+//     v = strain_rate x H0 and the bottom grip stays. Stress = mean of the two grip forces (sum of the forces on the grip's
+//     particles) / A0, tensile positive; strain = grip displacement / H0 (H0: specimen height).
+//     The platens are parked far away.
 //   * Stop: after the stress first falls below drop_fraction x peak, loading continues for
 //     post_failure_strain_ratio x strain_at_peak more strain (to see the residual recovery);
 //     also when the strain exceeds the peak strain by max_post_peak_ratio x strain_at_peak and
@@ -96,6 +102,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -113,7 +120,7 @@ struct RockConfig : DefaultConfig<S> {
   using integrator = AbsoluteDamping<VelocityVerlet<S>>;
 };
 
-enum class RockTestKind { uniaxial, brazilian, triaxial };
+enum class RockTestKind { uniaxial, brazilian, triaxial, tension };
 enum class SpecimenShape { prism, cylinder, disc };
 
 inline const char* to_string(RockTestKind k) {
@@ -121,6 +128,7 @@ inline const char* to_string(RockTestKind k) {
     case RockTestKind::uniaxial: return "uniaxial";
     case RockTestKind::brazilian: return "brazilian";
     case RockTestKind::triaxial: return "triaxial";
+    case RockTestKind::tension: return "tension";
   }
   return "?";
 }
@@ -178,6 +186,8 @@ struct RockParams {
   double aspect = 2.0;           ///< height / width of the prism or cylinder
   double disc_diameter = 0.030;  ///< Brazilian disc diameter D, m
   double disc_thickness = 0.015; ///< Brazilian disc thickness t, m
+  double grip_length = 0;        ///< tension test: particles whose centre lies within this of the lowest / highest centre are gripped
+                                 ///< (moved rigidly), m; 0 = 2 x radius_max
 
   // ---- particles ----
   double radius_min = 0.75e-3;   ///< smallest radius aimed at, m (radii uniform in [min, max] at the start of
@@ -257,6 +267,7 @@ struct RockParams {
     require_range("aspect", aspect, 0.1, 20.0);
     require_positive("disc_diameter", disc_diameter, "m");
     require_positive("disc_thickness", disc_thickness, "m");
+    require_range("grip_length", grip_length, 0.0, 10.0, true, true, "m");
     require_positive("radius_min", radius_min, "m");
     require_positive("radius_max", radius_max, "m");
     if (radius_max < radius_min) throw_invalid("radius_max", radius_max, ">= radius_min", "m");
@@ -771,6 +782,7 @@ struct RockTestState {
   std::size_t drop_index = 0;      ///< first sample below drop_fraction x peak (0: none)
   double elastic_at_peak = 0, ke_at_peak = 0;
   double wall_before = 0;          ///< s of wall-clock time spent before the current process
+  double grip_mid = 0;             ///< tension: fixed (gripped) particles above this z (m) are the top grip, below it the bottom one
   RockResult res;                  ///< what is known so far: set-up values, relaxation results, samples
 
   template <class W>
@@ -783,7 +795,7 @@ struct RockTestState {
     }
     w.put(top_servo); w.put(relax_done); w.put(step); w.put(H0); w.put(A0); w.put(stress_scale); w.put(t_load);
     w.put(log0); w.put(log_seen); w.put(compressive); w.put(peak); w.put(drop_index); w.put(elastic_at_peak);
-    w.put(ke_at_peak); w.put(wall_before);
+    w.put(ke_at_peak); w.put(wall_before); w.put(grip_mid);
     // the result fields set before the evaluation (see RockTestRun::finish)
     w.put(res.kind); w.put(res.confinement); w.put(res.particles); w.put(res.bonds); w.put(res.critical_time_step);
     w.put(res.time_step); w.put(res.relax_steps); w.put(res.broken_before_loading); w.put(res.compressive_before_loading);
@@ -806,7 +818,7 @@ struct RockTestState {
     }
     r.get(top_servo); r.get(relax_done); r.get(step); r.get(H0); r.get(A0); r.get(stress_scale); r.get(t_load);
     r.get(log0); r.get(log_seen); r.get(compressive); r.get(peak); r.get(drop_index); r.get(elastic_at_peak);
-    r.get(ke_at_peak); r.get(wall_before);
+    r.get(ke_at_peak); r.get(wall_before); r.get(grip_mid);
     res = RockResult{};
     r.get(res.kind); r.get(res.confinement); r.get(res.particles); r.get(res.bonds); r.get(res.critical_time_step);
     r.get(res.time_step); r.get(res.relax_steps); r.get(res.broken_before_loading); r.get(res.compressive_before_loading);
@@ -932,6 +944,32 @@ class RockTestRun {
   using S = double;
   using V = Vec3<S>;
 
+  [[nodiscard]] static double grip_length(const RockParams& p) { return p.grip_length > 0 ? p.grip_length : 2 * p.radius_max; }
+  /// Lowest and highest centre z of the particles, m.
+  template <class Sys>
+  [[nodiscard]] static std::pair<double, double> z_extent(const Sys& X) {
+    double lo = std::numeric_limits<double>::max(), hi = -lo;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      lo = std::min(lo, double(X.x[i].z()));
+      hi = std::max(hi, double(X.x[i].z()));
+    }
+    return {lo, hi};
+  }
+  /// Particles in the bottom grip, the top grip and the gauge section between them.
+  template <class Sys>
+  [[nodiscard]] static std::tuple<std::size_t, std::size_t, std::size_t> grip_counts(const Sys& X, const RockParams& p) {
+    const auto [zlo, zhi] = z_extent(X);
+    const double g = grip_length(p);
+    std::size_t nb = 0, nt = 0, nfree = 0;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      const double z = double(X.x[i].z());
+      if (z - zlo < g) ++nb;
+      else if (zhi - z < g) ++nt;
+      else ++nfree;
+    }
+    return {nb, nt, nfree};
+  }
+
   [[nodiscard]] double wall_seconds() const {
     return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
   }
@@ -1009,6 +1047,16 @@ class RockTestRun {
       faces = {y0, y1};
     }
 
+    if (kind == RockTestKind::tension) {
+      // Grips (fixed when loading starts, see begin_loading): check that both grips and the
+      // gauge section between them hold particles. The platens are parked far away: the
+      // specimen relaxes free of end forces.
+      const auto [nb, nt, nfree] = grip_counts(sp.system, p);
+      if (nb == 0 || nt == 0 || nfree == 0)
+        throw_invalid("grip_length", grip_length(p), "such that both grips and the gauge section between them hold particles", "m");
+      walls[bottom].point.z() -= S(10 * (zhi - zlo));
+      walls[top].point.z() += S(10 * (zhi - zlo));
+    }
     st_.rmean = sp.mean_radius;
     st_.H_box = zhi - zlo;
     double eta = p.relax_damping_rate;
@@ -1034,11 +1082,11 @@ class RockTestRun {
     const bool disc = sp.shape == SpecimenShape::disc;
     const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
     if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
-    else if (p.preload >= 0) {
+    else if (p.preload >= 0 && kind != RockTestKind::tension) {
       ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
       servo.members.push_back(m);
     }
-    st_.top_servo = kind == RockTestKind::triaxial || p.preload >= 0;
+    st_.top_servo = kind == RockTestKind::triaxial || (p.preload >= 0 && kind != RockTestKind::tension);
     return sim;
   }
 
@@ -1089,7 +1137,8 @@ class RockTestRun {
 
     // ---- loading ----
     const bool disc = st_.shape == SpecimenShape::disc;
-    st_.H0 = double(W[top].point.z() - W[bottom].point.z());
+    const bool tension = st_.kind == RockTestKind::tension;
+    st_.H0 = tension ? st_.H_box : double(W[top].point.z() - W[bottom].point.z());
     st_.A0 = st_.specimen_area;
     if (st_.kind == RockTestKind::triaxial)
       st_.A0 = double((W[faces[1]].point.x() - W[faces[0]].point.x()) * (W[faces[3]].point.y() - W[faces[2]].point.y()));
@@ -1098,7 +1147,21 @@ class RockTestRun {
     res.platen_velocity = vplat;
     res.height0 = st_.H0;
     res.area0 = disc ? st_.specimen_width * st_.specimen_thickness : st_.A0;
-    W[top].velocity = V(0, 0, S(-vplat));
+    if (tension) {
+      // grip the relaxed specimen: the particles within grip_length of its ends are fixed, the
+      // top ones move up rigidly
+      auto& X = sim_.mutable_system();
+      const auto [zlo, zhi] = z_extent(X);
+      const double g = grip_length(p);
+      st_.grip_mid = 0.5 * (zlo + zhi);
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        const double z = double(X.x[i].z());
+        if (z - zlo < g || zhi - z < g) X.fix(Index(i));
+        if (zhi - z < g) X.v[i] = V(0, 0, S(vplat));
+      }
+    } else {
+      W[top].velocity = V(0, 0, S(-vplat));
+    }
     st_.t_load = sim_.time();
     st_.log0 = sim_.break_log().size();
     st_.log_seen = st_.log0;
@@ -1121,9 +1184,23 @@ class RockTestRun {
     RockSample s;
     s.step = step;
     s.time = sim_.time() - st_.t_load;
-    s.strain = (st_.H0 - double(W[top].point.z() - W[bottom].point.z())) / st_.H0;
-    s.stress_top = double(W[top].normal_force()) * st_.stress_scale;
-    s.stress_bottom = double(W[bottom].normal_force()) * st_.stress_scale;
+    if (st_.kind == RockTestKind::tension) {
+      // tensile stress positive: the specimen pulls the top grip down and the bottom grip up
+      const auto& X = sim_.system();
+      double ft = 0, fb = 0;
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        if (!(X.flags[i] & flag::fixed)) continue;
+        if (double(X.x[i].z()) > st_.grip_mid) ft -= double(X.f[i].z());
+        else fb += double(X.f[i].z());
+      }
+      s.strain = st_.res.platen_velocity * s.time / st_.H0;
+      s.stress_top = ft * st_.stress_scale;
+      s.stress_bottom = fb * st_.stress_scale;
+    } else {
+      s.strain = (st_.H0 - double(W[top].point.z() - W[bottom].point.z())) / st_.H0;
+      s.stress_top = double(W[top].normal_force()) * st_.stress_scale;
+      s.stress_bottom = double(W[bottom].normal_force()) * st_.stress_scale;
+    }
     s.stress = 0.5 * (s.stress_top + s.stress_bottom);
     const auto& log = sim_.break_log();
     for (; st_.log_seen < log.size(); ++st_.log_seen)
@@ -1258,7 +1335,8 @@ inline void add_result_to_summary(io::JsonSummary& js, const RockResult& r, cons
 
 /// The headline keys of one test: ucs_pa, youngs_modulus_pa, tangent_modulus_pa (uniaxial);
 /// peak_axial_stress_pa, confinement_pa, youngs_modulus_pa, lateral_stress_error (triaxial);
-/// tensile_strength_pa, peak_force_n, disc_diameter_m, disc_thickness_m (Brazilian).
+/// tensile_strength_pa, peak_force_n, disc_diameter_m, disc_thickness_m (Brazilian);
+/// tensile_strength_pa, peak_force_n, youngs_modulus_pa (tension).
 template <class S>
 void add_headline_to_summary(io::JsonSummary& js, RockTestKind kind, const RockResult& r, const Specimen<S>& sp) {
   if (kind == RockTestKind::uniaxial) {
@@ -1270,6 +1348,10 @@ void add_headline_to_summary(io::JsonSummary& js, RockTestKind kind, const RockR
     js.set("confinement_pa", r.confinement);
     js.set("youngs_modulus_pa", r.youngs_modulus);
     js.set("lateral_stress_error", r.lateral_stress_error);
+  } else if (kind == RockTestKind::tension) {
+    js.set("tensile_strength_pa", r.peak_stress);
+    js.set("peak_force_n", r.peak_force);
+    js.set("youngs_modulus_pa", r.youngs_modulus);
   } else {
     js.set("tensile_strength_pa", r.peak_stress);
     js.set("peak_force_n", r.peak_force);
