@@ -107,8 +107,10 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--cluster-fraction", p.cluster_fraction, "", "share of particles in unbreakable clusters", std::pair{0.0, 1.0});
   cli.option("--cluster-stiffness-factor", p.cluster_stiffness_factor, "", "intracluster / ordinary bond stiffness",
              std::pair{1.0, 1e3});
-  cli.option("--max-cluster-size", p.max_cluster_size, "", "particles per cluster, 0 = seed + all its bonded neighbours",
+  cli.option("--max-cluster-size", p.max_cluster_size, "", "particles per cluster, 0 = no limit but --cluster-shells",
              std::pair{0, 1000000});
+  cli.option("--cluster-shells", p.cluster_shells, "", "a cluster takes the free particles up to this many bonds from its seed",
+             std::pair{1, 1000});
   cli.option("--damping-ratio", p.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
   cli.option("--bond-gap", p.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
   cli.option("--prestress-fraction", p.prestress_fraction, "",

@@ -42,8 +42,14 @@ declare -A V=(
   [t150_cl09]="--tensile-strength 150e6 --cluster-fraction 0.9"
   [t150_gap015]="--tensile-strength 150e6 --bond-gap 0.15"
   [c1500]="--compressive-strength 1500e6"
+  [zeta09]="--damping-ratio 0.9"
+  [t150_sh2]="--tensile-strength 150e6 --cluster-shells 2"
+  [t150_sh2_cl09]="--tensile-strength 150e6 --cluster-shells 2 --cluster-fraction 0.9"
+  [t150_sh3_cl09]="--tensile-strength 150e6 --cluster-shells 3 --cluster-fraction 0.9"
+  [ps1_sh2]="--prestress-fraction 1 --cluster-shells 2"
 )
-ORDER=(default prestress1 alpha0 t150 t150_a0 t150_cl09 t150_gap015 c2000 c1500 measurement)
+ORDER=(default prestress1 alpha0 t150 t150_a0 t150_cl09 t150_gap015 c2000 c1500 zeta09 t150_sh2 t150_sh2_cl09 t150_sh3_cl09
+       ps1_sh2 measurement scatter prestress_high)
 [ $# -gt 0 ] && ORDER=("$@")
 for v in "${ORDER[@]}"; do
   if [ "$v" = "measurement" ]; then
@@ -56,6 +62,24 @@ for v in "${ORDER[@]}"; do
     run meas_r07_tension tension --radius-min 0.525e-3 --radius-max 0.875e-3
     continue
   fi
+  if [ "$v" = "prestress_high" ]; then
+    # the seed's prestress rule (every overlap kept) on new packings with the expansion stopped
+    # at mean overlap / radius 0.006 (the default: the relaxed overlap, 0.002, is below the
+    # deflation trigger, so this is the default packing with new clusters) and 0.012
+    for t in uniaxial brazilian; do
+      run "ps1_ov0.006_$t" "$t" --packing-overlap 0.006 --expansion-overlap 0.006 --prestress-fraction 1
+    done
+    run ps1_ov0.012_uniaxial uniaxial --packing-overlap 0.012 --expansion-overlap 0.012 --prestress-fraction 1
+    continue
+  fi
+  if [ "$v" = "scatter" ]; then
+    # specimen-to-specimen scatter of the default material: new packings and clusters (seeds 2-4)
+    for sd in 2 3 4; do
+      run "scatter_s${sd}_brazilian" brazilian --seed "$sd"
+      run "scatter_s${sd}_uniaxial" uniaxial --seed "$sd"
+    done
+    continue
+  fi
   flags=${V[$v]}
   # shellcheck disable=SC2086
   run "${v}_uniaxial" uniaxial --load-packing "$out/prism.txt" $flags
@@ -65,8 +89,29 @@ for v in "${ORDER[@]}"; do
   run "${v}_tension" tension --load-packing "$out/prism.txt" $flags
 done
 /usr/bin/python3 - "$out" <<'PY'
-import json, pathlib, sys
+import csv, json, math, pathlib, sys
 out = pathlib.Path(sys.argv[1])
+prism = [list(map(float, l.split()[:3])) for l in (out / "prism.txt").read_text().splitlines()
+         if l.strip() and not l.startswith(("#", "box"))]
+
+def first_break_and_orientation(d, s):
+    """Stress at the first sample with a broken bond (MPa), and for specimens of the saved prism the
+    mean |cos| between z and the bonds broken up to the peak (isotropic: 0.5)."""
+    rows = list(csv.DictReader(open(d / "stress_strain.csv")))
+    first = next((r for r in rows if int(r["broken_bonds"]) > 0), None)
+    fb = "%.1f" % (float(first["stress_pa"]) / 1e6) if first else "-"
+    cz = "-"
+    if s.get("packing_loaded_from", "").endswith("prism.txt"):
+        br = [r for r in csv.DictReader(open(d / "breaks.csv")) if r["loading"] == "1"][: s["broken_bonds_at_peak"]]
+        cs = []
+        for r in br:
+            a, b = prism[int(float(r["i"]))], prism[int(float(r["j"]))]
+            v = [b[k] - a[k] for k in range(3)]
+            cs.append(abs(v[2]) / math.sqrt(sum(c * c for c in v)))
+        if cs:
+            cz = "%.2f" % (sum(cs) / len(cs))
+    return fb, cz
+
 keys = ["particles", "ucs_pa", "tensile_strength_pa", "youngs_modulus_pa", "strain_at_peak", "broken_bonds_at_peak",
         "compressive_failure_fraction", "class_ii"]
 rows = []
@@ -76,12 +121,17 @@ for d in sorted(out.iterdir()):
         continue
     s = json.loads(f.read_text())
     peak = s.get("ucs_pa", s.get("tensile_strength_pa"))
+    fb, cz = first_break_and_orientation(d, s)
     rows.append([d.name, s["test"], s["particles"], "%.1f" % (peak / 1e6), "%.1f" % (s.get("youngs_modulus_pa", 0) / 1e9),
                  "%.3g" % s["strain_at_peak"], s["broken_bonds_at_peak"], "%.2f" % s["compressive_failure_fraction"],
                  s["class_ii"], "%.3g" % (s["param_tensile_strength_pa"] / 1e6), "%.4g" % (s["param_compressive_strength_pa"] / 1e6),
-                 s["param_alpha"], s["param_b"], s["param_cluster_fraction"], s["param_prestress_fraction"]])
+                 s["param_alpha"], s["param_b"], s["param_cluster_fraction"], s.get("param_cluster_shells", 1),
+                 s["param_prestress_fraction"], s["param_bond_gap"], s["param_damping_ratio"], s["clusters"],
+                 s["broken_bonds_before_loading"], "%.1f" % (s["initial_stress_pa"] / 1e6), fb, cz])
 head = ["run", "test", "particles", "peak_mpa", "E_gpa", "strain_at_peak", "breaks_at_peak", "compressive_share",
-        "class_ii", "bond_t_mpa", "bond_c_mpa", "alpha", "b", "cluster_fraction", "prestress_fraction"]
+        "class_ii", "bond_t_mpa", "bond_c_mpa", "alpha", "b", "cluster_fraction", "cluster_shells", "prestress_fraction",
+        "bond_gap", "damping_ratio", "clusters", "breaks_relaxing", "stress_at_strain0_mpa",
+        "first_break_mpa", "cos_z_breaks_to_peak"]
 lines = ["\t".join(head)] + ["\t".join(str(x) for x in r) for r in rows]
 (out / "table.tsv").write_text("\n".join(lines) + "\n")
 print("\n".join(lines))

@@ -243,6 +243,40 @@ TEST_CASE("Cluster bonds never break", "[bonds][failure][clusters]") {
   }
 }
 
+TEST_CASE("Clusters grow over cluster_shells bond shells from their seed, up to max_cluster_size", "[bonds][clusters]") {
+  // a chain of 15 spheres, each overlapping its two neighbours only: a cluster is a run of
+  // consecutive particles within cluster_shells of its seed
+  bdem::System<double> s;
+  const double r = 1e-3;
+  for (int i = 0; i < 15; ++i) s.add(Vec(i * 1.99 * r, 0, 0), r, 2650.0);
+  for (int shells : {1, 2, 3}) {
+    for (int cap : {0, 4}) {
+      for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        INFO("shells " << shells << ", max size " << cap << ", rng seed " << seed);
+        bdem::BondParams bp;
+        bp.cluster_fraction = 1.0 / 15;  // one cluster
+        bp.cluster_shells = shells;
+        bp.max_cluster_size = cap;
+        std::mt19937_64 rng(seed);
+        const auto b = bdem::bond_overlaps(s, bp, rng);
+        REQUIRE(b.clusters == 1);
+        REQUIRE(b.bonds.size() == 14);
+        std::vector<int> members;
+        for (int i = 0; i < 15; ++i)
+          if (b.cluster[i] == 0) members.push_back(i);
+        const int lo = members.front(), hi = members.back();
+        CHECK(hi - lo + 1 == int(members.size()));  // consecutive
+        const int expected_max = cap > 0 ? std::min(cap, 2 * shells + 1) : 2 * shells + 1;
+        CHECK(int(members.size()) <= expected_max);
+        CHECK(int(members.size()) >= std::min(expected_max, shells + 1));
+        // bonds inside the cluster are the unbreakable ones
+        for (std::size_t k = 0; k < b.bonds.size(); ++k)
+          CHECK(bool(b.bonds.breakable[k]) == !(b.cluster[b.bonds.i[k]] == 0 && b.cluster[b.bonds.j[k]] == 0));
+      }
+    }
+  }
+}
+
 TEST_CASE("A broken pair repels but does not attract", "[bonds][contact]") {
   const double r = 1e-3, k = 1e8, kc = 3e7, ft = 50.0, fc = 400.0;
   auto sim = bonded_pair<bdem::ThresholdFailure<double>>(r, r, 2 * r, k, 0.0, ft, fc, true, kc);

@@ -11,8 +11,9 @@
 // square of the particle size; the stiffness scales with the size, which keeps the macroscopic
 // modulus independent of the resolution.
 //
-// Clusters: random seed particles each take their bonded neighbours that are in no cluster yet,
-// until `cluster_fraction` of the particles belong to a cluster. Bonds inside a cluster are
+// Clusters: random seed particles each take their bonded neighbours that are in no cluster yet
+// (with cluster_shells = s > 1: the neighbours up to s bonds away, shell by shell, in the order
+// of the bond list), until `cluster_fraction` of the particles belong to a cluster. Bonds inside a cluster are
 // `cluster_stiffness_factor` (the seed: 5) times stiffer and never break.
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/core/error.hpp>
@@ -34,7 +35,8 @@ struct BondParams {
   double compressive_strength = 400e6;  ///< sigma_c, Pa
   double cluster_fraction = 0.0;     ///< share of particles in unbreakable clusters, [0, 1]
   double cluster_stiffness_factor = 5.0;  ///< intracluster / ordinary bond stiffness, >= 1
-  int max_cluster_size = 0;          ///< particles per cluster incl. its seed; 0 = seed + all its neighbours
+  int max_cluster_size = 0;          ///< particles per cluster incl. its seed; 0 = no limit but the shells
+  int cluster_shells = 1;            ///< a cluster takes the free particles up to this many bonds from its seed, >= 1
 
   void validate() const {
     require_positive("bond_modulus", modulus, "Pa");
@@ -44,6 +46,7 @@ struct BondParams {
     require_range("cluster_fraction", cluster_fraction, 0.0, 1.0);
     require_range("cluster_stiffness_factor", cluster_stiffness_factor, 1.0, 1e6);
     require_range("max_cluster_size", max_cluster_size, 0, 1000000);
+    require_range("cluster_shells", cluster_shells, 1, 1000);
   }
 };
 
@@ -94,14 +97,29 @@ Bonding<S> bond_overlaps(const System<S, R>& s, const BondParams& p, std::mt1993
     std::shuffle(order.begin(), order.end(), rng);
     const auto target = static_cast<std::size_t>(std::llround(p.cluster_fraction * double(n)));
     std::size_t in = 0;
+    std::vector<std::int32_t> taken(n, -1);  // cluster id a particle was taken into while growing it
     for (Index seed : order) {
       if (in >= target) break;
       if (out.cluster[seed] >= 0) continue;
       const auto id = static_cast<std::int32_t>(out.clusters);
       std::vector<Index> members{seed};
-      for (Index q : nb[seed]) {
-        if (p.max_cluster_size > 0 && int(members.size()) >= p.max_cluster_size) break;
-        if (out.cluster[q] < 0) members.push_back(q);
+      taken[seed] = id;
+      std::size_t shell_begin = 0;
+      bool full = false;
+      for (int shell = 0; shell < p.cluster_shells && !full; ++shell) {
+        const std::size_t shell_end = members.size();
+        for (std::size_t k = shell_begin; k < shell_end && !full; ++k)
+          for (Index q : nb[members[k]]) {
+            if (p.max_cluster_size > 0 && int(members.size()) >= p.max_cluster_size) {
+              full = true;
+              break;
+            }
+            if (out.cluster[q] < 0 && taken[q] != id) {
+              taken[q] = id;
+              members.push_back(q);
+            }
+          }
+        shell_begin = shell_end;
       }
       if (members.size() < 2) continue;  // a lone particle is no cluster
       for (Index q : members) out.cluster[q] = id;

@@ -220,7 +220,9 @@ struct RockParams {
   double b = 3.0;                       ///< progressive failure maximal exponent b (seed Eq. 3)
   double cluster_fraction = 0.5;        ///< share of particles in unbreakable clusters
   double cluster_stiffness_factor = 5.0;///< intracluster / ordinary bond stiffness (the seed: 5)
-  int max_cluster_size = 0;             ///< particles per cluster incl. its seed, 0 = seed + all its bonded neighbours
+  int max_cluster_size = 0;             ///< particles per cluster incl. its seed, 0 = no limit but the shells
+  int cluster_shells = 1;               ///< a cluster takes the free particles up to this many bonds from its seed (1: its
+                                        ///< bonded neighbours)
   double damping_ratio = 0.2;           ///< damping ratio of bonds, contacts and platens
   double bond_gap = stress_free_bonds_supported ? 0.08 : 0.0;  ///< also bond pairs with a gap: centre distance < (1 + bond_gap) (r_i + r_j)
                                         ///< (0 = overlapping pairs only, the seed)
@@ -288,6 +290,7 @@ struct RockParams {
     require_range("cluster_fraction", cluster_fraction, 0.0, 1.0);
     require_range("cluster_stiffness_factor", cluster_stiffness_factor, 1.0, 1e3);
     require_range("max_cluster_size", max_cluster_size, 0, 1000000);
+    require_range("cluster_shells", cluster_shells, 1, 1000);
     require_range("damping_ratio", damping_ratio, 0.0, 0.99);
     require_range("bond_gap", bond_gap, 0.0, 1.0);
     require_range("prestress_fraction", prestress_fraction, 0.0, 1.0);
@@ -507,6 +510,7 @@ BondedBody<S> bond_body(const RockParams& p, System<S> kept, std::mt19937_64& rn
   bp.cluster_fraction = p.cluster_fraction;
   bp.cluster_stiffness_factor = p.cluster_stiffness_factor;
   bp.max_cluster_size = p.max_cluster_size;
+  bp.cluster_shells = p.cluster_shells;
   Bonding<S> bonding;
   if (p.bond_gap > 0) {
     // bond every pair with d < (1 + gap)(r_i + r_j): the overlapping pairs of the inflated system,
@@ -1396,6 +1400,8 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_b", p.b);
   js.set("param_cluster_fraction", p.cluster_fraction);
   js.set("param_cluster_stiffness_factor", p.cluster_stiffness_factor);
+  js.set("param_cluster_shells", static_cast<long long>(p.cluster_shells));
+  js.set("param_max_cluster_size", static_cast<long long>(p.max_cluster_size));
   js.set("param_damping_ratio", p.damping_ratio);
   js.set("param_bond_gap", p.bond_gap);
   js.set("param_prestress_fraction", p.prestress_fraction);
