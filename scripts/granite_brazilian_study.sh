@@ -3,8 +3,12 @@
 # uniaxial compression, Brazilian disc and direct tension of the shipped granite defaults and of
 # parameter variants, each on the same saved packings (prism 20 x 20 x 40 mm, disc 30 x 15 mm;
 # unbreakable clusters are drawn anew from --seed for every run), one thread each, plus the
-# measurement checks (larger disc, smaller particles, softer platens). Writes OUT/table.tsv (one
-# row per run) and prints it. Runs that already have a summary.json are not repeated.
+# measurement checks (larger disc, smaller particles, softer platens, thinner disc), fresh
+# specimens of seeds 2-4 (scatter) and the seed's prestress rule on fresh packings. Writes
+# OUT/table.tsv (one row per run: peak, E, breaks at the peak, compressive share, the stress of
+# the first break, the mean |cos| between the loading axis and the bonds broken up to the peak)
+# and prints it. Runs that already have a summary.json are not repeated. About an hour of CPU
+# time in all (one thread per run); RT=path/to/rock_test skips the build.
 #
 # Usage: scripts/granite_brazilian_study.sh [OUT_DIR] [VARIANT...]   (default build/brazilian, all)
 set -euo pipefail
