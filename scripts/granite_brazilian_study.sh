@@ -58,12 +58,14 @@ ORDER=(default prestress1 alpha0 t150 t150_a0 t150_cl09 t150_gap015 c2000 c1500 
 for v in "${ORDER[@]}"; do
   if [ "$v" = "measurement" ]; then
     # measurement checks on the default material: disc of 60 mm (same particles), disc of 30 mm
-    # with radii x 0.7, platens 10x softer, a thinner disc (7.5 mm)
+    # with radii x 0.7, platens 10x softer, a thinner disc (7.5 mm); direct tension with radii
+    # x 0.7 and at half the strain rate
     run meas_d60_brazilian brazilian --disc-diameter 0.06
     run meas_r07_brazilian brazilian --radius-min 0.525e-3 --radius-max 0.875e-3
     run meas_softplaten_brazilian brazilian --load-packing "$out/disc.txt" --platen-stiffness-factor 0.2
     run meas_t75_brazilian brazilian --disc-thickness 0.0075
     run meas_r07_tension tension --radius-min 0.525e-3 --radius-max 0.875e-3
+    run meas_tension_rate5 tension --load-packing "$out/prism.txt" --strain-rate 5
     continue
   fi
   if [ "$v" = "prestress_high" ]; then

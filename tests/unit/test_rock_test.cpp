@@ -143,19 +143,26 @@ TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tensio
 TEST_CASE("A rock test saved between two steps and continued ends exactly like the uninterrupted test", "[rock_test][checkpoint]") {
   ScopedThreads one(1);
   using bdem::scenes::RockTestKind;
+  // triaxial (servo-controlled planes) and direct tension (gripped particles moved rigidly)
+  const RockTestKind kind = GENERATE(RockTestKind::triaxial, RockTestKind::tension);
+  INFO("test " << bdem::scenes::to_string(kind));
   auto p = smoke_params();
   p.width = 0.006;  // about 110 particles
   p.relax_steps = 400;
+  if (kind == RockTestKind::tension) {
+    p.bond_gap = 0.08;  // stress-free bonds (see the tension test case)
+    p.prestress_fraction = 0;
+  }
   std::mt19937_64 rng(3);
-  const auto sp = bdem::scenes::make_specimen<double>(p, RockTestKind::triaxial, rng);
+  const auto sp = bdem::scenes::make_specimen<double>(p, kind, rng);
   p.confinement = 2e6;
-  const auto full = bdem::scenes::run_rock_test(p, RockTestKind::triaxial, sp);
+  const auto full = bdem::scenes::run_rock_test(p, kind, sp);
   REQUIRE(full.loading_steps > 100);
   const auto file = std::filesystem::temp_directory_path() / ("bdem_test_rock_test_ckpt_" + std::to_string(::getpid()) + ".bin");
   // interrupted in the relaxation, at its last step, and in the loading
   for (const std::size_t at : {std::size_t(150), p.relax_steps, p.relax_steps + full.loading_steps / 2}) {
     INFO("checkpoint after step " << at);
-    bdem::scenes::RockTestRun run(p, RockTestKind::triaxial, sp);
+    bdem::scenes::RockTestRun run(p, kind, sp);
     while (run.steps_done() < at) run.advance();
     {
       bdem::io::CheckpointSections extra;
