@@ -1,5 +1,6 @@
 // rock_test: laboratory tests on the seed's bonded granular solid (seed section 2.3):
-// unconfined compression, Brazilian disc, triaxial compression, and the Mohr-Coulomb friction
+// unconfined compression, Brazilian disc, triaxial compression, direct tension (--test tension:
+// the ends of the prism or cylinder gripped and pulled apart), and the Mohr-Coulomb friction
 // angles from an unconfined and two confined tests on the same specimen.
 //
 //   build/examples/rock_test --test uniaxial --out out/ucs --threads 1
@@ -62,7 +63,8 @@ struct Options {
 
 const char* const description =
     "Laboratory tests on the bonded granular solid of Ergenzinger et al. (2012): unconfined (uniaxial) and "
-                     "triaxial compression of a prism or cylinder between platens, Brazilian disc test, and Mohr-Coulomb "
+                     "triaxial compression of a prism or cylinder between platens, Brazilian disc test, direct tension between "
+                     "grips, and Mohr-Coulomb "
                      "friction angles (uniaxial + triaxial at 1 and 10 MPa on the same specimen). All values in SI units.";
 
 void define_options(bdem::app::Cli& cli, Options& o) {
@@ -81,7 +83,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--disc-diameter", p.disc_diameter, "m", "Brazilian disc diameter D", std::pair{1e-6, 10.0});
   cli.option("--disc-thickness", p.disc_thickness, "m", "Brazilian disc thickness t", std::pair{1e-6, 10.0});
   cli.option("--grip-length", p.grip_length, "m",
-             "tension: particles with centres within this of an end face are gripped, 0 = 2 x radius-max", std::pair{0.0, 10.0});
+             "tension: particles with centres within this of the lowest / highest centre are gripped, 0 = 2 x radius-max", std::pair{0.0, 10.0});
   cli.option("--radius-min", p.radius_min, "m", "smallest particle radius aimed at", std::pair{1e-9, 1.0});
   cli.option("--radius-max", p.radius_max, "m", "largest particle radius aimed at", std::pair{1e-9, 1.0});
   cli.option("--particles", p.particles, "", "particles in the packing box, 0 = from the radii (radii are scaled to fit otherwise)",
