@@ -45,6 +45,7 @@ declare -A V=(
   [cl09]="--cluster-fraction 0.9"
   [t150_cl09]="--tensile-strength 150e6 --cluster-fraction 0.9"
   [t150_gap015]="--tensile-strength 150e6 --bond-gap 0.15"
+  [t150_gap03]="--tensile-strength 150e6 --bond-gap 0.3"
   [c1500]="--compressive-strength 1500e6"
   [zeta09]="--damping-ratio 0.9"
   [t150_sh2]="--tensile-strength 150e6 --cluster-shells 2"
@@ -52,7 +53,7 @@ declare -A V=(
   [t150_sh3_cl09]="--tensile-strength 150e6 --cluster-shells 3 --cluster-fraction 0.9"
   [ps1_sh2]="--prestress-fraction 1 --cluster-shells 2"
 )
-ORDER=(default prestress1 alpha0 t150 t150_a0 t150_cl09 t150_gap015 c2000 c1500 zeta09 t150_sh2 t150_sh2_cl09 t150_sh3_cl09
+ORDER=(default prestress1 alpha0 t150 t150_a0 t150_cl09 t150_gap015 t150_gap03 c2000 c1500 zeta09 t150_sh2 t150_sh2_cl09 t150_sh3_cl09
        ps1_sh2 measurement scatter prestress_high)
 [ $# -gt 0 ] && ORDER=("$@")
 for v in "${ORDER[@]}"; do
