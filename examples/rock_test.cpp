@@ -122,6 +122,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--preload", p.preload, "Pa", "uniaxial/Brazilian: top platen servo target while relaxing, < 0 = platen fixed",
              std::pair{-1.0, 1e10});
   cli.option("--dt-fraction", p.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
+  cli.option("--skin", p.skin_fraction, "", "Verlet skin of the test / mean particle radius", std::pair{1e-4, 100.0});
   cli.option("--max-contacts", p.max_contacts, "", "unbonded contacts per particle assumed by the time-step bound",
              std::pair{1, 1000});
   cli.option("--relax-steps", p.relax_steps, "steps", "damped steps before loading", std::pair<std::size_t, std::size_t>{0, 100000000});

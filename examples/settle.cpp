@@ -30,12 +30,12 @@
 
 namespace {
 
-using S = double;
+// The scalar is double unless --scalar float is given (or a float checkpoint is restarted).
+template <class S>
 struct SettleConfig : bdem::DefaultConfig<S> {  // spring-dashpot, box of planes, gravity
   using neighbor = bdem::HalfVerletList<S>;     // each pair once
   using integrator = bdem::AbsoluteDamping<bdem::VelocityVerlet<S>>;  // optional damping of absolute motion
 };
-using Sim = bdem::Simulator<SettleConfig>;
 
 /// Everything besides the Simulator that the loop and the summary need; saved in every
 /// checkpoint (section "settle/run") so that a restarted run ends where the original would.
@@ -72,7 +72,9 @@ struct RunState {
   }
 };
 
+template <class S>
 int run(int argc, char** argv) {
+  using Sim = bdem::Simulator<SettleConfig<S>>;
   bdem::scenes::SettleParams p;
   bdem::app::CommonOptions common;
   common.out = "out/settle";
@@ -110,6 +112,8 @@ int run(int argc, char** argv) {
   cli.option("--csv-every", csv_every, "steps", "steps between rows of settle.csv", std::pair{1LL, 1000000000LL});
   cli.option("--save-packing", save_packing, "file", "where to write the final packing (default OUT/packing.txt)");
   cli.option("--packing", from_packing, "file", "start from this packing file (bdem packing v1: box and x y z r in m) instead of the lattice; its box becomes the walls");
+  std::string scalar = std::is_same_v<S, float> ? "float" : "double";
+  cli.choice("--scalar", scalar, {"double", "float"}, "scalar type of the simulation (a restart uses the checkpoint's)");
   bdem::app::add_checkpoint_options(cli, ck);
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
 
@@ -119,7 +123,7 @@ int run(int argc, char** argv) {
   if (ck.restarting()) {
     // Everything comes from the checkpoint; nothing is written before it was read successfully.
     bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
-    sim_slot.emplace(bdem::System<S>{}, Sim::Parts{.neighbor = bdem::HalfVerletList<S>(S(1)), .contact = {S(1), S(1)}});
+    sim_slot.emplace(bdem::System<S>{}, typename Sim::Parts{.neighbor = bdem::HalfVerletList<S>(S(1)), .contact = {S(1), S(1)}});
     try {
       const auto extra = bdem::io::load_checkpoint(ck.restart, *sim_slot);
       auto r = extra.reader("settle/run");
@@ -157,10 +161,10 @@ int run(int argc, char** argv) {
       p.radius_min = setup.system.min_radius();
       p.radius_max = setup.system.max_radius();
     }
-    st.box_lo = setup.box_lo.cast<double>();
-    st.box_hi = setup.box_hi.cast<double>();
+    st.box_lo = setup.box_lo.template cast<double>();
+    st.box_hi = setup.box_hi.template cast<double>();
     const S skin = S(skin_fraction * 2 * p.radius_max);
-    sim_slot.emplace(std::move(setup.system), Sim::Parts{.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
+    sim_slot.emplace(std::move(setup.system), typename Sim::Parts{.neighbor = bdem::HalfVerletList<S>(skin), .contact = {S(p.stiffness), S(p.restitution)},
                                                          .walls = setup.walls, .body_force = {{0, 0, S(-p.gravity)}},
                                                          .integrator = {.eta = S(damping)}});
     Sim& s0 = *sim_slot;
@@ -266,7 +270,7 @@ int run(int argc, char** argv) {
   pk.box_hi = st.box_hi;
   double max_overlap_ratio = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    pk.x.push_back(sim.system().x[i].cast<double>());
+    pk.x.push_back(sim.system().x[i].template cast<double>());
     pk.r.push_back(sim.system().radius[i]);
     sim.for_each_contact(bdem::Index(i), [&](bdem::Index j, S delta, const auto&) {
       max_overlap_ratio = std::max(max_overlap_ratio, double(delta) / double(std::min(sim.system().radius[i], sim.system().radius[j])));
@@ -280,6 +284,7 @@ int run(int argc, char** argv) {
   bdem::io::JsonSummary js;
   js.set("scene", "settle");
   js.set("version", bdem::version_string);
+  js.set("scalar", std::is_same_v<S, float> ? "float" : "double");
   js.set("particles", static_cast<long long>(n));
   js.set("bonds", 0LL);
   js.set("steps", done);
@@ -311,8 +316,28 @@ int run(int argc, char** argv) {
   return 0;
 }
 
+/// True when the command line asks for float: --scalar float, or --restart of a checkpoint
+/// written in float (an unreadable checkpoint is left to the double path, which reports it).
+bool wants_float(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--scalar=float" || (a == "--scalar" && k + 1 < argc && std::string(argv[k + 1]) == "float")) return true;
+    std::string file;
+    if (a.rfind("--restart=", 0) == 0) file = a.substr(10);
+    else if (a == "--restart" && k + 1 < argc) file = argv[k + 1];
+    if (!file.empty()) {
+      try {
+        return bdem::io::read_checkpoint_file(file).scalar_size == sizeof(float);
+      } catch (const std::exception&) {
+        return false;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  return bdem::app::run_main("settle", [&] { return run(argc, argv); });
+  return bdem::app::run_main("settle", [&] { return wants_float(argc, argv) ? run<float>(argc, argv) : run<double>(argc, argv); });
 }

@@ -122,3 +122,15 @@ foreach(_case
     COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 2 --particles 20 ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; { [ $rc -eq 2 ] || { [ ${_name} = unwritable_out ] && [ $rc -ne 0 ]; }; } && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json && echo bad-input-ok"
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
+
+# The programs behind docs/speed-vs-error.md: the collision against the exact law (physics
+# tolerances in the script), its bad input, settle in float (with a checkpoint restart) and
+# stone_sweep's --settings check. Each takes well under a second.
+foreach(_case "collision_physics|collision" "collision_bad|collision" "settle_float|settle" "stone_sweep_bad|stone_sweep")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _mode)
+  list(GET _parts 1 _prog)
+  bdem_add_example_smoke_test(NAME speed_error_${_mode}
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/speed_error_programs.sh" ${_mode} "$<TARGET_FILE:${_prog}>"
+    PASS_REGULAR_EXPRESSION "speed-error-ok")
+endforeach()

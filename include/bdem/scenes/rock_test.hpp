@@ -232,6 +232,7 @@ struct RockParams {
                                         ///< while the specimen relaxes; < 0 = keep it fixed at the packing box (the
                                         ///< seed's sigma(eps = 0) != 0 then comes from the packing's prestress)
   double dt_fraction = 0.5;             ///< time step / critical time step
+  double skin_fraction = 0.4;           ///< Verlet skin of the test (and the crushing test) / mean particle radius
   int max_contacts = 6;                 ///< unbonded contacts per particle assumed by the time-step bound
                                         ///< (on top of its bonds, which are counted exactly)
   std::size_t relax_steps = 3000;       ///< damped steps before loading (face planes back off / confine)
@@ -296,6 +297,7 @@ struct RockParams {
     require_range("confinement", confinement, 0.0, 1e10, true, true, "Pa");
     require_range("preload", preload, -1e300, 1e10, true, true, "Pa");
     require_range("dt_fraction", dt_fraction, 0.0, 1.0, false, true);
+    require_range("skin_fraction", skin_fraction, 0.0, 100.0, false, true);
     require_range("max_contacts", max_contacts, 1, 1000);
     require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e12, true, true, "1/s");
     require_range("servo_gain", servo_gain, 0.0, 1.0, false, true);
@@ -662,6 +664,7 @@ struct RockResult {
   std::size_t relax_steps = 0, loading_steps = 0;
   double time_step = 0, critical_time_step = 0;
   double wall_seconds = 0;
+  std::size_t neighbor_rebuilds = 0;  ///< Verlet list rebuilds, relaxation and loading
   std::string stopped_by;
   std::vector<RockSample> samples;
 };
@@ -925,6 +928,7 @@ class RockTestRun {
       }
     }
     res.wall_seconds = wall_seconds();
+    res.neighbor_rebuilds = sim_.neighbor().rebuilds();
     return res;
   }
 
@@ -1016,7 +1020,7 @@ class RockTestRun {
 
     typename RockConfig<S>::integrator integ{};
     integ.eta = S(eta);
-    const S skin = S(0.4 * st_.rmean);
+    const S skin = S(p.skin_fraction * st_.rmean);
     RockSim sim(std::move(sp.system), {.neighbor = typename RockConfig<S>::neighbor(skin),
                                        .contact = {S(kc), S(e)},
                                        .walls = std::move(walls),
@@ -1254,6 +1258,7 @@ inline void add_result_to_summary(io::JsonSummary& js, const RockResult& r, cons
   js.set(prefix + "relax_steps", static_cast<long long>(r.relax_steps));
   js.set(prefix + "stopped_by", r.stopped_by);
   js.set(prefix + "wall_seconds", r.wall_seconds);
+  js.set(prefix + "neighbor_rebuilds", static_cast<long long>(r.neighbor_rebuilds));
 }
 
 /// The headline keys of one test: ucs_pa, youngs_modulus_pa, tangent_modulus_pa (uniaxial);
@@ -1324,6 +1329,7 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_c_hat", p.c_hat);
   js.set("param_strain_rate_per_s", p.strain_rate);
   js.set("param_dt_fraction", p.dt_fraction);
+  js.set("param_skin_fraction", p.skin_fraction);
   js.set("contact_stiffness_n_per_m", p.contact_stiffness > 0 ? p.contact_stiffness : sp.mean_bond_stiffness);
   js.set("platen_stiffness_n_per_m", p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * sp.mean_bond_stiffness);
 }

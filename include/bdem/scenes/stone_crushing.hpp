@@ -574,7 +574,7 @@ class StoneCrushRun {
     integ.eta = S(eta);
     Gravity<S> grav;
     grav.g = V(0, 0, -p.gravity);
-    StoneCrushSim sim(std::move(X), {.neighbor = typename StoneCrushConfig<S>::neighbor(S(0.4 * st.body.mean_radius)),
+    StoneCrushSim sim(std::move(X), {.neighbor = typename StoneCrushConfig<S>::neighbor(S(rp.skin_fraction * st.body.mean_radius)),
                                      .contact = {S(kc), S(e)},
                                      .walls = std::move(walls),
                                      .body_force = grav,
