@@ -34,7 +34,7 @@ export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 [[ -x /usr/bin/time ]] || { echo "speed_vs_error.sh: /usr/bin/time is needed (Debian: apt-get install time)" >&2; exit 1; }
 mkdir -p "$out"
 : > "$out/manifest.txt"
-uptime > "$out/load_start.txt"
+echo "start $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
 cmake --build build -j"$jobs" --target collision settle rock_test stone_sweep > "$out/build.log"
 bin=build/examples
@@ -132,7 +132,7 @@ for s in $rskin; do
     --strain-rate "$rdef_rate" --skin "$s"
 done
 
-uptime > "$out/load_end.txt"
+echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
 if [[ "$quick" == 1 ]]; then md="$out/speed-vs-error.md"; figs="$out/figures"; else md=docs/speed-vs-error.md; figs=docs/figures; fi
 mkdir -p "$figs"
 /usr/bin/python3 bench/speed_vs_error_report.py "$out" "$md" "$figs" "$quick"

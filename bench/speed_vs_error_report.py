@@ -84,11 +84,17 @@ RECS = []  # (scene, sweep, recommended, default, unit), in the order of the doc
 NOISE = {}  # scene -> relative spread (max / min - 1) of the CPU time of identical runs
 
 
+WNOISE = {}  # the same for the wall time
+
+
 def cpu_noise(scene, groups):
-    """groups: lists of CPU times of runs with identical results (the same setting in several sweeps)."""
-    spreads = [max(g) / min(g) - 1 for g in groups if len(g) > 1 and min(g) > 0]
+    """groups: lists of (CPU, wall) times of runs with identical results (the same setting in several sweeps)."""
+    groups = [g for g in groups if len(g) > 1]
+    spreads = [max(c for c, _ in g) / min(c for c, _ in g) - 1 for g in groups]
+    wspreads = [max(w for _, w in g) / min(w for _, w in g) - 1 for g in groups]
     if spreads:
         NOISE[scene] = max(spreads)
+        WNOISE[scene] = max(wspreads)
     return NOISE.get(scene)
 
 
@@ -107,7 +113,8 @@ def recommendation(scene, sweep, best, unit="", how="the fastest within 2 % of t
                 return (f"**No change recommended** (default {d}{unit}): the cheapest run within 2 %, {best['value']}{unit}, "
                         f"costs only {100 * gain:.0f} % less than the default, inside the {100 * NOISE[scene]:.0f} % spread of "
                         "the CPU time of identical runs in this scene.")
-    RECS.append((scene, sweep, best["value"], d, unit, ""))
+    RECS.append((scene, sweep, best["value"], d, unit,
+                 f"units of the pair's limit: {float(best['value']) / G:.2f} of settle's bound" if scene == "collision" else ""))
     s = f"**Recommended: {best['value']}{unit}** ({how})"
     if d is not None:
         s += "; the shipped default is " + d + unit + (" (the same)." if best["value"] == d else
@@ -311,7 +318,8 @@ def settle_section(run, runs, figdir, note):
     ident = {}
     for rows in sweeps.values():
         for x in rows:
-            ident.setdefault((x["s"]["steps"], x["s"]["neighbor_rebuilds"], x["h"], x["s"].get("scalar")), []).append(x["us_step"])
+            ident.setdefault((x["s"]["steps"], x["s"]["neighbor_rebuilds"], x["h"], x["s"].get("scalar")), []).append(
+                (x["us_step"], x["wall"]))
     cpu_noise("settle", ident.values())
     hdr = ("| {k} | mean height (mm) | error | floor force / weight | time to rest (s) | solid fraction | steps | rebuilds | "
            "CPU (s) | CPU per step (us) | wall (s) |")
@@ -549,7 +557,7 @@ def rock_section(run, runs, figdir, note):
     ident = {}
     for rows in sweeps.values():
         for x in rows:
-            ident.setdefault((x["s"]["ucs_pa"], x["s"]["steps"], x["s"].get("neighbor_rebuilds")), []).append(x["cpu"])
+            ident.setdefault((x["s"]["ucs_pa"], x["s"]["steps"], x["s"].get("neighbor_rebuilds")), []).append((x["cpu"], x["wall"]))
     cpu_noise("rock", ident.values())
     out = ["## Uniaxial rock test (`examples/rock_test.cpp --test uniaxial`)", "",
            f"The shipped defaults on one saved packing ({n:,} particles; the same bonds and clusters in every run). "
@@ -625,10 +633,14 @@ def main():
     commit = sh("git rev-parse --short HEAD") + (" (with local changes)" if sh("git status --porcelain -- include examples bench") else "")
     cxx = sh("sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' build/CMakeCache.txt")
     cxxv = sh(f"'{cxx}' --version | head -1") if cxx else "?"
-    with open(os.path.join(run, "load_start.txt")) as f:
-        load0 = f.read().strip().split("load average:")[-1].strip()
-    with open(os.path.join(run, "load_end.txt")) as f:
-        load1 = f.read().strip().split("load average:")[-1].strip()
+    # load averages at the start and end of every invocation of the script on this folder
+    loads = []
+    with open(os.path.join(run, "load.txt")) as f:
+        for line in f:
+            p = line.split()
+            if len(p) > 2 and "load average:" in line:
+                loads.append(f"{p[0]} {p[1][11:16]} UTC: {line.split('load average:')[-1].strip()}")
+    load_text = "; ".join(loads)
     today = datetime.date.today()
     note = f"bench/speed_vs_error.sh, {today}, {cpu}, 1 thread, commit {commit}"
     runs = manifest(run)
@@ -648,12 +660,13 @@ def main():
               "collision), the cost, a plot of error against cost, and a **recommended setting: the fastest within 2 % of "
               "the reference on the headline.** Recommendations that differ from the shipped defaults are marked; the "
               "defaults are not changed by this study.", "",
-              f"**Timing noise.** The machine is shared (load average {load0} at the start, {load1} at the end, on "
-              f"{ncpu} cores), so wall times are inflated by other jobs and vary from run to run by a factor of two or "
-              "more; the cost axis is therefore the CPU time of each single-threaded process (user + system, from "
-              "`/usr/bin/time`), which is less affected, and only ratios within one run of the script should be "
-              "compared. Several settings appear in more than one sweep (each sweep's default); their repeated runs "
-              "give the remaining scatter of the CPU times. Step counts are exact.", ""]
+              f"**Timing noise.** The machine is shared ({ncpu} cores; load averages over 1, 5, 15 min: {load_text}), so "
+              "wall times are inflated by other jobs and vary from run to run (see the spread of identical runs in the "
+              "summary, and the wall / CPU ratios in the tables); the cost axis "
+              "is therefore the CPU time of each single-threaded process (user + system, from `/usr/bin/time`), which "
+              "is less affected, and only ratios within one run of the script should be compared. Several settings "
+              "appear in more than one sweep (each sweep's default); their repeated runs give the remaining scatter of "
+              "the CPU times. Step counts are exact.", ""]
     for scene, fn in [("collision", collision_section), ("settle", settle_section), ("stone", stone_section), ("rock", rock_section)]:
         if scene in by:
             lines += fn(run, by[scene], figdir, note)
@@ -668,6 +681,7 @@ def main():
     if NOISE:
         lines += ["", "Spread of the CPU time of identical runs (the same setting run in several sweeps, identical results): "
                   + ", ".join(f"{names[k]} {100 * v:.0f} %" for k, v in NOISE.items())
+                  + "; of their wall time: " + ", ".join(f"{names[k]} {100 * v:.0f} %" for k, v in WNOISE.items())
                   + ". Skin recommendations are judged against it (a gain below the spread is no gain); time step, strain "
                   "rate and platen speed by their step counts, which are exact."]
     lines += ["", "The lead decides whether a default changes. Every recommendation comes from one scene configuration, one "
