@@ -143,7 +143,10 @@ def plot(png, title, xlabel, ylabel, series, note):
             continue
         ax.plot([p[0] for p in pts], [100 * max(abs(p[1]), floor) for p in pts], style, label=label, ms=4)
         for p in pts:
-            ax.annotate(p[2], (p[0], 100 * max(abs(p[1]), floor)), fontsize=6.5, xytext=(3, 3), textcoords="offset points")
+            ax.annotate(p[2] + (" (= ref)" if p[1] == 0 else ""), (p[0], 100 * max(abs(p[1]), floor)), fontsize=6.5,
+                        xytext=(3, 3), textcoords="offset points")
+        if any(p[1] == 0 for p in pts):
+            note += "; errors of exactly 0 (identical to the reference) are drawn at 1e-4 %"
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.axhline(100 * TOL, color="gray", lw=0.8, ls="--")
