@@ -511,13 +511,17 @@ def stone_section(run, runs, figdir, note):
     plot(png, "single-stone crushing: sigma_char error over the stones", "mean crushing CPU time per stone (s)",
          "median and largest |sigma_char error| (%) vs reference", series, note)
     jumpy = [s for s in seeds if max(abs(e) for e in per_stone.get(s, [0])) > 0.1]
+    flips = [s for s in jumpy if len({x["failure_mode_split"] for x in rows if int(float(x["seed"])) == s and float(x["failed"]) > 0}) > 1]
     smooth = [s for s in seeds if s not in jumpy]
     out += ["### Reading", ""]
     if jumpy:
         out.append(f"- Stone{'s' if len(jumpy) > 1 else ''} {', '.join(map(str, jumpy))} change{'' if len(jumpy) > 1 else 's'} "
-                   "sigma_char by more than 10 % between settings, up and down without a trend (its failure mode flips "
-                   "between a split and a chip that breaks off first): a bifurcation of the failure path, not a convergence "
-                   "error that a smaller step or a slower platen would remove. "
+                   "sigma_char by more than 10 % between settings, up and down without a trend"
+                   + (" (the failure mode flips between a split and no recovery after a drop"
+                      + ("; seed 1 is stone 0 of the speed study in `single-stone.md`, which lost a large chip first at "
+                         "0.05 m/s" if 1 in flips else "") + ")" if flips else "")
+                   + ": a bifurcation of the failure path, not a convergence error that a smaller step or a slower platen "
+                   "would remove. "
                    + (f"Stone{'s' if len(smooth) > 1 else ''} {', '.join(map(str, smooth))} change{'' if len(smooth) > 1 else 's'} "
                       f"by at most {100 * max(max(abs(e) for e in per_stone[s]) for s in smooth):.1f} % over all settings."
                       if smooth else ""))
