@@ -210,6 +210,9 @@ def collision_section(run, runs, figdir, note):
         recs[sweep] = (be, bt)
         out += ["", f"Largest time step with the mean restitution within 2 % of e: {be['value'] if be else 'none'}; "
                 f"with the contact time within 2 %: {bt['value'] if bt else 'none'}.", ""]
+        if sweep == "dt_e1":  # undamped: the restitution error is tiny below 0.9; plot the contact time (second order)
+            series.append((f"contact time, {label}", [(x["cost"] * 1e6, x["err_t"], x["value"]) for x in rows], "v--"))
+            continue
         series.append((f"restitution, {label}", [(x["cost"] * 1e6, x["err_e"], x["value"]) for x in rows],
                        "o-" if "double" in label and "0.5" in label else "s:" if "float" in label else "^-."))
         if sweep in ("dt_double", "dt_float"):
