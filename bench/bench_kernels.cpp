@@ -7,15 +7,34 @@
 // is read from $BDEM_BENCH_PACKING_DIR/packing-N.txt when that file exists (written by
 // `settle --save-packing`, see bench/run_performance.sh); otherwise a dense jittered lattice is
 // built and briefly relaxed (not settled: the label says so).
+//
+// Bonded specimen (issue 3, docs/performance.md "Bonded specimen"): the uniaxial test of
+// scenes/rock_test.hpp with the shipped defaults (RockParams{}) on a cylinder, D = 20 mm,
+// H = 40 mm, carved from the packing $BDEM_BENCH_PACKING_DIR/rock-cylinder-packing.txt (written
+// by `rock_test --shape cylinder --particles 5730 --save-packing FILE`, seed 1, about 4,500
+// spheres in the cylinder) and bonded with seed 1 as rock_test does; without that file the
+// packing is made here (several minutes). The specimen is relaxed (relax_steps) once, then:
+//   BM_BondKernel          the bond phase alone (force of every intact bond, strength test of
+//                          the progressive failure model): items = bond evaluations;
+//   BM_BondedUniaxialStep  RockTestRun::advance() of the loading phase (platen at constant
+//                          strain rate, contacts, bonds, walls, breaks, sampling): items =
+//                          particle-steps. Fixed iteration count (BDEM_BENCH_UCS_STEPS, default
+//                          2000 loading steps from the start of loading, as the peer runs).
+// With $BDEM_BENCH_SPECIMEN_OUT set, the relaxed specimen at the start of loading is written
+// there (format in bench/peers/specimen_io.py) for the ESyS-Particle run of bench/peers.
 #include <benchmark/benchmark.h>
 
 #include <bdem/bdem.hpp>
+#include <bdem/io/atomic_file.hpp>
 #include <bdem/io/packing.hpp>
+#include <bdem/scenes/rock_test.hpp>
 #include <bdem/scenes/settle.hpp>
 
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <optional>
 
 namespace {
 
@@ -187,6 +206,115 @@ void BM_NoWallsHandWritten(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 10000);
 }
 BENCHMARK(BM_NoWallsHandWritten)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// ---- bonded specimen (issue 3) -------------------------------------------------------------
+
+using bdem::scenes::RockParams;
+using bdem::scenes::RockTestKind;
+using bdem::scenes::RockTestRun;
+
+RockParams bonded_params() {
+  RockParams p;  // the shipped defaults
+  p.shape = bdem::scenes::SpecimenShape::cylinder;
+  p.particles = 5730;  // in the packing box; about 4,500 of them lie in the cylinder
+  return p;
+}
+
+/// Writes the test state for the peer code: platens, time step, contact and bond parameters,
+/// particles and intact bonds (SI units; bench/peers/specimen_io.py reads it).
+void write_bonded_specimen(const std::filesystem::path& file, const RockTestRun& run) {
+  const auto& sim = run.sim();
+  const auto& X = sim.system();
+  const auto& B = sim.bonds();
+  const auto& W = sim.walls();
+  const auto& st = run.state();
+  bdem::io::write_file_atomically(file, [&](std::ostream& os) {
+    os.precision(17);
+    os << "# bdem bonded specimen v1\n";
+    os << "time_step " << sim.time_step() << "\n";
+    os << "density " << run.params().density << "\n";
+    os << "platen_bottom_z " << W[st.bottom].point.z() << "\n";
+    os << "platen_top_z " << W[st.top].point.z() << "\n";
+    os << "platen_velocity " << -W[st.top].velocity.z() << "\n";
+    os << "platen_stiffness " << W[st.top].law.stiffness() << "\n";
+    os << "contact_stiffness " << sim.contact().stiffness() << "\n";
+    os << "contact_restitution " << sim.contact().restitution() << "\n";
+    os << "skin " << sim.neighbor().skin() << "\n";
+    os << "particles " << X.size() << "\n";
+    for (std::size_t i = 0; i < X.size(); ++i)
+      os << X.x[i].x() << ' ' << X.x[i].y() << ' ' << X.x[i].z() << ' ' << X.radius[i] << ' ' << X.v[i].x() << ' '
+         << X.v[i].y() << ' ' << X.v[i].z() << '\n';
+    os << "bonds " << B.alive_count() << "  # i j stiffness damping rest_length tensile compressive breakable\n";
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      if (!B.alive[b]) continue;
+      os << B.i[b] << ' ' << B.j[b] << ' ' << B.stiffness[b] << ' ' << B.damping[b] << ' '
+         << B.reference(b, X.radius[B.i[b]] + X.radius[B.j[b]]) << ' ' << B.tensile_strength[b] << ' '
+         << B.compressive_strength[b] << ' ' << int(B.breakable[b]) << '\n';
+    }
+  });
+}
+
+/// The relaxed bonded cylinder at the start of loading (made once).
+const RockTestRun& bonded_run() {
+  static std::unique_ptr<RockTestRun> run;
+  if (run) return *run;
+  const RockParams p = bonded_params();
+  std::mt19937_64 rng(1);  // rock_test's default --seed
+  bdem::scenes::RockPacking<double> pk;
+  const char* dir = std::getenv("BDEM_BENCH_PACKING_DIR");
+  const std::filesystem::path file = dir ? std::filesystem::path(dir) / "rock-cylinder-packing.txt" : "";
+  if (dir && std::filesystem::exists(file)) {
+    const auto f = bdem::io::read_packing(file);
+    pk.box_lo = f.box_lo;
+    pk.box_hi = f.box_hi;
+    for (std::size_t i = 0; i < f.x.size(); ++i) pk.system.add(f.x[i], f.r[i], p.density);
+  } else {
+    pk = bdem::scenes::make_rock_packing<double>(p, RockTestKind::uniaxial, rng);
+  }
+  auto sp = bdem::scenes::make_specimen_from<double>(p, RockTestKind::uniaxial, pk, rng);
+  bdem::set_threads(1);
+  run = std::make_unique<RockTestRun>(p, RockTestKind::uniaxial, std::move(sp));
+  while (run->steps_done() <= p.relax_steps) run->advance();  // relaxation, then the first loading step
+  if (const char* out = std::getenv("BDEM_BENCH_SPECIMEN_OUT")) write_bonded_specimen(out, *run);
+  return *run;
+}
+
+std::string bonded_label(const RockTestRun& run) {
+  const auto& sim = run.sim();
+  return "cylinder N=" + std::to_string(sim.system().size()) + ", bonds=" + std::to_string(sim.bonds().alive_count()) +
+         ", dt=" + std::to_string(sim.time_step() * 1e9).substr(0, 6) + " ns, threads=" + std::to_string(bdem::max_threads());
+}
+
+/// Bond phase alone: items = bond evaluations (intact bonds).
+void BM_BondKernel(benchmark::State& state) {
+  const RockTestRun& base = bonded_run();
+  bdem::set_threads(static_cast<int>(state.range(0)));
+  bdem::scenes::RockSim sim = base.sim();
+  for (auto _ : state) {
+    sim.compute_bond_forces();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(sim.bonds().alive_count()));
+  state.SetLabel(bonded_label(base));
+}
+BENCHMARK(BM_BondKernel)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+std::size_t ucs_steps() {
+  const char* s = std::getenv("BDEM_BENCH_UCS_STEPS");
+  return s ? std::size_t(std::strtoull(s, nullptr, 10)) : 2000;
+}
+
+/// Whole loading step of the uniaxial test: items = particle-steps.
+void BM_BondedUniaxialStep(benchmark::State& state) {
+  const RockTestRun& base = bonded_run();
+  bdem::set_threads(static_cast<int>(state.range(0)));
+  RockTestRun run(base.params(), base.sim(), base.state());
+  for (auto _ : state) run.advance();
+  if (run.finished()) state.SkipWithError("the test finished inside the timed loop (fewer steps than iterations)");
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(run.sim().system().size()));
+  state.SetLabel(bonded_label(base) + ", breaks=" + std::to_string(run.sim().break_log().size() - base.sim().break_log().size()));
+}
+BENCHMARK(BM_BondedUniaxialStep)->Arg(1)->Arg(2)->Iterations(int64_t(ucs_steps()))->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

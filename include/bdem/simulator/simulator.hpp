@@ -324,6 +324,15 @@ class Simulator {
   /// after anything changed the system through `mutable_system()`).
   void compute_forces() { forces_at(time_, steps_); }
 
+  /// The bond phase alone, at the current positions: the force of every intact bond and the
+  /// flags of the bonds over their strength, which the next step's force computation redoes
+  /// before it applies any break (nothing else changes). For benchmarks of the bond kernel.
+  void compute_bond_forces()
+    requires(has_bonds)
+  {
+    bond_phase();
+  }
+
   [[nodiscard]] const bonds_type& bonds() const { return p_.bonds; }
   [[nodiscard]] const failure_type& failure() const { return p_.failure; }
   /// Every bond break so far, in the order applied.
@@ -658,11 +667,15 @@ class Simulator {
                                       p_.bonds.initial_count(j));
   }
 
-  /// Force of every intact bond (on its particle i), and the bonds that exceed their strength.
+  /// Force of every intact bond (on its particle i), and the bonds that exceed their strength
+  /// (flagged in broken_now_, counted in flagged_).
   void bond_phase() {
     const auto& B = p_.bonds;
     const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
-#pragma omp parallel for schedule(static) if (nbonds >= bdem::parallel_min_heavy)
+    // B.reference(b, r_i + r_j) without reading the radii when every bond has a rest length
+    const bool rest = B.rest_length.size() == B.size();
+    std::size_t flagged = 0;
+#pragma omp parallel for schedule(static) reduction(+ : flagged) if (nbonds >= bdem::parallel_min_heavy)
     for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) {
       const auto b = static_cast<std::size_t>(bb);
       if (!B.alive[b]) {
@@ -673,7 +686,8 @@ class Simulator {
       const vec3 d = sys_.x[i] - sys_.x[j];
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
-      const S delta = B.reference(b, sys_.radius[i] + sys_.radius[j]) - dist;       // > 0 compression
+      const S ref = rest ? B.rest_length[b] : S(sys_.radius[i] + sys_.radius[j]);
+      const S delta = ref - dist;                                    // > 0 compression
       const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
       const S spring = B.stiffness[b] * delta;
       bond_force_[b] = (spring + B.damping[b] * rate) * nrm;
@@ -681,15 +695,20 @@ class Simulator {
         broken_now_[b] = 0;
         if (B.breakable[b]) {
           const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
-          if (std::abs(spring) > lim * factor_[b]) broken_now_[b] = 1;
+          if (std::abs(spring) > lim * factor_[b]) {
+            broken_now_[b] = 1;
+            ++flagged;
+          }
         }
       }
     }
+    flagged_ = flagged;
   }
 
   /// Applies the breaks found in this step in increasing bond index, logs them, and updates the
   /// strength factors of the bonds that share a particle with a broken one.
   void apply_breaks(double t, std::size_t step) {
+    if (flagged_ == 0) return;  // the usual step: no bond over its strength, nothing to scan
     auto& B = p_.bonds;
     const std::size_t first = break_log_.size();
     for (std::size_t b = 0; b < B.size(); ++b) {
@@ -723,6 +742,7 @@ class Simulator {
   std::vector<vec3> pair_force_;  // half pair lists only
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
+  std::size_t flagged_ = 0;  // bonds flagged in broken_now_ by the last bond_phase()
   std::vector<BreakEvent> break_log_;
   S dt_ = 0;
   double time_ = 0;
