@@ -30,6 +30,8 @@
 #include <bdem/scenes/rock_test.hpp>
 #include <bdem/scenes/settle.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -309,7 +311,17 @@ void BM_BondedUniaxialStep(benchmark::State& state) {
   const RockTestRun& base = bonded_run();
   bdem::set_threads(static_cast<int>(state.range(0)));
   RockTestRun run(base.params(), base.sim(), base.state());
-  for (auto _ : state) run.advance();
+  // per-step wall times as well: their median is robust against the descheduling of a shared
+  // machine (the peer script reports the same statistic for ESyS-Particle)
+  std::vector<double> dts;
+  dts.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run.advance();
+    dts.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(dts.begin(), dts.begin() + std::ptrdiff_t(dts.size() / 2), dts.end());
+  state.counters["median_step_s"] = dts.empty() ? 0.0 : dts[dts.size() / 2];
   if (run.finished()) state.SkipWithError("the test finished inside the timed loop (fewer steps than iterations)");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(run.sim().system().size()));
   state.SetLabel(bonded_label(base) + ", breaks=" + std::to_string(run.sim().break_log().size() - base.sim().break_log().size()));

@@ -36,17 +36,25 @@ def bench_line(path, idle):
             real, cpu = seconds(b)
             n = int(label_value(b["label"], "cylinder N"))
             steps = int(b["iterations"])
+            med = b["median_step_s"]
             print("code=bdem model=progressive particles=%d bonds=%s steps=%d loop_seconds=%.6f "
-                  "particle_steps_per_second=%.4g particle_steps_per_cpu_second=%.4g cpu_share_percent=%.1f "
-                  "breaks=%s idle_before_percent=%s"
-                  % (n, label_value(b["label"], "bonds"), steps, real * steps, n / real, n / cpu, 100 * cpu / real,
-                     label_value(b["label"], "breaks"), idle))
+                  "particle_steps_per_second=%.4g median_step_seconds=%.6g particle_steps_per_second_median_step=%.4g "
+                  "particle_steps_per_cpu_second=%.4g cpu_share_percent=%.1f breaks=%s idle_before_percent=%s"
+                  % (n, label_value(b["label"], "bonds"), steps, real * steps, n / real, med, n / med, n / cpu,
+                     100 * cpu / real, label_value(b["label"], "breaks"), idle))
             return
     sys.exit("no BM_BondedUniaxialStep/1 in " + path)
 
 
 def fmt(x):
-    return "%.3g" % x
+    return "%.2e" % x
+
+
+def num(s):
+    try:
+        return "%.4g" % float(s)
+    except ValueError:
+        return s
 
 
 def report(results, kernels, cpu, compiler, flags):
@@ -72,35 +80,47 @@ def report(results, kernels, cpu, compiler, flags):
     w("")
     w("## Timed loop, one computing core, interleaved runs")
     w("")
-    w("| run | code | loop s | particle-steps/s (wall) | particle-steps/CPU-s | CPU share of the computing process | machine idle before | notes |")
-    w("|---|---|---|---|---|---|---|---|")
+    w("Rates are particle-steps per second: *loop* = N x steps / wall time of the timed loop; *median step* =")
+    w("N / median wall time of one step (bdem: timed around each `advance()`; ESyS-Particle: `RunOneStep` of the")
+    w("master's own timing file), which does not count the steps in which a process was descheduled.")
+    w("")
+    w("| run | code | loop s | rate, loop | median step ms | rate, median step | CPU share of the computing process | machine idle before | notes |")
+    w("|---|---|---|---|---|---|---|---|---|")
     k = 0
     for r in rows:
-        if "loop_seconds" not in r:
-            w("| | %s | failed | | | | | %s |" % (r["code"], r.get("status", "")))
-            continue
         k += 1
+        if "loop_seconds" not in r:
+            w("| %d | %s | failed | | | | | | %s |" % (k, r["code"], r.get("status", "")))
+            continue
+        n = float(r["particles"])
+        med = r.get("median_step_seconds", "na")
+        medrate = fmt(n / float(med)) if med not in ("na", "") else "na"
+        medms = "%.3f" % (1e3 * float(med)) if med not in ("na", "") else "na"
         if r["code"] == "bdem":
-            w("| %d | bdem | %.3f | %s | %s | %s %% | %s %% | breaks in the loop: %s |"
-              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])),
-                 fmt(float(r["particle_steps_per_cpu_second"])), r["cpu_share_percent"], r["idle_before_percent"],
+            w("| %d | bdem | %.3f | %s | %s | %s | %s %% | %s %% | %s particle-steps per CPU second; breaks in the loop: %s |"
+              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
+                 r["cpu_share_percent"], r["idle_before_percent"], fmt(float(r["particle_steps_per_cpu_second"])),
                  r.get("breaks", "na")))
         else:
-            w("| %d | ESyS-Particle NRotShortBond | %.3f | %s | %s | %s %% | %s %% | master CPU %s s; top/bottom platen force %s / %s N; intact breakable bonds %s of %s |"
-              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])),
-                 fmt(float(r["particle_steps_per_worker_cpu_second"])), r["worker_cpu_share_percent"],
-                 r["idle_before_percent"], r["master_cpu_seconds"], r.get("top_force_z", "na"),
-                 r.get("bottom_force_z", "na"), r.get("intact_breakable_bonds_at_end", "na"), r["breakable_bonds"]))
+            w("| %d | ESyS-Particle NRotShortBond | %.3f | %s | %s | %s | %s %% (worker) | %s %% | worker median compute %s ms/step; master CPU %s s; platen forces top / bottom %s / %s N; intact breakable bonds %s of %s |"
+              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
+                 r["worker_cpu_share_percent"], r["idle_before_percent"],
+                 "%.3f" % (1e3 * float(r["worker_median_compute_seconds"])) if "worker_median_compute_seconds" in r else "na",
+                 r["master_cpu_seconds"], num(r.get("top_force_z", "na")), num(r.get("bottom_force_z", "na")),
+                 num(r.get("intact_breakable_bonds_at_end", "na")), r["breakable_bonds"]))
     w("")
     if bdem and esys:
+        def med_rate(rs):
+            v = [float(r["particles"]) / float(r["median_step_seconds"]) for r in rs
+                 if r.get("median_step_seconds", "na") not in ("na", "")]
+            return statistics.median(v) if v else float("nan")
         bw = statistics.median(float(r["particle_steps_per_second"]) for r in bdem)
-        bc = statistics.median(float(r["particle_steps_per_cpu_second"]) for r in bdem)
         ew = statistics.median(float(r["particle_steps_per_second"]) for r in esys)
-        ec = statistics.median(float(r["particle_steps_per_worker_cpu_second"]) for r in esys)
-        w("| median | bdem | ESyS-Particle NRotShortBond | bdem / ESyS |")
+        bm, em = med_rate(bdem), med_rate(esys)
+        w("| median over the runs | bdem | ESyS-Particle NRotShortBond | bdem / ESyS |")
         w("|---|---|---|---|")
-        w("| particle-steps/s, wall | %s | %s | **%.2fx** |" % (fmt(bw), fmt(ew), bw / ew))
-        w("| particle-steps per CPU second of the computing process | %s | %s | **%.2fx** |" % (fmt(bc), fmt(ec), bc / ec))
+        w("| particle-steps/s, loop | %s | %s | **%.2fx** |" % (fmt(bw), fmt(ew), bw / ew))
+        w("| particle-steps/s, median step | %s | %s | **%.2fx** |" % (fmt(bm), fmt(em), bm / em))
         w("")
     data = json.load(open(kernels))
     w("## Google Benchmark (`bench_kernels --benchmark_filter=Bond`)")

@@ -61,6 +61,10 @@ skin = float(verlet) if verlet else sp["skin"]
 sim = LsmMpi(numWorkerProcesses=1, mpiDimList=[1, 1, 1])
 sim.initNeighbourSearch(particleType="NRotSphere", gridSpacing=2.0 * rmax + skin, verletDist=skin)
 sim.setNumTimeSteps(warmup + steps)
+if os.environ.get("ESYS_TIMING", "1") != "0":
+    # ESyS's own per-step timings, one CSV row per step: esys_timing_worker0.csv (rank 0, the
+    # master: RunOneStep = its whole step) and esys_timing_worker1.csv (the worker's phases)
+    sim.setSlaveTimingFileName(os.path.join(out_dir, "esys_timing_worker"))
 sim.setTimeStepSize(dt)
 lo = [min(p[d] - p[3] for p in parts) for d in range(3)]
 hi = [max(p[d] + p[3] for p in parts) for d in range(3)]
@@ -124,10 +128,12 @@ def esys_cpu_seconds():
 last = warmup + steps - 1
 wall_file = os.path.join(out_dir, "esys_wall_force.dat")
 bond_file = os.path.join(out_dir, "esys_bond_count.dat")
-sim.createFieldSaver(WallVectorFieldSaverPrms(wallName=["top", "bottom"], fieldName="Force", fileName=wall_file,
-                                              fileFormat="RAW_SERIES", beginTimeStep=last, endTimeStep=last,
-                                              timeStepIncr=1))
-if brk:
+check = os.environ.get("ESYS_CHECK", "1") != "0"  # ESYS_CHECK=0: no field savers
+if check:
+    sim.createFieldSaver(WallVectorFieldSaverPrms(wallName=["top", "bottom"], fieldName="Force", fileName=wall_file,
+                                                  fileFormat="RAW_SERIES", beginTimeStep=last, endTimeStep=last,
+                                                  timeStepIncr=1))
+if brk and check:
     sim.createFieldSaver(InteractionScalarFieldSaverPrms(interactionName="bonds", fieldName="count", fileName=bond_file,
                                                          fileFormat="SUM", beginTimeStep=last, endTimeStep=last,
                                                          timeStepIncr=1))

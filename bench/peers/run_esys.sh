@@ -45,8 +45,29 @@ idle_percent() {
 
 idle="$(idle_percent)"
 rc=0
-(cd "$run" && ESYS_SPECIMEN="$specimen" ESYS_STEPS="$steps" ESYS_WARMUP="${ESYS_WARMUP:-100}" ESYS_OUT="$run/result.txt" \
-   ESYS_PEERS_DIR="$here" mpirun --allow-run-as-root -np 2 esysparticle "$here/esys_ucs.py" > "$run/screen.log" 2>&1) || rc=$?
+# ESyS-Particle 2.3.5 sometimes never returns from sim.exit() after a completed run (master and
+# worker keep polling): the result is written before exit, so once it is there the processes get
+# ESYS_EXIT_GRACE seconds (default 60) to end and are then stopped (mpirun by its pid).
+(cd "$run" && exec env ESYS_SPECIMEN="$specimen" ESYS_STEPS="$steps" ESYS_WARMUP="${ESYS_WARMUP:-100}" \
+   ESYS_OUT="$run/result.txt" ESYS_PEERS_DIR="$here" \
+   mpirun --allow-run-as-root -np 2 esysparticle "$here/esys_ucs.py" > "$run/screen.log" 2>&1) &
+mpi_pid=$!
+grace=0
+while kill -0 "$mpi_pid" 2> /dev/null; do
+  sleep 2
+  if [[ -s "$run/result.txt" ]]; then
+    grace=$((grace + 2))
+    if (( grace > ${ESYS_EXIT_GRACE:-60} )); then
+      echo "# esys-particle did not exit after writing its result: stopping mpirun $mpi_pid" >&2
+      kill "$mpi_pid" 2> /dev/null || true
+      sleep 5
+      kill -9 "$mpi_pid" 2> /dev/null || true
+      break
+    fi
+  fi
+done
+wait "$mpi_pid" 2> /dev/null || rc=$?
+[[ -s "$run/result.txt" ]] && rc=0
 if (( rc != 0 )) || [[ ! -s "$run/result.txt" ]]; then
   echo "code=esys-particle status=run_failed rc=$rc log=$run/screen.log"
   tail -n 5 "$run/screen.log" | sed 's/^/#   /'
@@ -56,6 +77,22 @@ fi
 wall="$(tail -n 1 "$run/esys_wall_force.dat" 2>/dev/null || true)"
 bonds="$(tail -n 1 "$run/esys_bond_count.dat" 2>/dev/null | awk '{print $NF}' || true)"
 read -r -a w <<< "${wall:-na na na na na na}"
+# median step time from ESyS's own timing file of the master (rows = steps; the warm-up skipped)
+median="$(python3 - "$run/esys_timing_worker0.csv" "$run/esys_timing_worker1.csv" "${ESYS_WARMUP:-100}" "$steps" <<'PY' || echo "median_step_seconds=na"
+import csv, statistics, sys
+def cols(path, lo, hi):
+    rows = list(csv.reader(open(path)))
+    head = [h.strip() for h in rows[0]]
+    data = [r for r in rows[1:] if len(r) == len(head)][lo:hi]
+    return {h: [float(r[k]) for r in data] for k, h in enumerate(head)}
+lo, n = int(sys.argv[3]), int(sys.argv[4])
+m = cols(sys.argv[1], lo, lo + n)
+w = cols(sys.argv[2], lo, lo + n)
+work = [sum(v) for v in zip(*(w[k] for k in ("ForceCalculation", "UpdateInteractions", "CheckNeighbours", "BoundaryDataExchange") if k in w))]
+print("median_step_seconds=%.6g timing_rows=%d worker_median_compute_seconds=%.6g"
+      % (statistics.median(m["RunOneStep"]), len(m["RunOneStep"]), statistics.median(work)))
+PY
+)"
 version="$(dpkg-query -W -f='${Version}' esys-particle 2>/dev/null || echo unknown)"
-echo "$(cat "$run/result.txt") top_force_z=${w[2]:-na} bottom_force_z=${w[5]:-na} intact_breakable_bonds_at_end=${bonds:-na}" \
+echo "$(cat "$run/result.txt") $median top_force_z=${w[2]:-na} bottom_force_z=${w[5]:-na} intact_breakable_bonds_at_end=${bonds:-na}" \
      "idle_before_percent=$idle version=$version log=$run"
