@@ -93,8 +93,11 @@ class BondStore {
     for (std::size_t p = 0; p < n; ++p) start_[p + 1] += start_[p];
     incident_.resize(start_[n]);
     std::vector<Index> fill(start_.begin(), start_.end() - 1);
+    slot_.resize(2 * size());
     for (std::size_t b = 0; b < size(); ++b) {
+      slot_[2 * b] = fill[i[b]];
       incident_[fill[i[b]]++] = static_cast<Index>(b << 1);        // side 0: particle is i
+      slot_[2 * b + 1] = fill[j[b]];
       incident_[fill[j[b]]++] = static_cast<Index>((b << 1) | 1u);  // side 1: particle is j
     }
     count0_.assign(n, 0);
@@ -117,6 +120,14 @@ class BondStore {
   void for_each_bond_of(Index p, F&& f) const {
     for (Index k = start_[p]; k < start_[p + 1]; ++k) f(incident_[k] >> 1, incident_[k] & 1u);
   }
+
+  /// The incidence entries of particle p are [incidence_begin(p), incidence_end(p)), in the
+  /// order for_each_bond_of visits them; slot(b, side) is the entry of bond b at its particle i
+  /// (side 0) or j (side 1). Lets per-entry data be summed per particle in one contiguous pass.
+  [[nodiscard]] Index incidence_begin(Index p) const { return start_[p]; }
+  [[nodiscard]] Index incidence_end(Index p) const { return start_[p + 1]; }
+  [[nodiscard]] std::size_t incidence_size() const { return incident_.size(); }
+  [[nodiscard]] Index slot(std::size_t b, Index side) const { return slot_[2 * b + side]; }
 
   /// True while an intact bond joins p and q: such pairs are skipped by the contact loop.
   [[nodiscard]] bool excluded(Index p, Index q) const {
@@ -165,12 +176,13 @@ class BondStore {
       throw Error("checkpoint: the bond arrays have different lengths (corrupted bonds section)");
     start_.assign(1, 0);
     incident_.clear();
+    slot_.clear();
     count0_.clear();
     count_.clear();
   }
 
  private:
-  std::vector<Index> start_{0}, incident_;
+  std::vector<Index> start_{0}, incident_, slot_;
   std::vector<int> count0_, count_;
   std::size_t breaks_ = 0;
   bool finalized_ = false;

@@ -130,6 +130,7 @@ class Simulator {
       p_.bonds.finalize(sys_.size());
       if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
       bond_force_.assign(p_.bonds.size(), vec3::Zero());
+      slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
       if constexpr (can_break) {
         factor_.assign(p_.bonds.size(), S(1));
         broken_now_.assign(p_.bonds.size(), 0);
@@ -526,6 +527,13 @@ class Simulator {
     if (bond_force_.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
       throw Error("checkpoint: bond forces or strength factors do not match the bond count (corrupted simulator section)");
     broken_now_.assign(can_break ? nb : 0, 0);
+    if constexpr (has_bonds) {
+      slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
+      for (std::size_t b = 0; b < nb; ++b) {
+        slot_force_[p_.bonds.slot(b, 0)] = bond_force_[b];
+        slot_force_[p_.bonds.slot(b, 1)] = -bond_force_[b];
+      }
+    }
     pair_force_.clear();
     wall_partial_.clear();
   }
@@ -613,10 +621,12 @@ class Simulator {
                                          [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
         }
         if constexpr (has_bonds) {
-          p_.bonds.for_each_bond_of(Index(i), [&](Index bnd, Index side) {
-            if (side) fi -= bond_force_[bnd];
-            else fi += bond_force_[bnd];
-          });
+          // the bond forces on i in increasing bond index, as stored by bond_phase (fi + (-F) is
+          // exactly fi - F, so this sums the same numbers in the same order as a pass over the
+          // bonds of i with a sign per side would)
+          const vec3* sf = slot_force_.data();
+          const Index e = p_.bonds.incidence_end(Index(i));
+          for (Index k = p_.bonds.incidence_begin(Index(i)); k < e; ++k) fi += sf[k];
         }
         if constexpr (has_walls) {
           if (imi > S(0)) {
@@ -680,6 +690,8 @@ class Simulator {
       const auto b = static_cast<std::size_t>(bb);
       if (!B.alive[b]) {
         bond_force_[b].setZero();
+        slot_force_[B.slot(b, 0)].setZero();
+        slot_force_[B.slot(b, 1)].setZero();
         continue;
       }
       const Index i = B.i[b], j = B.j[b];
@@ -690,7 +702,10 @@ class Simulator {
       const S delta = ref - dist;                                    // > 0 compression
       const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
       const S spring = B.stiffness[b] * delta;
-      bond_force_[b] = (spring + B.damping[b] * rate) * nrm;
+      const vec3 fb = (spring + B.damping[b] * rate) * nrm;
+      bond_force_[b] = fb;
+      slot_force_[B.slot(b, 0)] = fb;   // on i
+      slot_force_[B.slot(b, 1)] = -fb;  // on j
       if constexpr (can_break) {
         broken_now_[b] = 0;
         if (B.breakable[b]) {
@@ -739,6 +754,7 @@ class Simulator {
   system_type sys_;
   Parts p_;
   std::vector<vec3> bond_force_;
+  std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see force_phase
   std::vector<vec3> pair_force_;  // half pair lists only
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
