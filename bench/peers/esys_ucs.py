@@ -15,7 +15,7 @@ same stress-free rest length bdem's shipped specimens use; breaks in tension onl
 extension of breakDistance x rest length); breakable bonds (tag 1) get bdem's mean breakable
 stiffness and the mean extension at bdem's tensile strength, cluster bonds (tag 2) bdem's
 mean cluster stiffness and never break. Unbonded pairs: NRotElastic with bdem's contact
-stiffness, excluded while a bond lives; platens: NRotElasticWall with bdem's platen stiffness.
+stiffness, excluded while a bond lives; platens: NRotElasticWall with bdem's platen stiffness (normalK = k / (pi r_mean): ESyS scales wall stiffness by pi r).
 The top platen moves at bdem's platen velocity (a Python Runnable calling moveWallBy every
 step, as in the ESyS-Particle tutorial). Differences to bdem, none of them extra work for
 ESyS: no dashpots (bdem: bonds, contacts and platens are damped), no compressive bond failure,
@@ -99,10 +99,14 @@ if clu:
 sim.createInteractionGroup(NRotElasticPrms(name="repel", normalK=sp["contact_stiffness"], scaling=False))
 for g in groups:
     sim.createExclusion(interactionName1=g, interactionName2="repel")
+# ESyS scales a 3-D elastic wall's normalK by pi r (Model/EWallInteraction.hpp: m_k = pi r k): one
+# value per wall cannot give every particle bdem's platen stiffness, so the mean radius is used
+rmean = sum(p[3] for p in parts) / n
+k_wall = sp["platen_stiffness"] / (math.pi * rmean)
 sim.createWall(name="bottom", posn=Vec3(0, 0, z0), normal=Vec3(0, 0, 1))
 sim.createWall(name="top", posn=Vec3(0, 0, z1), normal=Vec3(0, 0, -1))
-sim.createInteractionGroup(NRotElasticWallPrms(name="bottom_repel", wallName="bottom", normalK=sp["platen_stiffness"]))
-sim.createInteractionGroup(NRotElasticWallPrms(name="top_repel", wallName="top", normalK=sp["platen_stiffness"]))
+sim.createInteractionGroup(NRotElasticWallPrms(name="bottom_repel", wallName="bottom", normalK=k_wall))
+sim.createInteractionGroup(NRotElasticWallPrms(name="top_repel", wallName="top", normalK=k_wall))
 
 
 def esys_cpu_seconds():
