@@ -83,8 +83,16 @@ import csv, statistics, sys
 def cols(path, lo, hi):
     rows = list(csv.reader(open(path)))
     head = [h.strip() for h in rows[0]]
-    data = [r for r in rows[1:] if len(r) == len(head)][lo:hi]
-    return {h: [float(r[k]) for r in data] for k, h in enumerate(head)}
+    data = []
+    for r in rows[1:]:  # the last row may be cut short when ESyS had to be stopped after its run
+        try:
+            v = [float(x) for x in r]
+        except ValueError:
+            continue
+        if len(v) == len(head):
+            data.append(v)
+    data = data[lo:hi]
+    return {h: [r[k] for r in data] for k, h in enumerate(head)}
 lo, n = int(sys.argv[3]), int(sys.argv[4])
 m = cols(sys.argv[1], lo, lo + n)
 w = cols(sys.argv[2], lo, lo + n)
