@@ -130,6 +130,7 @@ class Simulator {
       p_.bonds.finalize(sys_.size());
       if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
       bond_force_.assign(p_.bonds.size(), vec3::Zero());
+      slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
       if constexpr (can_break) {
         factor_.assign(p_.bonds.size(), S(1));
         broken_now_.assign(p_.bonds.size(), 0);
@@ -326,6 +327,15 @@ class Simulator {
   /// after anything changed the system through `mutable_system()`).
   void compute_forces() { forces_at(time_, steps_); }
 
+  /// The bond phase alone, at the current positions: the force of every intact bond and the
+  /// flags of the bonds over their strength, which the next step's force computation redoes
+  /// before it applies any break (nothing else changes). For benchmarks of the bond kernel.
+  void compute_bond_forces()
+    requires(has_bonds)
+  {
+    bond_phase();
+  }
+
   [[nodiscard]] const bonds_type& bonds() const { return p_.bonds; }
   [[nodiscard]] const failure_type& failure() const { return p_.failure; }
   /// Every bond break so far, in the order applied.
@@ -521,6 +531,13 @@ class Simulator {
     if (bond_force_.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
       throw Error("checkpoint: bond forces or strength factors do not match the bond count (corrupted simulator section)");
     broken_now_.assign(can_break ? nb : 0, 0);
+    if constexpr (has_bonds) {
+      slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
+      for (std::size_t b = 0; b < nb; ++b) {
+        slot_force_[p_.bonds.slot(b, 0)] = bond_force_[b];
+        slot_force_[p_.bonds.slot(b, 1)] = -bond_force_[b];
+      }
+    }
     pair_force_.clear();
     wall_partial_.clear();
   }
@@ -608,10 +625,12 @@ class Simulator {
                                          [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
         }
         if constexpr (has_bonds) {
-          p_.bonds.for_each_bond_of(Index(i), [&](Index bnd, Index side) {
-            if (side) fi -= bond_force_[bnd];
-            else fi += bond_force_[bnd];
-          });
+          // the bond forces on i in increasing bond index, as stored by bond_phase (fi + (-F) is
+          // exactly fi - F, so this sums the same numbers in the same order as a pass over the
+          // bonds of i with a sign per side would)
+          const vec3* sf = slot_force_.data();
+          const Index e = p_.bonds.incidence_end(Index(i));
+          for (Index k = p_.bonds.incidence_begin(Index(i)); k < e; ++k) fi += sf[k];
         }
         if constexpr (has_walls) {
           if (imi > S(0)) {
@@ -662,38 +681,53 @@ class Simulator {
                                       p_.bonds.initial_count(j));
   }
 
-  /// Force of every intact bond (on its particle i), and the bonds that exceed their strength.
+  /// Force of every intact bond (on its particle i), and the bonds that exceed their strength
+  /// (flagged in broken_now_, counted in flagged_).
   void bond_phase() {
     const auto& B = p_.bonds;
     const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
-#pragma omp parallel for schedule(static) if (nbonds >= bdem::parallel_min_heavy)
+    // B.reference(b, r_i + r_j) without reading the radii when every bond has a rest length
+    const bool rest = B.rest_length.size() == B.size();
+    std::size_t flagged = 0;
+#pragma omp parallel for schedule(static) reduction(+ : flagged) if (nbonds >= bdem::parallel_min_heavy)
     for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) {
       const auto b = static_cast<std::size_t>(bb);
       if (!B.alive[b]) {
         bond_force_[b].setZero();
+        slot_force_[B.slot(b, 0)].setZero();
+        slot_force_[B.slot(b, 1)].setZero();
         continue;
       }
       const Index i = B.i[b], j = B.j[b];
       const vec3 d = sys_.x[i] - sys_.x[j];
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
-      const S delta = B.reference(b, sys_.radius[i] + sys_.radius[j]) - dist;       // > 0 compression
+      const S ref = rest ? B.rest_length[b] : S(sys_.radius[i] + sys_.radius[j]);
+      const S delta = ref - dist;                                    // > 0 compression
       const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
       const S spring = B.stiffness[b] * delta;
-      bond_force_[b] = (spring + B.damping[b] * rate) * nrm;
+      const vec3 fb = (spring + B.damping[b] * rate) * nrm;
+      bond_force_[b] = fb;
+      slot_force_[B.slot(b, 0)] = fb;   // on i
+      slot_force_[B.slot(b, 1)] = -fb;  // on j
       if constexpr (can_break) {
         broken_now_[b] = 0;
         if (B.breakable[b]) {
           const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
-          if (std::abs(spring) > lim * factor_[b]) broken_now_[b] = 1;
+          if (std::abs(spring) > lim * factor_[b]) {
+            broken_now_[b] = 1;
+            ++flagged;
+          }
         }
       }
     }
+    flagged_ = flagged;
   }
 
   /// Applies the breaks found in this step in increasing bond index, logs them, and updates the
   /// strength factors of the bonds that share a particle with a broken one.
   void apply_breaks(double t, std::size_t step) {
+    if (flagged_ == 0) return;  // the usual step: no bond over its strength, nothing to scan
     auto& B = p_.bonds;
     const std::size_t first = break_log_.size();
     for (std::size_t b = 0; b < B.size(); ++b) {
@@ -724,9 +758,11 @@ class Simulator {
   system_type sys_;
   Parts p_;
   std::vector<vec3> bond_force_;
+  std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see force_phase
   std::vector<vec3> pair_force_;  // half pair lists only
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
+  std::size_t flagged_ = 0;  // bonds flagged in broken_now_ by the last bond_phase()
   std::vector<BreakEvent> break_log_;
   S dt_ = 0;
   double time_ = 0;
