@@ -5,6 +5,7 @@
 // overshoot after a step), ramp (lag), sudden softening (2/3 of the spheres removed) and loss of
 // contact (the spheres shrink): velocity limit, no NaN, no flying off.
 #include <bdem/bdem.hpp>
+#include <bdem/wall/stress_piston.hpp>
 #include <bdem/wall/stress_servo.hpp>
 
 #include <catch2/catch.hpp>
@@ -258,4 +259,89 @@ TEST_CASE("StressServo: bad parameters throw InvalidParameter naming the paramet
   CHECK(r.at(10) == 5);
   CHECK(r.slope(2) == 2);
   CHECK(r.slope(10) == 0);
+}
+
+// StressPiston on the same layer: N = 9 spheres of mass m between the floor and the piston
+// (wall springs k each side): apparent stiffness K_a = N k / 2, equilibrium gap gap(sigma).
+// Piston mass M = N m (the mass of the particles that can touch it), damper critical on its
+// contact springs, c = 2 sqrt(N k M). Checks: hold from first touch (no overshoot beyond the
+// damped bound, settles on the exact equilibrium), ramp lag = c r / K_a (the piston's equation
+// of motion), loss of contact (spheres shrink to 0.9 r): the piston follows and re-contacts.
+TEST_CASE("StressPiston: holds a target on an elastic layer, ramp lag c r / K_a, re-contacts after losing the sample",
+          "[stress_servo]") {
+  Sim sim = make_layer(0.5);
+  const double m = sim.system().mass[0];
+  const double N = kSide * kSide;
+  bdem::StressPistonParams p{.area = kArea, .mass = N * m, .damping = 0, .damping_ratio = 1, .max_velocity = 0};
+  // start with the piston just touching the spheres
+  sim.walls()[1].point.z() = 2 * kR;
+  const double s = 1e5;  // Pa
+  bdem::StressPiston piston(1, bdem::StressPath::constant(s), p);
+  piston.update(sim);
+  double peak = 0;
+  bool finite = true;
+  for (int k = 0; k < 40000; ++k) {
+    sim.step();
+    piston.update(sim);
+    peak = std::max(peak, piston.stress());
+    finite = finite && std::isfinite(piston.velocity());
+  }
+  const double z_eq = gap(s, int(N), kR);
+  std::cout << "[stress_piston] hold: M " << p.mass << " kg, c " << piston.damping() << " N s/m, peak " << peak / s
+            << " x target, final stress " << piston.stress() / s << " x target, wall " << sim.walls()[1].point.z() << " m (equilibrium "
+            << z_eq << " m)\n";
+  CHECK(finite);
+  CHECK(piston.touching() == 9);
+  CHECK(std::abs(piston.stress() / s - 1) < 1e-3);
+  CHECK(std::abs(sim.walls()[1].point.z() - z_eq) < 1e-3 * (2 * kR - z_eq));
+  CHECK(peak < 1.3 * s);  // a critically damped piston on K_a < its contact springs: a bounded overshoot from the first touch
+
+  // ramp: the lag is (c v + M a) / A -> c r / K_a (stress) on the steady ramp
+  const double rate = 2e8;  // Pa/s
+  const double t0 = sim.time();
+  piston.set_path(bdem::StressPath::ramp(s, rate, 1e9, t0));
+  double lag = 0;
+  for (int k = 0; k < 20000; ++k) {
+    sim.step();
+    piston.update(sim);
+    lag = piston.target() - piston.stress();
+  }
+  const double Ka = N * kK / 2;
+  const double predicted = piston.damping() * rate / Ka;
+  std::cout << "[stress_piston] ramp at " << rate << " Pa/s: lag " << lag << " Pa, c r / K_a = " << predicted << " Pa, dynamic stress "
+            << piston.dynamic_stress() << " Pa, target " << piston.target() << " Pa\n";
+  CHECK(lag > 0);
+  CHECK(std::abs(lag / predicted - 1) < 0.05);
+  CHECK(std::abs(piston.dynamic_stress() / lag - 1) < 0.05);
+
+  // loss of contact: the spheres shrink; the piston must come down onto them again
+  piston.set_path(bdem::StressPath::constant(s));
+  for (int k = 0; k < 20000; ++k) {
+    sim.step();
+    piston.update(sim);
+  }
+  for (std::size_t i = 0; i < sim.system().size(); ++i) sim.set_radius(bdem::Index(i), 0.9 * kR);
+  int zero = 0;
+  for (int k = 0; k < 60000; ++k) {
+    sim.step();
+    piston.update(sim);
+    zero += piston.stress() == 0 ? 1 : 0;
+  }
+  const double z_eq2 = gap(s, int(N), 0.9 * kR);
+  std::cout << "[stress_piston] after shrinking: " << zero << " steps without contact, stress " << piston.stress() / s
+            << " x target, wall " << sim.walls()[1].point.z() << " m (equilibrium " << z_eq2 << " m)\n";
+  CHECK(std::isfinite(piston.velocity()));
+  CHECK(zero > 0);
+  CHECK(std::abs(piston.stress() / s - 1) < 1e-3);
+  CHECK(std::abs(sim.walls()[1].point.z() - z_eq2) < 1e-3 * (2 * kR - z_eq2));
+}
+
+TEST_CASE("StressPiston: bad parameters throw InvalidParameter naming the parameter", "[stress_servo]") {
+  bdem::StressPistonParams p;
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("area"));
+  p.area = 1;
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("mass"));
+  p.mass = 1;
+  p.damping_ratio = -1;
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("damping_ratio"));
 }

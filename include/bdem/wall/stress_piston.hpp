@@ -1,0 +1,138 @@
+#pragma once
+// StressPiston: a plane of PlaneWalls that moves as a rigid piston of mass M along its inward
+// normal n, pushed by an applied force sigma*(t) A (a StressPath, wall/stress_servo.hpp) and by
+// the contact force F_c of the particles on it, with a viscous damper on its own velocity. It is
+// the physical oedometer piston: the lid stress follows the target because the piston is in
+// force balance, not because a controller estimates the sample's stiffness, and a piston under
+// a positive load cannot stay away from the sample (with no contact it accelerates towards it).
+//
+// Equation of motion (u: displacement along n, into the sample; v = du/dt; SI units):
+//   M dv/dt = sigma*(t) A - F_c - c v,     F_c = PlaneWall::normal_force() (>= 0, N)
+//   c = damping + 2 damping_ratio sqrt(max(N_t, 1) k_w M)   (N s/m; N_t particles touching the
+//       plane, k_w its contact stiffness: damping_ratio is the ratio to critical damping of the
+//       piston on its own contact springs, the stiffest path into the sample)
+// Weight of the piston: not included (set by the user through the path if wanted).
+// Discretisation, once per step after Simulator::step() (the force is that of the positions at
+// the end of the step): v <- (v + dt (sigma*(t) A - F_c) / M) / (1 + c dt / M) (explicit in the
+// forces, implicit in the damper, so the damper never destabilises), then the plane's velocity
+// is set to v n and the next Simulator::step() moves it by v n dt (symplectic Euler; with the
+// particles' velocity Verlet the piston is one more leapfrog degree of freedom). Optional speed
+// limit |v| <= max_velocity.
+//
+// Stability: the piston on N_t contact springs held fixed oscillates at omega_p = sqrt(N_t k_w /
+// M) (against free particles of mass m: sqrt(k_w (N_t / M + 1 / m))); the explicit update is
+// stable for omega_p dt < 2. The user chooses M so that omega_p dt stays well below that for the
+// largest possible N_t (e.g. M >= the mass of the particles that can touch the plane, which makes
+// omega_p^2 <= 2 k_w / m, a term the simulator's critical step already contains).
+//
+// Tracking (quasi-static sample of apparent stiffness K_a, target ramp at rate r): exactly,
+//   sigma = F_c / A = sigma* - (c v + M dv/dt) / A,
+// so the lag is (c v + M a) / A; on a steady ramp v = r A / K_a and a = 0: lag = c r / K_a, and
+// with c critical on K (>= K_a) the lag is 2 r sqrt(K M) / K_a. At a step of the target the
+// piston (mass M on K_a, damping c) responds with the natural frequency sqrt(K_a / M) and the
+// damping ratio c / (2 sqrt(K_a M)) >= damping_ratio: no overshoot for damping_ratio >= 1.
+// Tested in tests/unit/test_stress_servo.cpp (a column of spheres between two planes).
+#include <bdem/core/error.hpp>
+#include <bdem/wall/stress_servo.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+
+namespace bdem {
+
+/// Parameters of StressPiston (SI units).
+struct StressPistonParams {
+  double area = 0;           ///< A, m^2, > 0: applied force = sigma* A, measured stress = F_c / A
+  double mass = 0;           ///< M, kg, > 0
+  double damping = 0;        ///< fixed damper, N s/m, >= 0
+  double damping_ratio = 0;  ///< damper as a ratio to critical on the piston's contact springs, >= 0
+  double max_velocity = 0;   ///< m/s, >= 0; 0: no limit
+
+  void validate() const {
+    require_positive("area", area, "m^2");
+    require_positive("mass", mass, "kg");
+    if (!(damping >= 0) || !std::isfinite(damping)) throw_invalid("damping", damping, ">= 0 and finite", "N s/m");
+    if (!(damping_ratio >= 0) || !std::isfinite(damping_ratio)) throw_invalid("damping_ratio", damping_ratio, ">= 0 and finite");
+    if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) throw_invalid("max_velocity", max_velocity, ">= 0 and finite", "m/s");
+  }
+};
+
+class StressPiston {
+ public:
+  /// Drives plane `wall` of the simulator's PlaneWalls along `path`; initial velocity v0 (m/s, along the inward normal).
+  StressPiston(std::size_t wall, StressPath path, StressPistonParams p, double v0 = 0) : wall_(wall), path_(path), p_(p), v_(v0) {
+    p_.validate();
+    if (!std::isfinite(path.initial) || !std::isfinite(path.rate) || std::isnan(path.limit) || !std::isfinite(path.start_time))
+      throw InvalidParameter("invalid parameter 'path': initial, rate and start_time must be finite");
+    if (!std::isfinite(v0)) throw_invalid("v0", v0, "finite", "m/s");
+  }
+
+  /// Integrates the piston over the last step from the wall force of that step and sets the
+  /// plane's velocity for the next step. Call once after every Simulator::step() (and once
+  /// before the first, which sets the velocity from the forces at the start).
+  template <class Sim>
+  void update(Sim& sim) {
+    auto& walls = sim.walls();
+    if (wall_ >= walls.size())
+      throw InvalidParameter("invalid parameter 'wall': " + std::to_string(wall_) + " beyond the " + std::to_string(walls.size()) + " walls");
+    auto& pl = walls[wall_];
+    const double dt = double(sim.time_step());
+    if (!(dt > 0)) throw Error("StressPiston::update: set the simulator's time step first");
+    std::size_t touching = 0;
+    if (p_.damping_ratio > 0) {
+      const auto& s = sim.system();
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point)) > 0) ++touching;
+    }
+    touching_ = touching;
+    const double M = p_.mass;
+    c_ = p_.damping + 2 * p_.damping_ratio * std::sqrt(double(std::max<std::size_t>(touching, 1)) * double(pl.law.stiffness()) * M);
+    force_ = double(pl.normal_force());
+    target_ = path_.at(sim.time());
+    const double applied = target_ * p_.area;
+    double v = (v_ + dt * (applied - force_) / M) / (1 + c_ * dt / M);
+    if (p_.max_velocity > 0) v = std::clamp(v, -p_.max_velocity, p_.max_velocity);
+    if (!std::isfinite(v)) throw Error("StressPiston::update: the piston velocity became non-finite (time step too large for the piston mass?)");
+    accel_ = (v - v_) / dt;
+    v_ = v;
+    pl.velocity = pl.normal * static_cast<typename Sim::scalar>(v);
+  }
+
+  /// n times: sim.step(), update(sim).
+  template <class Sim>
+  void run(Sim& sim, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) {
+      sim.step();
+      update(sim);
+    }
+  }
+
+  [[nodiscard]] std::size_t wall() const { return wall_; }
+  [[nodiscard]] const StressPath& path() const { return path_; }
+  void set_path(const StressPath& p) { path_ = p; }
+  [[nodiscard]] const StressPistonParams& params() const { return p_; }
+  /// Values of the last update: measured stress F_c / A (Pa), target (Pa), velocity along the
+  /// inward normal (m/s), acceleration (m/s^2), damper (N s/m), particles touching (counted
+  /// only with damping_ratio > 0).
+  [[nodiscard]] double stress() const { return force_ / p_.area; }
+  [[nodiscard]] double target() const { return target_; }
+  [[nodiscard]] double velocity() const { return v_; }
+  [[nodiscard]] double acceleration() const { return accel_; }
+  [[nodiscard]] double damping() const { return c_; }
+  [[nodiscard]] std::size_t touching() const { return touching_; }
+  /// (c v + M a) / A, Pa: the lag of the measured stress behind the target implied by the
+  /// piston's equation of motion (equals target - stress up to the discretisation).
+  [[nodiscard]] double dynamic_stress() const { return (c_ * v_ + p_.mass * accel_) / p_.area; }
+
+ private:
+  std::size_t wall_;
+  StressPath path_;
+  StressPistonParams p_;
+  double v_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0;
+  std::size_t touching_ = 0;
+};
+
+}  // namespace bdem
