@@ -67,6 +67,10 @@ void add_rigid(bdem::io::JsonSummary& js, const std::string& pre, const bdem::sc
   js.set(pre + "stones_on_walls", static_cast<long long>(r.packing.stones_on_walls));
   js.set(pre + "max_overlap_over_radius", r.packing.max_overlap);
   js.set(pre + "all_inside_box", r.packing.inside);
+  js.set(pre + "lid_stress_pa", r.lid_stress);
+  js.set(pre + "lid_velocity_m_per_s", r.lid_velocity);
+  js.set(pre + "piston_mass_kg", r.piston_mass);
+  js.set(pre + "max_stone_speed_m_per_s", r.max_body_speed);
   js.set(pre + "wall_seconds", r.wall_seconds);
 }
 
@@ -110,8 +114,21 @@ int run(int argc, char** argv) {
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
   cli.option("--yield-factor", p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
   cli.option("--linear-to-fraction", p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
+  cli.option("--piston-mass-ratio", p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
+             std::pair{1e-6, 1e6});
+  cli.option("--piston-damping-ratio", p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
+             std::pair{0.0, 1e3});
+  cli.option("--stiff-compaction-max-time", p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
+             std::pair{1e-9, 1e3});
+  cli.option("--stiffening-damping-rate", p.stiffening_damping_rate, "1/s", "absolute damping of the stiffening stages",
+             std::pair{0.0, 1e9});
   cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
              std::pair<std::size_t, std::size_t>{1, 1000000000});
+  std::string assembly_in, assembly_out;
+  cli.option("--assembly-out", assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
+             "and PREFIX-compacted.bin");
+  cli.option("--assembly-in", assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
+             "the stone and box parameters are those of the file)");
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   p.validate();
   const std::filesystem::path dir = common.out;
@@ -124,30 +141,54 @@ int run(int argc, char** argv) {
     if (!common.quiet) std::fprintf(stderr, fmt, args...);
   };
 
-  // ---- stones ----
-  const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
-  const double t_stones = since();
-  std::mt19937_64 rng(common.seed);
-  bdem::scenes::OedometerAssembly a = bdem::scenes::assemble_oedometer(p, stones, rng);
-  a.stone_wall_seconds = t_stones;
-  say("oedometer: %zu stones of %zu-%zu particles (mean %.1f, target %zu), %zu particles, %zu bonds, box width %.4g m, %.1f s\n",
-      p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
-      a.bonds.size(), a.width, t_stones);
+  // ---- stones (or an aggregate from --assembly-in) ----
+  bdem::scenes::OedometerAssembly a;
+  std::string stage = "assembled";
+  if (!assembly_in.empty()) {
+    auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
+    a = std::move(loaded.first);
+    stage = loaded.second;
+    if (stage != "sedimented" && stage != "compacted")
+      throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + stage + "' (expected sedimented or compacted)");
+    p.stones = a.stone_volume.size();
+    say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
+        assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
+  } else {
+    const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
+    const double t_stones = since();
+    std::mt19937_64 rng(common.seed);
+    a = bdem::scenes::assemble_oedometer(p, stones, rng);
+    a.stone_wall_seconds = t_stones;
+    say("oedometer: %zu stones of %zu-%zu particles (mean %.1f, target %zu), %zu particles, %zu bonds, box width %.4g m, %.1f s\n",
+        p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
+        a.bonds.size(), a.width, t_stones);
+  }
 
   // ---- generation ----
-  const auto sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-    if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
-  });
-  say("sedimentation: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest",
-      sed.steps, sed.time, sed.time_step, sed.packing.height, sed.wall_seconds);
-  const auto comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-    if (r.steps % (50 * p.rest_check_every) == 0)
-      say("  compaction: t %.4g s, lid stress %.4g MPa, KE %.3g J\n", r.time, r.lid_stress / 1e6, r.kinetic_energy);
-  });
+  bdem::scenes::RigidPhaseResult sed;
+  if (stage == "assembled") {
+    sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+      if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+    });
+    say("sedimentation: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest",
+        sed.steps, sed.time, sed.time_step, sed.packing.height, sed.wall_seconds);
+    stage = "sedimented";
+    if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-sedimented.bin", a, stage);
+  }
+  bdem::scenes::CompactionResult comps;
+  if (stage == "sedimented") {
+    comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+      if (r.steps % (50 * p.rest_check_every) == 0)
+        say("  compaction: t %.4g s, lid stress %.4g MPa, lid velocity %.3g m/s, KE %.3g J\n", r.time, r.lid_stress / 1e6,
+            r.lid_velocity, r.kinetic_energy);
+    });
+    say("soft compaction: %s after %zu steps (t = %.4g s, dt %.3g s, k %.3g N/m), height %.4g m, solid fraction %.4f, %.1f s\n",
+        comps.soft.at_rest ? "at rest" : "NOT at rest", comps.soft.steps, comps.soft.time, comps.soft.time_step,
+        comps.soft.contact_stiffness, comps.soft.packing.height, comps.soft.packing.solid_fraction, comps.soft.wall_seconds);
+    stage = "compacted";
+    if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, stage);
+  }
   const auto& comp = comps.stiff;
-  say("soft compaction: %s after %zu steps (t = %.4g s, dt %.3g s, k %.3g N/m), height %.4g m, solid fraction %.4f, %.1f s\n",
-      comps.soft.at_rest ? "at rest" : "NOT at rest", comps.soft.steps, comps.soft.time, comps.soft.time_step,
-      comps.soft.contact_stiffness, comps.soft.packing.height, comps.soft.packing.solid_fraction, comps.soft.wall_seconds);
   say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
       "coordination %.2f, %.1f s\n",
       comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
@@ -155,8 +196,8 @@ int run(int argc, char** argv) {
 
   // ---- conversion and loading ----
   bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
-                                                "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "servo_stiffness_n_per_m",
-                                                "wall_velocity_m_per_s"});
+                                                "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
+                                                "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching"});
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
   std::optional<bdem::app::Progress> progress;
@@ -166,7 +207,7 @@ int run(int argc, char** argv) {
   bdem::scenes::OedometerCallbacks cb;
   cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
     csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
-            s.kinetic_energy, s.servo_stiffness, s.wall_velocity);
+            s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching));
   };
   cb.on_converted = [&](const OedometerSim& sim) {
     bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", aggregate_vtk(sim, a));
@@ -222,6 +263,7 @@ int run(int argc, char** argv) {
   js.set("scene", "oedometer");
   js.set("version", bdem::version_string);
   js.set("seed", static_cast<long long>(common.seed));
+  js.set("assembly_in", assembly_in);
   js.set("stones", static_cast<long long>(p.stones));
   js.set("target_particles_per_stone", static_cast<long long>(p.stone.particles));
   js.set("stone_particles_min", static_cast<long long>(a.stone_particles_min));
@@ -240,11 +282,16 @@ int run(int argc, char** argv) {
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   add_rigid(js, "sediment_", sed);
   add_rigid(js, "compaction_soft_", comps.soft);
+  add_rigid(js, "compaction_unload_", comps.unload);
+  js.set("compaction_soft_height_m", comps.soft_height);
+  js.set("unload_stress_pa", a.converted_at_stress);
+  js.set("relax_at_rest", res.relax_at_rest);
   add_rigid(js, "compaction_", comp);
-  js.set("solid_fraction", comp.packing.solid_fraction);
-  js.set("sphere_solid_fraction", comp.packing.sphere_solid_fraction);
-  js.set("stones_per_side", comp.packing.stones_per_side);
-  js.set("coordination", comp.packing.coordination);
+  // the packing at the compaction stress (end of the soft stage, before the unloading)
+  js.set("solid_fraction", comps.soft_packing.solid_fraction);
+  js.set("sphere_solid_fraction", comps.soft_packing.sphere_solid_fraction);
+  js.set("stones_per_side", comps.soft_packing.stones_per_side);
+  js.set("coordination", comps.soft_packing.coordination);
   js.set("relax_steps", static_cast<long long>(res.relax_steps));
   js.set("broken_bonds_relaxation", static_cast<long long>(res.broken_in_relaxation));
   js.set("stress_after_relaxation_pa", res.stress_after_relaxation);
@@ -274,6 +321,13 @@ int run(int argc, char** argv) {
   js.set("fragments", static_cast<long long>(res.fragments));
   js.set("fragments_of_10_or_more", static_cast<long long>(res.fragments_over_10));
   js.set("max_servo_lag_pa", res.max_servo_lag);
+  js.set("max_lag_fraction", res.max_lag_fraction);
+  js.set("max_lag_fraction_before_collapse", res.max_lag_fraction_before_collapse);
+  js.set("final_lag_fraction", res.final_lag_fraction);
+  js.set("lag_check_from_pa", p.lag_from());
+  js.set("zero_stress_samples", static_cast<long long>(res.zero_stress_samples));
+  js.set("piston_mass_kg", res.piston_mass);
+  js.set("lid_velocity_after_relaxation_m_per_s", res.lid_velocity_after_relaxation);
   js.set("kinetic_to_work_max", res.kinetic_to_work_max);
   js.set("max_wall_speed_m_per_s", res.max_wall_speed);
   js.set("loading_steps", static_cast<long long>(res.loading_steps));
@@ -299,7 +353,8 @@ int run(int argc, char** argv) {
   js.write(dir / "summary.json");
   if (!common.quiet) {
     std::printf("oedometer: %zu stones, %zu particles; solid fraction %.4f after compaction, %.2f stones per side, coordination %.2f\n",
-                p.stones, a.system.size(), comp.packing.solid_fraction, comp.packing.stones_per_side, comp.packing.coordination);
+                p.stones, a.system.size(), comps.soft_packing.solid_fraction, comps.soft_packing.stones_per_side,
+                comps.soft_packing.coordination);
     std::printf("loading to %.4g MPa: max measured %.4g MPa at strain %.4g %%; %s; %zu bonds broken (%.3g %%), %.0f %% of the stones "
                 "intact; stopped by %s; %zu loading steps, %.1f s in total\n",
                 p.max_stress / 1e6, res.max_measured_stress / 1e6, 100 * res.strain_at_max_stress,

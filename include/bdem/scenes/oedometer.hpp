@@ -88,10 +88,11 @@
 #include <bdem/core/parallel.hpp>
 #include <bdem/force/body_force.hpp>
 #include <bdem/integrator/rigid_clusters.hpp>
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 #include <bdem/simulator/simulator.hpp>
 #include <bdem/wall/plane_walls.hpp>
-#include <bdem/wall/stress_servo.hpp>
+#include <bdem/wall/stress_piston.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -150,22 +151,26 @@ struct OedometerParams {
   double compaction_stiffness_step = 4;  ///< stiffness factor between compaction stages, > 1
   double compaction_overlap = 0.01;   ///< soft stage stiffness: a stone's share of the load overlaps one contact by this x r_mean
   double stiffening_damping_rate = 5000;  ///< 1/s, stiffening stages (overdamped: the released contact energy must not launch stones)
-  double servo_initial_stiffness_ratio = 0.01;  ///< compaction servo: initial apparent stiffness = this x one wall spring
-  double compaction_max_speed = 0.5;  ///< lid speed limit during compaction, m/s
-  double compaction_servo_window = 2e-4;  ///< s, secant window of the compaction servo
+  double compaction_max_speed = 0;    ///< piston speed limit during compaction, m/s; 0 = none
   double compaction_tolerance = 0.01; ///< |sigma - sigma_c| < this x sigma_c at rest
   double compaction_kinetic_ratio = 1e-6;  ///< at rest: body kinetic energy < this x sigma_c W^3
+  double rest_speed = 1e-3;           ///< at rest (compaction): every stone and the lid slower than this, m/s
+  double unload_fraction = 0.02;      ///< the rigid aggregate is unloaded to this x sigma_c before stiffening and conversion
   // ---- conversion and loading (bonded) ----
-  double relax_time = 1e-3;           ///< s at sigma_c after the conversion
+  double relax_time = 10e-3;          ///< s, longest reload + hold at sigma_c after the conversion
   double relax_damping_rate = 2000;   ///< 1/s
   double max_stress = 10e6;           ///< Pa (the seed: 10 MPa)
   double stress_rate = 200e6;         ///< Pa/s
   double hold_time_ratio = 0.05;      ///< hold at max_stress for this x the ramp duration
   double max_strain = 0.3;            ///< stop at this strain
   double loading_damping_rate = 0;    ///< 1/s
-  double servo_window = 0.02;         ///< secant window, x (max_stress / stress_rate) of time
-  double servo_stiffness_margin = 1.5;///< apparent stiffness given to the servo = this x the secant estimate
-  double max_wall_speed = 0;          ///< m/s; 0 = 0.2 x h0 x stress_rate / max_stress
+  double servo_window = 0.02;         ///< analysis window (collapse onset), x (max_stress / stress_rate) of time
+  double max_wall_speed = 0;          ///< piston speed limit during loading, m/s; 0 = none
+  // ---- the lid piston (StressPiston, wall/stress_piston.hpp; header comment "Piston") ----
+  double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
+  double piston_damping_ratio = 1;    ///< damper / critical on the piston's contact springs (touching x wall stiffness)
+  double piston_max_omega_dt = 0.3;   ///< M_p raised so that sqrt(N_layer k_w / M_p) dt <= this
+  double lag_check_from = 0;          ///< Pa; lag statistics for targets above this; 0 = 4 x compaction_stress
   std::size_t sample_every = 50;      ///< steps between samples (CSV rows)
   std::size_t max_steps = 200'000'000;///< hard limit of bonded steps
   // ---- analysis ----
@@ -177,6 +182,8 @@ struct OedometerParams {
 
   [[nodiscard]] double linear_low() const { return linear_from > 0 ? linear_from : 2 * compaction_stress; }
   [[nodiscard]] double linear_high() const { return linear_to_fraction * max_stress; }
+  [[nodiscard]] double unload_stress() const { return unload_fraction * compaction_stress; }
+  [[nodiscard]] double lag_from() const { return lag_check_from > 0 ? lag_check_from : 4 * compaction_stress; }
 
   void validate() const {
     stone.validate();
@@ -202,12 +209,12 @@ struct OedometerParams {
     require_positive("stiff_compaction_max_time", stiff_compaction_max_time, "s");
     require_range("compaction_stiffness_step", compaction_stiffness_step, 1.0, 1e6, false, true);
     require_range("stiffening_damping_rate", stiffening_damping_rate, 0.0, 1e9, true, true, "1/s");
-    require_range("servo_initial_stiffness_ratio", servo_initial_stiffness_ratio, 1e-6, 1.0);
     require_range("compaction_overlap", compaction_overlap, 1e-6, 0.5);
-    require_positive("compaction_max_speed", compaction_max_speed, "m/s");
-    require_positive("compaction_servo_window", compaction_servo_window, "s");
+    require_range("compaction_max_speed", compaction_max_speed, 0.0, 1e4, true, true, "m/s");
     require_range("compaction_tolerance", compaction_tolerance, 0.0, 1.0, false, true);
     require_positive("compaction_kinetic_ratio", compaction_kinetic_ratio);
+    require_positive("rest_speed", rest_speed, "m/s");
+    require_range("unload_fraction", unload_fraction, 0.0, 1.0, false, true);
     require_range("relax_time", relax_time, 0.0, 1e3, true, true, "s");
     require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e9, true, true, "1/s");
     require_positive("max_stress", max_stress, "Pa");
@@ -218,7 +225,10 @@ struct OedometerParams {
     require_range("max_strain", max_strain, 0.0, 0.9, false, true);
     require_range("loading_damping_rate", loading_damping_rate, 0.0, 1e9, true, true, "1/s");
     require_range("servo_window", servo_window, 1e-6, 1.0);
-    require_range("servo_stiffness_margin", servo_stiffness_margin, 1.0, 1e3);
+    require_range("piston_mass_ratio", piston_mass_ratio, 1e-6, 1e6);
+    require_range("piston_damping_ratio", piston_damping_ratio, 0.0, 1e3, true, true);
+    require_range("piston_max_omega_dt", piston_max_omega_dt, 0.0, 1.0, false, true);
+    require_range("lag_check_from", lag_check_from, 0.0, 1e12, true, true, "Pa");
     require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
     if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
     if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
@@ -306,6 +316,7 @@ struct OedometerAssembly {
   double spheres_volume = 0;               ///< sum of sphere volumes, m^3
   double total_mass = 0;                   ///< kg
   double stone_wall_seconds = 0;           ///< making the stones
+  double converted_at_stress = 0;          ///< lid stress the rigid aggregate was left at (unload_stress()), Pa; 0 = compaction_stress
 };
 
 /// Places the stones in the loose grid of the header comment and merges their bonds.
@@ -395,6 +406,56 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   return a;
 }
 
+/// Saves the aggregate (after any generation phase; `stage` names it, e.g. "sedimented") to a
+/// checkpoint-format file (io/checkpoint.hpp, fingerprint "bdem/oedometer_assembly"), so that
+/// later phases can be rerun without making and sedimenting the stones again.
+inline void save_oedometer_assembly(const std::filesystem::path& path, const OedometerAssembly& a, const std::string& stage) {
+  io::CheckpointSections sec;
+  {
+    auto w = sec.add("oedometer/assembly");
+    w.put(stage);
+    a.system.write_state(w);
+    a.bonds.write_state(w);
+    w.put(a.stone_of); w.put(a.cluster); w.put(a.stone_volume);
+    std::vector<std::uint64_t> sp(a.stone_particles.begin(), a.stone_particles.end());
+    w.put(sp);
+    for (double v : {a.width, a.box_height, a.lid, a.mean_radius, a.mean_bond_stiffness, a.max_stone_diameter, a.grid_pitch,
+                     a.stone_particles_mean, a.mean_stone_diameter, a.stones_volume, a.spheres_volume, a.total_mass,
+                     a.stone_wall_seconds})
+      w.put(v);
+    for (std::size_t v : {a.grid_per_row, a.grid_layers, a.stone_particles_min, a.stone_particles_max}) w.put(std::uint64_t(v));
+    w.put(a.converted_at_stress);
+  }
+  io::detail::write_checkpoint_bytes(path, sizeof(double), "bdem/oedometer_assembly", {&sec});
+}
+
+/// Reads an aggregate written by save_oedometer_assembly; returns it and its stage name.
+/// Throws CheckpointError naming the file if it is missing, corrupted or of another kind.
+inline std::pair<OedometerAssembly, std::string> load_oedometer_assembly(const std::filesystem::path& path) {
+  io::CheckpointFile f = io::read_checkpoint_file(path, sizeof(double), "bdem/oedometer_assembly");
+  auto r = f.sections.reader("oedometer/assembly");
+  OedometerAssembly a;
+  std::string stage;
+  r.get(stage);
+  a.system.read_state(r);
+  a.bonds.read_state(r);
+  r.get(a.stone_of); r.get(a.cluster); r.get(a.stone_volume);
+  std::vector<std::uint64_t> sp;
+  r.get(sp);
+  a.stone_particles.assign(sp.begin(), sp.end());
+  for (double* v : {&a.width, &a.box_height, &a.lid, &a.mean_radius, &a.mean_bond_stiffness, &a.max_stone_diameter, &a.grid_pitch,
+                    &a.stone_particles_mean, &a.mean_stone_diameter, &a.stones_volume, &a.spheres_volume, &a.total_mass,
+                    &a.stone_wall_seconds})
+    r.get(*v);
+  for (std::size_t* v : {&a.grid_per_row, &a.grid_layers, &a.stone_particles_min, &a.stone_particles_max})
+    *v = std::size_t(r.get<std::uint64_t>());
+  if (r.remaining() >= sizeof(double)) r.get(a.converted_at_stress);  // absent in the first files
+  r.expect_end();
+  if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
+    throw io::CheckpointError("oedometer assembly '" + path.string() + "': inconsistent particle arrays");
+  return {std::move(a), stage};
+}
+
 /// Geometry of the packed aggregate in a rigid-stone simulation.
 struct PackingState {
   double height = 0;              ///< lid height (compaction) or top of the highest particle (sedimentation), m
@@ -420,6 +481,9 @@ struct RigidPhaseResult {
   double kinetic_energy = 0;      ///< of the bodies at the end, J
   double floor_force = 0;         ///< N
   double lid_stress = 0;          ///< Pa (compaction)
+  double lid_velocity = 0;        ///< piston velocity into the sample, m/s (compaction)
+  double max_body_speed = 0;      ///< largest stone speed at the last check, m/s (compaction)
+  double piston_mass = 0;         ///< kg (compaction)
   BodyContactCounts contacts;     ///< largest seen at the checks
   int assumed_contacts = 0, assumed_wall_contacts = 0;  ///< Z, Z_w of the time-step bound (raised to 1.5 x the counts seen)
   PackingState packing;
@@ -474,6 +538,19 @@ inline void max_counts(BodyContactCounts& acc, const BodyContactCounts& c) {
   acc.max_wall_contacts = std::max(acc.max_wall_contacts, c.max_wall_contacts);
 }
 
+/// The lid piston (header comment, "Piston"): M_p = piston_mass_ratio x N_layer x m_mean,
+/// N_layer = W^2 / (2 sqrt(3) r_mean^2) (a hexagonal monolayer of mean particles over the lid),
+/// raised to N_layer k_w (dt / piston_max_omega_dt)^2 if that is larger; damper
+/// piston_damping_ratio x critical on the touching contact springs.
+inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAssembly& a, double k_wall, double dt, double vmax) {
+  const double A = a.width * a.width;
+  const double n_layer = A / (2 * std::sqrt(3.0) * a.mean_radius * a.mean_radius);
+  const double m_mean = a.total_mass / double(std::max<std::size_t>(a.system.size(), 1));
+  double M = p.piston_mass_ratio * n_layer * m_mean;
+  M = std::max(M, n_layer * k_wall * (dt / p.piston_max_omega_dt) * (dt / p.piston_max_omega_dt));
+  return {.area = A, .mass = M, .damping = 0, .damping_ratio = p.piston_damping_ratio, .max_velocity = vmax};
+}
+
 inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wall, double e) {
   PlaneWalls<double> w;
   w.add_box(Vec3<double>::Zero(), Vec3<double>(a.width, a.width, a.lid), k_wall, e);
@@ -481,77 +558,6 @@ inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wal
 }
 
 }  // namespace detail
-
-/// StressServo whose apparent stiffness follows the aggregate (header comment, "Servo"):
-/// at every record() the secant stiffness K_sec = W^2 Delta sigma / (-Delta h) over the last
-/// `window` seconds (when stress and compression change in the same direction), times `margin`,
-/// clamped to [1e-4, 1] x (touching particles x wall stiffness), becomes the servo's
-/// apparent_stiffness if it is larger than the previous value, else the previous value times 0.9
-/// if that is larger (falls slowly: a noisy low estimate, i.e. a high gain, makes the lid
-/// overshoot, lose contact and bounce). Before a window of history exists, or while the lid stands
-/// still, the previous value stays (initially: the servo's default, the wall springs).
-class AdaptiveStressServo {
- public:
-  /// k0: initial apparent stiffness (N/m), 0 = the servo's default (the wall springs).
-  AdaptiveStressServo(std::size_t lid, std::size_t floor, StressPath path, StressServoParams sp, double window, double margin,
-                      double k0 = 0)
-      : lid_(lid), floor_(floor), path_(path), sp_(with_k(sp, k0)), window_(window), margin_(margin), servo_(lid, path, sp_),
-        k_(k0) {}
-
-  template <class Sim>
-  void update(Sim& sim) { servo_.update(sim); }
-
-  /// Records (t, sigma, h) and updates the apparent stiffness.
-  template <class Sim>
-  void record(const Sim& sim) {
-    const auto& W = sim.walls();
-    const double t = sim.time(), sig = double(W[lid_].normal_force()) / sp_.area;
-    const double h = double(W[lid_].point.z() - W[floor_].point.z());
-    hist_.push_back({t, sig, h});
-    while (back_ + 1 < hist_.size() && hist_[back_ + 1].t <= t - window_) ++back_;
-    const Rec& o = hist_[back_];
-    if (t - o.t >= 0.5 * window_) {
-      const double dh = o.h - h, ds = sig - o.s;
-      const double kw = double(std::max<std::size_t>(servo_.touching(), 1)) * double(W[lid_].law.stiffness());
-      // secant when stress and compression change together (advancing or backing off); an
-      // advancing lid with falling stress (softening, collapse): the lower limit
-      double knew = -1;
-      if (dh != 0 && ds * dh > 0) knew = std::clamp(margin_ * sp_.area * ds / dh, 1e-4 * kw, kw);
-      if (knew > 0) {
-        // rises at once, falls by at most decay_ per record: a noisy low estimate (high gain)
-        // would make the lid overshoot, lose contact and bounce
-        k_ = k_ > 0 ? std::max(knew, decay_ * k_) : knew;
-        sp_.apparent_stiffness = k_;
-        servo_ = StressServo(lid_, path_, sp_);
-      }
-    }
-    // keep the history short
-    if (back_ > 4096 && back_ * 2 > hist_.size()) {
-      hist_.erase(hist_.begin(), hist_.begin() + std::ptrdiff_t(back_));
-      back_ = 0;
-    }
-  }
-  [[nodiscard]] double stiffness() const { return k_ > 0 ? k_ : servo_.stiffness(); }
-  [[nodiscard]] const StressServo& servo() const { return servo_; }
-
- private:
-  struct Rec {
-    double t, s, h;
-  };
-  static StressServoParams with_k(StressServoParams sp, double k0) {
-    if (k0 > 0) sp.apparent_stiffness = k0;
-    return sp;
-  }
-  std::size_t lid_, floor_;
-  StressPath path_;
-  StressServoParams sp_;
-  double window_, margin_;
-  StressServo servo_;
-  std::vector<Rec> hist_;
-  std::size_t back_ = 0;
-  double k_ = 0;
-  double decay_ = 0.9;
-};
 
 /// Progress hook of the rigid phases: called after every rest check.
 using RigidCheckCallback = std::function<void(const OedometerRigidSim&, const RigidPhaseResult&)>;
@@ -630,7 +636,7 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
 /// One compaction stage of the rigid stones at contact stiffness k (walls 2 k): the lid servo-
 /// controlled along `path` until at rest or max_time. Updates a.system and a.lid.
 inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembly& a, double k, StressPath path, double max_time,
-                                      double eta, const RigidCheckCallback& cb) {
+                                      double eta, const RigidCheckCallback& cb, double hold) {
   const auto t0 = std::chrono::steady_clock::now();
   RigidPhaseResult r;
   const double e = restitution_from_damping_ratio(p.stone.rock.damping_ratio);
@@ -648,25 +654,33 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
   detail::set_rigid_step(sim, p, r, z, zw);
   const double A = a.width * a.width;
   const std::size_t lid = sim.walls().find("zmax"), floor = sim.walls().find("zmin");
-  AdaptiveStressServo servo(lid, floor, path, {.area = A, .max_velocity = p.compaction_max_speed}, p.compaction_servo_window,
-                            p.servo_stiffness_margin, p.servo_initial_stiffness_ratio * 2 * k);
+  const StressPistonParams pp = detail::lid_piston(p, a, 2 * k, double(sim.time_step()), p.compaction_max_speed);
+  r.piston_mass = pp.mass;
+  StressPiston piston(lid, path, pp);
+  piston.update(sim);
   const double e_ref = p.compaction_stress * A * a.width;
   const double t_ramped = path.start_time + (path.rate > 0 ? (path.limit - path.initial) / path.rate : 0.0);
   int quiet = 0;
-  const std::size_t record_every = std::max<std::size_t>(1, p.rest_check_every / 10);
   while (sim.time() < max_time && quiet < p.rest_checks) {
     for (std::size_t n = 0; n < p.rest_check_every; ++n) {
-      servo.update(sim);
       sim.step();
-      if (n % record_every == 0) servo.record(sim);
+      piston.update(sim);
     }
-    r.kinetic_energy = sim.integrator().kinetic_energy(sim.system());
+    r.lid_velocity = piston.velocity();
+    r.kinetic_energy = sim.integrator().kinetic_energy(sim.system()) + 0.5 * pp.mass * r.lid_velocity * r.lid_velocity;
     if (!std::isfinite(r.kinetic_energy))
       throw Error("oedometer compaction: the kinetic energy became non-finite at step " + std::to_string(sim.steps()));
     r.floor_force = sim.walls()[floor].normal_force();
     r.lid_stress = sim.walls()[lid].normal_force() / A;
+    r.max_body_speed = 0;
+    for (std::size_t b = 0; b < sim.integrator().body_count(); ++b)
+      r.max_body_speed = std::max(r.max_body_speed, double(sim.integrator().body(b).velocity().norm()));
+    // at rest: kinetic energy (bodies + piston) small, lid stress on target, and no stone (a
+    // floating one falling at its damped terminal speed included) nor the lid moving faster
+    // than rest_speed
     const bool still = sim.time() >= t_ramped && r.kinetic_energy < p.compaction_kinetic_ratio * e_ref &&
-                       std::abs(r.lid_stress / p.compaction_stress - 1) < p.compaction_tolerance;
+                       std::abs(r.lid_stress / hold - 1) < p.compaction_tolerance && r.max_body_speed < p.rest_speed &&
+                       std::abs(r.lid_velocity) < p.rest_speed;
     quiet = still ? quiet + 1 : 0;
     detail::set_rigid_step(sim, p, r, z, zw);
     r.steps = sim.steps();
@@ -690,7 +704,10 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
 /// each up to the stiffness of the bonded solid (each stiffening multiplies the contact forces
 /// of the current overlaps by at most that factor; the servo lets the lid back off).
 struct CompactionResult {
-  RigidPhaseResult soft;   ///< the soft stage with the ramp
+  RigidPhaseResult soft;   ///< the soft stage with the ramp to compaction_stress (its packing: the compacted aggregate at sigma_c)
+  RigidPhaseResult unload; ///< the soft stage unloading to unload_stress()
+  double soft_height = 0;  ///< lid height at the end of the soft stage (at sigma_c), m
+  PackingState soft_packing;
   RigidPhaseResult stiff;  ///< the last stage (at the bonded stiffness); steps, time and wall_seconds summed over the stiffening stages
   int stiff_stages = 0;
 };
@@ -704,13 +721,20 @@ inline CompactionResult compact_oedometer(const OedometerParams& p, OedometerAss
   const double d = a.mean_stone_diameter, kc = a.mean_bond_stiffness;
   double k = std::min(kc, p.compaction_stress * d * d / (p.compaction_overlap * a.mean_radius));
   out.soft = compact_stage(p, a, k, StressPath::ramp(0.0, p.compaction_stress / p.compaction_ramp_time, p.compaction_stress, 0.0),
-                           p.compaction_max_time, p.compaction_damping_rate, cb);
-  out.stiff = out.soft;
+                           p.compaction_max_time, p.compaction_damping_rate, cb, p.compaction_stress);
+  out.soft_height = a.lid;
+  out.soft_packing = out.soft.packing;
+  // unload to sigma_u before stiffening: the contact forces at the conversion (and the energy
+  // they release when the stones become elastic) scale with sigma_u
+  const double su = p.unload_stress();
+  out.unload = compact_stage(p, a, k, StressPath::ramp(p.compaction_stress, -(p.compaction_stress - su) / p.compaction_ramp_time, su, 0.0),
+                             p.compaction_max_time, p.compaction_damping_rate, cb, su);
+  out.stiff = out.unload;
   out.stiff_stages = 0;
   while (k < kc) {
     k = std::min(kc, k * p.compaction_stiffness_step);
-    RigidPhaseResult r = compact_stage(p, a, k, StressPath::constant(p.compaction_stress), p.stiff_compaction_max_time,
-                                      p.stiffening_damping_rate, cb);
+    RigidPhaseResult r = compact_stage(p, a, k, StressPath::constant(su), p.stiff_compaction_max_time,
+                                      p.stiffening_damping_rate, cb, su);
     r.wall_seconds += out.stiff_stages ? out.stiff.wall_seconds : 0.0;
     const std::size_t steps = r.steps + (out.stiff_stages ? out.stiff.steps : 0);
     const double time = r.time + (out.stiff_stages ? out.stiff.time : 0.0);
@@ -719,6 +743,7 @@ inline CompactionResult compact_oedometer(const OedometerParams& p, OedometerAss
     out.stiff.time = time;
     ++out.stiff_stages;
   }
+  a.converted_at_stress = su;
   return out;
 }
 
@@ -733,8 +758,10 @@ struct OedometerSample {
   std::size_t broken = 0;     ///< bonds broken since the start of loading
   std::size_t broken_total = 0;  ///< since the conversion
   double kinetic_energy = 0;  ///< J
-  double servo_stiffness = 0; ///< apparent stiffness given to the servo, N/m
+  double piston_damping = 0;  ///< damper of the lid piston, N s/m
   double wall_velocity = 0;   ///< lid velocity into the sample, m/s
+  double dynamic_stress = 0;  ///< (c v + M a) / A of the piston, Pa: the lag its equation of motion implies
+  std::size_t touching = 0;   ///< particles touching the lid
   std::size_t step = 0;       ///< loading steps
 };
 
@@ -749,6 +776,7 @@ struct FragmentRow {
 struct OedometerResult {
   // conversion and relaxation
   std::size_t relax_steps = 0;
+  bool relax_at_rest = false;           ///< the reload and hold at sigma_c ended at rest (not at relax_time)
   std::size_t broken_in_relaxation = 0;
   double stress_after_relaxation = 0;   ///< Pa
   double max_bond_strain_at_conversion = 0;  ///< largest |rest length - distance| / (r_i + r_j) of the bonds at the conversion
@@ -777,10 +805,16 @@ struct OedometerResult {
   std::size_t fragments = 0, fragments_over_10 = 0;
   std::vector<FragmentRow> fragment_rows;  ///< by size, descending
   double max_servo_lag = 0;             ///< largest (target - stress) during the ramp, Pa
+  double max_lag_fraction = 0;          ///< largest |target - stress| / target during the ramp at targets >= lag_from()
+  double max_lag_fraction_before_collapse = 0;  ///< the same before the collapse onset
+  double final_lag_fraction = 0;        ///< |target - stress| / target at the last sample
+  std::size_t zero_stress_samples = 0;  ///< ramp samples with zero lid stress after the first with contact
+  double piston_mass = 0;               ///< kg
+  double lid_velocity_after_relaxation = 0;  ///< m/s
   double kinetic_to_work_max = 0;       ///< largest kinetic energy / (stress W^2 (h0 - h)) before the yield (or the end), after 1 % strain
   std::size_t loading_steps = 0;
   double time_step = 0, critical_time_step = 0;
-  double max_wall_speed = 0;            ///< m/s
+  double max_wall_speed = 0;            ///< largest lid speed during loading, m/s
   std::string stopped_by;
   std::vector<OedometerSample> samples;
   double wall_seconds = 0;
@@ -889,17 +923,34 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
   };
 
   // ---- relaxation at sigma_c ----
+  const StressPistonParams pp = detail::lid_piston(p, a, kw, dt, p.compaction_max_speed);
+  res.piston_mass = pp.mass;
   {
-    AdaptiveStressServo hold(lid, floor, StressPath::constant(p.compaction_stress), {.area = A, .max_velocity = p.compaction_max_speed},
-                             p.compaction_servo_window, p.servo_stiffness_margin, p.servo_initial_stiffness_ratio * kw);
-    res.relax_steps = std::size_t(std::ceil(p.relax_time / dt));
-    for (std::size_t k = 0; k < res.relax_steps; ++k) {
-      hold.update(sim);
+    // reload from the unload stress sigma_u (the state of the conversion) to sigma_c, then hold
+    // until at rest (rest_checks consecutive checks rest_check_every steps apart with the lid
+    // slower than rest_speed and its stress within compaction_tolerance of sigma_c) or relax_time
+    const double su = a.converted_at_stress > 0 ? a.converted_at_stress : p.compaction_stress;
+    const StressPath reload = StressPath::ramp(su, (p.compaction_stress - su) / p.compaction_ramp_time, p.compaction_stress, sim.time());
+    const double t_reloaded = sim.time() + (su < p.compaction_stress ? p.compaction_ramp_time : 0.0);
+    StressPiston hold(lid, reload, pp);
+    hold.update(sim);
+    const std::size_t max_relax = std::size_t(std::ceil(p.relax_time / dt));
+    int quiet = 0;
+    std::size_t k = 0;
+    for (; k < max_relax && quiet < p.rest_checks; ++k) {
       sim.step();
-      if (k % 10 == 0) hold.record(sim);
+      hold.update(sim);
       if (cb.on_step) cb.on_step(sim, false);
-      if (k % 1000 == 999) check("relaxing");
+      if (k % p.rest_check_every == p.rest_check_every - 1) {
+        check("relaxing");
+        const double sig = double(W[lid].normal_force()) / A;
+        const bool still = sim.time() >= t_reloaded && std::abs(hold.velocity()) < p.rest_speed &&
+                           std::abs(sig / p.compaction_stress - 1) < p.compaction_tolerance;
+        quiet = still ? quiet + 1 : 0;
+      }
     }
+    res.relax_steps = k;
+    res.relax_at_rest = quiet >= p.rest_checks;
     check("relaxing");
     res.broken_in_relaxation = sim.break_log().size();
     res.lid_gap_after_relaxation = 0;
@@ -909,6 +960,7 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
       res.lid_gap_after_relaxation = double(W[lid].point.z()) - top;
     }
     res.stress_after_relaxation = double(W[lid].normal_force()) / A;
+    res.lid_velocity_after_relaxation = hold.velocity();
   }
   sim.integrator().eta = S(p.loading_damping_rate);
   if (cb.on_converted) cb.on_converted(sim);
@@ -920,10 +972,12 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
   const double ramp_time = (p.max_stress - p.compaction_stress) / p.stress_rate;
   const double t_end = ramp_time * (1 + p.hold_time_ratio);
   const double window = p.servo_window * p.max_stress / p.stress_rate;  // s
-  res.max_wall_speed = p.max_wall_speed > 0 ? p.max_wall_speed : 0.2 * h0 * p.stress_rate / p.max_stress;
   const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, t0);
-  AdaptiveStressServo servo(lid, floor, path, {.area = A, .max_velocity = res.max_wall_speed}, window, p.servo_stiffness_margin,
-                            p.servo_initial_stiffness_ratio * kw);
+  StressPistonParams ppl = pp;
+  ppl.max_velocity = p.max_wall_speed;
+  // the piston goes on with the velocity it had at the end of the relaxation
+  StressPiston piston(lid, path, ppl, res.lid_velocity_after_relaxation);
+  piston.update(sim);
   const std::size_t log0 = sim.break_log().size();
   auto sample_now = [&](std::size_t step) {
     OedometerSample s;
@@ -937,28 +991,40 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
     s.broken_total = sim.break_log().size();
     s.broken = s.broken_total - log0;
     s.kinetic_energy = check("loading");
-    s.servo_stiffness = servo.stiffness();
-    s.wall_velocity = servo.servo().velocity();
+    s.piston_damping = piston.damping();
+    s.wall_velocity = piston.velocity();
+    s.dynamic_stress = piston.dynamic_stress();
+    s.touching = piston.touching();
     return s;
   };
   res.samples.push_back(sample_now(0));
   if (cb.on_sample) cb.on_sample(res.samples.back());
   std::size_t step = 0, back = 0;  // back: index of the sample one window ago
+  bool contact = false;
   res.stopped_by = "max_steps";
   while (step < p.max_steps) {
-    servo.update(sim);
     sim.step();
+    piston.update(sim);
     ++step;
+    res.max_wall_speed = std::max(res.max_wall_speed, std::abs(piston.velocity()));
     if (cb.on_step) cb.on_step(sim, true);
     if (step % p.sample_every != 0) continue;
     const OedometerSample s = sample_now(step);
-    servo.record(sim);
     res.samples.push_back(s);
     if (cb.on_sample) cb.on_sample(s);
     while (back + 1 < res.samples.size() && res.samples[back + 1].time <= s.time - window) ++back;
     const OedometerSample& o = res.samples[back];
     const bool ramping = s.time <= ramp_time;
-    if (ramping) res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
+    if (ramping) {
+      res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
+      contact = contact || s.stress > 0;
+      if (contact && !(s.stress > 0)) ++res.zero_stress_samples;
+      if (s.target >= p.lag_from()) {
+        const double lag = std::abs(s.target - s.stress) / s.target;
+        res.max_lag_fraction = std::max(res.max_lag_fraction, lag);
+        if (!res.collapse_detected) res.max_lag_fraction_before_collapse = std::max(res.max_lag_fraction_before_collapse, lag);
+      }
+    }
     if (s.time - o.time >= 0.5 * window) {
       // collapse onset
       const double dtarget = (s.target - o.target) / 1e6;
@@ -981,6 +1047,10 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
       res.stopped_by = "max_stress_held";
       break;
     }
+  }
+  {
+    const auto& last = res.samples.back();
+    res.final_lag_fraction = std::abs(last.target - last.stress) / last.target;
   }
   res.loading_steps = step;
 
