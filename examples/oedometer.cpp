@@ -92,6 +92,8 @@ int run(int argc, char** argv) {
              std::pair{0.0, 1e3});
   cli.option("--fill-solid-fraction", p.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
              std::pair{0.05, 0.9});
+  cli.option("--bond-gap", p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
+             std::pair{0.0, 1.0});
   cli.option("--strength-scale", p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
   cli.option("--compaction-stress", p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
@@ -279,6 +281,17 @@ int run(int argc, char** argv) {
   js.set("particles", static_cast<long long>(a.system.size()));
   js.set("bonds", static_cast<long long>(a.bonds.size()));
   js.set("breakable_bonds", static_cast<long long>(res.breakable_bonds));
+  {
+    // Maxwell count of the stones as central-force networks: sum over stones of max(0, 3 N - 6 - B),
+    // a lower bound of their zero-stiffness (floppy) deformation modes
+    std::vector<long long> nb(a.stone_particles.size(), 0);
+    for (std::size_t b = 0; b < a.bonds.size(); ++b)
+      if (a.bonds.group[b] >= 0 && std::size_t(a.bonds.group[b]) < nb.size()) ++nb[std::size_t(a.bonds.group[b])];
+    long long floppy = 0;
+    for (std::size_t k = 0; k < nb.size(); ++k) floppy += std::max(0LL, 3 * static_cast<long long>(a.stone_particles[k]) - 6 - nb[k]);
+    js.set("stone_bond_coordination", a.system.size() ? 2.0 * double(a.bonds.size()) / double(a.system.size()) : 0.0);
+    js.set("stone_maxwell_floppy_modes", floppy);
+  }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   add_rigid(js, "sediment_", sed);
   add_rigid(js, "compaction_soft_", comps.soft);
@@ -337,6 +350,7 @@ int run(int argc, char** argv) {
   js.set("stopped_by", res.stopped_by);
   js.set("loading_wall_seconds", res.wall_seconds);
   js.set("param_strength_scale", p.strength_scale);
+  js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);
   js.set("param_stress_rate_pa_per_s", p.stress_rate);

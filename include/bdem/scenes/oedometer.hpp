@@ -26,18 +26,20 @@
 //      sediment_damping_rate, until at rest: for rest_checks consecutive checks rest_check_every
 //      steps apart the exact kinetic energy of the bodies < rest_kinetic_ratio x M g W and the
 //      floor force equals the weight within 1e-3 (or sediment_max_time).
-//   2. Compaction (compact_oedometer): the lid is put on the highest particle and driven by
-//      AdaptiveStressServo (StressServo of wall/stress_servo.hpp with a secant stiffness, below).
-//      A soft stage (k_1 = sigma_c d^2 / (compaction_overlap r_mean), walls 2 k_1, damping
-//      compaction_damping_rate) ramps the lid stress from 0 to compaction_stress (0.25 MPa) in
-//      compaction_ramp_time; then stages holding sigma_c raise the stiffness by
-//      compaction_stiffness_step each up to the stiffness of the bonded solid (k_c = the mean
-//      breakable bond stiffness, walls 2 k_c, the seed's choice), damped with
-//      stiffening_damping_rate so that the released contact energy does not launch stones. A
-//      stage ends at rest (rest_checks consecutive checks with body kinetic energy <
-//      compaction_kinetic_ratio x sigma_c W^3 and the lid stress within compaction_tolerance of
-//      sigma_c) or at its time limit. Status (docs/oedometer.md): in the small runs so far the
-//      stages end at their time limits, not at rest.
+//   2. Compaction (compact_oedometer): the lid is put on the highest particle; it is a piston
+//      (Piston, below). A soft stage (k_1 = sigma_c d^2 / (compaction_overlap r_mean), walls 2 k_1,
+//      damping compaction_damping_rate) ramps the lid stress from 0 to compaction_stress (0.25
+//      MPa) in compaction_ramp_time and holds it; an unloading stage (same stiffness) ramps it down
+//      to unload_stress() = unload_fraction x sigma_c; then stages holding unload_stress() raise
+//      the stiffness by compaction_stiffness_step each up to the stiffness of the bonded solid
+//      (k_c = the mean breakable bond stiffness, walls 2 k_c, the seed's choice), damped with
+//      stiffening_damping_rate. The unloading keeps the contact forces at the conversion small:
+//      the energy they release when the stones become elastic scales with their square. A stage
+//      ends at rest (rest_checks consecutive checks rest_check_every steps apart with the kinetic
+//      energy of the bodies and the piston < compaction_kinetic_ratio x sigma_c W^3, the lid stress
+//      within compaction_tolerance of the stage's target, and every stone and the lid slower than
+//      rest_speed: with heavy damping a stone hanging in the air falls at g / eta with a tiny
+//      kinetic energy) or at its time limit.
 //   Reported after compaction: solid fraction = sum of stone polytope volumes / (W^2 h), h the lid
 //   height; the same with the sphere volumes; stones per box side = cbrt(stones x W / h) (stones
 //   in a cube of side W); stone-stone coordination = 2 x (pairs of stones with at least one
@@ -48,20 +50,27 @@
 // switched on; unbonded pairs (between stones, and broken bonds) are repulsive contacts of the
 // linear law with k_c; walls 2 x k_c (the seed: twice the bond stiffness), frictionless. Time step
 // dt_fraction (stone.rock.dt_fraction) x Simulator::critical_time_step().
-//   3. Relaxation: relax_time at sigma_c (servo holding the lid), damping relax_damping_rate.
+//   3. Relaxation: the piston reloads from unload_stress() to sigma_c in compaction_ramp_time and
+//      holds it until at rest (rest_checks checks with the lid slower than rest_speed and its
+//      stress within compaction_tolerance of sigma_c; relax_at_rest) or relax_time, damping
+//      relax_damping_rate.
 //   4. Loading: damping loading_damping_rate (default 0: only the bond and contact dashpots), the
-//      lid stress follows sigma*(t) = sigma_c + stress_rate (t - t0) up to max_stress, then is
-//      held for hold_time_ratio x the ramp duration. Stop also at max_strain.
+//      lid stress target follows sigma*(t) = sigma_c + stress_rate (t - t0) up to max_stress, then
+//      is held for hold_time_ratio x the ramp duration. Stop also at max_strain.
 //      Stress sigma = lid normal force / W^2 (compressive positive); strain = (h0 - h) / h0, h the
 //      lid height above the floor, h0 at the start of loading (after the relaxation at sigma_c).
-//   Servo: StressServo with apparent_stiffness = K_est, the secant stiffness of the aggregate
-//   over the last servo_window x (max_stress / stress_rate) of simulated time, K_est = W^2 Delta
-//   sigma / (-Delta h), times servo_stiffness_margin (> 1: the stable, lagging side), clamped to
-//   [1e-4, 1] x (touching particles x wall stiffness); recomputed at every sample. The wall
-//   springs alone (the servo's default) would overestimate the aggregate stiffness ~1000 times
-//   and the lid would lag the target by many MPa. The lid speed is limited to max_wall_speed
-//   (default 0.2 h0 x stress_rate / max_stress: 2 x the mean speed of a ramp giving 10 % strain), so
-//   in a collapse the lid follows at that speed. Each CSV row records target and measured stress.
+//   Piston (every phase but the sedimentation; wall/stress_piston.hpp): the lid has a mass M_p and
+//   moves under M_p dv/dt = sigma*(t) W^2 - F_c - c v. M_p = piston_mass_ratio x N_layer x m_mean,
+//   N_layer = W^2 / (2 sqrt(3) r_mean^2) (a hexagonal monolayer of mean particles: at most that
+//   many touch the lid), raised to N_layer k_w (dt / piston_max_omega_dt)^2 if larger, so that the
+//   lid on its contact springs is resolved by the time step (omega_p^2 <= 2 k_w / m); c =
+//   piston_damping_ratio x 2 sqrt(max(N_t, 1) k_w M_p), critical on the springs of the N_t
+//   touching particles (the stiffest path into the sample): no overshoot on any softer
+//   aggregate, a lag c r / K_a on a ramp at rate r (K_a the aggregate's stiffness), and no lasting
+//   loss of contact under a positive target (the lid accelerates towards the sample). Optional
+//   speed limits compaction_max_speed, max_wall_speed (0 = none). Each CSV row records target and
+//   measured stress and the piston's dynamic stress (c v + M_p a) / W^2 (= target - stress up to
+//   the discretisation).
 //
 // Definitions of the results (OedometerResult):
 //   * yield_stress: the curve is resampled at stress levels sigma_k = sigma_c + k Delta, Delta =
