@@ -177,7 +177,7 @@ struct OedometerParams {
   double max_wall_speed = 0;          ///< piston speed limit during loading, m/s; 0 = none
   // ---- the lid piston (StressPiston, wall/stress_piston.hpp; header comment "Piston") ----
   double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
-  double piston_damping_ratio = 1;    ///< damper / critical on the piston's contact springs (touching x wall stiffness)
+  double piston_damping_ratio = 0.3;  ///< damper / critical on the piston's contact springs (touching x wall stiffness)
   double piston_max_omega_dt = 0.3;   ///< M_p raised so that sqrt(N_layer k_w / M_p) dt <= this
   double lag_check_from = 0;          ///< Pa; lag statistics for targets above this; 0 = 4 x compaction_stress
   std::size_t sample_every = 50;      ///< steps between samples (CSV rows)
