@@ -87,21 +87,21 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
 }
 
 // The loading phase keeps the lid on the aggregate and its stress on the target (issue 5,
-// deliverable 1), with the recipe that worked on the 8-stone aggregate (docs/oedometer.md:
-// 150 ms hold at sigma_c to take up the slack of the bonded stones, then 50 MPa/s). HIDDEN
-// ("[.]"), not run in CI: it takes minutes (the hold is 1.5e6 steps). Run it with
-//   build/tests/test_oedometer "[oedometer_loading]"
-// Checks above lag_check_from = 1.5 MPa: no sample without lid contact, |target - stress| /
-// target < 5 % during the ramp, < 1 % at the end of the hold.
+// deliverable 1): 6 stones of ~30 particles, compacted at 0.25 MPa, converted, held at 0.25 MPa
+// until the lid is at rest (the bonded stones first flatten along their zero-stiffness modes,
+// docs/oedometer.md), then ramped to 2 MPa at 100 MPa/s. Fails if the lid loses contact (a
+// sample without lid stress at a target above 1.5 MPa) or lags: |target - stress| / target
+// < 5 % above 1.5 MPa, < 1 % at the end of the hold. Slow (stones, sedimentation, 1e6 bonded
+// steps): excluded from the sanitizer pass of .ci/run.
 TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate, no loss of contact",
-          "[.][oedometer_loading]") {
+          "[oedometer][oedometer_loading]") {
   bdem::set_threads(1);
   bdem::scenes::OedometerParams p;
   p.stones = 6;
   p.stone.particles = 30;
   p.grid_gap = 0.02;
   p.max_stress = 2e6;
-  p.stress_rate = 5e7;
+  p.stress_rate = 1e8;
   p.relax_time = 0.15;
   p.lag_check_from = 1.5e6;
   p.sample_every = 200;

@@ -166,7 +166,7 @@ struct OedometerParams {
   double rest_speed = 1e-3;           ///< at rest (compaction): every stone and the lid slower than this, m/s
   double unload_fraction = 0.02;      ///< the rigid aggregate is unloaded to this x sigma_c before stiffening and conversion
   // ---- conversion and loading (bonded) ----
-  double relax_time = 10e-3;          ///< s, longest reload + hold at sigma_c after the conversion
+  double relax_time = 0.15;           ///< s, longest reload + hold at sigma_c after the conversion (ends earlier at rest)
   double relax_damping_rate = 2000;   ///< 1/s
   double max_stress = 10e6;           ///< Pa (the seed: 10 MPa)
   double stress_rate = 200e6;         ///< Pa/s
