@@ -85,3 +85,41 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
   for (auto& x : s) x.strain = C * (x.stress - 0.25e6);
   CHECK_FALSE(bdem::scenes::analyse_yield(p, s, false).yielded);
 }
+
+// The loading phase keeps the lid on the aggregate and its stress on the target (issue 5,
+// deliverable 1): 6 stones of ~30 particles, compacted at 0.25 MPa, converted, held at 0.25 MPa
+// until the lid is at rest (the bonded stones first flatten along their zero-stiffness modes,
+// docs/oedometer.md), then ramped to 2 MPa at 100 MPa/s. Fails if the lid loses contact (a
+// sample without lid stress at a target above 1.5 MPa) or lags: |target - stress| / target
+// < 5 % above 1.5 MPa, < 1 % at the end of the hold. Slow (stones, sedimentation, 1e6 bonded
+// steps): excluded from the sanitizer pass of .ci/run.
+TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate, no loss of contact",
+          "[oedometer][oedometer_loading]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p;
+  p.stones = 6;
+  p.stone.particles = 30;
+  p.grid_gap = 0.02;
+  p.max_stress = 2e6;
+  p.stress_rate = 1e8;
+  p.relax_time = 0.15;
+  p.lag_check_from = 1.5e6;
+  p.sample_every = 200;
+  const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
+  std::mt19937_64 rng(1);
+  auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  bdem::scenes::sediment_oedometer(p, a);
+  const auto c = bdem::scenes::compact_oedometer(p, a);
+  const auto r = bdem::scenes::load_oedometer(p, a);
+  std::size_t zero_above = 0;
+  for (const auto& s : r.samples)
+    if (s.target >= p.lag_from() && !(s.stress > 0)) ++zero_above;
+  std::cout << "[oedometer] loading: compaction at rest " << c.stiff.at_rest << ", relaxation at rest " << r.relax_at_rest
+            << ", stress after relaxation " << r.stress_after_relaxation << " Pa, zero-stress samples " << r.zero_stress_samples
+            << " (" << zero_above << " above " << p.lag_from() << " Pa), max |lag| / target above it " << r.max_lag_fraction
+            << ", at the end " << r.final_lag_fraction << ", max stress " << r.max_measured_stress << " Pa, strain "
+            << r.final_strain << "\n";
+  CHECK(zero_above == 0);
+  CHECK(r.max_lag_fraction < 0.05);
+  CHECK(r.final_lag_fraction < 0.01);
+}
