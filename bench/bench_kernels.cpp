@@ -216,7 +216,10 @@ using bdem::scenes::RockTestKind;
 using bdem::scenes::RockTestRun;
 
 RockParams bonded_params() {
-  RockParams p;  // the shipped defaults
+  RockParams p;  // the shipped defaults, with the time step and strain rate of the measurement in
+                 // docs/performance.md (the defaults until 2026-12-13; the step's cost does not depend on them)
+  p.dt_fraction = 0.5;
+  p.strain_rate = 10;
   p.shape = bdem::scenes::SpecimenShape::cylinder;
   p.particles = 5730;  // in the packing box; about 4,500 of them lie in the cylinder
   return p;

@@ -25,7 +25,9 @@ bdem::scenes::RockTestRun& rock_run() {
   static std::unique_ptr<bdem::scenes::RockTestRun> run = [] {
     bdem::set_threads(1);
     std::mt19937_64 rng(1);
-    const bdem::scenes::RockParams p;
+    bdem::scenes::RockParams p;  // the defaults of the measurement in docs/design.md
+    p.dt_fraction = 0.5;
+    p.strain_rate = 10;
     auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
     auto r = std::make_unique<bdem::scenes::RockTestRun>(p, bdem::scenes::RockTestKind::uniaxial, std::move(sp));
     for (int k = 0; k < 200; ++k) r->advance();
@@ -40,6 +42,8 @@ bdem::scenes::StoneCrushRun& stone_run() {
     std::mt19937_64 rng(1);
     bdem::scenes::StoneCrushParams p;
     p.particles = 300;
+    p.rock.dt_fraction = 0.5;
+    p.platen_speed = 0.2;
     auto st = bdem::scenes::make_crush_stone(p, rng);
     bdem::scenes::place_stone(p, st);
     auto r = std::make_unique<bdem::scenes::StoneCrushRun>(p, std::move(st));

@@ -85,13 +85,13 @@ for f in $sdt; do
 done
 for s in $sskin; do
   ref=0; [[ "$s" == 0.1 ]] && ref=1
-  run settle skin "$s" "$ref" "settle_skin_$s" -- $bin/settle "${sargs[@]}" --threads 1 --skin "$s"
+  run settle skin "$s" "$ref" "settle_skin_$s" -- $bin/settle "${sargs[@]}" --threads 1 --dt-fraction 0.5 --skin "$s"
 done
-run settle scalar double 1 settle_scalar_double -- $bin/settle "${sargs[@]}" --threads 1 --scalar double
-run settle scalar float 0 settle_scalar_float -- $bin/settle "${sargs[@]}" --threads 1 --scalar float
-run settle seed 1 1 settle_seed_1 -- $bin/settle "${sargs[@]}" --threads 1 --seed 1
+run settle scalar double 1 settle_scalar_double -- $bin/settle "${sargs[@]}" --threads 1 --dt-fraction 0.5 --scalar double
+run settle scalar float 0 settle_scalar_float -- $bin/settle "${sargs[@]}" --threads 1 --dt-fraction 0.5 --scalar float
+run settle seed 1 1 settle_seed_1 -- $bin/settle "${sargs[@]}" --threads 1 --dt-fraction 0.5 --seed 1
 for sd in $sseeds; do
-  run settle seed "$sd" 0 "settle_seed_$sd" -- $bin/settle "${sargs[@]}" --threads 1 --seed "$sd"
+  run settle seed "$sd" 0 "settle_seed_$sd" -- $bin/settle "${sargs[@]}" --threads 1 --dt-fraction 0.5 --seed "$sd"
 done
 
 # ---- single-stone crushing ----
@@ -112,7 +112,7 @@ else
 fi
 pk="$out/prism.txt"
 if [[ ! -s "$pk" ]]; then
-  $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --strain-rate "$rdef_rate" --out "$out/make_packing" \
+  $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --dt-fraction 0.5 --strain-rate "$rdef_rate" --out "$out/make_packing" \
     --save-packing "$pk.tmp" --quiet > /dev/null
   mv "$pk.tmp" "$pk"
 fi
@@ -124,12 +124,12 @@ done
 for r in $rrate; do
   ref=0; [[ "$r" == "${rrate%% *}" ]] && ref=1
   run rock rate "$r" "$ref" "rock_rate_$r" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
-    --strain-rate "$r"
+    --dt-fraction 0.5 --strain-rate "$r"
 done
 for s in $rskin; do
   ref=0; [[ "$s" == 0.4 ]] && ref=1
   run rock skin "$s" "$ref" "rock_skin_$s" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
-    --strain-rate "$rdef_rate" --skin "$s"
+    --dt-fraction 0.5 --strain-rate "$rdef_rate" --skin "$s"
 done
 
 echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"

@@ -23,13 +23,25 @@ from matplotlib import ticker  # noqa: E402
 TOL = 0.02  # "within 2 % of the reference"
 G = math.sqrt(2.0 / 27.0)  # settle's Gershgorin bound (12 contacts, 3 walls) / the exact limit of one pair, equal spheres
 
-# shipped defaults of the knobs (the programs' --help); the recommendation is compared with them
+# defaults of the knobs when this study was run (the programs' --help until 2026-12-13); the
+# recommendation is compared with them. The fixed knobs of each sweep are pinned to these values in
+# bench/speed_vs_error.sh, so the study reproduces after the defaults changed (CHANGED_DEFAULTS).
 DEFAULTS = {
     ("collision", "dt"): "0.5",
     ("settle", "dt"): "0.5", ("settle", "skin"): "0.1",
     ("stone", "dt"): "0.5", ("stone", "speed"): "0.2",
     ("rock", "dt"): "0.5", ("rock", "rate"): "10", ("rock", "skin"): "0.4",
 }
+
+
+# defaults changed after this study, to its recommendations (a sentence of the document)
+CHANGED_DEFAULTS = ("**Defaults changed after this study** (2026-12-13), to the recommendations above: time step 0.9 x "
+                    "the guard's step in `settle` and in `rock_test` and `stone_crushing` (`RockParams::dt_fraction`), "
+                    "strain rate 20 1/s in `rock_test`, platen speed 0.1 m/s in `stone_crushing`, and 0.1 of the pair "
+                    "limit in `collision`. A combined check of the new rock and stone defaults (both knobs at once) is "
+                    "in `docs/speed-vs-error-defaults.md`. The oedometer keeps 0.5 of the guard's step (not studied "
+                    "here). The results in `granite-results.md` and `single-stone-results.md` were taken at the old "
+                    "defaults, and their scripts pin them.")
 
 
 def sh(cmd):
@@ -117,7 +129,7 @@ def recommendation(scene, sweep, best, unit="", how="the fastest within 2 % of t
                  f"units of the pair's limit: {float(best['value']) / G:.2f} of settle's bound" if scene == "collision" else ""))
     s = f"**Recommended: {best['value']}{unit}** ({how})"
     if d is not None:
-        s += "; the shipped default is " + d + unit + (" (the same)." if best["value"] == d else
+        s += "; the default when this ran was " + d + unit + (" (the same)." if best["value"] == d else
                                                        ", so the recommendation **differs from the default**.")
     else:
         s += "."
@@ -668,8 +680,8 @@ def main():
               "For each scene and each knob that trades accuracy for speed: the scene's headline number, its error against "
               "the reference run at the most accurate setting of the sweep (or against the exact solution, for the "
               "collision), the cost, a plot of error against cost, and a **recommended setting: the fastest within 2 % of "
-              "the reference on the headline.** Recommendations that differ from the shipped defaults are marked; the "
-              "defaults are not changed by this study.", "",
+              "the reference on the headline.** Recommendations that differ from the defaults of the time are marked "
+              "(they became the defaults after the study: see the end).", "",
               f"**Timing noise.** The machine is shared ({ncpu} cores; load averages over 1, 5, 15 min: {load_text}), so "
               "wall times are inflated by other jobs and vary from run to run (see the spread of identical runs in the "
               "summary, and the wall / CPU ratios in the tables); the cost axis "
@@ -684,7 +696,7 @@ def main():
              "rock": "uniaxial rock test"}
     knobs = {"dt": "time step / critical", "skin": "Verlet skin", "rate": "strain rate", "speed": "platen speed"}
     lines += ["## Summary of the recommendations", "",
-              "| scene | knob | recommended (fastest within 2 %) | shipped default | differs | note |", "|---|---|---|---|---|---|"]
+              "| scene | knob | recommended (fastest within 2 %) | default when run | differs | note |", "|---|---|---|---|---|---|"]
     for scene, sweep, rec, d, unit, why in RECS:
         lines.append(f"| {names[scene]} | {knobs.get(sweep, sweep)} | {rec + unit if rec else 'none'} | "
                      f"{d + unit if d else '-'} | {'**yes**' if rec and d and rec != d else 'no'} | {why} |")
@@ -694,10 +706,10 @@ def main():
                   + "; of their wall time: " + ", ".join(f"{names[k]} {100 * v:.0f} %" for k, v in WNOISE.items())
                   + ". Skin recommendations are judged against it (a gain below the spread is no gain); time step, strain "
                   "rate and platen speed by their step counts, which are exact."]
-    lines += ["", "The lead decides whether a default changes. Every recommendation comes from one scene configuration, one "
+    lines += ["", "Every recommendation comes from one scene configuration, one "
               "run of this script and (except the collision) one to three specimens; the time step recommendations of "
               "the collision are in units of the pair's limit, those of the other scenes in units of their Gershgorin "
-              "bound (see the collision's reading).", ""]
+              "bound (see the collision's reading).", "", CHANGED_DEFAULTS, ""]
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")
 

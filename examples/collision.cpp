@@ -47,7 +47,7 @@ struct Params {
   double stiffness = 1e5;      ///< N/m
   double restitution = 0.5;    ///< in (0, 1]
   double speed = 0.1;          ///< relative approach speed, m/s
-  double dt_fraction = 0.5;    ///< time step / critical time step
+  double dt_fraction = 0.1;    ///< time step / critical time step (docs/speed-vs-error.md)
   int phases = 16;             ///< collisions with evenly spaced contact-start phases
   long long repeat = 1;        ///< repetitions of the whole set (timing only)
 };

@@ -78,7 +78,7 @@ int run(int argc, char** argv) {
   bdem::scenes::SettleParams p;
   bdem::app::CommonOptions common;
   common.out = "out/settle";
-  double dt_fraction = 0.5;
+  double dt_fraction = 0.9;  // docs/speed-vs-error.md
   long long steps = 0;
   double max_time = 1.0;
   double damping = 0.0;

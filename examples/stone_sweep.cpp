@@ -61,7 +61,7 @@ int run(int argc, char** argv) {
   bdem::app::CommonOptions common;
   common.out = "out/stone_sweep";
   std::size_t stones = 2;
-  std::string settings = "0.5:0.2";
+  std::string settings = "0.9:0.1";
   bdem::app::Cli cli("stone_sweep",
                      "The single-stone crushing test of stone_crushing on the same stones at several time steps and platen "
                      "speeds (speed against error). All values in SI units.");

@@ -22,10 +22,12 @@ if [ -z "${RT:-}" ]; then
   cmake --build build -j2 --target rock_test > /dev/null
 fi
 mkdir -p "$out"
+# the time step and strain rate the study was run at (defaults until 2026-12-13; later flags override)
+pinned=(--dt-fraction 0.5 --strain-rate 10)
 run() {  # run NAME TEST [FLAGS...]: one test, skipped if done
   local name="$1" test="$2"; shift 2
   [ -f "$out/$name/summary.json" ] && return 0
-  nice -n 10 "$rt" --test "$test" --threads 1 --quiet --out "$out/$name" "$@" > /dev/null
+  nice -n 10 "$rt" --test "$test" --threads 1 --quiet --out "$out/$name" "${pinned[@]}" "$@" > /dev/null
 }
 # the saved packings (from the default seed 1, shipped packing parameters)
 [ -f "$out/prism.txt" ] || run pack_prism uniaxial --save-packing "$out/prism.txt"

@@ -22,12 +22,15 @@ echo "git $(git describe --always --dirty 2>/dev/null || echo unknown), Release 
 cmake -S . -B "$bdir" -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
 cmake --build "$bdir" -j"$(nproc)" --target stone_crushing > "$out/build.log"
 sc="$bdir/examples/stone_crushing"
+# the time step of the committed results (the default until 2026-12-13, then 0.9 after
+# docs/speed-vs-error.md); the series ran at the old default platen speed 0.2 m/s
+sc="$sc --dt-fraction 0.5"
 py=/usr/bin/python3
 [[ -x "$py" ]] || py=python3
 
 for n in $sizes; do
   echo "== $stones stones of ~$n particles"
-  $sc --stones "$stones" --particles "$n" --threads "$threads" --out "$out/series_$n" --quiet
+  $sc --stones "$stones" --particles "$n" --platen-speed 0.2 --threads "$threads" --out "$out/series_$n" --quiet
   "$py" scripts/plot_stone_crushing.py "$out/series_$n" > /dev/null
 done
 for v in $speeds; do

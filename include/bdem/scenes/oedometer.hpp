@@ -133,6 +133,9 @@ struct OedometerParams {
   StoneCrushParams stone = [] {
     StoneCrushParams s;
     s.particles = 175;  // the seed: about 175 particles per stone
+    // 0.5 x the guard's step for the bonded phase: the single-stone default (0.9, after
+    // docs/speed-vs-error.md) was not studied for the aggregate, whose collapse is dynamic
+    s.rock.dt_fraction = 0.5;
     return s;
   }();
   std::size_t stones = 90;            ///< the seed: 90

@@ -238,12 +238,12 @@ struct RockParams {
   double platen_stiffness_factor = 2.0; ///< the seed's oedometer: 2
 
   // ---- loading ----
-  double strain_rate = 10;              ///< axial strain rate, 1/s (platen velocity = strain_rate x H0)
+  double strain_rate = 20;              ///< axial strain rate, 1/s (platen velocity = strain_rate x H0)
   double confinement = 0;               ///< lateral confining stress of the triaxial test, Pa
   double preload = -1;                  ///< uniaxial/Brazilian: the top platen is servo-controlled to this stress (Pa)
                                         ///< while the specimen relaxes; < 0 = keep it fixed at the packing box (the
                                         ///< seed's sigma(eps = 0) != 0 then comes from the packing's prestress)
-  double dt_fraction = 0.5;             ///< time step / critical time step
+  double dt_fraction = 0.9;             ///< time step / critical time step (docs/speed-vs-error.md)
   double skin_fraction = 0.4;           ///< Verlet skin of the test (and the crushing test) / mean particle radius
   int max_contacts = 6;                 ///< unbonded contacts per particle assumed by the time-step bound
                                         ///< (on top of its bonds, which are counted exactly)

@@ -117,7 +117,7 @@ struct StoneCrushParams {
   double placement_stiffness = 1e7;   ///< sphere-platen stiffness of the rigid placement only, N/m (it sets the resting face, not the test)
   double placement_damping_rate = 5;  ///< absolute damping of the rigid placement, 1/s
   double gravity = 9.81;           ///< m/s^2, along -z
-  double platen_speed = 0.2;       ///< m/s
+  double platen_speed = 0.1;       ///< m/s (docs/speed-vs-error.md)
   double drop_fraction = 0.5;      ///< a drop: F < this x peak, (0, 1)
   double split_fraction = 0.85;    ///< a drop with the largest fragment below this share of the particles is a failure, (0, 1]
   double recovery_travel_ratio = 0.5;  ///< ... and so is a drop not followed by a new peak within this x the travel at the peak ...
