@@ -23,19 +23,7 @@ mkdir -p "$work"
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBDEM_BUILD_BENCHMARKS=ON > "$work/cmake.log"
 cmake --build build -j"$(nproc)" --target rock_test bench_kernels > "$work/build.log"
-flags=$(grep -E '^CMAKE_CXX_FLAGS_RELEASE:' build/CMakeCache.txt | cut -d= -f2-)
-compiler=$("$(grep -E '^CMAKE_CXX_COMPILER:' build/CMakeCache.txt | cut -d= -f2-)" --version | head -1)
-cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
-
-idle_percent() {
-  local a b
-  read -r -a a < <(grep '^cpu ' /proc/stat)
-  sleep 1
-  read -r -a b < <(grep '^cpu ' /proc/stat)
-  local total=0 i
-  for i in 1 2 3 4 5 6 7 8; do total=$((total + b[i] - a[i])); done
-  echo $(( total > 0 ? 100 * (b[4] - a[4]) / total : 0 ))
-}
+source bench/lib/machine.sh  # flags, compiler, cpu, idle_percent
 
 packing="$work/rock-cylinder-packing.txt"
 if [[ ! -s "$packing" ]]; then
