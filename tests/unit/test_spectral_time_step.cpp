@@ -131,3 +131,10 @@ TEST_CASE("spectral_time_step: touching unbonded spheres and a wall contact; dam
     CHECK(std::isinf(st.time_step));
   }
 }
+
+TEST_CASE("spectral_time_step: bad arguments name themselves", "[timestep]") {
+  const ScopedThreads one(1);
+  auto sim = chain({0.0, 2.5e-3}, {1.0e-3, 1.5e-3}, 3e6, 0.0);
+  CHECK_THROWS_WITH(bdem::spectral_time_step(sim, 0), Catch::Contains("max_iterations"));
+  CHECK_THROWS_WITH(bdem::spectral_time_step(sim, 80, -1.0), Catch::Contains("tolerance"));
+}

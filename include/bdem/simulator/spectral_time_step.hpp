@@ -26,6 +26,7 @@
 // The result is deterministic (fixed start vector, sums in index order) and independent of the
 // thread count (it runs on the calling thread).
 #include <bdem/concepts/concepts.hpp>
+#include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 #include <bdem/data/system.hpp>
 
@@ -55,6 +56,8 @@ struct SpectralTimeStep {
 template <class Sim>
 [[nodiscard]] SpectralTimeStep spectral_time_step(const Sim& sim, int max_iterations = 80, double tolerance = 1e-6) {
   using S = typename Sim::scalar;
+  require_range("max_iterations", max_iterations, 1, 100000);
+  if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw_invalid("tolerance", tolerance, ">= 0 and finite");
   const auto& sys = sim.system();
   const std::size_t n = sys.size();
   SpectralTimeStep out;
