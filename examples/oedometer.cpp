@@ -12,6 +12,17 @@
 // conversion), vtk/collapse_onset.vtu (at the collapse onset, if detected: lost bonds per
 // particle, lost_two_or_more, stone id), vtk/final.vtu; --vtk-every N adds vtk/oedometer.pvd.
 // Definitions: include/bdem/scenes/oedometer.hpp; method and measurements: docs/oedometer.md.
+//
+// Checkpoints (docs/checkpoint.md), the bonded phase (conversion, reload and hold at the
+// compaction stress, loading): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N steps
+// of that phase, SIGINT or SIGTERM writes one and stops (exit status 128 + signal), and
+//   build/examples/oedometer --restart out/oedometer/checkpoint-20000.bin
+// continues it to the end of its original command, in the checkpoint's folder unless --out is
+// given; its loading.csv, fragments.csv, stones.csv and summary (timings aside) equal those of
+// the uninterrupted run. The generation (stones, sedimentation, compaction) is not
+// checkpointed: a signal during it stops the program without a checkpoint (exit status 128 +
+// signal); --assembly-out saves the aggregate after the sedimentation and after the compaction.
+#include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
@@ -22,7 +33,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iostream>
 #include <optional>
+#include <sstream>
 
 namespace {
 
@@ -74,143 +87,384 @@ void add_rigid(bdem::io::JsonSummary& js, const std::string& pre, const bdem::sc
   js.set(pre + "wall_seconds", r.wall_seconds);
 }
 
-int run(int argc, char** argv) {
+/// Every flag of the program.
+struct Options {
   OedometerParams p;
   bdem::app::CommonOptions common;
-  common.out = "out/oedometer";
-
-  bdem::app::Cli cli("oedometer",
-                     "Oedometric compression of an aggregate of breakable ballast stones (Ergenzinger et al. 2012, section 5.1): "
-                     "rigid-stone sedimentation and compaction at a constant vertical stress, conversion to the bonded granite, "
-                     "stress-controlled loading. All values in SI units.");
-  bdem::app::add_common_options(cli, common);
-  cli.option("--stones", p.stones, "", "stones in the aggregate (the seed: 90)", std::pair<std::size_t, std::size_t>{1, 100000});
-  cli.option("--particles", p.stone.particles, "", "target particles per stone (the seed: about 175)",
-             std::pair<std::size_t, std::size_t>{10, 10000000});
-  cli.option("--stone-size", p.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
-  cli.option("--box-width", p.box_width, "m", "width W of the square box; 0 = cbrt(stones x mean stone volume / fill fraction)",
-             std::pair{0.0, 1e3});
-  cli.option("--fill-solid-fraction", p.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
-             std::pair{0.05, 0.9});
-  cli.option("--bond-gap", p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
-             std::pair{0.0, 1.0});
-  cli.option("--strength-scale", p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
-             std::pair{1e-6, 1e6});
-  cli.option("--compaction-stress", p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
-             std::pair{1e-3, 1e10});
-  cli.option("--max-stress", p.max_stress, "Pa", "largest target stress of the loading (the seed: 10 MPa)", std::pair{1e-3, 1e11});
-  cli.option("--stress-rate", p.stress_rate, "Pa/s", "rate of the target stress during loading", std::pair{1e-3, 1e15});
-  cli.option("--hold-time-ratio", p.hold_time_ratio, "", "hold at the largest stress for this x the ramp duration", std::pair{0.0, 100.0});
-  cli.option("--max-strain", p.max_strain, "", "stop at this vertical strain", std::pair{1e-6, 0.9});
-  cli.option("--dt-fraction", p.stone.rock.dt_fraction, "", "time step / critical time step of the bonded solid", std::pair{1e-6, 1.0});
-  cli.option("--rigid-dt-fraction", p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
-  cli.option("--grid-gap", p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
-  cli.option("--sediment-damping-rate", p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
-  cli.option("--sediment-max-time", p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
-  cli.option("--compaction-damping-rate", p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
-  cli.option("--compaction-max-time", p.compaction_max_time, "s", "longest compaction", std::pair{1e-9, 1e3});
-  cli.option("--relax-time", p.relax_time, "s", "damped relaxation at the compaction stress after the conversion", std::pair{0.0, 1e3});
-  cli.option("--relax-damping-rate", p.relax_damping_rate, "1/s", "absolute damping of that relaxation", std::pair{0.0, 1e9});
-  cli.option("--loading-damping-rate", p.loading_damping_rate, "1/s", "absolute damping during loading", std::pair{0.0, 1e9});
-  cli.option("--collapse-break-rate", p.collapse_break_rate, "1/MPa",
-             "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
-  cli.option("--yield-factor", p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
-  cli.option("--linear-to-fraction", p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
-  cli.option("--piston-mass-ratio", p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
-             std::pair{1e-6, 1e6});
-  cli.option("--piston-damping-ratio", p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
-             std::pair{0.0, 1e3});
-  cli.option("--stiff-compaction-max-time", p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
-             std::pair{1e-9, 1e3});
-  cli.option("--stiffening-damping-rate", p.stiffening_damping_rate, "1/s", "absolute damping of the stiffening stages",
-             std::pair{0.0, 1e9});
-  cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",
-             std::pair<std::size_t, std::size_t>{1, 1000000000});
   std::string assembly_in, assembly_out;
-  cli.option("--assembly-out", assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
+  bdem::app::CheckpointOptions ck;
+};
+
+const char* const description =
+    "Oedometric compression of an aggregate of breakable ballast stones (Ergenzinger et al. 2012, section 5.1): "
+    "rigid-stone sedimentation and compaction at a constant vertical stress, conversion to the bonded granite, "
+    "stress-controlled loading. All values in SI units.";
+
+void define_options(bdem::app::Cli& cli, Options& o) {
+  bdem::app::add_common_options(cli, o.common);
+  cli.option("--stones", o.p.stones, "", "stones in the aggregate (the seed: 90)", std::pair<std::size_t, std::size_t>{1, 100000});
+  cli.option("--particles", o.p.stone.particles, "", "target particles per stone (the seed: about 175)",
+             std::pair<std::size_t, std::size_t>{10, 10000000});
+  cli.option("--stone-size", o.p.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
+  cli.option("--box-width", o.p.box_width, "m", "width W of the square box; 0 = cbrt(stones x mean stone volume / fill fraction)",
+             std::pair{0.0, 1e3});
+  cli.option("--fill-solid-fraction", o.p.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
+             std::pair{0.05, 0.9});
+  cli.option("--bond-gap", o.p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
+             std::pair{0.0, 1.0});
+  cli.option("--strength-scale", o.p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
+             std::pair{1e-6, 1e6});
+  cli.option("--compaction-stress", o.p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
+             std::pair{1e-3, 1e10});
+  cli.option("--max-stress", o.p.max_stress, "Pa", "largest target stress of the loading (the seed: 10 MPa)", std::pair{1e-3, 1e11});
+  cli.option("--stress-rate", o.p.stress_rate, "Pa/s", "rate of the target stress during loading", std::pair{1e-3, 1e15});
+  cli.option("--hold-time-ratio", o.p.hold_time_ratio, "", "hold at the largest stress for this x the ramp duration", std::pair{0.0, 100.0});
+  cli.option("--max-strain", o.p.max_strain, "", "stop at this vertical strain", std::pair{1e-6, 0.9});
+  cli.option("--dt-fraction", o.p.stone.rock.dt_fraction, "", "time step / critical time step of the bonded solid", std::pair{1e-6, 1.0});
+  cli.option("--rigid-dt-fraction", o.p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
+  cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
+  cli.option("--sediment-damping-rate", o.p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
+  cli.option("--sediment-max-time", o.p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
+  cli.option("--compaction-damping-rate", o.p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
+  cli.option("--compaction-max-time", o.p.compaction_max_time, "s", "longest compaction", std::pair{1e-9, 1e3});
+  cli.option("--relax-time", o.p.relax_time, "s", "damped relaxation at the compaction stress after the conversion", std::pair{0.0, 1e3});
+  cli.option("--relax-damping-rate", o.p.relax_damping_rate, "1/s", "absolute damping of that relaxation", std::pair{0.0, 1e9});
+  cli.option("--loading-damping-rate", o.p.loading_damping_rate, "1/s", "absolute damping during loading", std::pair{0.0, 1e9});
+  cli.option("--collapse-break-rate", o.p.collapse_break_rate, "1/MPa",
+             "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
+  cli.option("--yield-factor", o.p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
+  cli.option("--linear-to-fraction", o.p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
+  cli.option("--piston-mass-ratio", o.p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
+             std::pair{1e-6, 1e6});
+  cli.option("--piston-damping-ratio", o.p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
+             std::pair{0.0, 1e3});
+  cli.option("--stiff-compaction-max-time", o.p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
+             std::pair{1e-9, 1e3});
+  cli.option("--stiffening-damping-rate", o.p.stiffening_damping_rate, "1/s", "absolute damping of the stiffening stages",
+             std::pair{0.0, 1e9});
+  cli.option("--sample-every", o.p.sample_every, "steps", "steps between samples (CSV rows)",
+             std::pair<std::size_t, std::size_t>{1, 1000000000});
+  cli.option("--assembly-out", o.assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
              "and PREFIX-compacted.bin");
-  cli.option("--assembly-in", assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
+  cli.option("--assembly-in", o.assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
              "the stone and box parameters are those of the file)");
+  bdem::app::add_checkpoint_options(cli, o.ck);
+}
+
+/// Layout version of the program's own checkpoint sections (raise it when one changes).
+constexpr std::uint32_t oedometer_sections_version = 1;
+
+/// Everything else a restart needs (section "oedometer/run"): the original command line (the
+/// parameters are parsed from it again), the checkpoint interval in force, the wall time.
+struct RunState {
+  std::string version = bdem::version_string;  ///< of the build that wrote the checkpoint
+  std::uint32_t sections_version = oedometer_sections_version;
+  std::vector<std::string> args;   ///< argv[1..] of the original command
+  long long checkpoint_every = 0;
+  double wall_before = 0;          ///< s of wall-clock time spent before this process (generation included)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(version); w.put(sections_version); w.put(args); w.put(checkpoint_every); w.put(wall_before);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(version); r.get(sections_version);
+    if (version != bdem::version_string || sections_version != oedometer_sections_version)
+      throw bdem::io::CheckpointError("written by oedometer of bdem " + version + " (sections version " +
+                                      std::to_string(sections_version) + "); this is bdem " + bdem::version_string +
+                                      " (sections version " + std::to_string(oedometer_sections_version) +
+                                      "): a checkpoint is only read by the build that wrote it");
+    r.get(args); r.get(checkpoint_every); r.get(wall_before);
+    r.expect_end();
+  }
+};
+
+/// The results of the generation phases (section "oedometer/generation"), for the summary.
+struct Generation {
+  bdem::scenes::RigidPhaseResult sed;
+  bdem::scenes::CompactionResult comps;
+
+  static void put_packing(bdem::io::StateWriter& w, const bdem::scenes::PackingState& s) {
+    w.put(s.height); w.put(s.solid_fraction); w.put(s.sphere_solid_fraction); w.put(s.stones_per_side); w.put(s.coordination);
+    w.put(s.stone_contacts); w.put(s.stones_on_walls); w.put(s.max_overlap); w.put(s.top); w.put(s.inside);
+  }
+  static void get_packing(bdem::io::StateReader& r, bdem::scenes::PackingState& s) {
+    r.get(s.height); r.get(s.solid_fraction); r.get(s.sphere_solid_fraction); r.get(s.stones_per_side); r.get(s.coordination);
+    r.get(s.stone_contacts); r.get(s.stones_on_walls); r.get(s.max_overlap); r.get(s.top); r.get(s.inside);
+  }
+  static void put_rigid(bdem::io::StateWriter& w, const bdem::scenes::RigidPhaseResult& r) {
+    w.put(r.at_rest); w.put(r.steps); w.put(r.time); w.put(r.time_step); w.put(r.rigid_bound); w.put(r.contact_stiffness);
+    w.put(r.wall_stiffness); w.put(r.kinetic_energy); w.put(r.floor_force); w.put(r.lid_stress); w.put(r.lid_velocity);
+    w.put(r.max_body_speed); w.put(r.piston_mass); w.put(r.contacts.max_particle_contacts); w.put(r.contacts.max_wall_contacts);
+    w.put(r.assumed_contacts); w.put(r.assumed_wall_contacts); put_packing(w, r.packing); w.put(r.wall_seconds);
+  }
+  static void get_rigid(bdem::io::StateReader& r, bdem::scenes::RigidPhaseResult& x) {
+    r.get(x.at_rest); r.get(x.steps); r.get(x.time); r.get(x.time_step); r.get(x.rigid_bound); r.get(x.contact_stiffness);
+    r.get(x.wall_stiffness); r.get(x.kinetic_energy); r.get(x.floor_force); r.get(x.lid_stress); r.get(x.lid_velocity);
+    r.get(x.max_body_speed); r.get(x.piston_mass); r.get(x.contacts.max_particle_contacts); r.get(x.contacts.max_wall_contacts);
+    r.get(x.assumed_contacts); r.get(x.assumed_wall_contacts); get_packing(r, x.packing); r.get(x.wall_seconds);
+  }
+  void write(bdem::io::StateWriter& w) const {
+    put_rigid(w, sed); put_rigid(w, comps.soft); put_rigid(w, comps.unload); put_rigid(w, comps.stiff);
+    w.put(comps.soft_height); put_packing(w, comps.soft_packing); w.put(comps.stiff_stages);
+  }
+  void read(bdem::io::StateReader& r) {
+    get_rigid(r, sed); get_rigid(r, comps.soft); get_rigid(r, comps.unload); get_rigid(r, comps.stiff);
+    r.get(comps.soft_height); get_packing(r, comps.soft_packing); r.get(comps.stiff_stages);
+    r.expect_end();
+  }
+};
+
+/// The program's own output state (section "oedometer/output"): the step counter of the VTK
+/// series and progress line, the VTK snapshot times so far, whether the collapse snapshot was
+/// written. The rows of loading.csv are the run's samples.
+struct OutputState {
+  long long step = 0;             ///< on_step calls so far
+  std::vector<double> vtk_times;  ///< s
+  bool collapse_written = false;
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(step); w.put(vtk_times); w.put(collapse_written);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(step); r.get(vtk_times); r.get(collapse_written);
+    r.expect_end();
+  }
+};
+
+/// A run read back from a checkpoint.
+struct Resumed {
+  OedometerSim sim;
+  bdem::scenes::OedometerLoadState state;
+  bdem::scenes::OedometerAssembly assembly;  ///< the compacted aggregate the bonded phase started from
+  Generation generation;
+  OutputState output;
+};
+
+/// Parses a saved command line into `o` (as the original run did) and checks it.
+void parse_saved(const std::vector<std::string>& args, Options& o) {
+  bdem::app::Cli cli("oedometer", description);
+  define_options(cli, o);
+  std::vector<const char*> av{"oedometer"};
+  for (const auto& x : args) av.push_back(x.c_str());
+  std::ostringstream ignored;
+  cli.parse(int(av.size()), av.data(), ignored);
+  o.p.validate();
+}
+
+/// Reads a checkpoint of this program; throws bdem::Error (CheckpointError) with the reason.
+Resumed read_checkpoint(const std::string& file, RunState& rs) {
+  Resumed rd{OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
+             {}, {}, {}, {}};
+  bdem::io::CheckpointSections extra;
+  try {
+    extra = bdem::io::load_checkpoint(file, rd.sim);
+  } catch (const bdem::io::CheckpointError&) {
+    // a file of --assembly-out is the likely mistake: say so
+    std::optional<std::string> fingerprint;
+    try {
+      fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
+    } catch (const bdem::Error&) {
+    }
+    if (fingerprint && *fingerprint == "bdem/oedometer_assembly")
+      throw bdem::io::CheckpointError("'" + file + "' is an aggregate written by --assembly-out, not a checkpoint; start a new "
+                                      "run from it with --assembly-in " + file);
+    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>())
+      throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of oedometer: it holds a simulation of another "
+                                      "configuration (file: '" + *fingerprint + "'; oedometer: '" +
+                                      bdem::io::checkpoint_fingerprint<OedometerSim>() + "')");
+    throw;
+  }
+  if (!extra.has("oedometer/run")) {
+    // the bonded oedometer has the Simulator of stone_crushing: name the program that wrote it
+    std::string other;
+    for (const auto& [name, bytes] : extra.all())
+      if (name.size() > 4 && name.substr(name.size() - 4) == "/run") other = name.substr(0, name.size() - 4);
+    throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of oedometer" +
+                                    (other.empty() ? std::string(" (it has no section 'oedometer/run')")
+                                                   : " but of " + other));
+  }
+  auto r = extra.reader("oedometer/run");
+  rs.read(r);
+  auto ra = extra.reader("oedometer/assembly");
+  std::string stage;
+  bdem::scenes::read_oedometer_assembly(ra, rd.assembly, stage, "checkpoint '" + file + "'");
+  auto rg = extra.reader("oedometer/generation");
+  rd.generation.read(rg);
+  auto rt = extra.reader("oedometer/test");
+  rd.state.read(rt);
+  auto ro = extra.reader("oedometer/output");
+  rd.output.read(ro);
+  if (rd.sim.system().size() != rd.assembly.system.size() || rd.state.phase == bdem::scenes::OedometerLoadState::Phase::finished)
+    throw bdem::io::CheckpointError("checkpoint '" + file + "' is inconsistent (particle counts or phase)");
+  return rd;
+}
+
+/// A signal during the generation phases (not checkpointed).
+struct GenerationInterrupted {
+  const char* phase;
+};
+
+int run(int argc, char** argv) {
+  Options o;
+  o.common.out = "out/oedometer";
+  bdem::app::Cli cli("oedometer", description);
+  define_options(cli, o);
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
-  p.validate();
+
+  RunState rs;
+  std::optional<Resumed> resumed;
+  const bool restarting = o.ck.restarting();
+  if (restarting) {
+    // Everything comes from the checkpoint; nothing is written before it was read successfully.
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    Options saved;
+    saved.common.out = "out/oedometer";
+    try {
+      resumed.emplace(read_checkpoint(o.ck.restart, rs));
+      parse_saved(rs.args, saved);
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
+    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
+    if (saved.common.out.empty()) saved.common.out = ".";
+    saved.common.threads = o.common.threads;
+    saved.common.quiet = o.common.quiet;
+    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
+    saved.ck.restart = o.ck.restart;
+    o = saved;
+  } else {
+    o.p.validate();
+    rs.args.assign(argv + 1, argv + argc);
+    rs.checkpoint_every = o.ck.every;
+  }
+  OedometerParams& p = o.p;
+  const auto& common = o.common;
+  const std::string& assembly_in = o.assembly_in;
+  const std::string& assembly_out = o.assembly_out;
+
   const std::filesystem::path dir = common.out;
   bdem::io::ensure_output_directory(dir);
   bdem::io::ensure_output_directory(dir / "vtk");
   bdem::set_threads(common.threads);
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto since = [&] { return rs.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   auto say = [&](const char* fmt, auto... args) {
     if (!common.quiet) std::fprintf(stderr, fmt, args...);
   };
 
-  // ---- stones (or an aggregate from --assembly-in) ----
   bdem::scenes::OedometerAssembly a;
-  std::string stage = "assembled";
-  if (!assembly_in.empty()) {
-    auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
-    a = std::move(loaded.first);
-    stage = loaded.second;
-    if (stage != "sedimented" && stage != "compacted")
-      throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + stage + "' (expected sedimented or compacted)");
-    p.stones = a.stone_volume.size();
-    say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
-        assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
+  Generation gen;
+  if (resumed) {
+    a = std::move(resumed->assembly);
+    gen = resumed->generation;
+    if (!assembly_in.empty()) p.stones = a.stone_volume.size();
+    say("oedometer: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
+        static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
   } else {
-    const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
-    const double t_stones = since();
-    std::mt19937_64 rng(common.seed);
-    a = bdem::scenes::assemble_oedometer(p, stones, rng);
-    a.stone_wall_seconds = t_stones;
-    say("oedometer: %zu stones of %zu-%zu particles (mean %.1f, target %zu), %zu particles, %zu bonds, box width %.4g m, %.1f s\n",
-        p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
-        a.bonds.size(), a.width, t_stones);
-  }
+    // ---- stones (or an aggregate from --assembly-in) ----
+    std::string stage = "assembled";
+    if (!assembly_in.empty()) {
+      auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
+      a = std::move(loaded.first);
+      stage = loaded.second;
+      if (stage != "sedimented" && stage != "compacted")
+        throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + stage + "' (expected sedimented or compacted)");
+      p.stones = a.stone_volume.size();
+      say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
+          assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
+    } else {
+      const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
+      const double t_stones = since();
+      std::mt19937_64 rng(common.seed);
+      a = bdem::scenes::assemble_oedometer(p, stones, rng);
+      a.stone_wall_seconds = t_stones;
+      say("oedometer: %zu stones of %zu-%zu particles (mean %.1f, target %zu), %zu particles, %zu bonds, box width %.4g m, %.1f s\n",
+          p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
+          a.bonds.size(), a.width, t_stones);
+    }
 
-  // ---- generation ----
-  bdem::scenes::RigidPhaseResult sed;
-  if (stage == "assembled") {
-    sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-      if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
-    });
-    say("sedimentation: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest",
-        sed.steps, sed.time, sed.time_step, sed.packing.height, sed.wall_seconds);
-    stage = "sedimented";
-    if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-sedimented.bin", a, stage);
+    // ---- generation ----
+    // From here on SIGINT / SIGTERM stop the program at the next rest check (no checkpoint: the
+    // rigid phases are not checkpointed); before, while the stones are made, they stop it at once.
+    bdem::app::install_interrupt_handlers();
+    const char* phase = "";
+    auto stop_if_interrupted = [&] {
+      if (bdem::app::interrupt_requested()) throw GenerationInterrupted{phase};
+    };
+    try {
+      if (stage == "assembled") {
+        phase = "sedimentation";
+        gen.sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+          stop_if_interrupted();
+          if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+        });
+        const auto& sed = gen.sed;
+        say("sedimentation: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest",
+            sed.steps, sed.time, sed.time_step, sed.packing.height, sed.wall_seconds);
+        stage = "sedimented";
+        if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-sedimented.bin", a, stage);
+      }
+      if (stage == "sedimented") {
+        phase = "compaction";
+        gen.comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+          stop_if_interrupted();
+          if (r.steps % (50 * p.rest_check_every) == 0)
+            say("  compaction: t %.4g s, lid stress %.4g MPa, lid velocity %.3g m/s, KE %.3g J\n", r.time, r.lid_stress / 1e6,
+                r.lid_velocity, r.kinetic_energy);
+        });
+        const auto& comps = gen.comps;
+        say("soft compaction: %s after %zu steps (t = %.4g s, dt %.3g s, k %.3g N/m), height %.4g m, solid fraction %.4f, %.1f s\n",
+            comps.soft.at_rest ? "at rest" : "NOT at rest", comps.soft.steps, comps.soft.time, comps.soft.time_step,
+            comps.soft.contact_stiffness, comps.soft.packing.height, comps.soft.packing.solid_fraction, comps.soft.wall_seconds);
+        stage = "compacted";
+        if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, stage);
+      }
+    } catch (const GenerationInterrupted& gi) {
+      std::string saved;
+      if (!assembly_out.empty() && std::string(gi.phase) == "compaction") saved = assembly_out + "-sedimented.bin";
+      std::cerr << "oedometer: interrupted by " << bdem::app::signal_name(bdem::app::interrupt_signal()) << " during the "
+                << gi.phase << "; no checkpoint written (the generation phases are not checkpointed"
+                << (saved.empty() ? std::string("; --assembly-out PREFIX saves the aggregate after the sedimentation and after "
+                                                "the compaction, for a new run with --assembly-in)")
+                                  : "; the sedimented aggregate is in '" + saved + "', for a new run with --assembly-in " + saved + ")")
+                << "\n";
+      return bdem::app::interrupted_exit_code();
+    }
   }
-  bdem::scenes::CompactionResult comps;
-  if (stage == "sedimented") {
-    comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-      if (r.steps % (50 * p.rest_check_every) == 0)
-        say("  compaction: t %.4g s, lid stress %.4g MPa, lid velocity %.3g m/s, KE %.3g J\n", r.time, r.lid_stress / 1e6,
-            r.lid_velocity, r.kinetic_energy);
-    });
-    say("soft compaction: %s after %zu steps (t = %.4g s, dt %.3g s, k %.3g N/m), height %.4g m, solid fraction %.4f, %.1f s\n",
-        comps.soft.at_rest ? "at rest" : "NOT at rest", comps.soft.steps, comps.soft.time, comps.soft.time_step,
-        comps.soft.contact_stiffness, comps.soft.packing.height, comps.soft.packing.solid_fraction, comps.soft.wall_seconds);
-    stage = "compacted";
-    if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, stage);
-  }
+  const auto& sed = gen.sed;
+  const auto& comps = gen.comps;
   const auto& comp = comps.stiff;
-  say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
-      "coordination %.2f, %.1f s\n",
-      comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
-      comp.packing.stones_per_side, comp.packing.coordination, comp.wall_seconds);
+  if (!resumed)
+    say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
+        "coordination %.2f, %.1f s\n",
+        comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
+        comp.packing.stones_per_side, comp.packing.coordination, comp.wall_seconds);
 
   // ---- conversion and loading ----
+  std::optional<bdem::scenes::OedometerLoadRun> load;
+  OutputState so;
+  if (resumed) {
+    so = resumed->output;
+    load.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+  } else {
+    load.emplace(p, a);
+  }
   bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
                                                 "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
                                                 "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching"});
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
+  if (vtk && resumed) vtk->resume(so.vtk_times);
   std::optional<bdem::app::Progress> progress;
-  long long step = 0;
-  bool collapse_written = false;
   std::vector<double> stone_broken(a.stone_volume.size(), 0.0), stone_bonds(a.stone_volume.size(), 0.0);
   bdem::scenes::OedometerCallbacks cb;
   cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
     csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
             s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching));
   };
+  if (resumed)
+    for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
   cb.on_converted = [&](const OedometerSim& sim) {
     bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", aggregate_vtk(sim, a));
     say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
@@ -219,7 +473,7 @@ int run(int argc, char** argv) {
   };
   cb.on_collapse = [&](const OedometerSim& sim, const bdem::scenes::OedometerSample& s) {
     bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", aggregate_vtk(sim, a));
-    collapse_written = true;
+    so.collapse_written = true;
     say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
   };
   cb.on_step = [&](const OedometerSim& sim, bool loading) {
@@ -228,10 +482,13 @@ int run(int argc, char** argv) {
         progress.emplace(static_cast<long long>((p.max_stress - p.compaction_stress) / p.stress_rate * (1 + p.hold_time_ratio) /
                                                 double(sim.time_step())) + 1,
                          common.quiet);
-      progress->update(step, sim.time());
+      progress->update(so.step, sim.time());
     }
-    if (vtk && step % common.vtk_every == 0) vtk->write(sim.time(), aggregate_vtk(sim, a));
-    ++step;
+    if (vtk && so.step % common.vtk_every == 0) {
+      vtk->write(sim.time(), aggregate_vtk(sim, a));
+      so.vtk_times.push_back(sim.time());
+    }
+    ++so.step;
   };
   cb.on_end = [&](const OedometerSim& sim) {
     bdem::io::write_vtu(dir / "vtk" / "final.vtu", aggregate_vtk(sim, a));
@@ -242,7 +499,40 @@ int run(int argc, char** argv) {
       if (!B.alive[b]) stone_broken[std::size_t(B.group[b])] += 1;
     }
   };
-  const auto res = bdem::scenes::load_oedometer(p, a, cb);
+  // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
+  const auto checkpoint = [&] {
+    bdem::io::CheckpointSections extra;
+    RunState now = rs;
+    now.wall_before = since();
+    auto w = extra.add("oedometer/run");
+    now.write(w);
+    auto wa = extra.add("oedometer/assembly");
+    bdem::scenes::write_oedometer_assembly(wa, a, "compacted");
+    auto wg = extra.add("oedometer/generation");
+    gen.write(wg);
+    auto wt = extra.add("oedometer/test");
+    load->state_for_checkpoint().write(wt);
+    auto wo = extra.add("oedometer/output");
+    so.write(wo);
+    return bdem::app::write_checkpoint(dir, static_cast<long long>(load->sim().steps()), load->sim(), extra);
+  };
+  bdem::app::install_interrupt_handlers();
+  while (!load->finished()) {
+    load->advance(cb);
+    if (load->finished()) break;
+    std::optional<std::filesystem::path> written;
+    const auto step = static_cast<long long>(load->sim().steps());
+    if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint();
+    if (bdem::app::interrupt_requested()) {
+      const auto file = written ? *written : checkpoint();
+      if (progress) progress->finish();
+      csv.close();
+      std::cerr << bdem::app::interrupt_message("oedometer", step, file);
+      return bdem::app::interrupted_exit_code();
+    }
+  }
+  const auto res = load->finish(cb);
+  const bool collapse_written = so.collapse_written;
   if (progress) progress->finish();
   csv.close();
   {

@@ -130,6 +130,19 @@ foreach(_case
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
 
+# oedometer checkpoints (docs/checkpoint.md): a tiny aggregate (2 stones of ~20 particles, ~8 s
+# in all, most of it making the stones) loaded with checkpoints; the loading from its saved
+# aggregate without checkpoints, restarts from the hold (2 threads) and from late in the loading,
+# and the restart after SIGTERM end exactly like the uninterrupted runs (CSV, summary, VTK); bad
+# restarts (missing file, parameter flags, checkpoints of stone_crushing and settle, the
+# --assembly-out file) are refused with exit 2 before anything is written.
+foreach(_mode restart bad_missing bad_combined bad_foreign)
+  bdem_add_example_smoke_test(NAME oedometer_checkpoint_${_mode}
+    COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/oedometer_checkpoint.sh" "$<TARGET_FILE:oedometer>" ${_mode}
+            "$<TARGET_FILE:stone_crushing>" "$<TARGET_FILE:settle>"
+    PASS_REGULAR_EXPRESSION "checkpoint-ok")
+endforeach()
+
 # The programs behind docs/speed-vs-error.md: the collision against the exact law (physics
 # tolerances in the script), its bad input, settle in float (with a checkpoint restart) and
 # stone_sweep's --settings check. Each takes well under a second.

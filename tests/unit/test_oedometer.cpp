@@ -1,12 +1,19 @@
 // Oedometer scene: the rigid-stone sedimentation of a handful of small bonded stones reaches rest
 // with bounded overlaps and every particle inside the box; the stones keep their bonds (group id =
-// stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve.
+// stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve; the
+// bonded phase saved between two steps and continued ends bit for bit like the uninterrupted one.
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/oedometer.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -122,4 +129,118 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   CHECK(zero_above == 0);
   CHECK(r.max_lag_fraction < 0.05);
   CHECK(r.final_lag_fraction < 0.01);
+}
+
+namespace {
+
+// Two stones of 2 x 2 x 2 touching spheres (all 28 pairs of a stone bonded at their distance),
+// one on the other in a 30 mm box, lid on the top: a bonded phase of a few hundred steps in
+// which bonds break, without making and compacting real stones.
+bdem::scenes::OedometerAssembly two_cube_stones() {
+  bdem::scenes::OedometerAssembly a;
+  const double r = 0.004, k = 1e7, rho = 2700;
+  a.width = 0.03;
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Vector3d c(0.5 * a.width + (s ? 0.3 * r : 0.0), 0.5 * a.width, s ? 6 * r : 2 * r);
+    const auto first = bdem::Index(a.system.size());
+    for (int n = 0; n < 8; ++n) {
+      const Eigen::Vector3d x = c + r * Eigen::Vector3d(n & 1 ? 1 : -1, n & 2 ? 1 : -1, n & 4 ? 1 : -1);
+      a.system.add(x, r, rho);
+      a.stone_of.push_back(s);
+      a.cluster.push_back(-1);
+      a.total_mass += a.system.mass.back();
+      a.spheres_volume += bdem::sphere_volume(r);
+    }
+    for (int i = 0; i < 8; ++i)
+      for (int j = i + 1; j < 8; ++j) {
+        const double d = (a.system.x[first + i] - a.system.x[first + j]).norm();
+        a.bonds.add(first + i, first + j, k, 2.0, 100.0, 400.0, true, s);
+        a.bonds.rest_length.push_back(d);
+      }
+    a.stone_volume.push_back(std::pow(4 * r, 3));
+    a.stone_particles.push_back(8);
+  }
+  double top = 0;
+  for (std::size_t i = 0; i < a.system.size(); ++i) top = std::max(top, a.system.x[i].z() + a.system.radius[i]);
+  a.lid = top;
+  a.box_height = 2 * top;
+  a.mean_radius = r;
+  a.mean_bond_stiffness = k;
+  a.stones_volume = 2 * std::pow(4 * r, 3);
+  a.stone_particles_min = a.stone_particles_max = 8;
+  a.stone_particles_mean = 8;
+  a.converted_at_stress = 5e3;
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends exactly like the uninterrupted one",
+          "[oedometer][checkpoint]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 2e6;
+  p.stress_rate = 1e9;
+  p.relax_time = 1e-3;
+  p.sample_every = 10;
+  const auto a = two_cube_stones();
+  std::vector<Eigen::Vector3d> x_full;
+  bdem::scenes::OedometerCallbacks cb_full;
+  cb_full.on_end = [&](const bdem::scenes::OedometerSim& sim) { x_full = sim.system().x; };
+  const auto full = bdem::scenes::load_oedometer(p, a, cb_full);
+  std::cout << "[oedometer] checkpoint case: " << full.relax_steps << " + " << full.loading_steps << " steps, "
+            << full.broken_total << " of " << full.breakable_bonds << " bonds broken, collapse " << full.collapse_detected
+            << ", stopped by " << full.stopped_by << ", max stress " << full.max_measured_stress << " Pa, final strain "
+            << full.final_strain << "\n";
+  REQUIRE(full.relax_steps > 100);
+  REQUIRE(full.loading_steps > 100);
+  REQUIRE(full.broken_total > 0);  // the saved state includes a break log and damaged bonds
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_oedometer_ckpt_" + std::to_string(::getpid()) + ".bin");
+  for (const std::size_t at : {full.relax_steps / 2, full.relax_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    {
+      bdem::scenes::OedometerLoadRun run(p, a);
+      while (run.sim().steps() < at) run.advance();
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/oedometer");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::OedometerSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::OedometerLoadState state;
+    auto r = extra.reader("test/oedometer");
+    state.read(r);
+    CHECK(state.phase == (at < full.relax_steps ? bdem::scenes::OedometerLoadState::Phase::relaxing
+                                                : bdem::scenes::OedometerLoadState::Phase::loading));
+    bdem::scenes::OedometerLoadRun cont(p, a, std::move(sim), std::move(state));
+    while (!cont.finished()) cont.advance();
+    std::vector<Eigen::Vector3d> x;
+    bdem::scenes::OedometerCallbacks cb;
+    cb.on_end = [&](const bdem::scenes::OedometerSim& s) { x = s.system().x; };
+    const auto res = cont.finish(cb);
+    CHECK(res.stopped_by == full.stopped_by);
+    CHECK(res.relax_steps == full.relax_steps);
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.broken_total == full.broken_total);
+    CHECK(res.broken_in_relaxation == full.broken_in_relaxation);
+    CHECK(res.collapse_detected == full.collapse_detected);
+    CHECK(res.collapse_stress == full.collapse_stress);
+    CHECK(res.max_lag_fraction == full.max_lag_fraction);
+    CHECK(res.max_wall_speed == full.max_wall_speed);
+    CHECK(res.max_measured_stress == full.max_measured_stress);
+    CHECK(res.final_strain == full.final_strain);
+    CHECK(res.fragments == full.fragments);
+    REQUIRE(res.samples.size() == full.samples.size());
+    bool same = true;
+    for (std::size_t k = 0; k < res.samples.size(); ++k) {
+      const auto &s = res.samples[k], &f = full.samples[k];
+      same = same && s.time == f.time && s.target == f.target && s.stress == f.stress && s.stress_bottom == f.stress_bottom &&
+             s.strain == f.strain && s.broken == f.broken && s.kinetic_energy == f.kinetic_energy &&
+             s.wall_velocity == f.wall_velocity && s.dynamic_stress == f.dynamic_stress && s.touching == f.touching;
+    }
+    CHECK(same);
+    CHECK(x == x_full);
+  }
+  std::filesystem::remove(file);
 }

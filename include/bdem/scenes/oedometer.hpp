@@ -109,6 +109,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
@@ -418,36 +419,26 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   return a;
 }
 
-/// Saves the aggregate (after any generation phase; `stage` names it, e.g. "sedimented") to a
-/// checkpoint-format file (io/checkpoint.hpp, fingerprint "bdem/oedometer_assembly"), so that
-/// later phases can be rerun without making and sedimenting the stones again.
-inline void save_oedometer_assembly(const std::filesystem::path& path, const OedometerAssembly& a, const std::string& stage) {
-  io::CheckpointSections sec;
-  {
-    auto w = sec.add("oedometer/assembly");
-    w.put(stage);
-    a.system.write_state(w);
-    a.bonds.write_state(w);
-    w.put(a.stone_of); w.put(a.cluster); w.put(a.stone_volume);
-    std::vector<std::uint64_t> sp(a.stone_particles.begin(), a.stone_particles.end());
-    w.put(sp);
-    for (double v : {a.width, a.box_height, a.lid, a.mean_radius, a.mean_bond_stiffness, a.max_stone_diameter, a.grid_pitch,
-                     a.stone_particles_mean, a.mean_stone_diameter, a.stones_volume, a.spheres_volume, a.total_mass,
-                     a.stone_wall_seconds})
-      w.put(v);
-    for (std::size_t v : {a.grid_per_row, a.grid_layers, a.stone_particles_min, a.stone_particles_max}) w.put(std::uint64_t(v));
-    w.put(a.converted_at_stress);
-  }
-  io::detail::write_checkpoint_bytes(path, sizeof(double), "bdem/oedometer_assembly", {&sec});
+/// Writes the aggregate and its stage name to one checkpoint section (the layout of
+/// save_oedometer_assembly; also used by the oedometer program's checkpoints).
+inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly& a, const std::string& stage) {
+  w.put(stage);
+  a.system.write_state(w);
+  a.bonds.write_state(w);
+  w.put(a.stone_of); w.put(a.cluster); w.put(a.stone_volume);
+  std::vector<std::uint64_t> sp(a.stone_particles.begin(), a.stone_particles.end());
+  w.put(sp);
+  for (double v : {a.width, a.box_height, a.lid, a.mean_radius, a.mean_bond_stiffness, a.max_stone_diameter, a.grid_pitch,
+                   a.stone_particles_mean, a.mean_stone_diameter, a.stones_volume, a.spheres_volume, a.total_mass,
+                   a.stone_wall_seconds})
+    w.put(v);
+  for (std::size_t v : {a.grid_per_row, a.grid_layers, a.stone_particles_min, a.stone_particles_max}) w.put(std::uint64_t(v));
+  w.put(a.converted_at_stress);
 }
 
-/// Reads an aggregate written by save_oedometer_assembly; returns it and its stage name.
-/// Throws CheckpointError naming the file if it is missing, corrupted or of another kind.
-inline std::pair<OedometerAssembly, std::string> load_oedometer_assembly(const std::filesystem::path& path) {
-  io::CheckpointFile f = io::read_checkpoint_file(path, sizeof(double), "bdem/oedometer_assembly");
-  auto r = f.sections.reader("oedometer/assembly");
-  OedometerAssembly a;
-  std::string stage;
+/// Reads what write_oedometer_assembly wrote; `what` names the source in errors.
+inline void read_oedometer_assembly(io::StateReader& r, OedometerAssembly& a, std::string& stage, const std::string& what) {
+  a = OedometerAssembly{};
   r.get(stage);
   a.system.read_state(r);
   a.bonds.read_state(r);
@@ -464,7 +455,29 @@ inline std::pair<OedometerAssembly, std::string> load_oedometer_assembly(const s
   if (r.remaining() >= sizeof(double)) r.get(a.converted_at_stress);  // absent in the first files
   r.expect_end();
   if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
-    throw io::CheckpointError("oedometer assembly '" + path.string() + "': inconsistent particle arrays");
+    throw io::CheckpointError(what + ": inconsistent particle arrays");
+}
+
+/// Saves the aggregate (after any generation phase; `stage` names it, e.g. "sedimented") to a
+/// checkpoint-format file (io/checkpoint.hpp, fingerprint "bdem/oedometer_assembly"), so that
+/// later phases can be rerun without making and sedimenting the stones again.
+inline void save_oedometer_assembly(const std::filesystem::path& path, const OedometerAssembly& a, const std::string& stage) {
+  io::CheckpointSections sec;
+  {
+    auto w = sec.add("oedometer/assembly");
+    write_oedometer_assembly(w, a, stage);
+  }
+  io::detail::write_checkpoint_bytes(path, sizeof(double), "bdem/oedometer_assembly", {&sec});
+}
+
+/// Reads an aggregate written by save_oedometer_assembly; returns it and its stage name.
+/// Throws CheckpointError naming the file if it is missing, corrupted or of another kind.
+inline std::pair<OedometerAssembly, std::string> load_oedometer_assembly(const std::filesystem::path& path) {
+  io::CheckpointFile f = io::read_checkpoint_file(path, sizeof(double), "bdem/oedometer_assembly");
+  auto r = f.sections.reader("oedometer/assembly");
+  OedometerAssembly a;
+  std::string stage;
+  read_oedometer_assembly(r, a, stage, "oedometer assembly '" + path.string() + "'");
   return {std::move(a), stage};
 }
 
@@ -881,236 +894,429 @@ inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<O
   return y;
 }
 
-/// Conversion to the bonded solid, relaxation and stress-controlled loading (header comment,
-/// steps 3-4). `a` is the compacted aggregate (lid at a.lid).
-inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerAssembly& a, const OedometerCallbacks& cb = {}) {
-  using S = double;
-  p.validate();
-  const auto t_start = std::chrono::steady_clock::now();
-  const RockParams& rp = p.stone.rock;
-  OedometerResult res;
-  const double e = restitution_from_damping_ratio(rp.damping_ratio);
-  const double kc = a.mean_bond_stiffness, kw = rp.platen_stiffness_factor * kc;
-  const double A = a.width * a.width;
-  for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+/// Where the conversion and loading (OedometerLoadRun) stand between two steps: everything
+/// besides the Simulator that the relaxation and loading loops need (phase, step counters, the
+/// rest counter of the relaxation, the loading constants, the lid piston, the collapse and lag
+/// tracking, the samples so far). A checkpoint saves it (write / read) next to the Simulator.
+/// A field added to the loops must be added to write and read (and checkpoint_format_version
+/// of the program's section raised, see examples/oedometer.cpp).
+struct OedometerLoadState {
+  enum class Phase : std::uint8_t { relaxing = 0, loading = 1, finished = 2 };
+  Phase phase = Phase::relaxing;
+  std::size_t lid = 0, floor = 0;   ///< plane indices in the walls
+  // relaxation
+  std::size_t relax_done = 0;       ///< relaxation steps done
+  std::size_t max_relax = 0;        ///< longest relaxation, steps
+  int quiet = 0;                    ///< consecutive rest checks passed
+  double t_reloaded = 0;            ///< s, end of the reload ramp
+  // loading
+  double t0 = 0, h0 = 0;            ///< time and lid height when loading starts
+  double ramp_time = 0, t_end = 0, window = 0;  ///< s
+  std::size_t log0 = 0;             ///< break log size when loading starts
+  std::size_t step = 0;             ///< loading steps done
+  std::size_t back = 0;             ///< index of the sample one window ago
+  bool contact = false;             ///< the lid has carried load during the ramp
+  std::optional<StressPiston> piston;  ///< the lid: the reload-and-hold piston, then the loading piston
+  double wall_before = 0;           ///< s of wall-clock time spent before the current process
+  OedometerResult res;              ///< what is known so far: set-up values, relaxation results, samples, running statistics
 
-  {
-    const auto& B = a.bonds;
-    const auto& X = a.system;
-    for (std::size_t b = 0; b < B.size(); ++b) {
-      const Index i = B.i[b], j = B.j[b];
-      const double rs = double(X.radius[i] + X.radius[j]);
-      const double d = double((X.x[i] - X.x[j]).norm());
-      res.max_bond_strain_at_conversion = std::max(res.max_bond_strain_at_conversion, std::abs(double(B.reference(b, S(rs))) - d) / rs);
-    }
+  template <class W>
+  static void put_sample(W& w, const OedometerSample& s) {
+    w.put(s.time); w.put(s.target); w.put(s.stress); w.put(s.stress_bottom); w.put(s.strain); w.put(s.height); w.put(s.broken);
+    w.put(s.broken_total); w.put(s.kinetic_energy); w.put(s.piston_damping); w.put(s.wall_velocity); w.put(s.dynamic_stress);
+    w.put(s.touching); w.put(s.step);
   }
-  typename StoneCrushConfig<S>::integrator integ{};
-  integ.eta = S(p.relax_damping_rate);
-  Gravity<S> g;
-  g.g = Vec3<S>(0, 0, -p.gravity);
-  System<S> sys = a.system;
-  for (auto& v : sys.v) v.setZero();
-  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
-                                    .contact = {S(kc), S(e)},
-                                    .walls = detail::oedometer_box(a, kw, e),
-                                    .body_force = g,
-                                    .integrator = integ,
-                                    .bonds = a.bonds,
-                                    .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
-  sim.set_max_contacts(rp.max_contacts);
-  res.critical_time_step = double(sim.critical_time_step());
-  double dt = rp.dt_fraction * res.critical_time_step;
-  if (p.relax_damping_rate > 0) dt = std::min(dt, 0.1 / p.relax_damping_rate);
-  if (p.loading_damping_rate > 0) dt = std::min(dt, 0.1 / p.loading_damping_rate);
-  sim.set_time_step(S(dt));
-  res.time_step = dt;
-  auto& W = sim.walls();
-  const std::size_t lid = W.find("zmax"), floor = W.find("zmin");
-  auto check = [&](const char* phase) {
-    const double ke = sim.kinetic_energy();
+  template <class R>
+  static void get_sample(R& r, OedometerSample& s) {
+    r.get(s.time); r.get(s.target); r.get(s.stress); r.get(s.stress_bottom); r.get(s.strain); r.get(s.height); r.get(s.broken);
+    r.get(s.broken_total); r.get(s.kinetic_energy); r.get(s.piston_damping); r.get(s.wall_velocity); r.get(s.dynamic_stress);
+    r.get(s.touching); r.get(s.step);
+  }
+  template <class W>
+  void write(W& w) const {
+    w.put(phase); w.put(lid); w.put(floor); w.put(relax_done); w.put(max_relax); w.put(quiet); w.put(t_reloaded); w.put(t0);
+    w.put(h0); w.put(ramp_time); w.put(t_end); w.put(window); w.put(log0); w.put(step); w.put(back); w.put(contact);
+    w.put(wall_before);
+    w.put(piston.has_value());
+    if (piston) piston->write_state(w);
+    // the result fields set before the evaluation (see OedometerLoadRun::finish)
+    w.put(res.relax_steps); w.put(res.relax_at_rest); w.put(res.broken_in_relaxation); w.put(res.stress_after_relaxation);
+    w.put(res.max_bond_strain_at_conversion); w.put(res.lid_gap_after_relaxation); w.put(res.height_at_loading);
+    w.put(res.collapse_detected); w.put(res.collapse_stress); w.put(res.collapse_target); w.put(res.collapse_strain);
+    w.put(res.breakable_bonds); w.put(res.max_servo_lag); w.put(res.max_lag_fraction); w.put(res.max_lag_fraction_before_collapse);
+    w.put(res.final_lag_fraction); w.put(res.zero_stress_samples); w.put(res.piston_mass); w.put(res.lid_velocity_after_relaxation);
+    w.put(res.loading_steps); w.put(res.time_step); w.put(res.critical_time_step); w.put(res.max_wall_speed); w.put(res.stopped_by);
+    w.put(static_cast<std::uint64_t>(res.samples.size()));
+    for (const OedometerSample& s : res.samples) put_sample(w, s);
+  }
+  template <class R>
+  void read(R& r) {
+    r.get(phase); r.get(lid); r.get(floor); r.get(relax_done); r.get(max_relax); r.get(quiet); r.get(t_reloaded); r.get(t0);
+    r.get(h0); r.get(ramp_time); r.get(t_end); r.get(window); r.get(log0); r.get(step); r.get(back); r.get(contact);
+    r.get(wall_before);
+    piston.reset();
+    if (r.template get<bool>()) {
+      // a placeholder of valid parameters, replaced by the saved state
+      piston.emplace(0, StressPath::constant(0), StressPistonParams{.area = 1, .mass = 1});
+      piston->read_state(r);
+    }
+    res = OedometerResult{};
+    r.get(res.relax_steps); r.get(res.relax_at_rest); r.get(res.broken_in_relaxation); r.get(res.stress_after_relaxation);
+    r.get(res.max_bond_strain_at_conversion); r.get(res.lid_gap_after_relaxation); r.get(res.height_at_loading);
+    r.get(res.collapse_detected); r.get(res.collapse_stress); r.get(res.collapse_target); r.get(res.collapse_strain);
+    r.get(res.breakable_bonds); r.get(res.max_servo_lag); r.get(res.max_lag_fraction); r.get(res.max_lag_fraction_before_collapse);
+    r.get(res.final_lag_fraction); r.get(res.zero_stress_samples); r.get(res.piston_mass); r.get(res.lid_velocity_after_relaxation);
+    r.get(res.loading_steps); r.get(res.time_step); r.get(res.critical_time_step); r.get(res.max_wall_speed); r.get(res.stopped_by);
+    res.samples.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
+    for (OedometerSample& s : res.samples) get_sample(r, s);
+    r.expect_end();
+    if (phase != Phase::relaxing && phase != Phase::loading && phase != Phase::finished)
+      throw io::CheckpointError("oedometer state: unknown phase " + std::to_string(int(phase)));
+    if (!piston && phase != Phase::finished) throw io::CheckpointError("oedometer state: no lid piston saved");
+  }
+};
+
+/// The conversion to the bonded solid, the relaxation and the stress-controlled loading
+/// (header comment, steps 3-4), advanced one step at a time, saved between two steps and
+/// continued:
+///
+///   OedometerLoadRun run(p, a);                    // the bonded Simulator and the lid piston
+///   while (!run.finished()) run.advance(cb);       // one step each (relaxation, then loading)
+///   OedometerResult r = run.finish(cb);            // evaluation, then cb.on_end
+///
+/// load_oedometer is exactly this loop. To checkpoint, save run.sim() and
+/// run.state_for_checkpoint() (OedometerLoadState::write); OedometerLoadRun(p, a, restored_sim,
+/// restored_state) continues it. The aggregate `a` (the compacted one the run started from) must
+/// outlive the run: the evaluation needs its stone ids.
+class OedometerLoadRun {
+ public:
+  /// Converts the compacted aggregate `a` (lid at a.lid) and sets up the reload to sigma_c.
+  OedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a)
+      : p_(p), a_(&a), t_start_(std::chrono::steady_clock::now()), sim_(setup()) {}
+
+  /// Continues a run from a Simulator and a state saved between two steps (same parameters and aggregate).
+  OedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a, OedometerSim sim, OedometerLoadState state)
+      : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
+    p_.validate();
+  }
+
+  [[nodiscard]] bool finished() const { return st_.phase == OedometerLoadState::Phase::finished; }
+  [[nodiscard]] const OedometerSim& sim() const { return sim_; }
+  [[nodiscard]] const OedometerLoadState& state() const { return st_; }
+  [[nodiscard]] const OedometerParams& params() const { return p_; }
+  /// The state with wall_before including the time spent in this process (what a checkpoint saves).
+  [[nodiscard]] OedometerLoadState state_for_checkpoint() const {
+    OedometerLoadState s = st_;
+    s.wall_before = wall_seconds();
+    return s;
+  }
+
+  /// One step: a relaxation step, or (the first time after the relaxation: its results, the
+  /// damping of the loading, cb.on_converted and the sample at the start of loading) a loading
+  /// step with its sample, the lag and collapse tracking and the stop tests. Does nothing once
+  /// finished.
+  void advance(const OedometerCallbacks& cb = {}) {
+    using Phase = OedometerLoadState::Phase;
+    if (st_.phase == Phase::finished) return;
+    if (st_.phase == Phase::relaxing) {
+      if (st_.relax_done < st_.max_relax && st_.quiet < p_.rest_checks) {
+        relax_step(cb);
+        return;
+      }
+      begin_loading(cb);
+    }
+    load_step(cb);
+  }
+
+  /// The evaluation of a finished run (header comment, "Definitions of the results"), then cb.on_end.
+  OedometerResult finish(const OedometerCallbacks& cb = {}) const {
+    if (!finished()) throw Error("OedometerLoadRun::finish: the run has not finished");
+    OedometerResult res = st_.res;
+    const OedometerAssembly& a = *a_;
+    const double A = a.width * a.width, h0 = st_.h0;
+    std::size_t kmax = 0;
+    for (std::size_t k = 0; k < res.samples.size(); ++k)
+      if (res.samples[k].stress > res.samples[kmax].stress) kmax = k;
+    res.max_measured_stress = res.samples[kmax].stress;
+    res.strain_at_max_stress = res.samples[kmax].strain;
+    res.final_strain = res.samples.back().strain;
+    const YieldAnalysis y = analyse_yield(p_, res.samples, res.stopped_by == "max_strain");
+    res.yielded = y.yielded;
+    res.yield_stress = y.stress;
+    res.strain_at_yield = y.strain;
+    res.linear_compliance = y.linear_compliance;
+    res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
+    for (const auto& s : res.samples) {
+      if (y.yielded && s.stress >= y.stress) break;
+      const double work = s.stress * A * (h0 - s.height);
+      if (s.strain > 0.01 && work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / work);
+    }
+    const auto& log = sim_.break_log();
+    res.broken_total = log.size();
+    res.broken_loading = log.size() - st_.log0;
+    std::vector<char> damaged(a.stone_volume.size(), 0);
+    for (const auto& ev : log) {
+      if (ev.mode == BreakMode::compression) ++res.compressive_total;
+      if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
+    }
+    for (char d : damaged) res.stones_intact += d == 0;
+    res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
+    {
+      const auto& X = sim_.system();
+      const Fragments fr = fragments_of(X.size(), sim_.bonds());
+      res.largest_fragment_fraction = fr.largest_fraction();
+      res.fragments = fr.sizes.size();
+      res.fragments_over_10 = fr.count_at_least(10);
+      res.fragment_rows.resize(fr.sizes.size());
+      for (std::size_t f = 0; f < fr.sizes.size(); ++f) res.fragment_rows[f].particles = fr.sizes[f];
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        auto& row = res.fragment_rows[fr.label[i]];
+        row.mass += double(X.mass[i]);
+        if (row.stone < 0) row.stone = a.stone_of[i];
+      }
+    }
+    if (cb.on_end) cb.on_end(sim_);
+    res.wall_seconds = wall_seconds();
+    return res;
+  }
+
+ private:
+  using S = double;
+
+  [[nodiscard]] double wall_seconds() const {
+    return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  }
+
+  double check(const char* phase) const {
+    const double ke = sim_.kinetic_energy();
     if (!std::isfinite(ke))
       throw Error(std::string("oedometer: the kinetic energy became non-finite while ") + phase + " at step " +
-                  std::to_string(sim.steps()) + " (time step too large?)");
+                  std::to_string(sim_.steps()) + " (time step too large?)");
     return ke;
-  };
+  }
 
-  // ---- relaxation at sigma_c ----
-  const StressPistonParams pp = detail::lid_piston(p, a, kw, dt, p.compaction_max_speed);
-  res.piston_mass = pp.mass;
-  {
+  /// The bonded Simulator and the reload-and-hold piston (called once, from the first constructor).
+  OedometerSim setup() {
+    const OedometerParams& p = p_;
+    const OedometerAssembly& a = *a_;
+    p.validate();
+    const RockParams& rp = p.stone.rock;
+    OedometerResult& res = st_.res;
+    const double e = restitution_from_damping_ratio(rp.damping_ratio);
+    const double kc = a.mean_bond_stiffness, kw = rp.platen_stiffness_factor * kc;
+    for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+
+    {
+      const auto& B = a.bonds;
+      const auto& X = a.system;
+      for (std::size_t b = 0; b < B.size(); ++b) {
+        const Index i = B.i[b], j = B.j[b];
+        const double rs = double(X.radius[i] + X.radius[j]);
+        const double d = double((X.x[i] - X.x[j]).norm());
+        res.max_bond_strain_at_conversion = std::max(res.max_bond_strain_at_conversion, std::abs(double(B.reference(b, S(rs))) - d) / rs);
+      }
+    }
+    typename StoneCrushConfig<S>::integrator integ{};
+    integ.eta = S(p.relax_damping_rate);
+    Gravity<S> g;
+    g.g = Vec3<S>(0, 0, -p.gravity);
+    System<S> sys = a.system;
+    for (auto& v : sys.v) v.setZero();
+    OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
+                                      .contact = {S(kc), S(e)},
+                                      .walls = detail::oedometer_box(a, kw, e),
+                                      .body_force = g,
+                                      .integrator = integ,
+                                      .bonds = a.bonds,
+                                      .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
+    sim.set_max_contacts(rp.max_contacts);
+    res.critical_time_step = double(sim.critical_time_step());
+    double dt = rp.dt_fraction * res.critical_time_step;
+    if (p.relax_damping_rate > 0) dt = std::min(dt, 0.1 / p.relax_damping_rate);
+    if (p.loading_damping_rate > 0) dt = std::min(dt, 0.1 / p.loading_damping_rate);
+    sim.set_time_step(S(dt));
+    res.time_step = dt;
+    auto& W = sim.walls();
+    st_.lid = W.find("zmax");
+    st_.floor = W.find("zmin");
+
+    // ---- relaxation at sigma_c ----
+    const StressPistonParams pp = detail::lid_piston(p, a, kw, dt, p.compaction_max_speed);
+    res.piston_mass = pp.mass;
     // reload from the unload stress sigma_u (the state of the conversion) to sigma_c, then hold
     // until at rest (rest_checks consecutive checks rest_check_every steps apart with the lid
     // slower than rest_speed and its stress within compaction_tolerance of sigma_c) or relax_time
     const double su = a.converted_at_stress > 0 ? a.converted_at_stress : p.compaction_stress;
     const StressPath reload = StressPath::ramp(su, (p.compaction_stress - su) / p.compaction_ramp_time, p.compaction_stress, sim.time());
-    const double t_reloaded = sim.time() + (su < p.compaction_stress ? p.compaction_ramp_time : 0.0);
-    StressPiston hold(lid, reload, pp);
-    hold.update(sim);
-    const std::size_t max_relax = std::size_t(std::ceil(p.relax_time / dt));
-    int quiet = 0;
-    std::size_t k = 0;
-    for (; k < max_relax && quiet < p.rest_checks; ++k) {
-      sim.step();
-      hold.update(sim);
-      if (cb.on_step) cb.on_step(sim, false);
-      if (k % p.rest_check_every == p.rest_check_every - 1) {
-        check("relaxing");
-        const double sig = double(W[lid].normal_force()) / A;
-        const bool still = sim.time() >= t_reloaded && std::abs(hold.velocity()) < p.rest_speed &&
-                           std::abs(sig / p.compaction_stress - 1) < p.compaction_tolerance;
-        quiet = still ? quiet + 1 : 0;
-      }
+    st_.t_reloaded = sim.time() + (su < p.compaction_stress ? p.compaction_ramp_time : 0.0);
+    st_.piston.emplace(st_.lid, reload, pp);
+    st_.piston->update(sim);
+    st_.max_relax = std::size_t(std::ceil(p.relax_time / dt));
+    st_.quiet = 0;
+    st_.relax_done = 0;
+    st_.phase = OedometerLoadState::Phase::relaxing;
+    return sim;
+  }
+
+  void relax_step(const OedometerCallbacks& cb) {
+    const OedometerParams& p = p_;
+    StressPiston& hold = *st_.piston;
+    const std::size_t k = st_.relax_done;
+    sim_.step();
+    hold.update(sim_);
+    ++st_.relax_done;
+    if (cb.on_step) cb.on_step(sim_, false);
+    if (k % p.rest_check_every == p.rest_check_every - 1) {
+      check("relaxing");
+      const double A = a_->width * a_->width;
+      const double sig = double(sim_.walls()[st_.lid].normal_force()) / A;
+      const bool still = sim_.time() >= st_.t_reloaded && std::abs(hold.velocity()) < p.rest_speed &&
+                         std::abs(sig / p.compaction_stress - 1) < p.compaction_tolerance;
+      st_.quiet = still ? st_.quiet + 1 : 0;
     }
-    res.relax_steps = k;
-    res.relax_at_rest = quiet >= p.rest_checks;
+  }
+
+  /// End of the relaxation: its results, the damping of the loading, cb.on_converted, the
+  /// loading piston (with the velocity the lid had) and the sample at the start of loading.
+  void begin_loading(const OedometerCallbacks& cb) {
+    const OedometerParams& p = p_;
+    OedometerResult& res = st_.res;
+    auto& W = sim_.walls();
+    const std::size_t lid = st_.lid, floor = st_.floor;
+    const double A = a_->width * a_->width;
+    res.relax_steps = st_.relax_done;
+    res.relax_at_rest = st_.quiet >= p.rest_checks;
     check("relaxing");
-    res.broken_in_relaxation = sim.break_log().size();
+    res.broken_in_relaxation = sim_.break_log().size();
     res.lid_gap_after_relaxation = 0;
     {
       double top = 0;
-      for (std::size_t i = 0; i < sim.system().size(); ++i) top = std::max(top, double(sim.system().x[i].z() + sim.system().radius[i]));
+      for (std::size_t i = 0; i < sim_.system().size(); ++i)
+        top = std::max(top, double(sim_.system().x[i].z() + sim_.system().radius[i]));
       res.lid_gap_after_relaxation = double(W[lid].point.z()) - top;
     }
     res.stress_after_relaxation = double(W[lid].normal_force()) / A;
-    res.lid_velocity_after_relaxation = hold.velocity();
-  }
-  sim.integrator().eta = S(p.loading_damping_rate);
-  if (cb.on_converted) cb.on_converted(sim);
+    res.lid_velocity_after_relaxation = st_.piston->velocity();
+    sim_.integrator().eta = S(p.loading_damping_rate);
+    if (cb.on_converted) cb.on_converted(sim_);
 
-  // ---- loading ----
-  const double t0 = sim.time();
-  const double h0 = double(W[lid].point.z() - W[floor].point.z());
-  res.height_at_loading = h0;
-  const double ramp_time = (p.max_stress - p.compaction_stress) / p.stress_rate;
-  const double t_end = ramp_time * (1 + p.hold_time_ratio);
-  const double window = p.servo_window * p.max_stress / p.stress_rate;  // s
-  const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, t0);
-  StressPistonParams ppl = pp;
-  ppl.max_velocity = p.max_wall_speed;
-  // the piston goes on with the velocity it had at the end of the relaxation
-  StressPiston piston(lid, path, ppl, res.lid_velocity_after_relaxation);
-  piston.update(sim);
-  const std::size_t log0 = sim.break_log().size();
-  auto sample_now = [&](std::size_t step) {
+    // ---- loading ----
+    st_.t0 = sim_.time();
+    st_.h0 = double(W[lid].point.z() - W[floor].point.z());
+    res.height_at_loading = st_.h0;
+    st_.ramp_time = (p.max_stress - p.compaction_stress) / p.stress_rate;
+    st_.t_end = st_.ramp_time * (1 + p.hold_time_ratio);
+    st_.window = p.servo_window * p.max_stress / p.stress_rate;  // s
+    const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, st_.t0);
+    StressPistonParams ppl = st_.piston->params();
+    ppl.max_velocity = p.max_wall_speed;
+    // the piston goes on with the velocity it had at the end of the relaxation
+    st_.piston.emplace(lid, path, ppl, res.lid_velocity_after_relaxation);
+    st_.piston->update(sim_);
+    st_.log0 = sim_.break_log().size();
+    res.samples.push_back(sample_now(0));
+    if (cb.on_sample) cb.on_sample(res.samples.back());
+    st_.step = 0;
+    st_.back = 0;
+    st_.contact = false;
+    res.stopped_by = "max_steps";
+    st_.phase = OedometerLoadState::Phase::loading;
+  }
+
+  OedometerSample sample_now(std::size_t step) const {
+    const auto& W = sim_.walls();
+    const StressPiston& piston = *st_.piston;
+    const double A = a_->width * a_->width, h0 = st_.h0;
     OedometerSample s;
     s.step = step;
-    s.time = sim.time() - t0;
-    s.target = path.at(sim.time());
-    s.stress = double(W[lid].normal_force()) / A;
-    s.stress_bottom = double(W[floor].normal_force()) / A;
-    s.height = double(W[lid].point.z() - W[floor].point.z());
+    s.time = sim_.time() - st_.t0;
+    s.target = piston.path().at(sim_.time());
+    s.stress = double(W[st_.lid].normal_force()) / A;
+    s.stress_bottom = double(W[st_.floor].normal_force()) / A;
+    s.height = double(W[st_.lid].point.z() - W[st_.floor].point.z());
     s.strain = (h0 - s.height) / h0;
-    s.broken_total = sim.break_log().size();
-    s.broken = s.broken_total - log0;
+    s.broken_total = sim_.break_log().size();
+    s.broken = s.broken_total - st_.log0;
     s.kinetic_energy = check("loading");
     s.piston_damping = piston.damping();
     s.wall_velocity = piston.velocity();
     s.dynamic_stress = piston.dynamic_stress();
     s.touching = piston.touching();
     return s;
-  };
-  res.samples.push_back(sample_now(0));
-  if (cb.on_sample) cb.on_sample(res.samples.back());
-  std::size_t step = 0, back = 0;  // back: index of the sample one window ago
-  bool contact = false;
-  res.stopped_by = "max_steps";
-  while (step < p.max_steps) {
-    sim.step();
-    piston.update(sim);
-    ++step;
+  }
+
+  void load_step(const OedometerCallbacks& cb) {
+    const OedometerParams& p = p_;
+    OedometerResult& res = st_.res;
+    StressPiston& piston = *st_.piston;
+    sim_.step();
+    piston.update(sim_);
+    const std::size_t step = ++st_.step;
     res.max_wall_speed = std::max(res.max_wall_speed, std::abs(piston.velocity()));
-    if (cb.on_step) cb.on_step(sim, true);
-    if (step % p.sample_every != 0) continue;
-    const OedometerSample s = sample_now(step);
-    res.samples.push_back(s);
-    if (cb.on_sample) cb.on_sample(s);
-    while (back + 1 < res.samples.size() && res.samples[back + 1].time <= s.time - window) ++back;
-    const OedometerSample& o = res.samples[back];
-    const bool ramping = s.time <= ramp_time;
-    if (ramping) {
-      res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
-      contact = contact || s.stress > 0;
-      if (contact && !(s.stress > 0)) ++res.zero_stress_samples;
-      if (s.target >= p.lag_from()) {
-        const double lag = std::abs(s.target - s.stress) / s.target;
-        res.max_lag_fraction = std::max(res.max_lag_fraction, lag);
-        if (!res.collapse_detected) res.max_lag_fraction_before_collapse = std::max(res.max_lag_fraction_before_collapse, lag);
-      }
-    }
-    if (s.time - o.time >= 0.5 * window) {
-      // collapse onset
-      const double dtarget = (s.target - o.target) / 1e6;
-      if (!res.collapse_detected && ramping && dtarget > 0 && res.breakable_bonds > 0) {
-        const double rate = double(s.broken - o.broken) / double(res.breakable_bonds) / dtarget;
-        if (rate > p.collapse_break_rate) {
-          res.collapse_detected = true;
-          res.collapse_stress = s.stress;
-          res.collapse_target = s.target;
-          res.collapse_strain = s.strain;
-          if (cb.on_collapse) cb.on_collapse(sim, s);
+    if (cb.on_step) cb.on_step(sim_, true);
+    bool stop = false;
+    if (step % p.sample_every == 0) {
+      const OedometerSample s = sample_now(step);
+      res.samples.push_back(s);
+      if (cb.on_sample) cb.on_sample(s);
+      std::size_t& back = st_.back;
+      while (back + 1 < res.samples.size() && res.samples[back + 1].time <= s.time - st_.window) ++back;
+      const OedometerSample& o = res.samples[back];
+      const bool ramping = s.time <= st_.ramp_time;
+      if (ramping) {
+        res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
+        st_.contact = st_.contact || s.stress > 0;
+        if (st_.contact && !(s.stress > 0)) ++res.zero_stress_samples;
+        if (s.target >= p.lag_from()) {
+          const double lag = std::abs(s.target - s.stress) / s.target;
+          res.max_lag_fraction = std::max(res.max_lag_fraction, lag);
+          if (!res.collapse_detected) res.max_lag_fraction_before_collapse = std::max(res.max_lag_fraction_before_collapse, lag);
         }
       }
+      if (s.time - o.time >= 0.5 * st_.window) {
+        // collapse onset
+        const double dtarget = (s.target - o.target) / 1e6;
+        if (!res.collapse_detected && ramping && dtarget > 0 && res.breakable_bonds > 0) {
+          const double rate = double(s.broken - o.broken) / double(res.breakable_bonds) / dtarget;
+          if (rate > p.collapse_break_rate) {
+            res.collapse_detected = true;
+            res.collapse_stress = s.stress;
+            res.collapse_target = s.target;
+            res.collapse_strain = s.strain;
+            if (cb.on_collapse) cb.on_collapse(sim_, s);
+          }
+        }
+      }
+      if (s.strain >= p.max_strain) {
+        res.stopped_by = "max_strain";
+        stop = true;
+      } else if (s.time >= st_.t_end) {
+        res.stopped_by = "max_stress_held";
+        stop = true;
+      }
     }
-    if (s.strain >= p.max_strain) {
-      res.stopped_by = "max_strain";
-      break;
-    }
-    if (s.time >= t_end) {
-      res.stopped_by = "max_stress_held";
-      break;
+    if (stop || step >= p.max_steps) {
+      const auto& last = res.samples.back();
+      res.final_lag_fraction = std::abs(last.target - last.stress) / last.target;
+      res.loading_steps = step;
+      st_.phase = OedometerLoadState::Phase::finished;
     }
   }
-  {
-    const auto& last = res.samples.back();
-    res.final_lag_fraction = std::abs(last.target - last.stress) / last.target;
-  }
-  res.loading_steps = step;
 
-  // ---- results ----
-  std::size_t kmax = 0;
-  for (std::size_t k = 0; k < res.samples.size(); ++k)
-    if (res.samples[k].stress > res.samples[kmax].stress) kmax = k;
-  res.max_measured_stress = res.samples[kmax].stress;
-  res.strain_at_max_stress = res.samples[kmax].strain;
-  res.final_strain = res.samples.back().strain;
-  const YieldAnalysis y = analyse_yield(p, res.samples, res.stopped_by == "max_strain");
-  res.yielded = y.yielded;
-  res.yield_stress = y.stress;
-  res.strain_at_yield = y.strain;
-  res.linear_compliance = y.linear_compliance;
-  res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
-  for (const auto& s : res.samples) {
-    if (y.yielded && s.stress >= y.stress) break;
-    const double work = s.stress * A * (h0 - s.height);
-    if (s.strain > 0.01 && work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / work);
-  }
-  const auto& log = sim.break_log();
-  res.broken_total = log.size();
-  res.broken_loading = log.size() - log0;
-  std::vector<char> damaged(a.stone_volume.size(), 0);
-  for (const auto& ev : log) {
-    if (ev.mode == BreakMode::compression) ++res.compressive_total;
-    if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
-  }
-  for (char d : damaged) res.stones_intact += d == 0;
-  res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
-  {
-    const auto& X = sim.system();
-    const Fragments fr = fragments_of(X.size(), sim.bonds());
-    res.largest_fragment_fraction = fr.largest_fraction();
-    res.fragments = fr.sizes.size();
-    res.fragments_over_10 = fr.count_at_least(10);
-    res.fragment_rows.resize(fr.sizes.size());
-    for (std::size_t f = 0; f < fr.sizes.size(); ++f) res.fragment_rows[f].particles = fr.sizes[f];
-    for (std::size_t i = 0; i < X.size(); ++i) {
-      auto& row = res.fragment_rows[fr.label[i]];
-      row.mass += double(X.mass[i]);
-      if (row.stone < 0) row.stone = a.stone_of[i];
-    }
-  }
-  if (cb.on_end) cb.on_end(sim);
-  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  return res;
+  OedometerParams p_;
+  const OedometerAssembly* a_;
+  OedometerLoadState st_;
+  std::chrono::steady_clock::time_point t_start_;
+  OedometerSim sim_;
+};
+
+/// Conversion to the bonded solid, relaxation and stress-controlled loading (header comment,
+/// steps 3-4). `a` is the compacted aggregate (lid at a.lid). The loop of OedometerLoadRun,
+/// which see for a run that can be checkpointed.
+inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerAssembly& a, const OedometerCallbacks& cb = {}) {
+  OedometerLoadRun run(p, a);
+  while (!run.finished()) run.advance(cb);
+  return run.finish(cb);
 }
 
 /// Number of bonds each particle lost (initial - intact).

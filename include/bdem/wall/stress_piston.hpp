@@ -127,6 +127,24 @@ class StressPiston {
   /// piston's equation of motion (equals target - stress up to the discretisation).
   [[nodiscard]] double dynamic_stress() const { return (c_ * v_ + p_.mass * accel_) / p_.area; }
 
+  /// Checkpoint hooks (io/checkpoint.hpp): the wall index, path, parameters and the values of
+  /// the last update, so that a restored piston continues bit for bit.
+  template <class W>
+  void write_state(W& w) const {
+    w.put(wall_);
+    w.put(path_.initial); w.put(path_.rate); w.put(path_.limit); w.put(path_.start_time);
+    w.put(p_.area); w.put(p_.mass); w.put(p_.damping); w.put(p_.damping_ratio); w.put(p_.max_velocity);
+    w.put(v_); w.put(accel_); w.put(c_); w.put(force_); w.put(target_); w.put(touching_);
+  }
+  template <class R>
+  void read_state(R& r) {
+    r.get(wall_);
+    r.get(path_.initial); r.get(path_.rate); r.get(path_.limit); r.get(path_.start_time);
+    r.get(p_.area); r.get(p_.mass); r.get(p_.damping); r.get(p_.damping_ratio); r.get(p_.max_velocity);
+    r.get(v_); r.get(accel_); r.get(c_); r.get(force_); r.get(target_); r.get(touching_);
+    p_.validate();
+  }
+
  private:
   std::size_t wall_;
   StressPath path_;

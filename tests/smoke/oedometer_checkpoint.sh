@@ -1,0 +1,135 @@
+#!/bin/sh
+# Smoke tests of the oedometer's checkpoints (docs/checkpoint.md).
+# Usage: oedometer_checkpoint.sh OEDOMETER MODE [STONE_CRUSHING SETTLE]
+# Runs in the test's working directory; prints "checkpoint-ok" on success.
+#   restart      a tiny aggregate (2 stones of ~20 particles, bonds weakened so that they all
+#                break early in the loading) generated and loaded with periodic checkpoints:
+#                - the loading from its compacted aggregate (--assembly-in) without checkpoints
+#                  gives the same loading.csv, fragments.csv and stones.csv (writing checkpoints
+#                  changes nothing);
+#                - restarts from a checkpoint of the reload-and-hold (at 2 threads) and from the
+#                  last one, late in the loading after the bonds broke (at 1 thread), give the same
+#                  CSV files, summary (timings and threads aside) and VTK output;
+#                - SIGTERM during a longer hold: exit 143, a final checkpoint named in the message,
+#                  no summary; the restart from it ends like the uninterrupted run;
+#                - --restart of the --assembly-out file is refused, saying what it is
+#   bad_missing  --restart of a missing file: exit 2, "no such file", no output folder
+#   bad_combined --restart with a parameter flag: exit 2, a message naming that flag
+#   bad_foreign  --restart of a checkpoint of stone_crushing (the same Simulator type) and of
+#                settle (another one): exit 2, a message saying it is not an oedometer checkpoint
+set -u
+bin="$1"
+mode="$2"
+export OMP_WAIT_POLICY=PASSIVE
+
+fail() { echo "FAIL: $*"; exit 1; }
+
+# summary.json without the keys that measure the machine rather than the run
+stable_summary() { grep -v -E '"[a-z_]*(wall_seconds|threads)"' "$1"; }
+
+compare_csv() {  # two folders
+  for f in loading.csv fragments.csv stones.csv; do cmp "$1/$f" "$2/$f" || fail "$f differ ($1, $2)"; done
+}
+compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
+  compare_csv "$1" "$2"
+  stable_summary "$1/summary.json" > full_summary.txt
+  stable_summary "$2/summary.json" > resumed_summary.txt
+  diff full_summary.txt resumed_summary.txt || fail "summaries differ ($1, $2)"
+  cmp "$1/vtk/final.vtu" "$2/vtk/final.vtu" || fail "final snapshots differ ($1, $2)"
+}
+
+expect_refused() {  # expected text in the message, then the program's arguments
+  expect="$1"
+  shift
+  rm -rf out err.txt
+  "$bin" "$@" --out out --quiet 2> err.txt
+  rc=$?
+  cat err.txt
+  [ "$rc" -eq 2 ] || fail "exit status $rc, expected 2"
+  grep -qF -e "$expect" err.txt || fail "message does not mention '$expect'"
+  [ ! -e out ] || fail "output folder was created"
+}
+
+# the tiny aggregate: ~6 s to make the stones, the bonded phase (6,620 steps of reload and hold,
+# 12,200 of loading) well under a second
+gen="--stones 2 --particles 20 --box-width 0.1 --grid-gap 0.02 --compaction-max-time 0.02 --strength-scale 1e-4"
+load="--max-stress 2e6 --stress-rate 1e9 --relax-time 1e-3"
+
+case "$mode" in
+  restart)
+    rm -rf full fromagg resumed_hold resumed_load sig ref
+    "$bin" $gen $load --out full --assembly-out full/agg --checkpoint-every 5000 --vtk-every 4000 --threads 1 --quiet ||
+      fail "uninterrupted run"
+    test -s full/agg-compacted.bin || fail "no full/agg-compacted.bin"
+    relax=$(sed -n 's/^ *"relax_steps": \([0-9]*\),*$/\1/p' full/summary.json)
+    [ -n "$relax" ] && [ "$relax" -gt 5000 ] || fail "the hold has no checkpoint (relax_steps '$relax')"
+    last=$(ls full | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ -n "$last" ] && [ "$last" -gt "$relax" ] || fail "no checkpoint in the loading"
+    ls full/*.tmp.* 2> /dev/null && fail "temporary files left"
+    # the same loading from the saved aggregate, without checkpoints
+    "$bin" --assembly-in full/agg-compacted.bin $load --out fromagg --threads 1 --quiet || fail "run from the aggregate"
+    compare_csv full fromagg
+    "$bin" --restart full/checkpoint-5000.bin --out resumed_hold --threads 2 --quiet || fail "restart from the hold"
+    compare_runs full resumed_hold
+    cmp full/vtk/oedometer.pvd resumed_hold/vtk/oedometer.pvd || fail "VTK collections differ"
+    snap=$(ls full/vtk | grep '^oedometer_.*\.vtu$' | sort | tail -n 1)
+    cmp "full/vtk/$snap" "resumed_hold/vtk/$snap" || fail "last VTK snapshots differ"
+    cmp full/vtk/aggregate_converted.vtu resumed_hold/vtk/aggregate_converted.vtu || fail "converted snapshots differ"
+    "$bin" --restart "full/checkpoint-$last.bin" --out resumed_load --threads 1 --quiet || fail "restart from the loading"
+    compare_runs full resumed_load
+    # an --assembly-out file is not a checkpoint
+    "$bin" --restart full/agg-compacted.bin --out notck --quiet 2> err.txt && fail "the aggregate file was accepted"
+    cat err.txt
+    grep -qF "written by --assembly-out" err.txt || fail "the message does not say what the file is"
+    [ ! -e notck ] || fail "output folder was created"
+    # SIGTERM during a longer hold (about 66,000 steps)
+    long="--max-stress 2e6 --stress-rate 1e9 --relax-time 0.01"
+    "$bin" --assembly-in full/agg-compacted.bin $long --out sig --checkpoint-every 2000 --threads 1 --quiet 2> err.txt &
+    pid=$!
+    waited=0
+    while [ ! -e sig/checkpoint-2000.bin ] && [ "$waited" -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
+    kill -TERM "$pid" 2> /dev/null || fail "the run ended before the signal (make it longer)"
+    wait "$pid"
+    rc=$?
+    cat err.txt
+    [ "$rc" -eq 143 ] || fail "exit status $rc after SIGTERM, expected 143"
+    [ ! -e sig/summary.json ] || fail "an interrupted run wrote its summary"
+    ls sig/*.tmp.* 2> /dev/null && fail "temporary files left"
+    step=$(ls sig | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ -n "$step" ] || fail "no checkpoint after SIGTERM"
+    ck="sig/checkpoint-$step.bin"
+    grep -qF "interrupted by SIGTERM at step $step; checkpoint written to '$ck'" err.txt ||
+      fail "the message does not say where the checkpoint is"
+    # (--checkpoint-every 0: no more checkpoints; the interval in force is otherwise the original's)
+    "$bin" --restart "$ck" --threads 1 --checkpoint-every 0 --quiet || fail "restart from $ck"
+    after=$(ls sig | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ "$after" = "$step" ] || fail "the restart with --checkpoint-every 0 wrote checkpoints (last $after)"
+    "$bin" --assembly-in full/agg-compacted.bin $long --out ref --threads 1 --quiet || fail "uninterrupted reference run"
+    compare_runs ref sig
+    ;;
+  bad_missing)
+    expect_refused "--restart" --restart /nonexistent/checkpoint-1.bin
+    grep -qF "no such file" err.txt || fail "message does not say 'no such file'"
+    ;;
+  bad_combined)
+    expect_refused "--stones cannot be combined with --restart" --restart whatever.bin --stones 3
+    expect_refused "--max-stress cannot be combined with --restart" --restart whatever.bin --max-stress 5e6
+    ;;
+  bad_foreign)
+    crush="$3"
+    settle="$4"
+    rm -rf crush settle
+    # stone_crushing's bonded Simulator has the oedometer's type: refused by the program's sections
+    "$crush" --out crush --particles 20 --relax-steps 100 --platen-speed 2 --checkpoint-every 30000 --threads 1 --quiet ||
+      fail "stone_crushing run"
+    test -s crush/checkpoint-30000.bin || fail "no stone_crushing checkpoint"
+    expect_refused "is not a checkpoint of oedometer but of stone_crushing" --restart crush/checkpoint-30000.bin
+    "$settle" --out settle --particles 50 --steps 20 --checkpoint-every 10 --threads 1 --quiet || fail "settle run"
+    expect_refused "is not a checkpoint of oedometer: it holds a simulation of another configuration" \
+      --restart settle/checkpoint-10.bin
+    ;;
+  *)
+    fail "unknown mode $mode"
+    ;;
+esac
+echo checkpoint-ok
