@@ -13,15 +13,18 @@
 // particle, lost_two_or_more, stone id), vtk/final.vtu; --vtk-every N adds vtk/oedometer.pvd.
 // Definitions: include/bdem/scenes/oedometer.hpp; method and measurements: docs/oedometer.md.
 //
-// Checkpoints (docs/checkpoint.md), the bonded phase (conversion, reload and hold at the
-// compaction stress, loading): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N steps
-// of that phase, SIGINT or SIGTERM writes one and stops (exit status 128 + signal), and
+// Checkpoints (docs/checkpoint.md). Bonded phase (conversion, reload and hold at the compaction
+// stress, loading): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N steps of that
+// phase (STEP counts its steps), SIGINT or SIGTERM writes one and stops (exit status 128 +
+// signal). Rigid phases (sedimentation, compaction): a signal stops the program at the next
+// rest check with OUT/checkpoint-STAGE.bin, the aggregate as the phase found it (STAGE =
+// assembled or sedimented; the phase is done again on restart); with --checkpoint-every these
+// are also written when each phase starts (and checkpoint-compacted.bin when the bonded phase
+// starts). While the stones are made a signal stops the program at once, without a checkpoint.
 //   build/examples/oedometer --restart out/oedometer/checkpoint-20000.bin
-// continues it to the end of its original command, in the checkpoint's folder unless --out is
-// given; its loading.csv, fragments.csv, stones.csv and summary (timings aside) equal those of
-// the uninterrupted run. The generation (stones, sedimentation, compaction) is not
-// checkpointed: a signal during it stops the program without a checkpoint (exit status 128 +
-// signal); --assembly-out saves the aggregate after the sedimentation and after the compaction.
+// continues the run to the end of its original command, in the checkpoint's folder unless --out
+// is given; its loading.csv, fragments.csv, stones.csv, VTK output and summary (timings aside)
+// equal those of the uninterrupted run.
 #include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
@@ -231,11 +234,18 @@ struct OutputState {
   }
 };
 
-/// A run read back from a checkpoint.
+/// Fingerprint of the checkpoints written between two generation phases (no Simulator).
+constexpr const char* generation_fingerprint = "bdem/oedometer_generation";
+
+/// A run read back from a checkpoint: of the bonded phase (a Simulator and the run's state), or
+/// written between two generation phases (`stage`: the aggregate is "assembled", "sedimented"
+/// or "compacted"; the next phase starts from its beginning).
 struct Resumed {
+  bool bonded = true;
+  std::string stage;                         ///< of the aggregate
   OedometerSim sim;
   bdem::scenes::OedometerLoadState state;
-  bdem::scenes::OedometerAssembly assembly;  ///< the compacted aggregate the bonded phase started from
+  bdem::scenes::OedometerAssembly assembly;  ///< bonded: the compacted aggregate the bonded phase started from
   Generation generation;
   OutputState output;
 };
@@ -253,9 +263,29 @@ void parse_saved(const std::vector<std::string>& args, Options& o) {
 
 /// Reads a checkpoint of this program; throws bdem::Error (CheckpointError) with the reason.
 Resumed read_checkpoint(const std::string& file, RunState& rs) {
-  Resumed rd{OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
+  Resumed rd{true, "", OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
              {}, {}, {}, {}};
   bdem::io::CheckpointSections extra;
+  {
+    // a checkpoint between two generation phases (OUT/checkpoint-STAGE.bin)
+    std::optional<bdem::io::CheckpointFile> f;
+    try {
+      f = bdem::io::read_checkpoint_file(file, sizeof(double), generation_fingerprint);
+    } catch (const bdem::Error&) {
+    }
+    if (f) {
+      auto r = f->sections.reader("oedometer/run");
+      rs.read(r);
+      auto ra = f->sections.reader("oedometer/assembly");
+      bdem::scenes::read_oedometer_assembly(ra, rd.assembly, rd.stage, "checkpoint '" + file + "'");
+      auto rg = f->sections.reader("oedometer/generation");
+      rd.generation.read(rg);
+      if (rd.stage != "assembled" && rd.stage != "sedimented" && rd.stage != "compacted")
+        throw bdem::io::CheckpointError("checkpoint '" + file + "' holds an aggregate of unknown stage '" + rd.stage + "'");
+      rd.bonded = false;
+      return rd;
+    }
+  }
   try {
     extra = bdem::io::load_checkpoint(file, rd.sim);
   } catch (const bdem::io::CheckpointError&) {
@@ -286,8 +316,7 @@ Resumed read_checkpoint(const std::string& file, RunState& rs) {
   auto r = extra.reader("oedometer/run");
   rs.read(r);
   auto ra = extra.reader("oedometer/assembly");
-  std::string stage;
-  bdem::scenes::read_oedometer_assembly(ra, rd.assembly, stage, "checkpoint '" + file + "'");
+  bdem::scenes::read_oedometer_assembly(ra, rd.assembly, rd.stage, "checkpoint '" + file + "'");
   auto rg = extra.reader("oedometer/generation");
   rd.generation.read(rg);
   auto rt = extra.reader("oedometer/test");
@@ -355,16 +384,39 @@ int run(int argc, char** argv) {
 
   bdem::scenes::OedometerAssembly a;
   Generation gen;
+  // checkpoints between the generation phases (OUT/checkpoint-STAGE.bin, no Simulator): the
+  // aggregate at the end of the last phase done and the results so far
+  const auto generation_checkpoint = [&](const bdem::scenes::OedometerAssembly& at, const std::string& stage) {
+    bdem::io::CheckpointSections sec;
+    RunState now = rs;
+    now.wall_before = since();
+    auto w = sec.add("oedometer/run");
+    now.write(w);
+    auto wa = sec.add("oedometer/assembly");
+    bdem::scenes::write_oedometer_assembly(wa, at, stage);
+    auto wg = sec.add("oedometer/generation");
+    gen.write(wg);
+    const auto file = dir / ("checkpoint-" + stage + ".bin");
+    bdem::io::detail::write_checkpoint_bytes(file, sizeof(double), generation_fingerprint, {&sec});
+    return file;
+  };
   if (resumed) {
     a = std::move(resumed->assembly);
     gen = resumed->generation;
     if (!assembly_in.empty()) p.stones = a.stone_volume.size();
-    say("oedometer: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
-        static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
-  } else {
+    if (resumed->bonded)
+      say("oedometer: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
+          static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
+    else
+      say("oedometer: restarting from %s with the %s aggregate, output in %s, %d threads\n", o.ck.restart.c_str(),
+          resumed->stage.c_str(), dir.string().c_str(), bdem::max_threads());
+  }
+  if (!resumed || !resumed->bonded) {
     // ---- stones (or an aggregate from --assembly-in) ----
     std::string stage = "assembled";
-    if (!assembly_in.empty()) {
+    if (resumed) {
+      stage = resumed->stage;
+    } else if (!assembly_in.empty()) {
       auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
       a = std::move(loaded.first);
       stage = loaded.second;
@@ -385,16 +437,26 @@ int run(int argc, char** argv) {
     }
 
     // ---- generation ----
-    // From here on SIGINT / SIGTERM stop the program at the next rest check (no checkpoint: the
-    // rigid phases are not checkpointed); before, while the stones are made, they stop it at once.
+    // From here on SIGINT / SIGTERM stop the program at the next rest check of a rigid phase with
+    // a checkpoint of the aggregate as the phase found it (the phase is done again on restart);
+    // before, while the stones are made, they stop it at once. With --checkpoint-every, that
+    // checkpoint is also written at the start of every phase.
     bdem::app::install_interrupt_handlers();
     const char* phase = "";
+    std::string boundary_stage;
+    bdem::scenes::OedometerAssembly boundary;  // the aggregate at the start of the current phase
+    const auto begin_phase = [&](const char* name) {
+      phase = name;
+      boundary_stage = stage;
+      boundary = a;
+      if (rs.checkpoint_every > 0) generation_checkpoint(boundary, boundary_stage);
+    };
     auto stop_if_interrupted = [&] {
       if (bdem::app::interrupt_requested()) throw GenerationInterrupted{phase};
     };
     try {
       if (stage == "assembled") {
-        phase = "sedimentation";
+        begin_phase("sedimentation");
         gen.sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
           stop_if_interrupted();
           if (r.steps % (50 * p.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
@@ -406,7 +468,7 @@ int run(int argc, char** argv) {
         if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-sedimented.bin", a, stage);
       }
       if (stage == "sedimented") {
-        phase = "compaction";
+        begin_phase("compaction");
         gen.comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
           stop_if_interrupted();
           if (r.steps % (50 * p.rest_check_every) == 0)
@@ -420,22 +482,20 @@ int run(int argc, char** argv) {
         stage = "compacted";
         if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, stage);
       }
+      if (rs.checkpoint_every > 0) generation_checkpoint(a, stage);  // the start of the bonded phase
     } catch (const GenerationInterrupted& gi) {
-      std::string saved;
-      if (!assembly_out.empty() && std::string(gi.phase) == "compaction") saved = assembly_out + "-sedimented.bin";
+      const auto file = generation_checkpoint(boundary, boundary_stage);
       std::cerr << "oedometer: interrupted by " << bdem::app::signal_name(bdem::app::interrupt_signal()) << " during the "
-                << gi.phase << "; no checkpoint written (the generation phases are not checkpointed"
-                << (saved.empty() ? std::string("; --assembly-out PREFIX saves the aggregate after the sedimentation and after "
-                                                "the compaction, for a new run with --assembly-in)")
-                                  : "; the sedimented aggregate is in '" + saved + "', for a new run with --assembly-in " + saved + ")")
-                << "\n";
+                << gi.phase << "; checkpoint of the " << boundary_stage << " aggregate written to '" << file.string()
+                << "' (the " << gi.phase << " starts again from its beginning); continue with: oedometer --restart "
+                << file.string() << "\n";
       return bdem::app::interrupted_exit_code();
     }
   }
   const auto& sed = gen.sed;
   const auto& comps = gen.comps;
   const auto& comp = comps.stiff;
-  if (!resumed)
+  if (!resumed || !resumed->bonded)
     say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
         "coordination %.2f, %.1f s\n",
         comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
@@ -444,7 +504,8 @@ int run(int argc, char** argv) {
   // ---- conversion and loading ----
   std::optional<bdem::scenes::OedometerLoadRun> load;
   OutputState so;
-  if (resumed) {
+  const bool bonded_restart = resumed && resumed->bonded;
+  if (bonded_restart) {
     so = resumed->output;
     load.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
   } else {
@@ -455,7 +516,7 @@ int run(int argc, char** argv) {
                                                 "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching"});
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
-  if (vtk && resumed) vtk->resume(so.vtk_times);
+  if (vtk && bonded_restart) vtk->resume(so.vtk_times);
   std::optional<bdem::app::Progress> progress;
   std::vector<double> stone_broken(a.stone_volume.size(), 0.0), stone_bonds(a.stone_volume.size(), 0.0);
   bdem::scenes::OedometerCallbacks cb;
@@ -463,7 +524,7 @@ int run(int argc, char** argv) {
     csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
             s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching));
   };
-  if (resumed)
+  if (bonded_restart)
     for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
   cb.on_converted = [&](const OedometerSim& sim) {
     bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", aggregate_vtk(sim, a));

@@ -133,9 +133,10 @@ endforeach()
 # oedometer checkpoints (docs/checkpoint.md): a tiny aggregate (2 stones of ~20 particles, ~8 s
 # in all, most of it making the stones) loaded with checkpoints; the loading from its saved
 # aggregate without checkpoints, restarts from the hold (2 threads) and from late in the loading,
-# and the restart after SIGTERM end exactly like the uninterrupted runs (CSV, summary, VTK); bad
-# restarts (missing file, parameter flags, checkpoints of stone_crushing and settle, the
-# --assembly-out file) are refused with exit 2 before anything is written.
+# and the restarts after SIGTERM in the loading and in the compaction end exactly like the
+# uninterrupted runs (CSV, summary, VTK); bad restarts (missing file, parameter flags,
+# checkpoints of stone_crushing and settle, the --assembly-out file) are refused with exit 2
+# before anything is written.
 foreach(_mode restart bad_missing bad_combined bad_foreign)
   bdem_add_example_smoke_test(NAME oedometer_checkpoint_${_mode}
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/oedometer_checkpoint.sh" "$<TARGET_FILE:oedometer>" ${_mode}

@@ -7,12 +7,17 @@
 #                - the loading from its compacted aggregate (--assembly-in) without checkpoints
 #                  gives the same loading.csv, fragments.csv and stones.csv (writing checkpoints
 #                  changes nothing);
-#                - restarts from a checkpoint of the reload-and-hold (at 2 threads) and from the
-#                  last one, late in the loading after the bonds broke (at 1 thread), give the same
-#                  CSV files, summary (timings and threads aside) and VTK output;
+#                - restarts from a checkpoint of the reload-and-hold (at 2 threads), from the last
+#                  one, late in the loading after the bonds broke (at 1 thread), and from the one
+#                  written when the sedimentation started give the same CSV files, summary
+#                  (timings and threads aside) and VTK output;
 #                - SIGTERM during a longer hold: exit 143, a final checkpoint named in the message,
 #                  no summary; the restart from it ends like the uninterrupted run;
 #                - --restart of the --assembly-out file is refused, saying what it is
+#                - SIGTERM during the compaction (started from the sedimented aggregate): exit
+#                  143, a checkpoint of the sedimented aggregate named in the message, no summary;
+#                  the restart from it does the compaction again and ends like the uninterrupted
+#                  run
 #   bad_missing  --restart of a missing file: exit 2, "no such file", no output folder
 #   bad_combined --restart with a parameter flag: exit 2, a message naming that flag
 #   bad_foreign  --restart of a checkpoint of stone_crushing (the same Simulator type) and of
@@ -57,7 +62,7 @@ load="--max-stress 2e6 --stress-rate 1e9 --relax-time 1e-3"
 
 case "$mode" in
   restart)
-    rm -rf full fromagg resumed_hold resumed_load sig ref
+    rm -rf full fromagg resumed_hold resumed_load resumed_gen sig ref gsig gref
     "$bin" $gen $load --out full --assembly-out full/agg --checkpoint-every 5000 --vtk-every 4000 --threads 1 --quiet ||
       fail "uninterrupted run"
     test -s full/agg-compacted.bin || fail "no full/agg-compacted.bin"
@@ -77,6 +82,12 @@ case "$mode" in
     cmp full/vtk/aggregate_converted.vtu resumed_hold/vtk/aggregate_converted.vtu || fail "converted snapshots differ"
     "$bin" --restart "full/checkpoint-$last.bin" --out resumed_load --threads 1 --quiet || fail "restart from the loading"
     compare_runs full resumed_load
+    # the checkpoint written (with --checkpoint-every) when the sedimentation started: the restart
+    # does sedimentation, compaction and bonded phase and ends like the uninterrupted run
+    for st in assembled sedimented compacted; do test -s "full/checkpoint-$st.bin" || fail "no full/checkpoint-$st.bin"; done
+    "$bin" --restart full/checkpoint-assembled.bin --out resumed_gen --checkpoint-every 0 --threads 1 --quiet ||
+      fail "restart from the assembled aggregate"
+    compare_runs full resumed_gen
     # an --assembly-out file is not a checkpoint
     "$bin" --restart full/agg-compacted.bin --out notck --quiet 2> err.txt && fail "the aggregate file was accepted"
     cat err.txt
@@ -106,6 +117,26 @@ case "$mode" in
     [ "$after" = "$step" ] || fail "the restart with --checkpoint-every 0 wrote checkpoints (last $after)"
     "$bin" --assembly-in full/agg-compacted.bin $long --out ref --threads 1 --quiet || fail "uninterrupted reference run"
     compare_runs ref sig
+    # a signal during the compaction: the checkpoint of the sedimented aggregate; the restart does
+    # the compaction again and ends like the uninterrupted run
+    comp="--assembly-in full/agg-sedimented.bin $load --compaction-max-time 0.1 --compaction-damping-rate 1"
+    "$bin" $comp --out gref --threads 1 --quiet || fail "uninterrupted run from the sedimented aggregate"
+    # --checkpoint-every also writes OUT/checkpoint-sedimented.bin when the compaction starts
+    "$bin" $comp --out gsig --checkpoint-every 5000 --threads 1 --quiet 2> err.txt &
+    pid=$!
+    waited=0
+    while [ ! -e gsig/checkpoint-sedimented.bin ] && [ "$waited" -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
+    kill -TERM "$pid" 2> /dev/null || fail "the run ended before the signal (make it longer)"
+    wait "$pid"
+    rc=$?
+    cat err.txt
+    [ "$rc" -eq 143 ] || fail "exit status $rc after SIGTERM, expected 143"
+    grep -qF "interrupted by SIGTERM during the compaction; checkpoint of the sedimented aggregate written to 'gsig/checkpoint-sedimented.bin'" err.txt ||
+      fail "the message does not say where the checkpoint is (or the signal came after the compaction)"
+    [ ! -e gsig/summary.json ] || fail "an interrupted run wrote its summary"
+    "$bin" --restart gsig/checkpoint-sedimented.bin --threads 2 --quiet || fail "restart from the sedimented aggregate"
+    test -s gsig/checkpoint-compacted.bin || fail "no checkpoint at the start of the bonded phase"
+    compare_runs gref gsig
     ;;
   bad_missing)
     expect_refused "--restart" --restart /nonexistent/checkpoint-1.bin
