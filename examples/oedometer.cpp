@@ -94,6 +94,9 @@ int run(int argc, char** argv) {
              std::pair{0.05, 0.9});
   cli.option("--bond-gap", p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
              std::pair{0.0, 1.0});
+  cli.option("--rigidify", p.stone.rigidify, "stones: add stress-free bonds across the smallest gaps until no stone has a zero-stiffness "
+             "deformation mode (generate/rigidity.hpp)");
+  cli.option("--rigidity-max-gap", p.stone.rigidity_max_gap, "", "stones: largest gap of an added bond, x (r_i + r_j)", std::pair{0.0, 10.0});
   cli.option("--strength-scale", p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
   cli.option("--compaction-stress", p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
@@ -118,6 +121,9 @@ int run(int argc, char** argv) {
   cli.option("--linear-to-fraction", p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
   cli.option("--piston-mass-ratio", p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
              std::pair{1e-6, 1e6});
+  cli.option("--piston-filter-time", p.piston_filter_time, "s",
+             "loading: the lid damper acts on the lid velocity minus its running mean over this time; 0 = on the velocity",
+             std::pair{0.0, 1e3});
   cli.option("--piston-damping-ratio", p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
              std::pair{0.0, 1e3});
   cli.option("--stiff-compaction-max-time", p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
@@ -165,6 +171,10 @@ int run(int argc, char** argv) {
         p.stones, a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, p.stone.particles, a.system.size(),
         a.bonds.size(), a.width, t_stones);
   }
+
+  // zero-stiffness deformation modes of the stones' bond networks (generate/rigidity.hpp)
+  const std::size_t floppy_modes = bdem::scenes::stone_floppy_modes(a);
+  say("oedometer: the stones have %zu floppy modes in all%s\n", floppy_modes, p.stone.rigidify ? " (rigidified)" : "");
 
   // ---- generation ----
   bdem::scenes::RigidPhaseResult sed;
@@ -291,6 +301,7 @@ int run(int argc, char** argv) {
     for (std::size_t k = 0; k < nb.size(); ++k) floppy += std::max(0LL, 3 * static_cast<long long>(a.stone_particles[k]) - 6 - nb[k]);
     js.set("stone_bond_coordination", a.system.size() ? 2.0 * double(a.bonds.size()) / double(a.system.size()) : 0.0);
     js.set("stone_maxwell_floppy_modes", floppy);
+    js.set("stone_floppy_modes", static_cast<long long>(floppy_modes));
   }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   add_rigid(js, "sediment_", sed);
@@ -351,6 +362,10 @@ int run(int argc, char** argv) {
   js.set("loading_wall_seconds", res.wall_seconds);
   js.set("param_strength_scale", p.strength_scale);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
+  js.set("param_rigidify", p.stone.rigidify);
+  js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
+  js.set("param_piston_damping_ratio", p.piston_damping_ratio);
+  js.set("param_piston_filter_time_s", p.piston_filter_time);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);
   js.set("param_stress_rate_pa_per_s", p.stress_rate);

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <vector>
 
 using Catch::Matchers::Contains;
@@ -336,6 +337,64 @@ TEST_CASE("StressPiston: holds a target on an elastic layer, ramp lag c r / K_a,
   CHECK(std::abs(sim.walls()[1].point.z() - z_eq2) < 1e-3 * (2 * kR - z_eq2));
 }
 
+// The velocity filter (StressPistonParams::velocity_filter_time T): the damper acts on v minus
+// its running mean, so the steady-ramp lag c r / K_a of the plain damper goes away while the
+// piston stays damped (same layer and piston as above; T = 20 periods of the piston on K_a).
+TEST_CASE("StressPiston: with the velocity filter the ramp lag vanishes and the piston stays stable", "[stress_servo]") {
+  const double N = kSide * kSide;
+  double plain_lag = 0;
+  for (const bool filtered : {false, true}) {
+    Sim sim = make_layer(0.5);
+    const double m = sim.system().mass[0];
+    const double Ka = N * kK / 2, M = N * m;
+    const double T = filtered ? 20 * 2 * std::numbers::pi * std::sqrt(M / Ka) : 0.0;
+    bdem::StressPistonParams p{.area = kArea, .mass = M, .damping = 0, .damping_ratio = 1, .max_velocity = 0, .velocity_filter_time = T};
+    sim.walls()[1].point.z() = 2 * kR;
+    const double s = 1e5;  // Pa
+    bdem::StressPiston piston(1, bdem::StressPath::constant(s), p);
+    piston.update(sim);
+    double peak = 0;
+    for (int k = 0; k < 40000; ++k) {
+      sim.step();
+      piston.update(sim);
+      peak = std::max(peak, piston.stress());
+    }
+    CHECK(std::isfinite(piston.velocity()));
+    CHECK(std::abs(piston.stress() / s - 1) < 1e-3);  // settles on the target
+    CHECK(std::abs(piston.filtered_velocity()) <= std::abs(piston.velocity()) + 1e-6);
+    CHECK(peak < 2 * s);
+    const double rate = 2e8;  // Pa/s
+    piston.set_path(bdem::StressPath::ramp(s, rate, 1e9, sim.time()));
+    double lag = 0, worst_late = 0;
+    for (int k = 0; k < 20000; ++k) {
+      sim.step();
+      piston.update(sim);
+      lag = piston.target() - piston.stress();
+      if (k > 10000) worst_late = std::max(worst_late, std::abs(lag));
+    }
+    const double predicted = piston.damping() * rate / Ka;  // the plain damper's lag
+    std::cout << "[stress_piston] ramp at " << rate << " Pa/s, velocity filter T = " << T << " s: lag " << lag
+              << " Pa (worst in the second half " << worst_late << " Pa), c r / K_a = " << predicted << " Pa, hold peak " << peak / s
+              << " x target\n";
+    if (!filtered) {
+      plain_lag = lag;
+      CHECK(std::abs(lag / predicted - 1) < 0.05);
+    } else {
+      CHECK(worst_late < 0.05 * plain_lag);
+      CHECK(std::abs(piston.dynamic_stress() - lag) < 0.05 * plain_lag);
+      // and after the ramp stops, the piston settles on the new target
+      const double s2 = piston.target();
+      piston.set_path(bdem::StressPath::constant(s2));
+      for (int k = 0; k < 40000; ++k) {
+        sim.step();
+        piston.update(sim);
+      }
+      CHECK(std::abs(piston.stress() / s2 - 1) < 1e-3);
+      CHECK(std::abs(sim.walls()[1].point.z() - gap(s2, int(N), kR)) < 1e-3 * (2 * kR - gap(s2, int(N), kR)));
+    }
+  }
+}
+
 TEST_CASE("StressPiston: bad parameters throw InvalidParameter naming the parameter", "[stress_servo]") {
   bdem::StressPistonParams p;
   CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("area"));
@@ -344,4 +403,8 @@ TEST_CASE("StressPiston: bad parameters throw InvalidParameter naming the parame
   p.mass = 1;
   p.damping_ratio = -1;
   CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("damping_ratio"));
+  p.damping_ratio = 0;
+  p.velocity_filter_time = -1e-3;
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("velocity_filter_time"));
+  p.velocity_filter_time = 0;
 }

@@ -67,7 +67,7 @@ class CheckpointError : public Error {
 };
 
 /// The layout version this build writes and reads.
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 inline constexpr char checkpoint_magic[8] = {'B', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 
 namespace detail {

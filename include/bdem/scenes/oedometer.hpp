@@ -67,7 +67,10 @@
 //   piston_damping_ratio x 2 sqrt(max(N_t, 1) k_w M_p), critical on the springs of the N_t
 //   touching particles (the stiffest path into the sample): no overshoot on any softer
 //   aggregate, a lag c r / K_a on a ramp at rate r (K_a the aggregate's stiffness), and no lasting
-//   loss of contact under a positive target (the lid accelerates towards the sample). Optional
+//   loss of contact under a positive target (the lid accelerates towards the sample). During the
+//   loading ramp the damper acts on the lid velocity minus its running mean over
+//   piston_filter_time (default 1 ms; StressPiston's velocity filter), which removes the lag
+//   c r / K_a and keeps the damping of the lid's own oscillations. Optional
 //   speed limits compaction_max_speed, max_wall_speed (0 = none). Each CSV row records target and
 //   measured stress and the piston's dynamic stress (c v + M_p a) / W^2 (= target - stress up to
 //   the discretisation).
@@ -136,6 +139,9 @@ struct OedometerParams {
     // 0.5 x the guard's step for the bonded phase: the single-stone default (0.9, after
     // docs/speed-vs-error.md) was not studied for the aggregate, whose collapse is dynamic
     s.rock.dt_fraction = 0.5;
+    // stress-free bonds until every stone is rigid (stone_crushing.hpp step 5): without them the
+    // stones flatten under the lid along their zero-stiffness modes (docs/oedometer.md)
+    s.rigidify = true;
     return s;
   }();
   std::size_t stones = 90;            ///< the seed: 90
@@ -182,6 +188,7 @@ struct OedometerParams {
   double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
   double piston_damping_ratio = 0.3;  ///< damper / critical on the piston's contact springs (touching x wall stiffness)
   double piston_max_omega_dt = 0.3;   ///< M_p raised so that sqrt(N_layer k_w / M_p) dt <= this
+  double piston_filter_time = 1e-3;   ///< loading ramp: the damper acts on the lid velocity minus its running mean over this, s; 0 = on the velocity
   double lag_check_from = 0;          ///< Pa; lag statistics for targets above this; 0 = 4 x compaction_stress
   std::size_t sample_every = 50;      ///< steps between samples (CSV rows)
   std::size_t max_steps = 200'000'000;///< hard limit of bonded steps
@@ -239,6 +246,7 @@ struct OedometerParams {
     require_range("servo_window", servo_window, 1e-6, 1.0);
     require_range("piston_mass_ratio", piston_mass_ratio, 1e-6, 1e6);
     require_range("piston_damping_ratio", piston_damping_ratio, 0.0, 1e3, true, true);
+    require_range("piston_filter_time", piston_filter_time, 0.0, 1e3, true, true, "s");
     require_range("piston_max_omega_dt", piston_max_omega_dt, 0.0, 1.0, false, true);
     require_range("lag_check_from", lag_check_from, 0.0, 1e12, true, true, "Pa");
     require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
@@ -416,6 +424,35 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   a.mean_bond_stiffness = kn ? ksum / double(kn) : stones.front().body.mean_bond_stiffness;
   a.mean_stone_diameter = dsum / double(stones.size());
   return a;
+}
+
+/// Floppy modes of the stones of an aggregate (generate/rigidity.hpp): each stone's particles
+/// and its intact bonds (group id = stone) at their current positions, summed over the stones.
+inline std::size_t stone_floppy_modes(const OedometerAssembly& a) {
+  const std::size_t ns = a.stone_particles.size();
+  std::vector<std::vector<Index>> members(ns);
+  std::vector<Index> local(a.system.size(), 0);
+  for (std::size_t i = 0; i < a.system.size(); ++i) {
+    const auto k = std::size_t(a.stone_of[i]);
+    if (k >= ns) throw Error("stone_floppy_modes: a particle of no stone");
+    local[i] = Index(members[k].size());
+    members[k].push_back(Index(i));
+  }
+  std::vector<BondStore<double>> bonds(ns);
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    const auto g = a.bonds.group[b];
+    if (g < 0 || std::size_t(g) >= ns || !a.bonds.alive[b]) continue;
+    const Index i = a.bonds.i[b], j = a.bonds.j[b];
+    if (a.stone_of[i] != g || a.stone_of[j] != g) continue;
+    bonds[std::size_t(g)].add(local[i], local[j], 1.0, 0.0, 1.0, 1.0);
+  }
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    System<double> X;
+    for (Index i : members[k]) X.add(a.system.x[i], a.system.radius[i], 1.0);
+    total += floppy_modes(X, bonds[k]);
+  }
+  return total;
 }
 
 /// Saves the aggregate (after any generation phase; `stage` names it, e.g. "sedimented") to a
@@ -987,6 +1024,7 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
   const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, t0);
   StressPistonParams ppl = pp;
   ppl.max_velocity = p.max_wall_speed;
+  ppl.velocity_filter_time = p.piston_filter_time;
   // the piston goes on with the velocity it had at the end of the relaxation
   StressPiston piston(lid, path, ppl, res.lid_velocity_after_relaxation);
   piston.update(sim);

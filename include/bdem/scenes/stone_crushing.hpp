@@ -21,6 +21,11 @@
 //      lengths of the rock parameters, i.e. the calibrated granite of rock_test) and rotated by
 //      a uniformly random rotation about their centroid: the packing is isotropic, so this is
 //      the same as cutting a randomly oriented stone, at a fraction of the packing cost.
+//   5. Optionally (rigidify; off by default, the oedometer turns it on) stress-free bonds are
+//      added across the smallest gaps (up to rigidity_max_gap x (r_i + r_j)) until the stone,
+//      as a central-force network, has no deformation mode of zero stiffness
+//      (generate/rigidity.hpp). Without them a stone of a few hundred particles has several
+//      such modes (its surface particles have few bonds) and flattens under a distributed load.
 //   Time-like packing rates (growth_rate, packing_damping_rate) are given for particles of mean
 //   radius reference_radius and scaled by reference_radius / r_mean, so the expansion is the
 //   same process in units of the contact period (which is proportional to r).
@@ -71,6 +76,7 @@
 #include <bdem/core/error.hpp>
 #include <bdem/force/body_force.hpp>
 #include <bdem/generate/ellipsoid_stone.hpp>
+#include <bdem/generate/rigidity.hpp>
 #include <bdem/geometry/convex_hull.hpp>
 #include <bdem/rigid/settle_on_plane.hpp>
 #include <bdem/scenes/rock_test.hpp>
@@ -113,6 +119,8 @@ struct StoneCrushParams {
   double reference_radius = 1e-3;  ///< mean radius at which rock.growth_rate and rock.packing_damping_rate are given, m
   double packing_margin = 3.0;     ///< packing box = polytope bounding box + this x r_max on every side
   int min_bonds = 3;               ///< particles of the cut with fewer bonding partners are dropped (repeatedly), [0, 12]
+  bool rigidify = false;           ///< add stress-free bonds until the stone has no floppy mode (generate/rigidity.hpp; step 5 of the header)
+  double rigidity_max_gap = 0.5;   ///< ... across gaps up to this x (r_i + r_j), [0, 10]
   StonePlacement placement = StonePlacement::gravity;
   double placement_stiffness = 1e7;   ///< sphere-platen stiffness of the rigid placement only, N/m (it sets the resting face, not the test)
   double placement_damping_rate = 5;  ///< absolute damping of the rigid placement, 1/s
@@ -151,6 +159,7 @@ struct StoneCrushParams {
     require_range("points_per_circle", points_per_circle, 3, 4096);
     require_positive("placement_stiffness", placement_stiffness, "N/m");
     require_range("min_bonds", min_bonds, 0, 12);
+    require_range("rigidity_max_gap", rigidity_max_gap, 0.0, 10.0);
     require_range("placement_damping_rate", placement_damping_rate, 0.0, 1e9, true, true, "1/s");
   }
 
@@ -172,6 +181,7 @@ struct CrushStone {
   StoneDescriptors descriptors;    ///< of the stone cut from the packing
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< random rotation applied after the cut
   std::size_t pruned = 0;          ///< particles inside the shape dropped as mechanisms (< min_bonds bonds) or outside the largest bonded part
+  RigidityReport rigidity;         ///< floppy modes before / after and the bonds added (rigidify; zeros when off)
   std::size_t packing_particles = 0;
   double packing_solid_fraction = 0;
   double packing_wall_seconds = 0;
@@ -275,6 +285,12 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   kept.reserve(kept_idx.size());
   for (Index i : kept_idx) kept.add(pk.system.x[i], pk.system.radius[i], rp.density);
   cs.body = bond_body(rp, std::move(kept), rng, 0);
+  if (p.rigidify) {
+    cs.rigidity = add_rigidity_bonds(cs.body.system, cs.body.bonds,
+                                     RigidityBondLaw{rp.bond_modulus, rp.damping_ratio, rp.tensile_strength, rp.compressive_strength},
+                                     p.rigidity_max_gap, 0);
+    cs.body.bond_coordination = 2.0 * double(cs.body.bonds.size()) / double(cs.body.system.size());
+  }
 
   // uniformly random rotation about the centroid (Shoemake)
   const double u1 = double(rng() >> 11) * 0x1.0p-53, u2 = double(rng() >> 11) * 0x1.0p-53, u3 = double(rng() >> 11) * 0x1.0p-53;
@@ -754,6 +770,8 @@ void write_stone_info(W& w, const CrushStone& s) {
   w.put(s.packing_wall_seconds); w.put(s.packing_stop); w.put(s.radius_min); w.put(s.radius_max);
   w.put(s.placed_at_rest); w.put(s.stable_face); w.put(s.placement_steps); w.put(s.placement_time);
   w.put(s.placement_contacts);
+  w.put(s.rigidity.floppy_before); w.put(s.rigidity.floppy_after); w.put(s.rigidity.added); w.put(s.rigidity.candidates);
+  w.put(s.rigidity.max_added_gap);
 }
 /// Reads what write_stone_info wrote (the stone's system, bonds and shape stay as they are).
 template <class R>
@@ -768,6 +786,8 @@ void read_stone_info(R& r, CrushStone& s) {
   r.get(s.packing_wall_seconds); r.get(s.packing_stop); r.get(s.radius_min); r.get(s.radius_max);
   r.get(s.placed_at_rest); r.get(s.stable_face); r.get(s.placement_steps); r.get(s.placement_time);
   r.get(s.placement_contacts);
+  r.get(s.rigidity.floppy_before); r.get(s.rigidity.floppy_after); r.get(s.rigidity.added); r.get(s.rigidity.candidates);
+  r.get(s.rigidity.max_added_gap);
   r.expect_end();
 }
 
@@ -820,6 +840,10 @@ inline void add_stone_to_summary(io::JsonSummary& js, const CrushStone& s, const
   js.set(prefix + "stone_polytope_faces", static_cast<long long>(d.polytope_faces));
   js.set(prefix + "stone_surviving_faces", static_cast<long long>(d.surviving_faces));
   js.set(prefix + "pruned_particles", static_cast<long long>(s.pruned));
+  js.set(prefix + "floppy_modes", static_cast<long long>(s.rigidity.floppy_before));
+  js.set(prefix + "floppy_modes_after_rigidity_bonds", static_cast<long long>(s.rigidity.floppy_after));
+  js.set(prefix + "rigidity_bonds_added", static_cast<long long>(s.rigidity.added));
+  js.set(prefix + "rigidity_max_added_gap", s.rigidity.max_added_gap);
   js.set(prefix + "mean_radius_m", s.body.mean_radius);
   js.set(prefix + "radius_min_m", s.radius_min);
   js.set(prefix + "radius_max_m", s.radius_max);

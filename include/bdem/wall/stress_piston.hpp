@@ -12,9 +12,16 @@
 //       plane, k_w its contact stiffness: damping_ratio is the ratio to critical damping of the
 //       piston on its own contact springs, the stiffest path into the sample)
 // Weight of the piston: not included (set by the user through the path if wanted).
+// Optional velocity filter (velocity_filter_time T > 0): the damper acts on the piston's velocity
+// relative to its own running mean, c (v - w), with dw/dt = (v - w) / T, instead of c v. It still
+// damps the piston's oscillations (those faster than 1 / T) but not the slow, steady approach of
+// a ramp, so the lag c r / K_a of the plain damper (below) goes to c T dv/dt + M a, near zero on a
+// steady ramp. Linear analysis on a sample of stiffness K: M T s^3 + (M + c T) s^2 + K T s + K = 0,
+// stable by Routh-Hurwitz for every c, T > 0 ((M + c T) K T > M T K). At rest w -> 0 like v.
 // Discretisation, once per step after Simulator::step() (the force is that of the positions at
-// the end of the step): v <- (v + dt (sigma*(t) A - F_c) / M) / (1 + c dt / M) (explicit in the
-// forces, implicit in the damper, so the damper never destabilises), then the plane's velocity
+// the end of the step): v <- (v + dt (sigma*(t) A - F_c) / M + c dt w / M) / (1 + c dt / M)
+// (explicit in the forces, implicit in the damper, so the damper never destabilises; w = 0
+// without the filter, else w <- w + (1 - exp(-dt / T)) (v - w) after it), then the plane's velocity
 // is set to v n and the next Simulator::step() moves it by v n dt (symplectic Euler; with the
 // particles' velocity Verlet the piston is one more leapfrog degree of freedom). Optional speed
 // limit |v| <= max_velocity.
@@ -25,7 +32,8 @@
 // largest possible N_t (e.g. M >= the mass of the particles that can touch the plane, which makes
 // omega_p^2 <= 2 k_w / m, a term the simulator's critical step already contains).
 //
-// Tracking (quasi-static sample of apparent stiffness K_a, target ramp at rate r): exactly,
+// Tracking (quasi-static sample of apparent stiffness K_a, target ramp at rate r), without the
+// velocity filter: exactly,
 //   sigma = F_c / A = sigma* - (c v + M dv/dt) / A,
 // so the lag is (c v + M a) / A; on a steady ramp v = r A / K_a and a = 0: lag = c r / K_a, and
 // with c critical on K (>= K_a) the lag is 2 r sqrt(K M) / K_a. At a step of the target the
@@ -50,6 +58,7 @@ struct StressPistonParams {
   double damping = 0;        ///< fixed damper, N s/m, >= 0
   double damping_ratio = 0;  ///< damper as a ratio to critical on the piston's contact springs, >= 0
   double max_velocity = 0;   ///< m/s, >= 0; 0: no limit
+  double velocity_filter_time = 0;  ///< T, s, >= 0: the damper acts on v - (running mean of v over T); 0: on v
 
   void validate() const {
     require_positive("area", area, "m^2");
@@ -57,6 +66,8 @@ struct StressPistonParams {
     if (!(damping >= 0) || !std::isfinite(damping)) throw_invalid("damping", damping, ">= 0 and finite", "N s/m");
     if (!(damping_ratio >= 0) || !std::isfinite(damping_ratio)) throw_invalid("damping_ratio", damping_ratio, ">= 0 and finite");
     if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) throw_invalid("max_velocity", max_velocity, ">= 0 and finite", "m/s");
+    if (!(velocity_filter_time >= 0) || !std::isfinite(velocity_filter_time))
+      throw_invalid("velocity_filter_time", velocity_filter_time, ">= 0 and finite", "s");
   }
 };
 
@@ -93,11 +104,13 @@ class StressPiston {
     force_ = double(pl.normal_force());
     target_ = path_.at(sim.time());
     const double applied = target_ * p_.area;
-    double v = (v_ + dt * (applied - force_) / M) / (1 + c_ * dt / M);
+    double v = (v_ + dt * (applied - force_) / M + c_ * dt * w_ / M) / (1 + c_ * dt / M);
     if (p_.max_velocity > 0) v = std::clamp(v, -p_.max_velocity, p_.max_velocity);
     if (!std::isfinite(v)) throw Error("StressPiston::update: the piston velocity became non-finite (time step too large for the piston mass?)");
     accel_ = (v - v_) / dt;
+    damper_force_ = c_ * (v - w_);
     v_ = v;
+    if (p_.velocity_filter_time > 0) w_ += -std::expm1(-dt / p_.velocity_filter_time) * (v - w_);
     pl.velocity = pl.normal * static_cast<typename Sim::scalar>(v);
   }
 
@@ -125,13 +138,21 @@ class StressPiston {
   [[nodiscard]] std::size_t touching() const { return touching_; }
   /// (c v + M a) / A, Pa: the lag of the measured stress behind the target implied by the
   /// piston's equation of motion (equals target - stress up to the discretisation).
-  [[nodiscard]] double dynamic_stress() const { return (c_ * v_ + p_.mass * accel_) / p_.area; }
+  [[nodiscard]] double dynamic_stress() const { return (damper_force_ + p_.mass * accel_) / p_.area; }
+  /// Running mean w of the velocity the damper is relative to (m/s; 0 without the filter).
+  [[nodiscard]] double filtered_velocity() const { return w_; }
+  /// Continues from a saved state (checkpoints): velocity v, filtered velocity w (m/s).
+  void set_velocity_state(double v, double w) {
+    if (!std::isfinite(v) || !std::isfinite(w)) throw InvalidParameter("invalid parameter 'v' or 'w': piston velocities must be finite");
+    v_ = v;
+    w_ = w;
+  }
 
  private:
   std::size_t wall_;
   StressPath path_;
   StressPistonParams p_;
-  double v_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0;
+  double v_ = 0, w_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0, damper_force_ = 0;
   std::size_t touching_ = 0;
 };
 
