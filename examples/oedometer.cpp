@@ -118,6 +118,8 @@ int run(int argc, char** argv) {
   cli.option("--collapse-break-rate", p.collapse_break_rate, "1/MPa",
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
   cli.option("--yield-factor", p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
+  cli.option("--linear-auto", p.linear_auto, "yield: the linear range is the stiffest window of the curve of the width of "
+             "[2 x compaction stress, linear-to-fraction x max stress] (false: that fixed range)");
   cli.option("--linear-to-fraction", p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
   cli.option("--piston-mass-ratio", p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
              std::pair{1e-6, 1e6});
@@ -329,6 +331,8 @@ int run(int argc, char** argv) {
   js.set("yield_stress_pa", res.yield_stress);
   js.set("strain_at_yield", res.strain_at_yield);
   js.set("linear_compliance_per_pa", res.linear_compliance);
+  js.set("linear_range_from_pa", res.linear_from);
+  js.set("linear_range_to_pa", res.linear_to);
   js.set("constrained_modulus_pa", res.constrained_modulus);
   js.set("collapse_detected", res.collapse_detected);
   js.set("collapse_snapshot_written", collapse_written);
@@ -374,6 +378,7 @@ int run(int argc, char** argv) {
   js.set("param_tensile_strength_pa", p.stone.rock.tensile_strength * p.strength_scale);
   js.set("param_compressive_strength_pa", p.stone.rock.compressive_strength * p.strength_scale);
   js.set("param_yield_factor", p.yield_factor);
+  js.set("param_linear_auto", p.linear_auto);
   js.set("param_linear_range_pa_from", p.linear_low());
   js.set("param_linear_range_pa_to", p.linear_high());
   js.set("param_collapse_break_rate_per_mpa", p.collapse_break_rate);

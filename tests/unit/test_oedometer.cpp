@@ -86,6 +86,42 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
   CHECK_FALSE(bdem::scenes::analyse_yield(p, s, false).yielded);
 }
 
+TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oedometer]") {
+  // compliant compaction (5 C) to 2.7 MPa, linear (C) to 6 MPa, then 5 C: the shape of the
+  // 27-stone run of docs/oedometer.md, whose fixed range [0.5, 3] MPa lay in the compaction
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 10e6;
+  const double C = 1e-8;
+  auto strain = [&](double x) {
+    if (x <= 2.7e6) return 5 * C * (x - 0.25e6);
+    if (x <= 6e6) return 5 * C * 2.45e6 + C * (x - 2.7e6);
+    return 5 * C * 2.45e6 + C * 3.3e6 + 5 * C * (x - 6e6);
+  };
+  std::vector<bdem::scenes::OedometerSample> s;
+  for (int k = 0; k <= 4000; ++k) {
+    bdem::scenes::OedometerSample x;
+    x.stress = 0.25e6 + k * (9.75e6 / 4000);
+    x.strain = strain(x.stress);
+    s.push_back(x);
+  }
+  const auto y = bdem::scenes::analyse_yield(p, s, false);
+  const double delta = 9.75e6 / p.yield_bins;
+  INFO("linear range " << y.linear_from << " - " << y.linear_to << " Pa, yield " << y.stress << " Pa");
+  CHECK(y.yielded);
+  CHECK(y.linear_compliance == Approx(C).epsilon(1e-3));
+  CHECK(y.linear_from >= 2.7e6 - delta);
+  CHECK(y.linear_to <= 6e6 + delta);
+  CHECK(std::abs(y.stress - 6e6) <= delta + 1);
+  // the fixed range [2 sigma_c, 0.3 max_stress] = [0.5, 3] MPa mixes both stages (C_lin about
+  // 4.5 C), and 3 x that is more than the collapse's 5 C: the yield at 6 MPa is missed
+  p.linear_auto = false;
+  const auto f = bdem::scenes::analyse_yield(p, s, false);
+  CHECK(f.linear_from == Approx(0.5e6));
+  CHECK(f.linear_to == Approx(3e6));
+  CHECK(f.linear_compliance > 3 * C);
+  CHECK_FALSE(f.yielded);
+}
+
 // The loading phase keeps the lid on the aggregate and its stress on the target (issue 5,
 // deliverable 1): 6 stones of ~30 particles (rigidified, the default), compacted at 0.25 MPa,
 // converted, held at 0.25 MPa until the lid is at rest, then ramped to 2 MPa at 100 MPa/s.

@@ -84,6 +84,11 @@
 //     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
 //     C_lin. A level reached but the next one never (the run stopped at max_strain) counts as
 //     C_k = infinity. yielded = false (yield_stress 0) when no level qualifies.
+//     With linear_auto (the default) the linear range is not fixed but found on the curve: of the
+//     windows [sigma_k, sigma_k + w] with w = linear_to - linear_from, sigma_k >= linear_from and
+//     sigma_k + w <= max_stress, the one of the smallest secant compliance (the stiffest part of
+//     the curve; an aggregate that first compacts and later collapses has its linear range in
+//     between, wherever the compaction ends). Ties: the lowest window.
 //     constrained_modulus = 1 / C_lin.
 //   * strain_at_max_stress: strain at the sample of the largest measured stress.
 //   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
@@ -195,6 +200,7 @@ struct OedometerParams {
   // ---- analysis ----
   double linear_from = 0;             ///< Pa; 0 = 2 x compaction_stress
   double linear_to_fraction = 0.3;    ///< linear range ends at this x max_stress
+  bool linear_auto = true;            ///< the linear range is the window of the same width with the smallest compliance (header comment)
   double yield_factor = 3;            ///< yield: compliance > this x the mean compliance of the linear range
   int yield_bins = 50;                ///< stress levels of the resampled curve
   double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
@@ -839,6 +845,7 @@ struct OedometerResult {
   double yield_stress = 0;              ///< Pa (0 when not yielded)
   double strain_at_yield = 0;
   double linear_compliance = 0;         ///< C_lin, 1/Pa
+  double linear_from = 0, linear_to = 0;  ///< the linear range used (found on the curve with linear_auto), Pa
   double constrained_modulus = 0;       ///< 1 / C_lin, Pa
   bool collapse_detected = false;
   double collapse_stress = 0;           ///< measured stress at the collapse onset, Pa
@@ -883,6 +890,7 @@ struct OedometerCallbacks {
 struct YieldAnalysis {
   bool yielded = false;
   double stress = 0, strain = 0, linear_compliance = 0;
+  double linear_from = 0, linear_to = 0;  ///< the linear range used, Pa
 };
 
 inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain) {
@@ -894,12 +902,33 @@ inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<O
       if (s.stress >= level) return s.strain;
     return std::numeric_limits<double>::quiet_NaN();
   };
-  const double lo = p.linear_low(), hi = p.linear_high();
+  double lo = p.linear_low(), hi = p.linear_high();
+  std::vector<double> eps(std::size_t(nb) + 1);
+  for (int k = 0; k <= nb; ++k) eps[std::size_t(k)] = strain_at(s0 + k * delta);
+  if (p.linear_auto) {
+    // slide the window over the resampled curve (window ends on levels; the width is rounded to
+    // whole levels, at least one)
+    const double w = hi - lo;
+    const int kw = std::max(1, int(std::lround(w / delta)));
+    const int k0 = std::max(0, int(std::ceil((lo - s0) / delta - 1e-9)));
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = k0; k + kw <= nb; ++k) {
+      const double a = eps[std::size_t(k)], b = eps[std::size_t(k + kw)];
+      if (!std::isfinite(a) || !std::isfinite(b)) break;
+      const double C = (b - a) / (kw * delta);
+      if (C < best) {
+        best = C;
+        lo = s0 + k * delta;
+        hi = s0 + (k + kw) * delta;
+      }
+    }
+    if (!std::isfinite(best)) return y;
+  }
+  y.linear_from = lo;
+  y.linear_to = hi;
   const double elo = strain_at(lo), ehi = strain_at(hi);
   if (!std::isfinite(elo) || !std::isfinite(ehi)) return y;
   y.linear_compliance = (ehi - elo) / (hi - lo);
-  std::vector<double> eps(std::size_t(nb) + 1);
-  for (int k = 0; k <= nb; ++k) eps[std::size_t(k)] = strain_at(s0 + k * delta);
   for (int k = 0; k < nb; ++k) {
     const double sk = s0 + k * delta;
     if (sk < lo - 1e-9 * delta) continue;
@@ -1116,6 +1145,8 @@ inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerA
   res.yield_stress = y.stress;
   res.strain_at_yield = y.strain;
   res.linear_compliance = y.linear_compliance;
+  res.linear_from = y.linear_from;
+  res.linear_to = y.linear_to;
   res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
   for (const auto& s : res.samples) {
     if (y.yielded && s.stress >= y.stress) break;
