@@ -135,7 +135,7 @@ TEST_CASE("add_rigidity_bonds braces a floppy network with the shortest stress-f
   CHECK_THROWS_WITH(bdem::add_rigidity_bonds(six, B, bad, 0.5), Catch::Contains("bond_modulus"));
 }
 
-TEST_CASE("A cut stone has floppy modes; rigidify removes them without prestressing it", "[rigidity][stone_crushing]") {
+TEST_CASE("A cut stone has floppy modes, and rigidify removes them without prestressing it", "[rigidity][stone_crushing]") {
   bdem::ScopedThreads one(1);
   bdem::scenes::StoneCrushParams p;
   p.particles = 120;
