@@ -295,6 +295,8 @@ void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const
   js.set("param_b", p.rock.b);
   js.set("param_cluster_fraction", p.rock.cluster_fraction);
   js.set("param_bond_gap", p.rock.bond_gap);
+  js.set("param_rigidify", p.rigidify);
+  js.set("param_rigidity_max_gap", p.rigidity_max_gap);
   js.set("param_dt_fraction", p.rock.dt_fraction);
   js.set("param_stone_size_m", p.stone.size);
   js.set("param_stone_aspect_ba", p.stone.aspect_ba);
@@ -338,6 +340,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{0.0, 0.9});
   cli.choice("--cut", cut, {"centre", "sphere"}, "a particle belongs to the stone if its centre (or whole sphere) is inside");
   cli.option("--radius-ratio", p.radius_ratio, "", "largest / smallest particle radius", std::pair{1.0, 10.0});
+  cli.option("--rigidify", p.rigidify, "add stress-free bonds across the smallest gaps until the stone has no zero-stiffness "
+             "deformation mode (generate/rigidity.hpp; off by default: the committed Table 2 results are without)");
+  cli.option("--rigidity-max-gap", p.rigidity_max_gap, "", "largest gap of an added bond, x (r_i + r_j)", std::pair{0.0, 10.0});
   cli.choice("--placement", placement, {"gravity", "as_cut"},
              "gravity: rigid fall onto the lower platen to a stable face; as_cut: moved straight down");
   cli.option("--platen-speed", p.platen_speed, "m/s", "speed of the upper platen", std::pair{1e-9, 1e3});

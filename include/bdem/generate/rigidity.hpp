@@ -81,6 +81,7 @@ Eigen::MatrixXd rigidity_null_space(const System<S, R>& s, const B& bonds, doubl
 }  // namespace detail
 
 struct RigidityReport {
+  bool analysed = false;          ///< add_rigidity_bonds ran (else the counts below are not known)
   std::size_t floppy_before = 0;  ///< floppy modes (null space of R minus 6) before
   std::size_t floppy_after = 0;   ///< ... and after the added bonds
   std::size_t added = 0;          ///< stress-free bonds added
@@ -120,6 +121,7 @@ RigidityReport add_rigidity_bonds(const System<S, R>& s, BondStore<S>& bonds, co
   require_positive("bond_tensile_strength", law.tensile_strength, "Pa");
   require_positive("bond_compressive_strength", law.compressive_strength, "Pa");
   RigidityReport rep;
+  rep.analysed = true;
   const std::size_t n = s.size();
   if (n < 3) return rep;
   Eigen::MatrixXd Z = detail::rigidity_null_space(s, bonds, relative_tolerance);

@@ -770,7 +770,7 @@ void write_stone_info(W& w, const CrushStone& s) {
   w.put(s.packing_wall_seconds); w.put(s.packing_stop); w.put(s.radius_min); w.put(s.radius_max);
   w.put(s.placed_at_rest); w.put(s.stable_face); w.put(s.placement_steps); w.put(s.placement_time);
   w.put(s.placement_contacts);
-  w.put(s.rigidity.floppy_before); w.put(s.rigidity.floppy_after); w.put(s.rigidity.added); w.put(s.rigidity.candidates);
+  w.put(s.rigidity.analysed); w.put(s.rigidity.floppy_before); w.put(s.rigidity.floppy_after); w.put(s.rigidity.added); w.put(s.rigidity.candidates);
   w.put(s.rigidity.max_added_gap);
 }
 /// Reads what write_stone_info wrote (the stone's system, bonds and shape stay as they are).
@@ -786,7 +786,7 @@ void read_stone_info(R& r, CrushStone& s) {
   r.get(s.packing_wall_seconds); r.get(s.packing_stop); r.get(s.radius_min); r.get(s.radius_max);
   r.get(s.placed_at_rest); r.get(s.stable_face); r.get(s.placement_steps); r.get(s.placement_time);
   r.get(s.placement_contacts);
-  r.get(s.rigidity.floppy_before); r.get(s.rigidity.floppy_after); r.get(s.rigidity.added); r.get(s.rigidity.candidates);
+  r.get(s.rigidity.analysed); r.get(s.rigidity.floppy_before); r.get(s.rigidity.floppy_after); r.get(s.rigidity.added); r.get(s.rigidity.candidates);
   r.get(s.rigidity.max_added_gap);
   r.expect_end();
 }
@@ -840,10 +840,12 @@ inline void add_stone_to_summary(io::JsonSummary& js, const CrushStone& s, const
   js.set(prefix + "stone_polytope_faces", static_cast<long long>(d.polytope_faces));
   js.set(prefix + "stone_surviving_faces", static_cast<long long>(d.surviving_faces));
   js.set(prefix + "pruned_particles", static_cast<long long>(s.pruned));
-  js.set(prefix + "floppy_modes", static_cast<long long>(s.rigidity.floppy_before));
-  js.set(prefix + "floppy_modes_after_rigidity_bonds", static_cast<long long>(s.rigidity.floppy_after));
-  js.set(prefix + "rigidity_bonds_added", static_cast<long long>(s.rigidity.added));
-  js.set(prefix + "rigidity_max_added_gap", s.rigidity.max_added_gap);
+  if (s.rigidity.analysed) {  // only with rigidify (the analysis costs a dense eigen decomposition)
+    js.set(prefix + "floppy_modes", static_cast<long long>(s.rigidity.floppy_before));
+    js.set(prefix + "floppy_modes_after_rigidity_bonds", static_cast<long long>(s.rigidity.floppy_after));
+    js.set(prefix + "rigidity_bonds_added", static_cast<long long>(s.rigidity.added));
+    js.set(prefix + "rigidity_max_added_gap", s.rigidity.max_added_gap);
+  }
   js.set(prefix + "mean_radius_m", s.body.mean_radius);
   js.set(prefix + "radius_min_m", s.radius_min);
   js.set(prefix + "radius_max_m", s.radius_max);
