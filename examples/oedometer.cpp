@@ -115,6 +115,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{0.05, 0.9});
   cli.option("--bond-gap", o.p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
              std::pair{0.0, 1.0});
+  cli.option("--rigidify", o.p.stone.rigidify, "stones: add stress-free bonds across the smallest gaps until no stone has a zero-stiffness "
+             "deformation mode (generate/rigidity.hpp)");
+  cli.option("--rigidity-max-gap", o.p.stone.rigidity_max_gap, "", "stones: largest gap of an added bond, x (r_i + r_j)", std::pair{0.0, 10.0});
   cli.option("--strength-scale", o.p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
   cli.option("--compaction-stress", o.p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
@@ -136,9 +139,14 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--collapse-break-rate", o.p.collapse_break_rate, "1/MPa",
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
   cli.option("--yield-factor", o.p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
+  cli.option("--linear-auto", o.p.linear_auto, "yield: the linear range is the stiffest window of the curve of the width of "
+             "[2 x compaction stress, linear-to-fraction x max stress] (false: that fixed range)");
   cli.option("--linear-to-fraction", o.p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
   cli.option("--piston-mass-ratio", o.p.piston_mass_ratio, "", "lid piston mass / mass of a monolayer of mean particles over the lid",
              std::pair{1e-6, 1e6});
+  cli.option("--piston-filter-time", o.p.piston_filter_time, "s",
+             "loading: the lid damper acts on the lid velocity minus its running mean over this time; 0 = on the velocity",
+             std::pair{0.0, 1e3});
   cli.option("--piston-damping-ratio", o.p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
              std::pair{0.0, 1e3});
   cli.option("--stiff-compaction-max-time", o.p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
@@ -183,6 +191,7 @@ struct RunState {
 
 /// The results of the generation phases (section "oedometer/generation"), for the summary.
 struct Generation {
+  std::uint64_t floppy_modes = 0;  ///< of the stones before the sedimentation (stone_floppy_modes)
   bdem::scenes::RigidPhaseResult sed;
   bdem::scenes::CompactionResult comps;
 
@@ -207,10 +216,12 @@ struct Generation {
     r.get(x.assumed_contacts); r.get(x.assumed_wall_contacts); get_packing(r, x.packing); r.get(x.wall_seconds);
   }
   void write(bdem::io::StateWriter& w) const {
+    w.put(floppy_modes);
     put_rigid(w, sed); put_rigid(w, comps.soft); put_rigid(w, comps.unload); put_rigid(w, comps.stiff);
     w.put(comps.soft_height); put_packing(w, comps.soft_packing); w.put(comps.stiff_stages);
   }
   void read(bdem::io::StateReader& r) {
+    r.get(floppy_modes);
     get_rigid(r, sed); get_rigid(r, comps.soft); get_rigid(r, comps.unload); get_rigid(r, comps.stiff);
     r.get(comps.soft_height); get_packing(r, comps.soft_packing); r.get(comps.stiff_stages);
     r.expect_end();
@@ -436,6 +447,12 @@ int run(int argc, char** argv) {
           a.bonds.size(), a.width, t_stones);
     }
 
+    // zero-stiffness deformation modes of the stones' bond networks (generate/rigidity.hpp)
+    if (!resumed) {
+      gen.floppy_modes = bdem::scenes::stone_floppy_modes(a);
+      say("oedometer: the stones have %zu floppy modes in all%s\n", std::size_t(gen.floppy_modes), p.stone.rigidify ? " (rigidified)" : "");
+    }
+
     // ---- generation ----
     // From here on SIGINT / SIGTERM stop the program at the next rest check of a rigid phase with
     // a checkpoint of the aggregate as the phase found it (the phase is done again on restart);
@@ -495,6 +512,7 @@ int run(int argc, char** argv) {
   const auto& sed = gen.sed;
   const auto& comps = gen.comps;
   const auto& comp = comps.stiff;
+  const std::size_t floppy_modes = gen.floppy_modes;
   if (!resumed || !resumed->bonded)
     say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
         "coordination %.2f, %.1f s\n",
@@ -642,6 +660,7 @@ int run(int argc, char** argv) {
     for (std::size_t k = 0; k < nb.size(); ++k) floppy += std::max(0LL, 3 * static_cast<long long>(a.stone_particles[k]) - 6 - nb[k]);
     js.set("stone_bond_coordination", a.system.size() ? 2.0 * double(a.bonds.size()) / double(a.system.size()) : 0.0);
     js.set("stone_maxwell_floppy_modes", floppy);
+    js.set("stone_floppy_modes", static_cast<long long>(floppy_modes));
   }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   add_rigid(js, "sediment_", sed);
@@ -669,6 +688,8 @@ int run(int argc, char** argv) {
   js.set("yield_stress_pa", res.yield_stress);
   js.set("strain_at_yield", res.strain_at_yield);
   js.set("linear_compliance_per_pa", res.linear_compliance);
+  js.set("linear_range_from_pa", res.linear_from);
+  js.set("linear_range_to_pa", res.linear_to);
   js.set("constrained_modulus_pa", res.constrained_modulus);
   js.set("collapse_detected", res.collapse_detected);
   js.set("collapse_snapshot_written", collapse_written);
@@ -702,6 +723,10 @@ int run(int argc, char** argv) {
   js.set("loading_wall_seconds", res.wall_seconds);
   js.set("param_strength_scale", p.strength_scale);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
+  js.set("param_rigidify", p.stone.rigidify);
+  js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
+  js.set("param_piston_damping_ratio", p.piston_damping_ratio);
+  js.set("param_piston_filter_time_s", p.piston_filter_time);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);
   js.set("param_stress_rate_pa_per_s", p.stress_rate);
@@ -710,6 +735,7 @@ int run(int argc, char** argv) {
   js.set("param_tensile_strength_pa", p.stone.rock.tensile_strength * p.strength_scale);
   js.set("param_compressive_strength_pa", p.stone.rock.compressive_strength * p.strength_scale);
   js.set("param_yield_factor", p.yield_factor);
+  js.set("param_linear_auto", p.linear_auto);
   js.set("param_linear_range_pa_from", p.linear_low());
   js.set("param_linear_range_pa_to", p.linear_high());
   js.set("param_collapse_break_rate_per_mpa", p.collapse_break_rate);

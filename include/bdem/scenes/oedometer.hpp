@@ -67,7 +67,10 @@
 //   piston_damping_ratio x 2 sqrt(max(N_t, 1) k_w M_p), critical on the springs of the N_t
 //   touching particles (the stiffest path into the sample): no overshoot on any softer
 //   aggregate, a lag c r / K_a on a ramp at rate r (K_a the aggregate's stiffness), and no lasting
-//   loss of contact under a positive target (the lid accelerates towards the sample). Optional
+//   loss of contact under a positive target (the lid accelerates towards the sample). During the
+//   loading ramp the damper acts on the lid velocity minus its running mean over
+//   piston_filter_time (default 1 ms; StressPiston's velocity filter), which removes the lag
+//   c r / K_a and keeps the damping of the lid's own oscillations. Optional
 //   speed limits compaction_max_speed, max_wall_speed (0 = none). Each CSV row records target and
 //   measured stress and the piston's dynamic stress (c v + M_p a) / W^2 (= target - stress up to
 //   the discretisation).
@@ -81,6 +84,11 @@
 //     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
 //     C_lin. A level reached but the next one never (the run stopped at max_strain) counts as
 //     C_k = infinity. yielded = false (yield_stress 0) when no level qualifies.
+//     With linear_auto (the default) the linear range is not fixed but found on the curve: of the
+//     windows [sigma_k, sigma_k + w] with w = linear_to - linear_from, sigma_k >= linear_from and
+//     sigma_k + w <= max_stress, the one of the smallest secant compliance (the stiffest part of
+//     the curve; an aggregate that first compacts and later collapses has its linear range in
+//     between, wherever the compaction ends). Ties: the lowest window.
 //     constrained_modulus = 1 / C_lin.
 //   * strain_at_max_stress: strain at the sample of the largest measured stress.
 //   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
@@ -137,6 +145,9 @@ struct OedometerParams {
     // 0.5 x the guard's step for the bonded phase: the single-stone default (0.9, after
     // docs/speed-vs-error.md) was not studied for the aggregate, whose collapse is dynamic
     s.rock.dt_fraction = 0.5;
+    // stress-free bonds until every stone is rigid (stone_crushing.hpp step 5): without them the
+    // stones flatten under the lid along their zero-stiffness modes (docs/oedometer.md)
+    s.rigidify = true;
     return s;
   }();
   std::size_t stones = 90;            ///< the seed: 90
@@ -183,12 +194,14 @@ struct OedometerParams {
   double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
   double piston_damping_ratio = 0.3;  ///< damper / critical on the piston's contact springs (touching x wall stiffness)
   double piston_max_omega_dt = 0.3;   ///< M_p raised so that sqrt(N_layer k_w / M_p) dt <= this
+  double piston_filter_time = 1e-3;   ///< loading ramp: the damper acts on the lid velocity minus its running mean over this, s; 0 = on the velocity
   double lag_check_from = 0;          ///< Pa; lag statistics for targets above this; 0 = 4 x compaction_stress
   std::size_t sample_every = 50;      ///< steps between samples (CSV rows)
   std::size_t max_steps = 200'000'000;///< hard limit of bonded steps
   // ---- analysis ----
   double linear_from = 0;             ///< Pa; 0 = 2 x compaction_stress
   double linear_to_fraction = 0.3;    ///< linear range ends at this x max_stress
+  bool linear_auto = true;            ///< the linear range is the window of the same width with the smallest compliance (header comment)
   double yield_factor = 3;            ///< yield: compliance > this x the mean compliance of the linear range
   int yield_bins = 50;                ///< stress levels of the resampled curve
   double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
@@ -240,6 +253,7 @@ struct OedometerParams {
     require_range("servo_window", servo_window, 1e-6, 1.0);
     require_range("piston_mass_ratio", piston_mass_ratio, 1e-6, 1e6);
     require_range("piston_damping_ratio", piston_damping_ratio, 0.0, 1e3, true, true);
+    require_range("piston_filter_time", piston_filter_time, 0.0, 1e3, true, true, "s");
     require_range("piston_max_omega_dt", piston_max_omega_dt, 0.0, 1.0, false, true);
     require_range("lag_check_from", lag_check_from, 0.0, 1e12, true, true, "Pa");
     require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
@@ -417,6 +431,35 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   a.mean_bond_stiffness = kn ? ksum / double(kn) : stones.front().body.mean_bond_stiffness;
   a.mean_stone_diameter = dsum / double(stones.size());
   return a;
+}
+
+/// Floppy modes of the stones of an aggregate (generate/rigidity.hpp): each stone's particles
+/// and its intact bonds (group id = stone) at their current positions, summed over the stones.
+inline std::size_t stone_floppy_modes(const OedometerAssembly& a) {
+  const std::size_t ns = a.stone_particles.size();
+  std::vector<std::vector<Index>> members(ns);
+  std::vector<Index> local(a.system.size(), 0);
+  for (std::size_t i = 0; i < a.system.size(); ++i) {
+    const auto k = std::size_t(a.stone_of[i]);
+    if (k >= ns) throw Error("stone_floppy_modes: a particle of no stone");
+    local[i] = Index(members[k].size());
+    members[k].push_back(Index(i));
+  }
+  std::vector<BondStore<double>> bonds(ns);
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    const auto g = a.bonds.group[b];
+    if (g < 0 || std::size_t(g) >= ns || !a.bonds.alive[b]) continue;
+    const Index i = a.bonds.i[b], j = a.bonds.j[b];
+    if (a.stone_of[i] != g || a.stone_of[j] != g) continue;
+    bonds[std::size_t(g)].add(local[i], local[j], 1.0, 0.0, 1.0, 1.0);
+  }
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    System<double> X;
+    for (Index i : members[k]) X.add(a.system.x[i], a.system.radius[i], 1.0);
+    total += floppy_modes(X, bonds[k]);
+  }
+  return total;
 }
 
 /// Writes the aggregate and its stage name to one checkpoint section (the layout of
@@ -815,6 +858,7 @@ struct OedometerResult {
   double yield_stress = 0;              ///< Pa (0 when not yielded)
   double strain_at_yield = 0;
   double linear_compliance = 0;         ///< C_lin, 1/Pa
+  double linear_from = 0, linear_to = 0;  ///< the linear range used (found on the curve with linear_auto), Pa
   double constrained_modulus = 0;       ///< 1 / C_lin, Pa
   bool collapse_detected = false;
   double collapse_stress = 0;           ///< measured stress at the collapse onset, Pa
@@ -859,6 +903,7 @@ struct OedometerCallbacks {
 struct YieldAnalysis {
   bool yielded = false;
   double stress = 0, strain = 0, linear_compliance = 0;
+  double linear_from = 0, linear_to = 0;  ///< the linear range used, Pa
 };
 
 inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain) {
@@ -870,12 +915,33 @@ inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<O
       if (s.stress >= level) return s.strain;
     return std::numeric_limits<double>::quiet_NaN();
   };
-  const double lo = p.linear_low(), hi = p.linear_high();
+  double lo = p.linear_low(), hi = p.linear_high();
+  std::vector<double> eps(std::size_t(nb) + 1);
+  for (int k = 0; k <= nb; ++k) eps[std::size_t(k)] = strain_at(s0 + k * delta);
+  if (p.linear_auto) {
+    // slide the window over the resampled curve (window ends on levels; the width is rounded to
+    // whole levels, at least one)
+    const double w = hi - lo;
+    const int kw = std::max(1, int(std::lround(w / delta)));
+    const int k0 = std::max(0, int(std::ceil((lo - s0) / delta - 1e-9)));
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = k0; k + kw <= nb; ++k) {
+      const double a = eps[std::size_t(k)], b = eps[std::size_t(k + kw)];
+      if (!std::isfinite(a) || !std::isfinite(b)) break;
+      const double C = (b - a) / (kw * delta);
+      if (C < best) {
+        best = C;
+        lo = s0 + k * delta;
+        hi = s0 + (k + kw) * delta;
+      }
+    }
+    if (!std::isfinite(best)) return y;
+  }
+  y.linear_from = lo;
+  y.linear_to = hi;
   const double elo = strain_at(lo), ehi = strain_at(hi);
   if (!std::isfinite(elo) || !std::isfinite(ehi)) return y;
   y.linear_compliance = (ehi - elo) / (hi - lo);
-  std::vector<double> eps(std::size_t(nb) + 1);
-  for (int k = 0; k <= nb; ++k) eps[std::size_t(k)] = strain_at(s0 + k * delta);
   for (int k = 0; k < nb; ++k) {
     const double sk = s0 + k * delta;
     if (sk < lo - 1e-9 * delta) continue;
@@ -1045,6 +1111,8 @@ class OedometerLoadRun {
     res.yield_stress = y.stress;
     res.strain_at_yield = y.strain;
     res.linear_compliance = y.linear_compliance;
+    res.linear_from = y.linear_from;
+    res.linear_to = y.linear_to;
     res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
     for (const auto& s : res.samples) {
       if (y.yielded && s.stress >= y.stress) break;
@@ -1210,6 +1278,7 @@ class OedometerLoadRun {
     const StressPath path = StressPath::ramp(p.compaction_stress, p.stress_rate, p.max_stress, st_.t0);
     StressPistonParams ppl = st_.piston->params();
     ppl.max_velocity = p.max_wall_speed;
+    ppl.velocity_filter_time = p.piston_filter_time;
     // the piston goes on with the velocity it had at the end of the relaxation
     st_.piston.emplace(lid, path, ppl, res.lid_velocity_after_relaxation);
     st_.piston->update(sim_);
