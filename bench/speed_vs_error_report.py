@@ -710,6 +710,12 @@ def main():
               "run of this script and (except the collision) one to three specimens; the time step recommendations of "
               "the collision are in units of the pair's limit, those of the other scenes in units of their Gershgorin "
               "bound (see the collision's reading).", "", CHANGED_DEFAULTS, ""]
+    # the section of bench/spectral_speed_vs_error.sh, kept as it is (that script regenerates it)
+    begin, end = "<!-- spectral-step:begin -->", "<!-- spectral-step:end -->"
+    if os.path.exists(md):
+        old = open(md).read()
+        if begin in old and end in old:
+            lines += [old[old.index(begin):old.index(end) + len(end)], ""]
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")
 

@@ -58,6 +58,7 @@ struct Options {
   RockParams p;
   bdem::app::CommonOptions common;
   std::string test = "uniaxial", shape = "prism", save_packing, load_packing;
+  std::string time_step_method = "guard";
   bdem::app::CheckpointOptions ck;
 };
 
@@ -128,7 +129,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--confinement", p.confinement, "Pa", "lateral confining stress of --test triaxial", std::pair{0.0, 1e10});
   cli.option("--preload", p.preload, "Pa", "uniaxial/Brazilian: top platen servo target while relaxing, < 0 = platen fixed",
              std::pair{-1.0, 1e10});
-  cli.option("--dt-fraction", p.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
+  cli.option("--dt-fraction", p.dt_fraction, "", "time step / stable step of --time-step-method", std::pair{1e-6, 1.0});
+  cli.choice("--time-step-method", o.time_step_method, {"guard", "spectral"},
+             "stable step that --dt-fraction applies to: guard = Gershgorin bound (critical_time_step), spectral = Lanczos bound "
+             "with the allowance for contacts that may form, recomputed when loading starts and as bonds break");
+  cli.option("--spectral-recheck-fraction", p.spectral_recheck_fraction, "",
+             "spectral: recompute the step each time this fraction of the bonds more has broken", std::pair{1e-6, 1.0});
   cli.option("--skin", p.skin_fraction, "", "Verlet skin of the test / mean particle radius", std::pair{1e-4, 100.0});
   cli.option("--max-contacts", p.max_contacts, "", "unbonded contacts per particle assumed by the time-step bound",
              std::pair{1, 1000});
@@ -160,6 +166,7 @@ void check_options(const bdem::app::Cli& cli, Options& o) {
   RockParams& p = o.p;
   const std::string& test = o.test;
   p.shape = o.shape == "cylinder" ? bdem::scenes::SpecimenShape::cylinder : bdem::scenes::SpecimenShape::prism;
+  p.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
   if ((test == "triaxial" || test == "friction") && o.shape != "prism")
     throw bdem::app::CliError("--test " + test + " needs --shape prism (the confining planes are flat)");
   if (test == "triaxial" && !(p.confinement > 0)) throw bdem::app::CliError("--test triaxial needs --confinement > 0 (Pa)");

@@ -296,6 +296,8 @@ void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const
   js.set("param_cluster_fraction", p.rock.cluster_fraction);
   js.set("param_bond_gap", p.rock.bond_gap);
   js.set("param_dt_fraction", p.rock.dt_fraction);
+  js.set("param_time_step_method", bdem::scenes::to_string(p.rock.time_step_method));
+  js.set("param_spectral_recheck_fraction", p.rock.spectral_recheck_fraction);
   js.set("param_stone_size_m", p.stone.size);
   js.set("param_stone_aspect_ba", p.stone.aspect_ba);
   js.set("param_stone_aspect_cb", p.stone.aspect_cb);
@@ -309,6 +311,7 @@ struct Options {
   bdem::app::CommonOptions common;
   std::size_t stones = 1;
   std::string cut = "centre", placement = "gravity";
+  std::string time_step_method = "guard";
   bool resume_series = false;
   bdem::app::CheckpointOptions ck;
 };
@@ -370,7 +373,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--bond-gap", p.rock.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
   cli.option("--platen-stiffness-factor", p.rock.platen_stiffness_factor, "", "platen / mean bond stiffness",
              std::pair{1e-6, 1e6});
-  cli.option("--dt-fraction", p.rock.dt_fraction, "", "time step / critical time step", std::pair{1e-6, 1.0});
+  cli.option("--dt-fraction", p.rock.dt_fraction, "", "time step / stable step of --time-step-method", std::pair{1e-6, 1.0});
+  cli.choice("--time-step-method", o.time_step_method, {"guard", "spectral"},
+             "stable step that --dt-fraction applies to: guard = Gershgorin bound (critical_time_step), spectral = Lanczos bound "
+             "with the allowance for contacts that may form, recomputed when loading starts and as bonds break");
+  cli.option("--spectral-recheck-fraction", p.rock.spectral_recheck_fraction, "",
+             "spectral: recompute the step each time this fraction of the bonds more has broken", std::pair{1e-6, 1.0});
   cli.option("--resume-series", o.resume_series,
              "a series: keep every stone whose OUT/stone_KK/summary.json exists and run only the others (same command otherwise)");
   bdem::app::add_checkpoint_options(cli, o.ck);
@@ -380,6 +388,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
 void check_options(Options& o) {
   StoneCrushParams& p = o.p;
   p.cut = o.cut == "sphere" ? bdem::StoneCut::sphere_inside : bdem::StoneCut::centre_inside;
+  p.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
   p.placement = o.placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut : bdem::scenes::StonePlacement::gravity;
   if (o.stones > 1 && o.ck.every > 0)
     throw bdem::app::CliError("--checkpoint-every is for single stones only (a series of --stones " + std::to_string(o.stones) +

@@ -38,8 +38,17 @@ bdem_add_example_smoke_test(NAME rock_test_tension_small
   COMMAND sh -c "$<TARGET_FILE:rock_test> --test tension --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in tensile_strength_pa peak_force_n youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction class_ii particles bonds steps wall_seconds; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"failure\"' out/summary.json && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# rock_test --time-step-method spectral: the same small test at 0.9 x the spectral step with
+# allowance; the summary names the method and its time step is above 0.9 x the guard's (the
+# exact ratio is checked by tests/unit/test_spectral_scenes.cpp).
+bdem_add_example_smoke_test(NAME rock_test_uniaxial_spectral_small
+  COMMAND sh -c "$<TARGET_FILE:rock_test> --test uniaxial --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --time-step-method spectral --threads 2 --quiet && grep -q '\"time_step_method\": \"spectral\"' out/summary.json && awk -F': ' '/\"time_step_s\"/ { dt = $2 + 0 } /\"critical_time_step_s\"/ { dc = $2 + 0 } END { exit !(dt > 1.0 * dc) }' out/summary.json && grep -q '\"ucs_pa\"' out/summary.json && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
     "unknown_test|--test shear|--test"
+    "unknown_time_step_method|--time-step-method fast|--time-step-method"
+    "zero_recheck_fraction|--time-step-method spectral --spectral-recheck-fraction 0|--spectral-recheck-fraction"
     "negative_width|--width -0.01|--width"
     "unknown_flag|--widht 0.01|did you mean '--width'"
     "missing_packing|--load-packing /nonexistent/p.txt|/nonexistent/p.txt"
@@ -64,6 +73,7 @@ bdem_add_example_smoke_test(NAME stone_crushing_series_small
 
 foreach(_case
     "negative_speed|--platen-speed -0.1|--platen-speed"
+    "unknown_time_step_method|--time-step-method fast|--time-step-method"
     "too_few_particles|--particles 3|--particles"
     "bad_aspect|--aspect-ba 1.5|--aspect-ba"
     "zero_stones|--stones 0|--stones"

@@ -122,6 +122,16 @@ struct RockConfig : DefaultConfig<S> {
 
 enum class RockTestKind { uniaxial, brazilian, triaxial, tension };
 enum class SpecimenShape { prism, cylinder, disc };
+/// Which stable step RockParams::dt_fraction is a fraction of (see RockParams::time_step_method).
+enum class TimeStepMethod { guard, spectral };
+
+inline const char* to_string(TimeStepMethod m) { return m == TimeStepMethod::spectral ? "spectral" : "guard"; }
+/// "guard" or "spectral"; throws InvalidParameter naming time_step_method otherwise.
+inline TimeStepMethod time_step_method_from_string(const std::string& s) {
+  if (s == "guard") return TimeStepMethod::guard;
+  if (s == "spectral") return TimeStepMethod::spectral;
+  throw InvalidParameter("time_step_method = '" + s + "' is out of range: must be guard or spectral");
+}
 
 inline const char* to_string(RockTestKind k) {
   switch (k) {
@@ -174,6 +184,18 @@ void set_bond_rest_lengths(B& bonds, const Sys& s, double f) {
   } else {
     (void)bonds, (void)s, (void)f;
   }
+}
+
+/// Bonds whose breaking triggers a new spectral step: ceil(fraction x bonds), at least 1.
+inline std::size_t spectral_recheck_period(std::size_t bonds, double fraction) {
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * double(bonds))));
+}
+/// Whether the spectral step is due again after a step that took the break log from
+/// `broken_before` to `broken_after` entries: the count crossed a multiple of `period`. It
+/// depends on the break log alone (deterministic, the same for any thread count, and the same
+/// for a run continued from a checkpoint, which keeps the log and the time step).
+inline bool spectral_recheck_due(std::size_t broken_before, std::size_t broken_after, std::size_t period) {
+  return broken_after / period != broken_before / period;
 }
 }  // namespace detail
 
@@ -243,7 +265,18 @@ struct RockParams {
   double preload = -1;                  ///< uniaxial/Brazilian: the top platen is servo-controlled to this stress (Pa)
                                         ///< while the specimen relaxes; < 0 = keep it fixed at the packing box (the
                                         ///< seed's sigma(eps = 0) != 0 then comes from the packing's prestress)
-  double dt_fraction = 0.9;             ///< time step / critical time step (docs/speed-vs-error.md)
+  double dt_fraction = 0.9;             ///< time step / stable step of time_step_method (docs/speed-vs-error.md)
+  TimeStepMethod time_step_method = TimeStepMethod::guard;  ///< guard: dt = dt_fraction x Simulator::critical_time_step()
+                                        ///< (Gershgorin), once at the set-up. spectral: dt = dt_fraction x
+                                        ///< spectral_time_step(...).time_step_with_allowance (Lanczos; the contacts
+                                        ///< that may form later included, never below the guard's), computed at the
+                                        ///< set-up, again when loading starts and whenever another
+                                        ///< spectral_recheck_fraction of the bonds has broken (see
+                                        ///< detail::spectral_recheck_due); the Simulator certifies it
+                                        ///< (TimeStepCheck::spectral)
+  double spectral_recheck_fraction = 0.02;  ///< spectral: recompute the step each time the count of broken bonds
+                                        ///< crosses a multiple of this fraction of the bonds (1 = only at the
+                                        ///< set-up and the start of loading)
   double skin_fraction = 0.4;           ///< Verlet skin of the test (and the crushing test) / mean particle radius
   int max_contacts = 6;                 ///< unbonded contacts per particle assumed by the time-step bound
                                         ///< (on top of its bonds, which are counted exactly)
@@ -311,6 +344,9 @@ struct RockParams {
     require_range("confinement", confinement, 0.0, 1e10, true, true, "Pa");
     require_range("preload", preload, -1e300, 1e10, true, true, "Pa");
     require_range("dt_fraction", dt_fraction, 0.0, 1.0, false, true);
+    if (time_step_method != TimeStepMethod::guard && time_step_method != TimeStepMethod::spectral)
+      throw InvalidParameter("time_step_method is out of range: must be guard or spectral");
+    require_range("spectral_recheck_fraction", spectral_recheck_fraction, 0.0, 1.0, false, true);
     require_range("skin_fraction", skin_fraction, 0.0, 100.0, false, true);
     require_range("max_contacts", max_contacts, 1, 1000);
     require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e12, true, true, "1/s");
@@ -677,7 +713,12 @@ struct RockResult {
   double area0 = 0;                  ///< A0, m^2 (Brazilian: D t)
   std::size_t particles = 0, bonds = 0;
   std::size_t relax_steps = 0, loading_steps = 0;
-  double time_step = 0, critical_time_step = 0;
+  double time_step = 0, critical_time_step = 0;  ///< time step at the set-up and the guard's step then, s
+  std::string time_step_method = "guard";  ///< RockParams::time_step_method
+  double stable_time_step = 0;       ///< the step dt_fraction applied to at the set-up (the guard's, or the spectral
+                                     ///< step with allowance), s
+  double spectral_time_step = 0;     ///< spectral method: the spectral step without allowance at the set-up, s (0: guard)
+  double final_time_step = 0;        ///< time step at the end (the spectral method recomputes it), s
   double wall_seconds = 0;
   std::size_t neighbor_rebuilds = 0;  ///< Verlet list rebuilds, relaxation and loading
   std::string stopped_by;
@@ -886,7 +927,7 @@ class RockTestRun {
     if (st_.phase == Phase::relaxing) {
       const std::size_t k = st_.relax_done;
       if (!st_.servo.members.empty()) st_.servo.update(sim_);
-      sim_.step();
+      step_and_recheck();
       ++st_.relax_done;
       if (cb.on_step) cb.on_step(sim_, false);
       if (k % 1000 == 999) check_finite("relaxing");
@@ -945,6 +986,7 @@ class RockTestRun {
     }
     res.wall_seconds = wall_seconds();
     res.neighbor_rebuilds = sim_.neighbor().rebuilds();
+    res.final_time_step = double(sim_.time_step());
     return res;
   }
 
@@ -980,6 +1022,21 @@ class RockTestRun {
 
   [[nodiscard]] double wall_seconds() const {
     return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  }
+
+  /// One Simulator step; with the spectral method, a new spectral step when the step broke
+  /// another spectral_recheck_fraction of the bonds (detail::spectral_recheck_due).
+  void step_and_recheck() {
+    const std::size_t before = sim_.break_log().size();
+    sim_.step();
+    if (p_.time_step_method != TimeStepMethod::spectral) return;
+    const std::size_t period = detail::spectral_recheck_period(sim_.bonds().size(), p_.spectral_recheck_fraction);
+    if (detail::spectral_recheck_due(before, sim_.break_log().size(), period)) respectral();
+  }
+  /// The spectral step now (the relaxation's damping cap 0.1 / eta while it is on).
+  void respectral() {
+    const double eta = double(sim_.integrator().eta);
+    (void)sim_.set_spectral_time_step(p_.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
   }
 
   double check_finite(const char* phase) const {
@@ -1081,10 +1138,19 @@ class RockTestRun {
                                        .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
     sim.set_max_contacts(p.max_contacts);
     res.critical_time_step = double(sim.critical_time_step());
-    double dt = p.dt_fraction * res.critical_time_step;
-    dt = std::min(dt, 0.1 / eta);
-    sim.set_time_step(S(dt));
-    res.time_step = dt;
+    res.time_step_method = to_string(p.time_step_method);
+    if (p.time_step_method == TimeStepMethod::spectral) {
+      const SpectralTimeStep sts = sim.set_spectral_time_step(p.dt_fraction, 0.1 / eta);
+      res.stable_time_step = sts.time_step_with_allowance;
+      res.spectral_time_step = sts.time_step;
+      res.time_step = double(sim.time_step());
+    } else {
+      res.stable_time_step = res.critical_time_step;
+      double dt = p.dt_fraction * res.critical_time_step;
+      dt = std::min(dt, 0.1 / eta);
+      sim.set_time_step(S(dt));
+      res.time_step = dt;
+    }
 
     // servo of the top platen while relaxing
     const bool disc = sp.shape == SpecimenShape::disc;
@@ -1121,6 +1187,8 @@ class RockTestRun {
     W[top].velocity = V::Zero();
     sim_.integrator().eta = S(0);
     check_finite("relaxing");
+    // spectral method: the step of the loading configuration (free faces parked, no damping)
+    if (p.time_step_method == TimeStepMethod::spectral) respectral();
     {
       // prestress left in the bonds
       const auto& B = sim_.bonds();
@@ -1228,7 +1296,7 @@ class RockTestRun {
     const RockParams& p = p_;
     RockResult& res = st_.res;
     if (!st_.servo.members.empty()) st_.servo.update(sim_);
-    sim_.step();
+    step_and_recheck();
     const std::size_t step = ++st_.step;
     if (cb.on_step) cb.on_step(sim_, true);
     bool stop = false;
@@ -1340,6 +1408,10 @@ inline void add_result_to_summary(io::JsonSummary& js, const RockResult& r, cons
   js.set(prefix + "stopped_by", r.stopped_by);
   js.set(prefix + "wall_seconds", r.wall_seconds);
   js.set(prefix + "neighbor_rebuilds", static_cast<long long>(r.neighbor_rebuilds));
+  js.set(prefix + "time_step_method", r.time_step_method);
+  js.set(prefix + "stable_time_step_s", r.stable_time_step);
+  js.set(prefix + "spectral_time_step_s", r.spectral_time_step);
+  js.set(prefix + "final_time_step_s", r.final_time_step);
 }
 
 /// The headline keys of one test: ucs_pa, youngs_modulus_pa, tangent_modulus_pa (uniaxial);
@@ -1418,6 +1490,8 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_strain_rate_per_s", p.strain_rate);
   js.set("param_dt_fraction", p.dt_fraction);
   js.set("param_skin_fraction", p.skin_fraction);
+  js.set("param_time_step_method", to_string(p.time_step_method));
+  js.set("param_spectral_recheck_fraction", p.spectral_recheck_fraction);
   js.set("contact_stiffness_n_per_m", p.contact_stiffness > 0 ? p.contact_stiffness : sp.mean_bond_stiffness);
   js.set("platen_stiffness_n_per_m", p.platen_stiffness > 0 ? p.platen_stiffness : p.platen_stiffness_factor * sp.mean_bond_stiffness);
 }

@@ -331,7 +331,11 @@ struct CrushResult {
   double kinetic_to_elastic_at_peak = 0;
   std::size_t particles = 0, bonds = 0;
   std::size_t relax_steps = 0, loading_steps = 0;
-  double time_step = 0, critical_time_step = 0;
+  double time_step = 0, critical_time_step = 0;  ///< time step at the set-up and the guard's step then, s
+  std::string time_step_method = "guard";  ///< RockParams::time_step_method of the rock parameters
+  double stable_time_step = 0;       ///< the step dt_fraction applied to at the set-up (guard or spectral with allowance), s
+  double spectral_time_step = 0;     ///< spectral method: the spectral step without allowance at the set-up, s (0: guard)
+  double final_time_step = 0;        ///< time step at the end (the spectral method recomputes it), s
   double wall_seconds = 0;
   std::string stopped_by;
   std::vector<CrushSample> samples;
@@ -485,7 +489,7 @@ class StoneCrushRun {
     if (st_.phase == Phase::relaxing && st_.relax_done >= p_.relax_steps) begin_loading(cb);
     if (st_.phase == Phase::relaxing) {
       const std::size_t k = st_.relax_done;
-      sim_.step();
+      step_and_recheck();
       ++st_.relax_done;
       if (cb.on_step) cb.on_step(sim_, false);
       if (k % 1000 == 999) check_finite("relaxing");
@@ -521,6 +525,7 @@ class StoneCrushRun {
     }
     if (cb.on_end) cb.on_end(sim_);
     res.wall_seconds = wall_seconds();
+    res.final_time_step = double(sim_.time_step());
     return res;
   }
 
@@ -530,6 +535,21 @@ class StoneCrushRun {
 
   [[nodiscard]] double wall_seconds() const {
     return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  }
+
+  /// One Simulator step; with the spectral method, a new spectral step when the step broke
+  /// another spectral_recheck_fraction of the bonds (detail::spectral_recheck_due).
+  void step_and_recheck() {
+    const std::size_t before = sim_.break_log().size();
+    sim_.step();
+    if (p_.rock.time_step_method != TimeStepMethod::spectral) return;
+    const std::size_t period = detail::spectral_recheck_period(sim_.bonds().size(), p_.rock.spectral_recheck_fraction);
+    if (detail::spectral_recheck_due(before, sim_.break_log().size(), period)) respectral();
+  }
+  /// The spectral step now (the relaxation's damping cap 0.1 / eta while it is on).
+  void respectral() {
+    const double eta = double(sim_.integrator().eta);
+    (void)sim_.set_spectral_time_step(p_.rock.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
   }
 
   double check_finite(const char* phase) const {
@@ -583,9 +603,20 @@ class StoneCrushRun {
                                      .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
     sim.set_max_contacts(rp.max_contacts);
     res.critical_time_step = double(sim.critical_time_step());
-    double dt = std::min(rp.dt_fraction * res.critical_time_step, 0.1 / eta);
-    sim.set_time_step(S(dt));
-    res.time_step = dt;
+    res.time_step_method = to_string(rp.time_step_method);
+    if (rp.time_step_method == TimeStepMethod::spectral) {
+      // the upper platen is out of reach now; its contacts are in the allowance (up to three
+      // walls per particle), and the step is recomputed when loading starts
+      const SpectralTimeStep sts = sim.set_spectral_time_step(rp.dt_fraction, 0.1 / eta);
+      res.stable_time_step = sts.time_step_with_allowance;
+      res.spectral_time_step = sts.time_step;
+      res.time_step = double(sim.time_step());
+    } else {
+      res.stable_time_step = res.critical_time_step;
+      double dt = std::min(rp.dt_fraction * res.critical_time_step, 0.1 / eta);
+      sim.set_time_step(S(dt));
+      res.time_step = dt;
+    }
     return sim;
   }
 
@@ -606,6 +637,8 @@ class StoneCrushRun {
       W[top].point = V(0, 0, ztop);
     }
     W[top].velocity = V(0, 0, -p.platen_speed);
+    // spectral method: the step of the loading configuration (upper platen on the stone, no damping)
+    if (p.rock.time_step_method == TimeStepMethod::spectral) respectral();
     st_.d0 = double(W[top].point.z() - W[bottom].point.z());
     res.platen_distance_at_contact = st_.d0;
     st_.t_load = sim_.time();
@@ -667,7 +700,7 @@ class StoneCrushRun {
   void load_step(const CrushCallbacks& cb) {
     const StoneCrushParams& p = p_;
     CrushResult& res = st_.res;
-    sim_.step();
+    step_and_recheck();
     const std::size_t step = ++st_.step;
     if (cb.on_step) cb.on_step(sim_, true);
     bool stop = false;
@@ -802,6 +835,10 @@ inline void add_crush_to_summary(io::JsonSummary& js, const CrushResult& r, cons
   js.set(prefix + "loading_steps", static_cast<long long>(r.loading_steps));
   js.set(prefix + "time_step_s", r.time_step);
   js.set(prefix + "critical_time_step_s", r.critical_time_step);
+  js.set(prefix + "time_step_method", r.time_step_method);
+  js.set(prefix + "stable_time_step_s", r.stable_time_step);
+  js.set(prefix + "spectral_time_step_s", r.spectral_time_step);
+  js.set(prefix + "final_time_step_s", r.final_time_step);
   js.set(prefix + "stopped_by", r.stopped_by);
   js.set(prefix + "wall_seconds", r.wall_seconds);
 }

@@ -26,6 +26,7 @@
 #include <bdem/data/system.hpp>
 #include <bdem/failure/failure_models.hpp>
 #include <bdem/simulator/config.hpp>
+#include <bdem/simulator/spectral_time_step.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -37,7 +38,15 @@
 namespace bdem {
 
 /// What set_time_step does with a step above the stable limit.
-enum class TimeStepCheck { enforce, allow_unstable };
+///   enforce         refuse a step above critical_time_step() (the Gershgorin guard)
+///   spectral        refuse a step above the spectral bound of the configuration now,
+///                   spectral_time_step(*this).time_step_with_allowance (never below the
+///                   guard's; spectral_time_step.hpp): the Simulator computes that certificate
+///                   itself (a few tens of force passes), so a step accepted this way is proved
+///                   stable for the linearised system as it is, plus the contacts that may form
+///                   later, as long as the springs present now do not stiffen
+///   allow_unstable  no check
+enum class TimeStepCheck { enforce, spectral, allow_unstable };
 
 /// Raised when the time step exceeds the stability limit.
 class UnstableTimeStep : public InvalidParameter {
@@ -196,17 +205,48 @@ class Simulator {
   /// critical_time_step() unless `check` is allow_unstable.
   void set_time_step(S dt, TimeStepCheck check = TimeStepCheck::enforce) {
     require_positive("time_step", dt, "s");
-    const S dc = critical_time_step();
-    if (check == TimeStepCheck::enforce && dt > dc) {
-      std::ostringstream os;
-      os.precision(6);
-      os << "time step " << dt << " s exceeds the stable limit " << dc << " s (ratio " << dt / dc
-         << "); choose time_step <= " << dc << " s, or pass TimeStepCheck::allow_unstable to override";
-      throw UnstableTimeStep(os.str());
+    if (check == TimeStepCheck::allow_unstable) {
+      dt_ = dt;
+      return;
+    }
+    if (check == TimeStepCheck::spectral) {
+      const double limit = spectral_time_step(*this).time_step_with_allowance;
+      check_time_step(dt, limit, "spectral stable limit (spectral_time_step with allowance)");
+    } else {
+      check_time_step(dt, double(critical_time_step()), "stable limit");
     }
     dt_ = dt;
   }
+
+  /// Sets the time step to min(fraction x the spectral bound of the configuration now,
+  /// max_step) (see TimeStepCheck::spectral) and returns that bound (one Lanczos run). Throws
+  /// InvalidParameter naming `fraction` unless 0 < fraction <= 1, and `max_step` unless it is
+  /// > 0; the state is untouched then.
+  SpectralTimeStep set_spectral_time_step(double fraction, double max_step = std::numeric_limits<double>::infinity()) {
+    require_range("fraction", fraction, 0.0, 1.0, false, true);
+    if (!(max_step > 0)) throw_invalid("max_step", max_step, "> 0", "s");
+    const SpectralTimeStep st = spectral_time_step(*this);
+    const double dt = std::min(fraction * st.time_step_with_allowance, max_step);
+    if (!(dt > 0) || !std::isfinite(dt))
+      throw_invalid("spectral time step", dt, "> 0 and finite (a system without springs has no spectral step: use set_time_step)", "s");
+    check_time_step(dt, st.time_step_with_allowance, "spectral stable limit (spectral_time_step with allowance)");
+    dt_ = S(dt);
+    return st;
+  }
   [[nodiscard]] S time_step() const { return dt_; }
+
+ private:
+  static void check_time_step(double dt, double limit, const char* what) {
+    if (dt > limit) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "time step " << dt << " s exceeds the " << what << " " << limit << " s (ratio " << dt / limit
+         << "); choose time_step <= " << limit << " s, or pass TimeStepCheck::allow_unstable to override";
+      throw UnstableTimeStep(os.str());
+    }
+  }
+
+ public:
 
   // ---- stepping ----------------------------------------------------------------------------
 

@@ -23,8 +23,10 @@
 // top eigenvalue of the sum is at most the sum of the two, so that step holds (for the linear
 // system) whatever contacts of that kind form later, as long as the bonds and contacts present now
 // do not stiffen. It is never below critical_time_step() (the larger of the two bounds).
-// The result is deterministic (fixed start vector, sums in index order) and independent of the
-// thread count (it runs on the calling thread).
+// The result is deterministic (fixed start vector, sums in index order: the contacts are sorted
+// by their particle indices first) and independent of the thread count (it runs on the calling
+// thread). Simulator::set_time_step(dt, TimeStepCheck::spectral) and set_spectral_time_step
+// accept a step up to time_step_with_allowance.
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
@@ -67,6 +69,25 @@ template <class Sim>
   for (std::size_t i = 0; i < n; ++i)
     if (sys.is_mobile(i) && !(sys.flags[i] & flag::removed)) w_inv[i] = 1.0 / std::sqrt(double(sys.mass[i]));
 
+  // The touching unbonded pairs, each once (i < j), in index order: the result does not depend
+  // on the order in which the neighbor structure lists them (thread count, time of its last
+  // rebuild, a restored checkpoint).
+  struct Pair {
+    std::size_t i, j;
+    double k;
+    Eigen::Vector3d e;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sys.flags[i] & flag::removed) continue;
+    sim.for_each_contact(Index(i), [&](Index j, S, const Vec3<S>& nrm) {
+      if (std::size_t(j) <= i) return;  // each pair once
+      pairs.push_back({i, std::size_t(j), double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])),
+                       nrm.template cast<double>()});
+    });
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+
   // y = A x, x and y of length 3n.
   auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
     std::fill(y.begin(), y.end(), 0.0);
@@ -89,13 +110,7 @@ template <class Sim>
         if (len > 0) spring(i, j, double(B.stiffness[b]), d / len);
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (sys.flags[i] & flag::removed) continue;
-      sim.for_each_contact(Index(i), [&](Index j, S, const Vec3<S>& nrm) {
-        if (std::size_t(j) <= i) return;  // each pair once
-        spring(i, j, double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])), nrm.template cast<double>());
-      });
-    }
+    for (const Pair& c : pairs) spring(c.i, c.j, c.k, c.e);
     if constexpr (Sim::has_walls) {
       const auto& W = sim.walls();
       for (std::size_t i = 0; i < n; ++i) {

@@ -1,0 +1,191 @@
+#!/usr/bin/python3
+"""The section "Spectral time step" of docs/speed-vs-error.md from the runs of
+bench/spectral_speed_vs_error.sh.
+
+  spectral_speed_vs_error_report.py RUN_DIR MD MACHINE QUICK
+
+Replaces the text between the markers <!-- spectral-step:begin --> and <!-- spectral-step:end -->
+of MD (appends the section if the markers are missing)."""
+import csv
+import datetime
+import json
+import os
+import sys
+
+BEGIN = "<!-- spectral-step:begin -->"
+END = "<!-- spectral-step:end -->"
+
+
+def times(run, name):
+    with open(os.path.join(run, name, "time.txt")) as f:
+        w, u, s = (float(x) for x in f.read().split()[:3])
+    return w, u + s
+
+
+def pct(e, digits=2):
+    return "-" if e is None else f"{100 * e:+.{digits}f} %"
+
+
+def fastest_within(rows, key, cost, limit=0.02):
+    ok = [r for r in rows if r[key] is not None and abs(r[key]) <= limit]
+    return min(ok, key=lambda r: r[cost]) if ok else None
+
+
+def rock_section(run):
+    settings = [("guard", "0.1"), ("guard", "0.9"), ("spectral", "0.5"), ("spectral", "0.7"), ("spectral", "0.9")]
+    data = {}
+    for m, f in settings:
+        name = f"rock_{m}_{f}"
+        p = os.path.join(run, name, "summary.json")
+        if not os.path.exists(p):
+            data[(m, f)] = None
+            continue
+        with open(p) as fh:
+            js = json.load(fh)
+        w, c = times(run, name)
+        data[(m, f)] = {"js": js, "wall": w, "cpu": c}
+    ref = data[("guard", "0.1")]
+    if ref is None:
+        return ["(the reference run of the rock test failed: see its stderr.txt)", ""], []
+    u0, e0 = ref["js"]["ucs_pa"], ref["js"]["youngs_modulus_pa"]
+    out = ["| method | dt_fraction | UCS (MPa) | UCS error | E (GPa) | E error | stable step / guard | time step at loading (s) | "
+           "steps | loading steps | CPU (s) | wall (s) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for m, f in settings:
+        d = data[(m, f)]
+        if d is None:
+            out.append(f"| {m} | {f} | failed | | | | | | | | | |")
+            continue
+        js = d["js"]
+        eu = js["ucs_pa"] / u0 - 1
+        ee = js["youngs_modulus_pa"] / e0 - 1
+        ratio = js["stable_time_step_s"] / js["critical_time_step_s"]
+        rows.append({"m": m, "f": f, "eu": eu, "ee": ee, "err": max(abs(eu), abs(ee)), "steps": js["steps"], "cpu": d["cpu"],
+                     "ref": (m, f) == ("guard", "0.1")})
+        out.append(f"| {m} | {f}{' (ref)' if (m, f) == ('guard', '0.1') else ''} | {js['ucs_pa'] / 1e6:.1f} | {pct(eu)} | "
+                   f"{js['youngs_modulus_pa'] / 1e9:.2f} | {pct(ee)} | {ratio:.3f} | {js['final_time_step_s']:.3g} | "
+                   f"{js['steps']} | {js['loading_steps']} | {d['cpu']:.1f} | {d['wall']:.1f} |")
+    info = {"particles": ref["js"].get("particles"), "bonds": ref["js"].get("bonds"), "rows": rows}
+    return out + [""], info
+
+
+def stone_section(run):
+    p = os.path.join(run, "stone", "sweep.csv")
+    with open(p) as f:
+        rows = list(csv.DictReader(f))
+    seeds = sorted({int(float(x["seed"])) for x in rows})
+    key = lambda x: ("spectral" if float(x["spectral"]) else "guard", f"{float(x['dt_fraction']):g}")
+    settings = []
+    for x in rows:
+        if key(x) not in settings:
+            settings.append(key(x))
+    by = {(int(float(x["seed"])),) + key(x): x for x in rows}
+    refk = ("guard", "0.1")
+    parts = [int(float(by[(s,) + refk]["particles"])) for s in seeds]
+    out = ["| method | dt_fraction | " + " | ".join(f"stone {s} sigma_char (MPa)" for s in seeds) +
+           " | median abs. error | largest error | stable step / guard (mean) | loading steps (sum) | mean crushing CPU (s) | "
+           "mean crushing wall (s) |", "|---|---" + "|---" * (len(seeds) + 6) + "|"]
+    res = []
+    for k in settings:
+        cells, errs, cpu, wall, steps, ratio, broken = [], [], 0.0, 0.0, 0, 0.0, False
+        for s in seeds:
+            x, x0 = by[(s,) + k], by[(s,) + refk]
+            cpu += float(x["crushing_cpu_s"]) / len(seeds)
+            wall += float(x["crushing_wall_s"]) / len(seeds)
+            steps += int(float(x["loading_steps"]))
+            if float(x["failed"]) < 0:
+                broken = True
+                cells.append("error")
+                continue
+            # the set-up step over the guard's: dt_fraction x (stable step / guard)
+            ratio += float(x["time_step_s"]) / float(x["critical_time_step_s"]) / float(k[1]) / len(seeds)
+            sc, sc0 = float(x["sigma_char_pa"]), float(x0["sigma_char_pa"])
+            e = sc / sc0 - 1
+            errs.append(e)
+            mode = float(x["failed"]) and float(x0["failed"]) and x["failure_mode_split"] != x0["failure_mode_split"]
+            cells.append(f"{sc / 1e6:.2f} ({pct(e, 1)})" + ("" if float(x["failed"]) > 0 else " *") + (" +" if mode else ""))
+        ok = errs and not broken
+        med = sorted(abs(e) for e in errs)[len(errs) // 2] if ok else None
+        worst = max(errs, key=abs) if ok else None
+        res.append({"m": k[0], "f": k[1], "err": med, "worst": worst, "steps": steps, "cpu": cpu, "ref": k == refk})
+        out.append(f"| {k[0]} | {k[1]}{' (ref)' if k == refk else ''} | " + " | ".join(cells) +
+                   (f" | {100 * med:.2f} % | {pct(worst, 1)}" if ok else " | - | -") +
+                   f" | {ratio:.3f} | {steps} | {cpu:.1f} | {wall:.1f} |")
+    out += ["", "`*` did not fail (stopped by the travel limit or ejected); its sigma_char is the largest force seen. `+` failure "
+            "mode (split or no recovery) differs from the reference run.", ""]
+    return out, {"seeds": seeds, "particles": parts, "rows": res}
+
+
+def verdict(rows, scene, errname):
+    base = next((r for r in rows if (r["m"], r["f"]) == ("guard", "0.9")), None)
+    best = fastest_within([r for r in rows if not r["ref"]], "err", "steps")
+    if best is None:
+        return f"No setting of the {scene} is within 2 % of the reference on {errname}."
+    text = (f"Fastest within 2 % of the reference on {errname} ({'the fewest steps' if scene == 'rock test' else 'the fewest loading steps'}): "
+            f"**{best['m']} x {best['f']}**")
+    if base is not None and best is not base:
+        text += (f", {base['steps'] / best['steps']:.2f} x fewer steps and {base['cpu'] / best['cpu']:.2f} x less CPU than the "
+                 f"default guard x 0.9")
+    elif base is not None:
+        text += " (the default)"
+    return text + "."
+
+
+def main():
+    run, md, machine, quick = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4] == "1"
+    loads = []
+    with open(os.path.join(run, "load.txt")) as f:
+        for line in f:
+            p = line.split()
+            if len(p) > 2 and "load average:" in line:
+                loads.append(f"{p[0]} {p[1][11:16]} UTC: {line.split('load average:')[-1].strip()}")
+    rock, rinfo = rock_section(run)
+    stone, sinfo = stone_section(run)
+    today = datetime.date.today()
+    lines = [BEGIN, "## Spectral time step (rock test and stone crushing)", ""]
+    if quick:
+        lines += ["**QUICK MODE (SSE_QUICK=1): tiny scenes for testing the pipeline; these numbers mean nothing.**", ""]
+    lines += [
+        f"Generated by `bench/spectral_speed_vs_error.sh` on {today}: {machine}; every run single-threaded (`--threads 1`, "
+        f"`OMP_NUM_THREADS=1`, niced), on a shared machine (load averages over 1, 5, 15 min: {'; '.join(loads)}): CPU times "
+        "are the cost axis, step counts are exact.", "",
+        "`--time-step-method spectral` (`RockParams::time_step_method`) makes `--dt-fraction` a fraction of the spectral "
+        "step with allowance (`simulator/spectral_time_step.hpp`: the Lanczos estimate of the largest eigenvalue of the "
+        "bond, contact and wall springs acting now, plus the Gershgorin bound of the contacts and walls that may touch "
+        "later; never below the guard's step) instead of the guard's Gershgorin step. The step is computed at the set-up, "
+        "again when loading starts (face planes parked or upper platen placed, damping off) and whenever another 2 % of "
+        "the bonds has broken (`spectral_recheck_fraction`); the Simulator certifies it (`TimeStepCheck::spectral`). "
+        "Settings of the references of the sections above (not the current defaults): strain rate 10 1/s and platen "
+        "speed 0.2 m/s; the reference is the guard's step x 0.1 at that rate, run again here. The relaxation before "
+        "loading is a fixed number of steps, so a longer step also relaxes for a longer time (as in the time-step sweeps "
+        "above).", "",
+        f"### Uniaxial rock test ({rinfo['particles'] if rinfo else '?'} particles, the saved packing of "
+        "`bench/speed_vs_error.sh`)", "",
+        "Headline: the UCS, E beside it; error relative to the reference; \"stable step / guard\" is the step that "
+        "dt_fraction multiplies at the set-up over the guard's step; \"time step at loading\" the step at the end (after "
+        "the recomputations). CPU: the process (packing load included).", ""]
+    lines += rock
+    if rinfo:
+        lines += [verdict(rinfo["rows"], "rock test", "both UCS and E"), ""]
+    lines += [f"### Single-stone crushing ({len(sinfo['seeds'])} stones, seeds {', '.join(map(str, sinfo['seeds']))}; "
+              f"{', '.join(map(str, sinfo['particles']))} particles; `examples/stone_sweep.cpp`)", "",
+              "Headline: sigma_char of each stone; error per stone against its reference; criterion: the median of the "
+              "stones' |errors|, as in the section above. \"stable step / guard\": the set-up step over the guard's "
+              "divided by dt_fraction. CPU: the crushing alone.", ""]
+    lines += stone
+    lines += [verdict(sinfo["rows"], "stone crushing test", "the median sigma_char"), ""]
+    lines += ["The defaults are unchanged (`time_step_method = guard`, `dt_fraction = 0.9`); the numbers above are for the "
+              "lead's decision.", END]
+    block = "\n".join(lines)
+    text = open(md).read() if os.path.exists(md) else ""
+    if BEGIN in text and END in text:
+        a, b = text.index(BEGIN), text.index(END) + len(END)
+        text = text[:a] + block + text[b:]
+    else:
+        text = text.rstrip("\n") + ("\n\n" if text else "") + block + "\n"
+    with open(md, "w") as f:
+        f.write(text)
+
+
+if __name__ == "__main__":
+    main()
