@@ -69,12 +69,12 @@ done
 
 # ---- single-stone crushing: 3 stones of ~300 particles, platen speed 0.2 m/s ----
 if [[ "$quick" == 1 ]]; then
-  sargs=(--particles 60 --stones 1 --relax-steps 300)
+  sargs=(--particles 60 --stones 1 --relax-steps 300); speed=0.5
 else
-  sargs=(--particles 300 --stones 3)
+  sargs=(--particles 300 --stones 3); speed=0.2
 fi
 run stone -- $bin/stone_sweep "${sargs[@]}" \
-  --settings 0.1:0.2:guard,0.9:0.2:guard,0.5:0.2:spectral,0.7:0.2:spectral,0.9:0.2:spectral
+  --settings 0.1:$speed:guard,0.9:$speed:guard,0.5:$speed:spectral,0.7:$speed:spectral,0.9:$speed:spectral
 
 echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
 machine="$cpu ($(nproc --all) cores), $compiler, Release ($flags), commit $(git rev-parse --short HEAD)$(git status --porcelain -- include examples bench | grep -q . && echo ' (with local changes)')"

@@ -48,7 +48,7 @@ def rock_section(run):
     if ref is None:
         return ["(the reference run of the rock test failed: see its stderr.txt)", ""], []
     u0, e0 = ref["js"]["ucs_pa"], ref["js"]["youngs_modulus_pa"]
-    out = ["| method | dt_fraction | UCS (MPa) | UCS error | E (GPa) | E error | stable step / guard | time step at loading (s) | "
+    out = ["| method | dt_fraction | UCS (MPa) | UCS error | E (GPa) | E error | stable step / guard | final time step (s) | "
            "steps | loading steps | CPU (s) | wall (s) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     rows = []
     for m, f in settings:
@@ -97,8 +97,8 @@ def stone_section(run):
                 broken = True
                 cells.append("error")
                 continue
-            # the set-up step over the guard's: dt_fraction x (stable step / guard)
-            ratio += float(x["time_step_s"]) / float(x["critical_time_step_s"]) / float(k[1]) / len(seeds)
+            # the stable step that dt_fraction multiplies at the set-up, over the guard's
+            ratio += float(x["stable_time_step_s"]) / float(x["critical_time_step_s"]) / len(seeds)
             sc, sc0 = float(x["sigma_char_pa"]), float(x0["sigma_char_pa"])
             e = sc / sc0 - 1
             errs.append(e)
@@ -154,15 +154,15 @@ def main():
         "bond, contact and wall springs acting now, plus the Gershgorin bound of the contacts and walls that may touch "
         "later; never below the guard's step) instead of the guard's Gershgorin step. The step is computed at the set-up, "
         "again when loading starts (face planes parked or upper platen placed, damping off) and whenever another 2 % of "
-        "the bonds has broken (`spectral_recheck_fraction`); the Simulator certifies it (`TimeStepCheck::spectral`). "
+        "the bonds has broken (`spectral_recheck_fraction`); the Simulator accepts it through its certificate (`certify_time_step`, `set_time_step(dt, certificate)`), the guard is not switched off. "
         "Settings of the references of the sections above (not the current defaults): strain rate 10 1/s and platen "
         "speed 0.2 m/s; the reference is the guard's step x 0.1 at that rate, run again here. The relaxation before "
         "loading is a fixed number of steps, so a longer step also relaxes for a longer time (as in the time-step sweeps "
         "above).", "",
-        f"### Uniaxial rock test ({rinfo['particles'] if rinfo else '?'} particles, the saved packing of "
-        "`bench/speed_vs_error.sh`)", "",
+        f"### Uniaxial rock test ({rinfo['particles'] if rinfo else '?'} particles; the packing of "
+        "`bench/speed_vs_error.sh`, made by the same command)", "",
         "Headline: the UCS, E beside it; error relative to the reference; \"stable step / guard\" is the step that "
-        "dt_fraction multiplies at the set-up over the guard's step; \"time step at loading\" the step at the end (after "
+        "dt_fraction multiplies at the set-up over the guard's step; \"final time step\" the step at the end (after "
         "the recomputations). CPU: the process (packing load included).", ""]
     lines += rock
     if rinfo:
@@ -170,8 +170,8 @@ def main():
     lines += [f"### Single-stone crushing ({len(sinfo['seeds'])} stones, seeds {', '.join(map(str, sinfo['seeds']))}; "
               f"{', '.join(map(str, sinfo['particles']))} particles; `examples/stone_sweep.cpp`)", "",
               "Headline: sigma_char of each stone; error per stone against its reference; criterion: the median of the "
-              "stones' |errors|, as in the section above. \"stable step / guard\": the set-up step over the guard's "
-              "divided by dt_fraction. CPU: the crushing alone.", ""]
+              "stones' |errors|, as in the section above. \"stable step / guard\": the step that dt_fraction multiplies at the set-up over the guard's "
+              "(the mean of the stones). CPU: the crushing alone.", ""]
     lines += stone
     lines += [verdict(sinfo["rows"], "stone crushing test", "the median sigma_char"), ""]
     lines += ["The defaults are unchanged (`time_step_method = guard`, `dt_fraction = 0.9`); the numbers above are for the "

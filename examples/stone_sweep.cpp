@@ -91,7 +91,7 @@ int run(int argc, char** argv) {
                           {"seed", "particles", "dt_fraction", "platen_speed_m_per_s", "failed", "failure_force_n", "sigma_char_pa",
                            "breakage_strain", "failure_mode_split", "time_step_s", "loading_steps", "crushing_wall_s",
                            "crushing_cpu_s", "packing_wall_s", "packing_cpu_s", "spectral", "critical_time_step_s",
-                           "final_time_step_s", "relax_steps"});
+                           "final_time_step_s", "relax_steps", "stable_time_step_s"});
   for (std::size_t k = 0; k < stones; ++k) {
     const unsigned long long seed = common.seed + k;
     const std::clock_t c0 = std::clock();
@@ -116,14 +116,15 @@ int run(int argc, char** argv) {
         std::fprintf(stderr, "stone_sweep: seed %llu, dt %.3g of critical, %.3g m/s: error: %s\n", seed, s.dt_fraction,
                      s.platen_speed, e.what());
         csv.row(double(seed), double(stone.body.system.size()), s.dt_fraction, s.platen_speed, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                0.0, 0.0, stone.packing_wall_seconds, pack_cpu, spectral, 0.0, 0.0, 0.0);
+                0.0, 0.0, stone.packing_wall_seconds, pack_cpu, spectral, 0.0, 0.0, 0.0, 0.0);
         continue;
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
       const double cpu = double(std::clock() - c1) / CLOCKS_PER_SEC;
       csv.row(double(seed), double(r.particles), s.dt_fraction, s.platen_speed, r.failed ? 1.0 : 0.0, r.failure_force, r.sigma_char,
               r.breakage_strain, r.failure_mode == "split" ? 1.0 : 0.0, r.time_step, double(r.loading_steps), wall, cpu,
-              stone.packing_wall_seconds, pack_cpu, spectral, r.critical_time_step, r.final_time_step, double(r.relax_steps));
+              stone.packing_wall_seconds, pack_cpu, spectral, r.critical_time_step, r.final_time_step, double(r.relax_steps),
+              r.stable_time_step);
       if (!common.quiet)
         std::fprintf(stderr, "stone_sweep: seed %llu (%zu particles), dt %.3g of critical, %.3g m/s: %s, F %.6g N, sigma_char %.5g MPa, "
                      "%.1f s\n", seed, r.particles, s.dt_fraction, s.platen_speed, r.failed ? r.failure_mode.c_str() : "not failed",

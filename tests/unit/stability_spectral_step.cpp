@@ -13,7 +13,7 @@
 //     stability_bonded_lattice.cpp), over 30,000 steps;
 //   * at 1.1 x that step the highest mode grows (|lambda| up to 2.43 per step at omega h = 2.2):
 //     the energy exceeds 1e6 E(0) within 1000 steps; and the Simulator's spectral check
-//     (TimeStepCheck::spectral, which certifies up to the step with allowance) refuses it.
+//     (certify_time_step, which certifies up to the step with allowance) refuses it.
 // If the Lanczos estimate were too high by 25 % in omega^2 (a step 10 % short of the limit),
 // the second part fails; if it were too low, the first part diverges.
 #include <bdem/bdem.hpp>
@@ -115,10 +115,10 @@ TEST_CASE("Undamped bonded rock specimen: stable at 0.9 x the spectral step, div
   SECTION("1.1 x the spectral step without allowance diverges, and the spectral check refuses it") {
     FreeSim sim = make_free(7);
     const double h = 1.1 * st.time_step;
-    CHECK_THROWS_AS(sim.set_time_step(h, bdem::TimeStepCheck::spectral), bdem::UnstableTimeStep);
+    CHECK_THROWS_AS(sim.set_time_step(h, bdem::certify_time_step(sim)), bdem::UnstableTimeStep);
     CHECK(sim.time_step() == 0.0);
     // the step the scenes use passes the same check
-    CHECK_NOTHROW(sim.set_time_step(0.9 * st.time_step_with_allowance, bdem::TimeStepCheck::spectral));
+    CHECK_NOTHROW(sim.set_time_step(0.9 * st.time_step_with_allowance, bdem::certify_time_step(sim)));
     sim.set_time_step(h, bdem::TimeStepCheck::allow_unstable);
     const double e0 = sim.energies().total();
     std::size_t diverged_at = 0;

@@ -164,20 +164,27 @@ TEST_CASE("Spectral time step: bad input is refused naming the parameter; the gu
   // the default check is the guard's, as before: a step above it is refused ...
   CHECK_THROWS_AS(sim.set_time_step(between), bdem::UnstableTimeStep);
   // ... unless certified by the spectral bound, which refuses what is above its own limit
-  CHECK_NOTHROW(sim.set_time_step(between, bdem::TimeStepCheck::spectral));
+  const bdem::TimeStepCertificate cert = bdem::certify_time_step(sim);
+  CHECK(cert.limit() == dts);
+  CHECK_NOTHROW(sim.set_time_step(between, cert));
   CHECK(sim.time_step() == between);
   try {
-    sim.set_time_step(1.01 * dts, bdem::TimeStepCheck::spectral);
+    sim.set_time_step(1.01 * dts, cert);
     FAIL("not refused");
   } catch (const bdem::UnstableTimeStep& e) {
-    CHECK(std::string(e.what()).find("spectral") != std::string::npos);
+    CHECK(std::string(e.what()).find("certified stable limit") != std::string::npos);
   }
   CHECK(sim.time_step() == between);  // untouched
-  CHECK(names([&] { (void)sim.set_spectral_time_step(0.0); }, "fraction"));
-  CHECK(names([&] { (void)sim.set_spectral_time_step(1.2); }, "fraction"));
-  CHECK(names([&] { (void)sim.set_spectral_time_step(0.5, -1.0); }, "max_step"));
-  CHECK(names([&] { sim.set_time_step(-1.0, bdem::TimeStepCheck::spectral); }, "time_step"));
+  CHECK(names([&] { sim.set_time_step(-1.0, cert); }, "time_step"));
+  // a certificate is for one simulator in one state
+  auto other = run.sim();
+  CHECK(names([&] { other.set_time_step(between, cert); }, "certificate"));
+  sim.step();
+  CHECK(names([&] { sim.set_time_step(between, cert); }, "certificate"));
+  CHECK(names([&] { (void)bdem::set_spectral_time_step(sim, 0.0); }, "fraction"));
+  CHECK(names([&] { (void)bdem::set_spectral_time_step(sim, 1.2); }, "fraction"));
+  CHECK(names([&] { (void)bdem::set_spectral_time_step(sim, 0.5, -1.0); }, "max_step"));
   CHECK(sim.time_step() == between);
-  const auto st = sim.set_spectral_time_step(0.5);
+  const auto st = bdem::set_spectral_time_step(sim, 0.5);
   CHECK(sim.time_step() == 0.5 * st.time_step_with_allowance);
 }

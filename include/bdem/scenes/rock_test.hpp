@@ -91,6 +91,7 @@
 #include <bdem/neighbor/verlet_list.hpp>
 #include <bdem/simulator/config.hpp>
 #include <bdem/simulator/simulator.hpp>
+#include <bdem/simulator/spectral_time_step.hpp>
 #include <bdem/wall/plane_walls.hpp>
 
 #include <algorithm>
@@ -273,7 +274,7 @@ struct RockParams {
                                         ///< set-up, again when loading starts and whenever another
                                         ///< spectral_recheck_fraction of the bonds has broken (see
                                         ///< detail::spectral_recheck_due); the Simulator certifies it
-                                        ///< (TimeStepCheck::spectral)
+                                        ///< (certify_time_step: the guard is not switched off)
   double spectral_recheck_fraction = 0.02;  ///< spectral: recompute the step each time the count of broken bonds
                                         ///< crosses a multiple of this fraction of the bonds (1 = only at the
                                         ///< set-up and the start of loading)
@@ -1036,7 +1037,7 @@ class RockTestRun {
   /// The spectral step now (the relaxation's damping cap 0.1 / eta while it is on).
   void respectral() {
     const double eta = double(sim_.integrator().eta);
-    (void)sim_.set_spectral_time_step(p_.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
+    (void)set_spectral_time_step(sim_, p_.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
   }
 
   double check_finite(const char* phase) const {
@@ -1140,7 +1141,7 @@ class RockTestRun {
     res.critical_time_step = double(sim.critical_time_step());
     res.time_step_method = to_string(p.time_step_method);
     if (p.time_step_method == TimeStepMethod::spectral) {
-      const SpectralTimeStep sts = sim.set_spectral_time_step(p.dt_fraction, 0.1 / eta);
+      const SpectralTimeStep sts = set_spectral_time_step(sim, p.dt_fraction, 0.1 / eta);
       res.stable_time_step = sts.time_step_with_allowance;
       res.spectral_time_step = sts.time_step;
       res.time_step = double(sim.time_step());

@@ -549,7 +549,7 @@ class StoneCrushRun {
   /// The spectral step now (the relaxation's damping cap 0.1 / eta while it is on).
   void respectral() {
     const double eta = double(sim_.integrator().eta);
-    (void)sim_.set_spectral_time_step(p_.rock.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
+    (void)set_spectral_time_step(sim_, p_.rock.dt_fraction, eta > 0 ? 0.1 / eta : std::numeric_limits<double>::infinity());
   }
 
   double check_finite(const char* phase) const {
@@ -607,7 +607,7 @@ class StoneCrushRun {
     if (rp.time_step_method == TimeStepMethod::spectral) {
       // the upper platen is out of reach now; its contacts are in the allowance (up to three
       // walls per particle), and the step is recomputed when loading starts
-      const SpectralTimeStep sts = sim.set_spectral_time_step(rp.dt_fraction, 0.1 / eta);
+      const SpectralTimeStep sts = set_spectral_time_step(sim, rp.dt_fraction, 0.1 / eta);
       res.stable_time_step = sts.time_step_with_allowance;
       res.spectral_time_step = sts.time_step;
       res.time_step = double(sim.time_step());

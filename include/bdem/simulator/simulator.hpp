@@ -26,27 +26,41 @@
 #include <bdem/data/system.hpp>
 #include <bdem/failure/failure_models.hpp>
 #include <bdem/simulator/config.hpp>
-#include <bdem/simulator/spectral_time_step.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
 namespace bdem {
 
 /// What set_time_step does with a step above the stable limit.
-///   enforce         refuse a step above critical_time_step() (the Gershgorin guard)
-///   spectral        refuse a step above the spectral bound of the configuration now,
-///                   spectral_time_step(*this).time_step_with_allowance (never below the
-///                   guard's; spectral_time_step.hpp): the Simulator computes that certificate
-///                   itself (a few tens of force passes), so a step accepted this way is proved
-///                   stable for the linearised system as it is, plus the contacts that may form
-///                   later, as long as the springs present now do not stiffen
-///   allow_unstable  no check
-enum class TimeStepCheck { enforce, spectral, allow_unstable };
+enum class TimeStepCheck { enforce, allow_unstable };
+
+namespace detail {
+struct TimeStepCertifier;
+}
+
+/// A stable-step limit proved for one Simulator in one state (its step count): issued only by
+/// certify_time_step() of simulator/spectral_time_step.hpp (the spectral bound with its allowance
+/// for the contacts that may form later, never below the guard's). set_time_step(dt, certificate)
+/// accepts a step up to that limit, above critical_time_step(), without switching the check off.
+class TimeStepCertificate {
+ public:
+  [[nodiscard]] double limit() const { return limit_; }  ///< s
+  [[nodiscard]] const void* simulator() const { return sim_; }
+  [[nodiscard]] std::size_t step() const { return step_; }
+
+ private:
+  friend struct detail::TimeStepCertifier;
+  TimeStepCertificate(double limit, const void* sim, std::size_t step) : limit_(limit), sim_(sim), step_(step) {}
+  double limit_;
+  const void* sim_;
+  std::size_t step_;
+};
 
 /// Raised when the time step exceeds the stability limit.
 class UnstableTimeStep : public InvalidParameter {
@@ -205,33 +219,22 @@ class Simulator {
   /// critical_time_step() unless `check` is allow_unstable.
   void set_time_step(S dt, TimeStepCheck check = TimeStepCheck::enforce) {
     require_positive("time_step", dt, "s");
-    if (check == TimeStepCheck::allow_unstable) {
-      dt_ = dt;
-      return;
-    }
-    if (check == TimeStepCheck::spectral) {
-      const double limit = spectral_time_step(*this).time_step_with_allowance;
-      check_time_step(dt, limit, "spectral stable limit (spectral_time_step with allowance)");
-    } else {
-      check_time_step(dt, double(critical_time_step()), "stable limit");
-    }
+    if (check == TimeStepCheck::enforce) check_time_step(dt, double(critical_time_step()), "stable limit");
     dt_ = dt;
   }
 
-  /// Sets the time step to min(fraction x the spectral bound of the configuration now,
-  /// max_step) (see TimeStepCheck::spectral) and returns that bound (one Lanczos run). Throws
-  /// InvalidParameter naming `fraction` unless 0 < fraction <= 1, and `max_step` unless it is
-  /// > 0; the state is untouched then.
-  SpectralTimeStep set_spectral_time_step(double fraction, double max_step = std::numeric_limits<double>::infinity()) {
-    require_range("fraction", fraction, 0.0, 1.0, false, true);
-    if (!(max_step > 0)) throw_invalid("max_step", max_step, "> 0", "s");
-    const SpectralTimeStep st = spectral_time_step(*this);
-    const double dt = std::min(fraction * st.time_step_with_allowance, max_step);
-    if (!(dt > 0) || !std::isfinite(dt))
-      throw_invalid("spectral time step", dt, "> 0 and finite (a system without springs has no spectral step: use set_time_step)", "s");
-    check_time_step(dt, st.time_step_with_allowance, "spectral stable limit (spectral_time_step with allowance)");
-    dt_ = S(dt);
-    return st;
+  /// Sets the time step (s) against a certified limit (TimeStepCertificate, issued by
+  /// certify_time_step() for this Simulator at its current step count): throws UnstableTimeStep
+  /// above certificate.limit(), InvalidParameter for a certificate of another Simulator or
+  /// state; the time step is untouched then.
+  void set_time_step(S dt, const TimeStepCertificate& certificate) {
+    require_positive("time_step", dt, "s");
+    if (certificate.simulator() != static_cast<const void*>(this) || certificate.step() != steps_)
+      throw InvalidParameter("time step certificate: issued for another simulator or at another step (step " +
+                             std::to_string(certificate.step()) + ", now " + std::to_string(steps_) +
+                             "); certify the step again (certify_time_step)");
+    check_time_step(dt, certificate.limit(), "certified stable limit");
+    dt_ = dt;
   }
   [[nodiscard]] S time_step() const { return dt_; }
 

@@ -25,12 +25,14 @@
 // do not stiffen. It is never below critical_time_step() (the larger of the two bounds).
 // The result is deterministic (fixed start vector, sums in index order: the contacts are sorted
 // by their particle indices first) and independent of the thread count (it runs on the calling
-// thread). Simulator::set_time_step(dt, TimeStepCheck::spectral) and set_spectral_time_step
-// accept a step up to time_step_with_allowance.
+// thread). certify_time_step(sim) turns time_step_with_allowance into a TimeStepCertificate that
+// Simulator::set_time_step(dt, certificate) accepts; set_spectral_time_step(sim, fraction) sets
+// fraction x that step in one go (what the scenes' time_step_method = spectral does).
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 #include <bdem/data/system.hpp>
+#include <bdem/simulator/simulator.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -212,6 +214,47 @@ template <class Sim>
   // counts it in both terms): the larger of two valid bounds is valid.
   out.time_step_with_allowance = std::max(out.time_step_with_allowance, double(sim.critical_time_step()));
   return out;
+}
+
+namespace detail {
+struct TimeStepCertifier {
+  template <class Sim>
+  static TimeStepCertificate issue(const Sim& sim, double limit) {
+    return TimeStepCertificate(limit, static_cast<const void*>(&sim), sim.steps());
+  }
+};
+}  // namespace detail
+
+/// The certificate of the step `st.time_step_with_allowance` (st = spectral_time_step(sim), of
+/// sim as it is now) for Simulator::set_time_step(dt, certificate).
+template <class Sim>
+[[nodiscard]] TimeStepCertificate certify_time_step(const Sim& sim, const SpectralTimeStep& st) {
+  return detail::TimeStepCertifier::issue(sim, st.time_step_with_allowance);
+}
+/// Computes the spectral step of sim now and certifies its time_step_with_allowance.
+template <class Sim>
+[[nodiscard]] TimeStepCertificate certify_time_step(const Sim& sim) {
+  return certify_time_step(sim, spectral_time_step(sim));
+}
+
+/// Sets the time step of sim to min(fraction x the spectral step with allowance of the
+/// configuration now, max_step) through its certificate, and returns the spectral step (one
+/// Lanczos run). Throws InvalidParameter naming `fraction` unless 0 < fraction <= 1 and
+/// `max_step` unless it is > 0 (nothing changed then).
+template <class Sim>
+SpectralTimeStep set_spectral_time_step(Sim& sim, double fraction, double max_step = std::numeric_limits<double>::infinity()) {
+  require_range("fraction", fraction, 0.0, 1.0, false, true);
+  if (!(max_step > 0)) throw_invalid("max_step", max_step, "> 0", "s");
+  const SpectralTimeStep st = spectral_time_step(sim);
+  const double dt = std::min(fraction * st.time_step_with_allowance, max_step);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw_invalid("spectral time step", dt, "> 0 and finite (a system without springs has no spectral step: use set_time_step)", "s");
+  using S = typename Sim::scalar;
+  // the scalar's rounding must not lift the step over its limit
+  S h = S(dt);
+  if (double(h) > st.time_step_with_allowance) h = std::nextafter(h, S(0));
+  sim.set_time_step(h, certify_time_step(sim, st));
+  return st;
 }
 
 }  // namespace bdem
