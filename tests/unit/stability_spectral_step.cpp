@@ -10,7 +10,7 @@
 // allowance is 2 / sqrt(lambda + residual), lambda the Lanczos estimate of omega_max^2:
 //   * at 0.9 x that step the energy stays within the exact bound of the linear system,
 //     E(t) / E(0) in [1 - c, 1 / (1 - c)], c = (omega_max h / 2)^2 (the argument of
-//     stability_bonded_lattice.cpp), over 30,000 steps;
+//     stability_bonded_lattice.cpp), over 100,000 steps;
 //   * at 1.1 x that step the highest mode grows (|lambda| up to 2.43 per step at omega h = 2.2):
 //     the energy exceeds 1e6 E(0) within 1000 steps; and the Simulator's spectral check
 //     (certify_time_step, which certifies up to the step with allowance) refuses it.
@@ -90,14 +90,14 @@ TEST_CASE("Undamped bonded rock specimen: stable at 0.9 x the spectral step, div
   CHECK(st.time_step_with_allowance >= guard);
   CHECK(st.time_step_with_allowance < st.time_step);
 
-  SECTION("0.9 x the spectral step without allowance: energy within the exact bound over 30,000 steps") {
+  SECTION("0.9 x the spectral step without allowance: energy within the exact bound over 100,000 steps") {
     FreeSim sim = make_free(7);
     const double h = 0.9 * st.time_step;
     sim.set_time_step(h, bdem::TimeStepCheck::allow_unstable);  // above the certified step with allowance
     const double c = 0.25 * lam * h * h;                         // 0.81
     const double e0 = sim.energies().total();
     double lo = 1, hi = 1;
-    for (int k = 0; k < 300; ++k) {
+    for (int k = 0; k < 1000; ++k) {
       sim.run(100);
       const double r = sim.energies().total() / e0;
       REQUIRE(std::isfinite(r));
@@ -106,7 +106,7 @@ TEST_CASE("Undamped bonded rock specimen: stable at 0.9 x the spectral step, div
     }
     std::cout << "[stability_spectral_step] at 0.9 x spectral: E / E0 in [" << lo << ", " << hi << "] (exact bound ["
               << 1 - c << ", " << 1 / (1 - c) << "])\n";
-    CHECK(sim.steps() == 30000);
+    CHECK(sim.steps() == 100000);
     // 10 % on the bound for the sampling and the contacts that open and close
     CHECK(hi <= 1.1 / (1 - c));
     CHECK(lo >= 0.9 * (1 - c));
