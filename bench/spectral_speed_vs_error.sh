@@ -4,7 +4,9 @@
 # guard's step x 0.9 (the default) and at the spectral step (RockParams::time_step_method =
 # spectral, --time-step-method spectral) x 0.5 / 0.7 / 0.9, against the reference runs of
 # docs/speed-vs-error.md: 0.1 of the guard's step at the same loading rate (strain rate
-# 10 1/s, platen speed 0.2 m/s, the settings of those references). Writes the section
+# 10 1/s, platen speed 0.2 m/s, the settings of those references); and guard x 0.9 against
+# spectral x 0.7 / 0.9 at the default loading rates (20 1/s, 0.1 m/s) against guard x 0.1 at
+# those rates. Writes the section
 # "Spectral time step" of docs/speed-vs-error.md (between the markers spectral-step:begin/end,
 # which bench/speed_vs_error_report.py keeps when it rewrites the document).
 #
@@ -66,6 +68,12 @@ for s in guard:0.1 guard:0.9 spectral:0.5 spectral:0.7 spectral:0.9; do
   run "rock_${m}_$f" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" --strain-rate "$rate" \
     --dt-fraction "$f" --time-step-method "$m"
 done
+# the same at the default strain rate (20 1/s; quick: 80), against guard x 0.1 at that rate
+for s in guard:0.1 guard:0.9 spectral:0.7 spectral:0.9; do
+  m="${s%%:*}" f="${s##*:}"
+  run "rockdef_${m}_$f" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
+    --strain-rate "$((2 * rate))" --dt-fraction "$f" --time-step-method "$m"
+done
 
 # ---- single-stone crushing: 3 stones of ~300 particles, platen speed 0.2 m/s ----
 if [[ "$quick" == 1 ]]; then
@@ -75,6 +83,10 @@ else
 fi
 run stone -- $bin/stone_sweep "${sargs[@]}" \
   --settings 0.1:$speed:guard,0.9:$speed:guard,0.5:$speed:spectral,0.7:$speed:spectral,0.9:$speed:spectral
+# the same stones at the default platen speed (0.1 m/s; quick: 0.25), against guard x 0.1 at that speed
+dspeed=$([[ "$quick" == 1 ]] && echo 0.25 || echo 0.1)
+run stone_defaults -- $bin/stone_sweep "${sargs[@]}" \
+  --settings 0.1:$dspeed:guard,0.9:$dspeed:guard,0.7:$dspeed:spectral,0.9:$dspeed:spectral
 
 echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
 machine="$cpu ($(nproc --all) cores), $compiler, Release ($flags), commit $(git rev-parse --short HEAD)$(git status --porcelain -- include examples bench | grep -q . && echo ' (with local changes)')"

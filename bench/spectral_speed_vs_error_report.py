@@ -31,11 +31,11 @@ def fastest_within(rows, key, cost, limit=0.02):
     return min(ok, key=lambda r: r[cost]) if ok else None
 
 
-def rock_section(run):
-    settings = [("guard", "0.1"), ("guard", "0.9"), ("spectral", "0.5"), ("spectral", "0.7"), ("spectral", "0.9")]
+def rock_section(run, prefix="rock", settings=(("guard", "0.1"), ("guard", "0.9"), ("spectral", "0.5"), ("spectral", "0.7"),
+                                               ("spectral", "0.9"))):
     data = {}
     for m, f in settings:
-        name = f"rock_{m}_{f}"
+        name = f"{prefix}_{m}_{f}"
         p = os.path.join(run, name, "summary.json")
         if not os.path.exists(p):
             data[(m, f)] = None
@@ -65,12 +65,13 @@ def rock_section(run):
         out.append(f"| {m} | {f}{' (ref)' if (m, f) == ('guard', '0.1') else ''} | {js['ucs_pa'] / 1e6:.1f} | {pct(eu)} | "
                    f"{js['youngs_modulus_pa'] / 1e9:.2f} | {pct(ee)} | {ratio:.3f} | {js['final_time_step_s']:.3g} | "
                    f"{js['steps']} | {js['loading_steps']} | {d['cpu']:.1f} | {d['wall']:.1f} |")
-    info = {"particles": ref["js"].get("particles"), "bonds": ref["js"].get("bonds"), "rows": rows}
+    info = {"particles": ref["js"].get("particles"), "bonds": ref["js"].get("bonds"), "rows": rows,
+            "rate": ref["js"].get("param_strain_rate_per_s")}
     return out + [""], info
 
 
-def stone_section(run):
-    p = os.path.join(run, "stone", "sweep.csv")
+def stone_section(run, dirname="stone"):
+    p = os.path.join(run, dirname, "sweep.csv")
     with open(p) as f:
         rows = list(csv.DictReader(f))
     seeds = sorted({int(float(x["seed"])) for x in rows})
@@ -83,11 +84,11 @@ def stone_section(run):
     refk = ("guard", "0.1")
     parts = [int(float(by[(s,) + refk]["particles"])) for s in seeds]
     out = ["| method | dt_fraction | " + " | ".join(f"stone {s} sigma_char (MPa)" for s in seeds) +
-           " | median abs. error | largest error | stable step / guard (mean) | loading steps (sum) | mean crushing CPU (s) | "
-           "mean crushing wall (s) |", "|---|---" + "|---" * (len(seeds) + 6) + "|"]
+           " | median abs. error | largest error | median abs. diff. from guard x 0.9 | stable step / guard (mean) | loading steps (sum) | mean crushing CPU (s) | "
+           "mean crushing wall (s) |", "|---|---" + "|---" * (len(seeds) + 7) + "|"]
     res = []
     for k in settings:
-        cells, errs, cpu, wall, steps, ratio, broken = [], [], 0.0, 0.0, 0, 0.0, False
+        cells, errs, cpu, wall, steps, ratio, broken, diffs = [], [], 0.0, 0.0, 0, 0.0, False, []
         for s in seeds:
             x, x0 = by[(s,) + k], by[(s,) + refk]
             cpu += float(x["crushing_cpu_s"]) / len(seeds)
@@ -102,18 +103,36 @@ def stone_section(run):
             sc, sc0 = float(x["sigma_char_pa"]), float(x0["sigma_char_pa"])
             e = sc / sc0 - 1
             errs.append(e)
+            xg = by.get((s, "guard", "0.9"))
+            if xg is not None and float(xg["failed"]) >= 0:
+                diffs.append(abs(sc / float(xg["sigma_char_pa"]) - 1))
             mode = float(x["failed"]) and float(x0["failed"]) and x["failure_mode_split"] != x0["failure_mode_split"]
             cells.append(f"{sc / 1e6:.2f} ({pct(e, 1)})" + ("" if float(x["failed"]) > 0 else " *") + (" +" if mode else ""))
         ok = errs and not broken
         med = sorted(abs(e) for e in errs)[len(errs) // 2] if ok else None
+        dmed = sorted(diffs)[len(diffs) // 2] if ok and len(diffs) == len(seeds) else None
         worst = max(errs, key=abs) if ok else None
         res.append({"m": k[0], "f": k[1], "err": med, "worst": worst, "steps": steps, "cpu": cpu, "ref": k == refk})
         out.append(f"| {k[0]} | {k[1]}{' (ref)' if k == refk else ''} | " + " | ".join(cells) +
                    (f" | {100 * med:.2f} % | {pct(worst, 1)}" if ok else " | - | -") +
+                   (f" | {100 * dmed:.2f} %" if dmed is not None else " | -") +
                    f" | {ratio:.3f} | {steps} | {cpu:.1f} | {wall:.1f} |")
+    # stones whose sigma_char moves by more than 5 % at some setting
+    jumpy = []
+    for s in seeds:
+        errs = [(float(by[(s,) + k]["sigma_char_pa"]) / float(by[(s,) + refk]["sigma_char_pa"]) - 1, k) for k in settings
+                if float(by[(s,) + k]["failed"]) >= 0]
+        big = [e for e in errs if abs(e[0]) > 0.05]
+        if big:
+            worst = max(big, key=lambda e: abs(e[0]))
+            jumpy.append(f"stone {s} ({len(big)} of {len(errs) - 1} settings; at most {pct(worst[0], 1)}, {worst[1][0]} x {worst[1][1]})")
+    rest = max((abs(float(by[(s,) + k]["sigma_char_pa"]) / float(by[(s,) + refk]["sigma_char_pa"]) - 1)
+                for s in seeds if all(s != int(j.split()[1]) for j in jumpy) for k in settings
+                if float(by[(s,) + k]["failed"]) >= 0), default=None)
+    speed = float(rows[0]["platen_speed_m_per_s"])
     out += ["", "`*` did not fail (stopped by the travel limit or ejected); its sigma_char is the largest force seen. `+` failure "
             "mode (split or no recovery) differs from the reference run.", ""]
-    return out, {"seeds": seeds, "particles": parts, "rows": res}
+    return out, {"seeds": seeds, "particles": parts, "rows": res, "jumpy": jumpy, "rest": rest, "speed": speed}
 
 
 def verdict(rows, scene, errname):
@@ -141,6 +160,10 @@ def main():
                 loads.append(f"{p[0]} {p[1][11:16]} UTC: {line.split('load average:')[-1].strip()}")
     rock, rinfo = rock_section(run)
     stone, sinfo = stone_section(run)
+    have_def = os.path.exists(os.path.join(run, "stone_defaults", "sweep.csv"))
+    if have_def:
+        rockd, rdinfo = rock_section(run, "rockdef", (("guard", "0.1"), ("guard", "0.9"), ("spectral", "0.7"), ("spectral", "0.9")))
+        stoned, sdinfo = stone_section(run, "stone_defaults")
     today = datetime.date.today()
     lines = [BEGIN, "## Spectral time step (rock test and stone crushing)", ""]
     if quick:
@@ -164,16 +187,44 @@ def main():
         "Headline: the UCS, E beside it; error relative to the reference; \"stable step / guard\" is the step that "
         "dt_fraction multiplies at the set-up over the guard's step; \"final time step\" the step at the end (after "
         "the recomputations). CPU: the process (packing load included).", ""]
-    lines += rock
+    lines += [f"Strain rate {rinfo['rate']:g} 1/s (the reference's):", ""] + rock
     if rinfo:
         lines += [verdict(rinfo["rows"], "rock test", "both UCS and E"), ""]
+    if have_def:
+        lines += [f"Strain rate {rdinfo['rate']:g} 1/s (the default), against guard x 0.1 at that rate:", ""] + rockd
+        lines += [verdict(rdinfo["rows"], "rock test", "both UCS and E"), ""]
     lines += [f"### Single-stone crushing ({len(sinfo['seeds'])} stones, seeds {', '.join(map(str, sinfo['seeds']))}; "
               f"{', '.join(map(str, sinfo['particles']))} particles; `examples/stone_sweep.cpp`)", "",
               "Headline: sigma_char of each stone; error per stone against its reference; criterion: the median of the "
               "stones' |errors|, as in the section above. \"stable step / guard\": the step that dt_fraction multiplies at the set-up over the guard's "
               "(the mean of the stones). CPU: the crushing alone.", ""]
-    lines += stone
+    lines += [f"Platen speed {sinfo['speed']:g} m/s (the reference's):", ""] + stone
     lines += [verdict(sinfo["rows"], "stone crushing test", "the median sigma_char"), ""]
+    if have_def:
+        lines += [f"Platen speed {sdinfo['speed']:g} m/s (the default), against guard x 0.1 at that speed:", ""] + stoned
+        lines += [verdict(sdinfo["rows"], "stone crushing test", "the median sigma_char"), ""]
+    lines += ["### Reading", ""]
+    for name, info in [("reference's", sinfo)] + ([("default", sdinfo)] if have_def else []):
+        if info["jumpy"]:
+            lines.append(f"- Stones at the {name} platen speed whose sigma_char moves by more than 5 %: "
+                         + "; ".join(info["jumpy"]) + (f"; the others stay within {100 * info['rest']:.2f} %" if info["rest"] is not None else "")
+                         + ". Stone 1 is the stone that changes its failure path (split or no recovery after a drop) under "
+                         "almost any change of the setting in the time-step sweep of the guard above too: a bifurcation, "
+                         "not an integration error, which is why the criterion is the median.")
+        else:
+            lines.append(f"- At the {name} platen speed every stone stays within 5 % of its reference at every setting.")
+    if have_def:
+        g = next(r for r in sdinfo["rows"] if (r["m"], r["f"]) == ("guard", "0.9"))
+        lines.append(f"- At the default platen speed the default itself (guard x 0.9) is {100 * g['err']:.2f} % (median) from "
+                     "guard x 0.1; the spectral steps are as far, and their sigma_char is that of guard x 0.9 within the "
+                     "\"median abs. diff.\" column. The relaxation before loading is a fixed number of steps (2000), so "
+                     "guard x 0.1 also relaxes the stone for 9x less time than guard x 0.9; this study does not separate "
+                     "that from the integration error.")
+    lines += ["- Rock test: the spectral step with allowance is the set-up step x dt_fraction; the step is recomputed when "
+              "loading starts (the face planes parked: the step grows) and as bonds break (\"final time step\"). The "
+              "allowance (6 contacts of the contact stiffness against the lightest particle and 3 walls, for every "
+              "particle) takes most of the spectral gain: the step without it is about 2x the guard's "
+              "(docs/design.md).", ""]
     lines += ["The defaults are unchanged (`time_step_method = guard`, `dt_fraction = 0.9`); the numbers above are for the "
               "lead's decision.", END]
     block = "\n".join(lines)

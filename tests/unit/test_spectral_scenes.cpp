@@ -4,15 +4,18 @@
 // is recomputed when loading starts, thread-count independent, and bad input is refused naming
 // the parameter.
 #include <bdem/bdem.hpp>
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/rock_test.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 #include <bdem/simulator/spectral_time_step.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <random>
 #include <string>
+#include <unistd.h>
 
 namespace {
 
@@ -113,6 +116,46 @@ TEST_CASE("rock_test spectral method: the same time steps and result with 1 and 
   CHECK(a.final_time_step == b.final_time_step);
   CHECK(a.peak_stress == b.peak_stress);
   CHECK(a.loading_steps == b.loading_steps);
+}
+
+TEST_CASE("rock_test spectral method: a run continued from a checkpoint ends exactly like the uninterrupted one",
+          "[rock_test][timestep][checkpoint]") {
+  const ScopedThreads one(1);
+  const auto& sp = rock_specimen();
+  auto p = small_rock();
+  p.time_step_method = TimeStepMethod::spectral;
+  p.spectral_recheck_fraction = 0.005;  // recomputed often, also after the checkpoint
+  const auto full = bdem::scenes::run_rock_test(p, RockTestKind::uniaxial, sp);
+  REQUIRE(full.broken_bonds > 20);
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_spectral_ckpt_" + std::to_string(::getpid()) + ".bin");
+  for (const std::size_t at : {std::size_t(100), p.relax_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    bdem::scenes::RockTestRun run(p, RockTestKind::uniaxial, sp);
+    while (run.steps_done() < at) run.advance();
+    {
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/rock");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::RockSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::RockTestState st;
+    auto r = extra.reader("test/rock");
+    st.read(r);
+    bdem::scenes::RockTestRun cont(p, std::move(sim), std::move(st));
+    while (!cont.finished()) cont.advance();
+    const auto res = cont.finish();
+    CHECK(res.time_step_method == "spectral");
+    CHECK(res.time_step == full.time_step);
+    CHECK(res.stable_time_step == full.stable_time_step);
+    CHECK(res.spectral_time_step == full.spectral_time_step);
+    CHECK(res.final_time_step == full.final_time_step);
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.peak_stress == full.peak_stress);
+    CHECK(res.broken_bonds == full.broken_bonds);
+  }
+  std::filesystem::remove(file);
 }
 
 TEST_CASE("stone_crushing: the spectral method sets dt_fraction x the spectral step with allowance", "[stone_crushing][timestep]") {

@@ -855,6 +855,8 @@ struct RockTestState {
       w.put(s.time); w.put(s.strain); w.put(s.stress); w.put(s.stress_top); w.put(s.stress_bottom); w.put(s.lateral_stress);
       w.put(s.broken); w.put(s.compressive); w.put(s.kinetic_energy); w.put(s.step);
     }
+    // appended with the spectral time step (a checkpoint written before has none: read below)
+    w.put(res.time_step_method); w.put(res.stable_time_step); w.put(res.spectral_time_step);
   }
   template <class R>
   void read(R& r) {
@@ -877,6 +879,12 @@ struct RockTestState {
     for (RockSample& s : res.samples) {
       r.get(s.time); r.get(s.strain); r.get(s.stress); r.get(s.stress_top); r.get(s.stress_bottom); r.get(s.lateral_stress);
       r.get(s.broken); r.get(s.compressive); r.get(s.kinetic_energy); r.get(s.step);
+    }
+    if (r.remaining() > 0) {
+      r.get(res.time_step_method); r.get(res.stable_time_step); r.get(res.spectral_time_step);
+    } else {  // a checkpoint of a build without the spectral method: the guard's step
+      res.time_step_method = "guard";
+      res.stable_time_step = res.critical_time_step;
     }
     r.expect_end();
   }

@@ -425,6 +425,8 @@ struct StoneCrushState {
       w.put(s.time); w.put(s.travel); w.put(s.distance); w.put(s.force); w.put(s.force_top); w.put(s.force_bottom);
       w.put(s.broken); w.put(s.compressive); w.put(s.kinetic_energy); w.put(s.step);
     }
+    // appended with the spectral time step (a checkpoint written before has none: read below)
+    w.put(res.time_step_method); w.put(res.stable_time_step); w.put(res.spectral_time_step);
   }
   template <class R>
   void read(R& r) {
@@ -439,6 +441,12 @@ struct StoneCrushState {
     for (CrushSample& s : res.samples) {
       r.get(s.time); r.get(s.travel); r.get(s.distance); r.get(s.force); r.get(s.force_top); r.get(s.force_bottom);
       r.get(s.broken); r.get(s.compressive); r.get(s.kinetic_energy); r.get(s.step);
+    }
+    if (r.remaining() > 0) {
+      r.get(res.time_step_method); r.get(res.stable_time_step); r.get(res.spectral_time_step);
+    } else {  // a checkpoint of a build without the spectral method: the guard's step
+      res.time_step_method = "guard";
+      res.stable_time_step = res.critical_time_step;
     }
     r.expect_end();
   }
