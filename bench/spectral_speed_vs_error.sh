@@ -89,7 +89,7 @@ run stone_defaults -- $bin/stone_sweep "${sargs[@]}" \
   --settings 0.1:$dspeed:guard,0.9:$dspeed:guard,0.7:$dspeed:spectral,0.9:$dspeed:spectral
 
 echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
-machine="$cpu ($(nproc --all) cores), $compiler, Release ($flags), commit $(git rev-parse --short HEAD)$(git status --porcelain -- include examples bench | grep -q . && echo ' (with local changes)')"
+machine="$cpu ($(nproc --all) cores), $compiler, Release ($flags), commit $(git rev-parse --short HEAD)$(git status --porcelain -- include examples bench | grep -q . && echo ' (with local changes)' || true)"
 if [[ "$quick" == 1 ]]; then md="$out/section.md"; : > "$md"; else md=docs/speed-vs-error.md; fi
 /usr/bin/python3 bench/spectral_speed_vs_error_report.py "$out" "$md" "$machine" "$quick"
 echo "wrote $md"

@@ -11,7 +11,7 @@
 #   collision_bad      bad input: exit 2 and a message naming the flag
 #   settle_float       settle --scalar float runs, says so in the summary, and a restart from its
 #                      checkpoint (read as float) ends with the same packing as the uninterrupted run
-#   stone_sweep_bad    stone_sweep refuses a malformed --settings list
+#   stone_sweep_bad    stone_sweep refuses a malformed --settings list (also an unknown time-step method)
 set -u
 mode="$1"
 prog="$2"
@@ -69,6 +69,7 @@ case "$mode" in
     refused "--settings" --settings 0.5
     refused "--settings" --settings 1.5:0.2
     refused "--settings" --settings 0.5:-1
+    refused "--settings" --settings 0.5:0.2:fast
     ;;
   *) fail "unknown mode $mode" ;;
 esac

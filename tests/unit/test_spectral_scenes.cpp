@@ -53,7 +53,7 @@ bool names(const std::function<void()>& f, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE("rock_test: the spectral method sets dt_fraction x the spectral step with allowance; guard is unchanged",
+TEST_CASE("rock_test: the spectral method sets dt_fraction x the spectral step with allowance, the guard method is unchanged",
           "[rock_test][timestep]") {
   const ScopedThreads one(1);
   const auto& sp = rock_specimen();
@@ -188,7 +188,7 @@ TEST_CASE("stone_crushing: the spectral method sets dt_fraction x the spectral s
   CHECK(r.final_time_step > 0);
 }
 
-TEST_CASE("Spectral time step: bad input is refused naming the parameter; the guard is unchanged", "[timestep][errors]") {
+TEST_CASE("Spectral time step: bad input is refused naming the parameter, the guard is unchanged", "[timestep][errors]") {
   const ScopedThreads one(1);
   auto p = small_rock();
   p.spectral_recheck_fraction = 0;
