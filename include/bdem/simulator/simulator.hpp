@@ -31,6 +31,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -38,6 +39,28 @@ namespace bdem {
 
 /// What set_time_step does with a step above the stable limit.
 enum class TimeStepCheck { enforce, allow_unstable };
+
+namespace detail {
+struct TimeStepCertifier;
+}
+
+/// A stable-step limit proved for one Simulator in one state (its step count): issued only by
+/// certify_time_step() of simulator/spectral_time_step.hpp (the spectral bound with its allowance
+/// for the contacts that may form later, never below the guard's). set_time_step(dt, certificate)
+/// accepts a step up to that limit, above critical_time_step(), without switching the check off.
+class TimeStepCertificate {
+ public:
+  [[nodiscard]] double limit() const { return limit_; }  ///< s
+  [[nodiscard]] const void* simulator() const { return sim_; }
+  [[nodiscard]] std::size_t step() const { return step_; }
+
+ private:
+  friend struct detail::TimeStepCertifier;
+  TimeStepCertificate(double limit, const void* sim, std::size_t step) : limit_(limit), sim_(sim), step_(step) {}
+  double limit_;
+  const void* sim_;
+  std::size_t step_;
+};
 
 /// Raised when the time step exceeds the stability limit.
 class UnstableTimeStep : public InvalidParameter {
@@ -196,17 +219,37 @@ class Simulator {
   /// critical_time_step() unless `check` is allow_unstable.
   void set_time_step(S dt, TimeStepCheck check = TimeStepCheck::enforce) {
     require_positive("time_step", dt, "s");
-    const S dc = critical_time_step();
-    if (check == TimeStepCheck::enforce && dt > dc) {
-      std::ostringstream os;
-      os.precision(6);
-      os << "time step " << dt << " s exceeds the stable limit " << dc << " s (ratio " << dt / dc
-         << "); choose time_step <= " << dc << " s, or pass TimeStepCheck::allow_unstable to override";
-      throw UnstableTimeStep(os.str());
-    }
+    if (check == TimeStepCheck::enforce) check_time_step(dt, double(critical_time_step()), "stable limit");
+    dt_ = dt;
+  }
+
+  /// Sets the time step (s) against a certified limit (TimeStepCertificate, issued by
+  /// certify_time_step() for this Simulator at its current step count): throws UnstableTimeStep
+  /// above certificate.limit(), InvalidParameter for a certificate of another Simulator or
+  /// state; the time step is untouched then.
+  void set_time_step(S dt, const TimeStepCertificate& certificate) {
+    require_positive("time_step", dt, "s");
+    if (certificate.simulator() != static_cast<const void*>(this) || certificate.step() != steps_)
+      throw InvalidParameter("time step certificate: issued for another simulator or at another step (step " +
+                             std::to_string(certificate.step()) + ", now " + std::to_string(steps_) +
+                             "); certify the step again (certify_time_step)");
+    check_time_step(dt, certificate.limit(), "certified stable limit");
     dt_ = dt;
   }
   [[nodiscard]] S time_step() const { return dt_; }
+
+ private:
+  static void check_time_step(double dt, double limit, const char* what) {
+    if (dt > limit) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "time step " << dt << " s exceeds the " << what << " " << limit << " s (ratio " << dt / limit
+         << "); choose time_step <= " << limit << " s, or pass TimeStepCheck::allow_unstable to override";
+      throw UnstableTimeStep(os.str());
+    }
+  }
+
+ public:
 
   // ---- stepping ----------------------------------------------------------------------------
 

@@ -23,12 +23,16 @@
 // top eigenvalue of the sum is at most the sum of the two, so that step holds (for the linear
 // system) whatever contacts of that kind form later, as long as the bonds and contacts present now
 // do not stiffen. It is never below critical_time_step() (the larger of the two bounds).
-// The result is deterministic (fixed start vector, sums in index order) and independent of the
-// thread count (it runs on the calling thread).
+// The result is deterministic (fixed start vector, sums in index order: the contacts are sorted
+// by their particle indices first) and independent of the thread count (it runs on the calling
+// thread). certify_time_step(sim) turns time_step_with_allowance into a TimeStepCertificate that
+// Simulator::set_time_step(dt, certificate) accepts; set_spectral_time_step(sim, fraction) sets
+// fraction x that step in one go (what the scenes' time_step_method = spectral does).
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 #include <bdem/data/system.hpp>
+#include <bdem/simulator/simulator.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -67,6 +71,25 @@ template <class Sim>
   for (std::size_t i = 0; i < n; ++i)
     if (sys.is_mobile(i) && !(sys.flags[i] & flag::removed)) w_inv[i] = 1.0 / std::sqrt(double(sys.mass[i]));
 
+  // The touching unbonded pairs, each once (i < j), in index order: the result does not depend
+  // on the order in which the neighbor structure lists them (thread count, time of its last
+  // rebuild, a restored checkpoint).
+  struct Pair {
+    std::size_t i, j;
+    double k;
+    Eigen::Vector3d e;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sys.flags[i] & flag::removed) continue;
+    sim.for_each_contact(Index(i), [&](Index j, S, const Vec3<S>& nrm) {
+      if (std::size_t(j) <= i) return;  // each pair once
+      pairs.push_back({i, std::size_t(j), double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])),
+                       nrm.template cast<double>()});
+    });
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+
   // y = A x, x and y of length 3n.
   auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
     std::fill(y.begin(), y.end(), 0.0);
@@ -89,13 +112,7 @@ template <class Sim>
         if (len > 0) spring(i, j, double(B.stiffness[b]), d / len);
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (sys.flags[i] & flag::removed) continue;
-      sim.for_each_contact(Index(i), [&](Index j, S, const Vec3<S>& nrm) {
-        if (std::size_t(j) <= i) return;  // each pair once
-        spring(i, j, double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])), nrm.template cast<double>());
-      });
-    }
+    for (const Pair& c : pairs) spring(c.i, c.j, c.k, c.e);
     if constexpr (Sim::has_walls) {
       const auto& W = sim.walls();
       for (std::size_t i = 0; i < n; ++i) {
@@ -197,6 +214,47 @@ template <class Sim>
   // counts it in both terms): the larger of two valid bounds is valid.
   out.time_step_with_allowance = std::max(out.time_step_with_allowance, double(sim.critical_time_step()));
   return out;
+}
+
+namespace detail {
+struct TimeStepCertifier {
+  template <class Sim>
+  static TimeStepCertificate issue(const Sim& sim, double limit) {
+    return TimeStepCertificate(limit, static_cast<const void*>(&sim), sim.steps());
+  }
+};
+}  // namespace detail
+
+/// The certificate of the step `st.time_step_with_allowance` (st = spectral_time_step(sim), of
+/// sim as it is now) for Simulator::set_time_step(dt, certificate).
+template <class Sim>
+[[nodiscard]] TimeStepCertificate certify_time_step(const Sim& sim, const SpectralTimeStep& st) {
+  return detail::TimeStepCertifier::issue(sim, st.time_step_with_allowance);
+}
+/// Computes the spectral step of sim now and certifies its time_step_with_allowance.
+template <class Sim>
+[[nodiscard]] TimeStepCertificate certify_time_step(const Sim& sim) {
+  return certify_time_step(sim, spectral_time_step(sim));
+}
+
+/// Sets the time step of sim to min(fraction x the spectral step with allowance of the
+/// configuration now, max_step) through its certificate, and returns the spectral step (one
+/// Lanczos run). Throws InvalidParameter naming `fraction` unless 0 < fraction <= 1 and
+/// `max_step` unless it is > 0 (nothing changed then).
+template <class Sim>
+SpectralTimeStep set_spectral_time_step(Sim& sim, double fraction, double max_step = std::numeric_limits<double>::infinity()) {
+  require_range("fraction", fraction, 0.0, 1.0, false, true);
+  if (!(max_step > 0)) throw_invalid("max_step", max_step, "> 0", "s");
+  const SpectralTimeStep st = spectral_time_step(sim);
+  const double dt = std::min(fraction * st.time_step_with_allowance, max_step);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw_invalid("spectral time step", dt, "> 0 and finite (a system without springs has no spectral step: use set_time_step)", "s");
+  using S = typename Sim::scalar;
+  // the scalar's rounding must not lift the step over its limit
+  S h = S(dt);
+  if (double(h) > st.time_step_with_allowance) h = std::nextafter(h, S(0));
+  sim.set_time_step(h, certify_time_step(sim, st));
+  return st;
 }
 
 }  // namespace bdem
