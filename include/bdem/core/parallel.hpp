@@ -53,6 +53,27 @@ class ScopedThreads {
 inline constexpr std::ptrdiff_t parallel_min_heavy = 1024;   ///< items with contact or bond work each
 inline constexpr std::ptrdiff_t parallel_min_light = 16384;  ///< streaming updates (integrator, checks)
 
+/// True when a loop over `items` items should run in a parallel region: at least `min_items`
+/// (parallel_min_heavy or parallel_min_light) and more than one thread.
+inline bool parallel_worth(std::ptrdiff_t items, std::ptrdiff_t min_items) { return items >= min_items && max_threads() > 1; }
+
+/// f(i) for i in [0, n), in a parallel region (static schedule) only when parallel_worth(n,
+/// min_items), else plainly on the calling thread. An `if` clause on the pragma is not enough:
+/// libgomp enters even a one-thread region (and leaves it with a futex system call), which at a
+/// few microseconds per region is a measurable share of a step of a few hundred particles, and
+/// bdem's steps have several such loops.
+template <class F>
+inline void parallel_for(std::ptrdiff_t n, std::ptrdiff_t min_items, F&& f) {
+#if defined(_OPENMP)
+  if (parallel_worth(n, min_items)) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+#endif
+  for (std::ptrdiff_t i = 0; i < n; ++i) f(i);
+}
+
 /// Block size of the deterministic reductions, particles per block.
 inline constexpr std::size_t reduction_block = 2048;
 
@@ -62,14 +83,13 @@ template <class T, class F>
 T deterministic_sum(std::size_t n, const T& zero, F&& f) {
   const std::size_t nb = (n + reduction_block - 1) / reduction_block;
   std::vector<T> partial(nb, zero);
-#pragma omp parallel for schedule(static) if (nb > 1)
-  for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+  parallel_for(static_cast<std::ptrdiff_t>(nb), 2, [&](std::ptrdiff_t b) {
     const std::size_t lo = static_cast<std::size_t>(b) * reduction_block;
     const std::size_t hi = lo + reduction_block < n ? lo + reduction_block : n;
     T acc = zero;
     for (std::size_t i = lo; i < hi; ++i) acc += f(i);
     partial[static_cast<std::size_t>(b)] = acc;
-  }
+  });
   T total = zero;
   for (const T& p : partial) total += p;
   return total;

@@ -413,8 +413,7 @@ void count_contacts(const Sim& sim, ContactCounts& cc) {
   cc.wall.assign(n, 0);
   cc.overlap.assign(n, 0.0);
   cc.max_overlap.assign(n, 0.0);
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(n) >= bdem::parallel_min_heavy)
-  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+  bdem::parallel_for(static_cast<std::ptrdiff_t>(n), bdem::parallel_min_heavy, [&](std::ptrdiff_t ii) {
     const auto i = static_cast<Index>(ii);
     const S ri = sys.radius[i];
     int c = 0;
@@ -433,7 +432,7 @@ void count_contacts(const Sim& sim, ContactCounts& cc) {
     cc.wall[i] = cw;
     cc.overlap[i] = ov;
     cc.max_overlap[i] = mx;
-  }
+  });
 }
 
 /// Box-wide quantities the growth loop checks every step.

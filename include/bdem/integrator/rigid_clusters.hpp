@@ -126,6 +126,7 @@
 // Particles flagged removed by the escape check keep their place in their body (the body goes
 // on; the removed sphere no longer feels forces); use EscapeAction::stop with rigid bodies.
 #include <bdem/core/error.hpp>
+#include <bdem/core/parallel.hpp>
 #include <bdem/core/types.hpp>
 #include <bdem/data/system.hpp>
 #include <bdem/rigid/rigid_body.hpp>
@@ -331,42 +332,40 @@ class RigidClusters {
   void pre_force(Sys& s, S dt) const {
     const double h = 0.5 * double(dt);
     const auto nb = static_cast<std::ptrdiff_t>(bodies_.size());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t bb = 0; bb < nb; ++bb) {
+    // bodies in parallel when their members are many (the work per body is over its members)
+    const bool par_bodies = bdem::parallel_worth(std::ptrdiff_t(members_.size()), bdem::parallel_min_heavy);
+    bdem::parallel_for(nb, par_bodies ? 1 : nb + 1, [&](std::ptrdiff_t bb) {
       const auto b = std::size_t(bb);
       wrench_[b] = sum_wrench(s, b);
       bodies_[b].kick(wrench_[b], h);
       bodies_[b].drift(double(dt));
       write_members(s, b, true);
-    }
+    });
     const S hs = S(0.5) * dt;
     update_free_factors(hs);
     const auto nf = static_cast<std::ptrdiff_t>(free_.size());
     if (eta_ > 0) {
       const S a = free_a_, c = free_b_;
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < nf; ++k) {
+      bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
-        if (!(s.inv_mass[i] > S(0))) continue;
+        if (!(s.inv_mass[i] > S(0))) return;
         s.v[i] = a * s.v[i] + (c * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
-      }
+      });
     } else {
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < nf; ++k) {
+      bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
-      }
+      });
     }
     if (free_.empty() && bodies_.empty()) {
       // a default-constructed RigidClusters used on a System: all particles are free
       const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) {
+      bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
-      }
+      });
     }
   }
 
@@ -374,35 +373,32 @@ class RigidClusters {
   void post_force(Sys& s, S dt) const {
     const double h = 0.5 * double(dt);
     const auto nb = static_cast<std::ptrdiff_t>(bodies_.size());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t bb = 0; bb < nb; ++bb) {
+    const bool par_bodies = bdem::parallel_worth(std::ptrdiff_t(members_.size()), bdem::parallel_min_heavy);
+    bdem::parallel_for(nb, par_bodies ? 1 : nb + 1, [&](std::ptrdiff_t bb) {
       const auto b = std::size_t(bb);
       wrench_[b] = sum_wrench(s, b);
       bodies_[b].kick(wrench_[b], h);
       write_members(s, b, false);
-    }
+    });
     const S hs = S(0.5) * dt;
     update_free_factors(hs);
     const auto nf = static_cast<std::ptrdiff_t>(free_.size());
     if (eta_ > 0) {
       const S a = free_a_, c = free_b_;
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < nf; ++k) {
+      bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
-        if (!(s.inv_mass[i] > S(0))) continue;
+        if (!(s.inv_mass[i] > S(0))) return;
         s.v[i] = a * s.v[i] + (c * s.inv_mass[i]) * s.f[i];
-      }
+      });
     } else {
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < nf; ++k) {
+      bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
-      }
+      });
     }
     if (free_.empty() && bodies_.empty()) {
       const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
+      bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.v[i] += (hs * s.inv_mass[i]) * s.f[i]; });
     }
   }
 

@@ -26,19 +26,17 @@ struct VelocityVerlet {
   void pre_force(Sys& s, S dt) const {
     const S h = S(0.5) * dt;
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
+    bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
       s.v[i] += (h * s.inv_mass[i]) * s.f[i];
       s.x[i] += dt * s.v[i];
-    }
+    });
   }
 
   template <class Sys>
   void post_force(Sys& s, S dt) const {
     const S h = S(0.5) * dt;
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
-    for (std::ptrdiff_t i = 0; i < n; ++i) s.v[i] += (h * s.inv_mass[i]) * s.f[i];
+    bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.v[i] += (h * s.inv_mass[i]) * s.f[i]; });
   }
 };
 
@@ -53,11 +51,10 @@ struct SymplecticEuler {
   template <class Sys>
   void post_force(Sys& s, S dt) const {
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
+    bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
       s.v[i] += (dt * s.inv_mass[i]) * s.f[i];
       s.x[i] += dt * s.v[i];
-    }
+    });
   }
 };
 
@@ -100,17 +97,15 @@ struct AbsoluteDamping {
       inner.post_force(s, dt);
       if (eta > S(0)) {
         const S shrink = S(1) / (S(1) + S(0.5) * eta * dt);
-#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
-        for (std::ptrdiff_t i = 0; i < n; ++i) {
-          if (!(s.inv_mass[i] > S(0))) continue;
+        bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
+          if (!(s.inv_mass[i] > S(0))) return;
           s.v[i] *= shrink;
           s.f[i] -= (eta * s.mass[i]) * s.v[i];
-        }
+        });
       }
     } else {
       if (eta > S(0)) {
-#pragma omp parallel for schedule(static) if (n >= bdem::parallel_min_light)
-        for (std::ptrdiff_t i = 0; i < n; ++i) s.f[i] -= (eta * s.mass[i]) * s.v[i];
+        bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.f[i] -= (eta * s.mass[i]) * s.v[i]; });
       }
       inner.post_force(s, dt);
     }

@@ -116,10 +116,17 @@ class VerletList {
     // displacement and the largest growth may belong to different particles: adding them is
     // conservative and spares a square root per particle.
     S disp2 = 0, grow = 0;
-#pragma omp parallel for schedule(static) reduction(max : disp2, grow) if (n >= bdem::parallel_min_light)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      disp2 = std::max(disp2, (s.x[i] - x0_[i]).squaredNorm());
-      grow = std::max(grow, s.radius[i] - r0_[i]);
+    if (bdem::parallel_worth(n, bdem::parallel_min_light)) {
+#pragma omp parallel for schedule(static) reduction(max : disp2, grow)
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        disp2 = std::max(disp2, (s.x[i] - x0_[i]).squaredNorm());
+        grow = std::max(grow, s.radius[i] - r0_[i]);
+      }
+    } else {
+      for (std::ptrdiff_t i = 0; i < n; ++i) {
+        disp2 = std::max(disp2, (s.x[i] - x0_[i]).squaredNorm());
+        grow = std::max(grow, s.radius[i] - r0_[i]);
+      }
     }
     return !(std::sqrt(disp2) + grow <= S(0.5) * skin_);  // a NaN position also forces a rebuild
   }
@@ -143,19 +150,17 @@ class VerletList {
         if ((xi - s.x[j]).squaredNorm() < cut * cut && !excl.excluded(i, j)) emit(j);
       });
     };
-#pragma omp parallel for schedule(static) if (ni >= bdem::parallel_min_heavy)
-    for (std::ptrdiff_t i = 0; i < ni; ++i) {
+    bdem::parallel_for(ni, bdem::parallel_min_heavy, [&](std::ptrdiff_t i) {
       Index c = 0;
       visit(static_cast<Index>(i), [&](Index) { ++c; });
       offset_[static_cast<std::size_t>(i) + 1] = c;
-    }
+    });
     for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
     list_.resize(offset_[n]);
-#pragma omp parallel for schedule(static) if (ni >= bdem::parallel_min_heavy)
-    for (std::ptrdiff_t i = 0; i < ni; ++i) {
+    bdem::parallel_for(ni, bdem::parallel_min_heavy, [&](std::ptrdiff_t i) {
       Index k = offset_[static_cast<std::size_t>(i)];
       visit(static_cast<Index>(i), [&](Index j) { list_[k++] = j; });
-    }
+    });
     if constexpr (Half) {
       // owner of each pair, and per particle the pairs where it is the larger index
       first_.resize(list_.size());

@@ -322,9 +322,14 @@ class Simulator {
   void check_finite() const {
     const auto n = static_cast<std::ptrdiff_t>(sys_.size());
     std::ptrdiff_t bad = n;  // min is exact and order independent
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= bdem::parallel_min_light)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
-      if (!(sys_.x[i].allFinite() && sys_.v[i].allFinite() && sys_.f[i].allFinite())) bad = std::min(bad, i);
+    if (bdem::parallel_worth(n, bdem::parallel_min_light)) {
+#pragma omp parallel for schedule(static) reduction(min : bad)
+      for (std::ptrdiff_t i = 0; i < n; ++i)
+        if (!(sys_.x[i].allFinite() && sys_.v[i].allFinite() && sys_.f[i].allFinite())) bad = std::min(bad, i);
+    } else {
+      for (std::ptrdiff_t i = 0; i < n; ++i)
+        if (!(sys_.x[i].allFinite() && sys_.v[i].allFinite() && sys_.f[i].allFinite())) bad = std::min(bad, i);
+    }
     if (bad == n) return;
     const auto i = static_cast<Index>(bad);
     std::ostringstream os;
@@ -627,8 +632,7 @@ class Simulator {
       // Pass 1: each listed pair once, into pair_force_ (force on the pair's smaller index).
       pair_force_.resize(p_.neighbor.pair_count());
       vec3* pf = pair_force_.data();
-#pragma omp parallel for schedule(static) if (nb * force_block >= std::size_t(bdem::parallel_min_heavy))
-      for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+      bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
         for (std::size_t i = lo; i < hi; ++i) {
@@ -639,11 +643,10 @@ class Simulator {
           for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k)
             pf[k] = pair_force(ii, p_.neighbor.partner(k), xi, vi, ri, imi);
         }
-      }
+      });
     }
 
-#pragma omp parallel for schedule(static) if (nb * force_block >= std::size_t(bdem::parallel_min_heavy))
-    for (std::ptrdiff_t b = 0; b < static_cast<std::ptrdiff_t>(nb); ++b) {
+    bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
       const std::size_t lo = static_cast<std::size_t>(b) * force_block;
       const std::size_t hi = std::min(n, lo + force_block);
       for (std::size_t i = lo; i < hi; ++i) {
@@ -688,7 +691,7 @@ class Simulator {
         }
         f[i] = fi;
       }
-    }
+    });
     if constexpr (has_walls) {
       for (std::size_t w = 0; w < nw; ++w) {
         vec3 acc = vec3::Zero();
@@ -732,14 +735,13 @@ class Simulator {
     // B.reference(b, r_i + r_j) without reading the radii when every bond has a rest length
     const bool rest = B.rest_length.size() == B.size();
     std::size_t flagged = 0;
-#pragma omp parallel for schedule(static) reduction(+ : flagged) if (nbonds >= bdem::parallel_min_heavy)
-    for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) {
+    auto one = [&](std::ptrdiff_t bb) -> std::size_t {  // 1 if bond bb exceeds its strength
       const auto b = static_cast<std::size_t>(bb);
       if (!B.alive[b]) {
         bond_force_[b].setZero();
         slot_force_[B.slot(b, 0)].setZero();
         slot_force_[B.slot(b, 1)].setZero();
-        continue;
+        return 0;
       }
       const Index i = B.i[b], j = B.j[b];
       const vec3 d = sys_.x[i] - sys_.x[j];
@@ -759,10 +761,17 @@ class Simulator {
           const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
           if (std::abs(spring) > lim * factor_[b]) {
             broken_now_[b] = 1;
-            ++flagged;
+            return 1;
           }
         }
       }
+      return 0;
+    };
+    if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
+#pragma omp parallel for schedule(static) reduction(+ : flagged)
+      for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) flagged += one(bb);
+    } else {
+      for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) flagged += one(bb);
     }
     flagged_ = flagged;
   }
