@@ -130,6 +130,8 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--rigid-dt-fraction", o.p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
   cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
   cli.option("--sediment-damping-rate", o.p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
+  cli.option("--sediment-overlap", o.p.sediment_overlap, "", "sedimentation contact stiffness k_s = M g / (this x r_mean), M the mass of all stones",
+             std::pair{1e-6, 0.5});
   cli.option("--sediment-max-time", o.p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
   cli.option("--compaction-damping-rate", o.p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
   cli.option("--compaction-max-time", o.p.compaction_max_time, "s", "longest compaction", std::pair{1e-9, 1e3});
