@@ -1022,7 +1022,7 @@ struct OedometerLoadState {
     r.get(wall_before);
     piston.reset();
     if (r.template get<bool>()) {
-      // a placeholder of valid parameters, replaced by the saved state
+      // constructed with any valid parameters: read_state overwrites every field (path, parameters, velocities)
       piston.emplace(0, StressPath::constant(0), StressPistonParams{.area = 1, .mass = 1});
       piston->read_state(r);
     }
