@@ -3,8 +3,10 @@ project(bdem VERSION 0.1.0 LANGUAGES CXX)
 
 # Build conventions (nobody needs to edit CMake to add files; new files are picked up by
 # CONFIGURE_DEPENDS globs on the next build):
-#   tests/unit/<name>.cpp        -> Catch2 test executable build/tests/<name>, ctest label "unit"
-#   tests/unit/stability_*.cpp   -> same, but ctest label "stability"
+#   tests/unit/<name>.cpp        -> Catch2 test cases "<name>/<case>", ctest label "unit", compiled in
+#                                   groups into build/tests/bdem_tests_<group> (a line
+#                                   `// bdem-test-group: <group>` in the file; default core)
+#   tests/unit/stability_*.cpp   -> same, but ctest label "stability" (default group stability)
 #   tests/smoke/CMakeLists.txt   -> optional; call bdem_add_example_smoke_test() there (label "smoke")
 #   examples/<name>.cpp          -> executable build/examples/<name>
 #   bench/<name>.cpp             -> Google Benchmark executable build/bench/<name>

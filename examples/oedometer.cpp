@@ -95,6 +95,7 @@ struct Options {
   OedometerParams p;
   bdem::app::CommonOptions common;
   std::string assembly_in, assembly_out;
+  std::string time_step_method = "guard";  ///< RockParams::time_step_method of the bonded phase
   bdem::app::CheckpointOptions ck;
 };
 
@@ -126,7 +127,11 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--stress-rate", o.p.stress_rate, "Pa/s", "rate of the target stress during loading", std::pair{1e-3, 1e15});
   cli.option("--hold-time-ratio", o.p.hold_time_ratio, "", "hold at the largest stress for this x the ramp duration", std::pair{0.0, 100.0});
   cli.option("--max-strain", o.p.max_strain, "", "stop at this vertical strain", std::pair{1e-6, 0.9});
-  cli.option("--dt-fraction", o.p.stone.rock.dt_fraction, "", "time step / critical time step of the bonded solid", std::pair{1e-6, 1.0});
+  cli.option("--dt-fraction", o.p.stone.rock.dt_fraction, "", "time step of the bonded phase / the stable step of --time-step-method",
+             std::pair{1e-6, 1.0});
+  cli.choice("--time-step-method", o.time_step_method, {"guard", "spectral"},
+             "stable step of the bonded phase: guard (Simulator::critical_time_step) or spectral (Lanczos estimate "
+             "with an allowance for later contacts, docs/speed-vs-error.md)");
   cli.option("--rigid-dt-fraction", o.p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
   cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
   cli.option("--sediment-damping-rate", o.p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
@@ -381,6 +386,7 @@ int run(int argc, char** argv) {
     rs.checkpoint_every = o.ck.every;
   }
   OedometerParams& p = o.p;
+  p.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
   const auto& common = o.common;
   const std::string& assembly_in = o.assembly_in;
   const std::string& assembly_out = o.assembly_out;
@@ -721,6 +727,9 @@ int run(int argc, char** argv) {
   js.set("steps", static_cast<long long>(sed.steps + comps.soft.steps + comp.steps + res.relax_steps + res.loading_steps));
   js.set("time_step_s", res.time_step);
   js.set("critical_time_step_s", res.critical_time_step);
+  js.set("time_step_method", res.time_step_method);
+  js.set("stable_time_step_s", res.stable_time_step);
+  js.set("spectral_time_step_s", res.spectral_time_step);
   js.set("stopped_by", res.stopped_by);
   js.set("loading_wall_seconds", res.wall_seconds);
   js.set("param_strength_scale", p.strength_scale);
@@ -733,6 +742,7 @@ int run(int argc, char** argv) {
   js.set("param_max_stress_pa", p.max_stress);
   js.set("param_stress_rate_pa_per_s", p.stress_rate);
   js.set("param_dt_fraction", p.stone.rock.dt_fraction);
+  js.set("param_time_step_method", bdem::scenes::to_string(p.stone.rock.time_step_method));
   js.set("param_stone_size_m", p.stone.stone.size);
   js.set("param_tensile_strength_pa", p.stone.rock.tensile_strength * p.strength_scale);
   js.set("param_compressive_strength_pa", p.stone.rock.compressive_strength * p.strength_scale);

@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // Bonds: the progressive failure law (seed Eqs. 2-3), the bonded pair's eigenfrequency,
 // breakage at the tensile and compressive thresholds, unbreakable cluster bonds, the contact of
 // a broken pair, and thread-count independence of the break log of a small uniaxial test.

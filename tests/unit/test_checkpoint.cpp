@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // Checkpoint and restart: a run restarted from a checkpoint continues bit for bit like the
 // uninterrupted run (a settling box with gravity, walls, damping, escapes; a bonded specimen
 // crushed by a moving platen whose bonds break during the run; checkpoints right after a Verlet

@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // Tests of the output helpers (atomic files, CSV, VTK, JSON), the command-line parser
 // and the error helpers.
 

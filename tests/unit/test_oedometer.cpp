@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // Oedometer scene: the rigid-stone sedimentation of a handful of small bonded stones reaches rest
 // with bounded overlaps and every particle inside the box; the stones keep their bonds (group id =
 // stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve; the
@@ -304,4 +305,47 @@ TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends 
     CHECK(x == x_full);
   }
   std::filesystem::remove(file);
+}
+
+TEST_CASE("oedometer: the spectral time step of the bonded phase is at least the guard's, and a saved state keeps it",
+          "[oedometer][spectral]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 2e6;
+  p.stress_rate = 1e9;
+  p.relax_time = 1e-3;
+  p.sample_every = 10;
+  const auto a = two_cube_stones();
+  const auto guard = bdem::scenes::load_oedometer(p, a);
+  p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::spectral;
+  p.stone.rock.dt_fraction = 0.9;
+  const auto spec = bdem::scenes::load_oedometer(p, a);
+  std::cout << "[oedometer] spectral case: guard step " << guard.time_step << " s (critical " << guard.critical_time_step
+            << "), spectral " << spec.spectral_time_step << " s, with allowance " << spec.stable_time_step << " s, step "
+            << spec.time_step << " s; loading steps " << guard.loading_steps << " / " << spec.loading_steps << "\n";
+  CHECK(guard.time_step_method == "guard");
+  CHECK(guard.stable_time_step == guard.critical_time_step);
+  CHECK(spec.time_step_method == "spectral");
+  CHECK(spec.critical_time_step == guard.critical_time_step);  // the same aggregate at the conversion
+  // the step with the allowance is never below the guard's, and never above the spectral step without it
+  CHECK(spec.stable_time_step >= spec.critical_time_step);
+  CHECK(spec.spectral_time_step >= spec.stable_time_step);
+  CHECK(spec.time_step == Approx(0.9 * spec.stable_time_step).epsilon(1e-12));
+  // both runs reach the same end (the strain limit or the end of the hold), with finite fields
+  CHECK(spec.stopped_by == guard.stopped_by);
+  CHECK(std::isfinite(spec.max_measured_stress));
+  CHECK(std::isfinite(spec.final_strain));
+  CHECK(spec.loading_steps < guard.loading_steps);  // guard: 0.5 x its smaller step
+  // a saved loading state carries the method and the steps
+  bdem::scenes::OedometerLoadRun run(p, a);
+  while (run.sim().steps() < spec.relax_steps + 10) run.advance();
+  bdem::io::CheckpointSections extra;
+  auto w = extra.add("test/oedometer");
+  run.state_for_checkpoint().write(w);
+  bdem::scenes::OedometerLoadState st;
+  auto r = extra.reader("test/oedometer");
+  st.read(r);
+  CHECK(st.res.time_step_method == "spectral");
+  CHECK(st.res.stable_time_step == spec.stable_time_step);
+  CHECK(st.res.spectral_time_step == spec.spectral_time_step);
 }

@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // Rigid bodies of spheres: mass properties, the splitting integrator (conservation, order,
 // intermediate-axis instability, free fall) and the placement of a stone on a plane.
 #include <bdem/data/system.hpp>

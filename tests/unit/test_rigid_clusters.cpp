@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // RigidClusters: rigid bodies of spheres integrated inside the Simulator. A torque-free spinning
 // body against RigidBody alone, a stone falling on a floor against settle_on_plane, the
 // sedimentation of stones in a box, and bitwise reproducibility at 1 and 2 threads.

@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // Rigidity of bonded bodies as central-force networks (generate/rigidity.hpp) and the stress-free
 // bonds that make a stone rigid (StoneCrushParams::rigidify).
 #include <bdem/core/parallel.hpp>

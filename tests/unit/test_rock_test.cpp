@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // rock_test scene: a smoke-sized unconfined compression test finishes, fails with a finite peak
 // stress and writes its summary; bad parameters are refused.
 #include <bdem/io/checkpoint.hpp>

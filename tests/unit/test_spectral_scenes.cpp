@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // The spectral time step in the scenes (RockParams::time_step_method, used by rock_test and
 // stone_crushing) and the Simulator's spectral check: the option is wired (the reported step is
 // dt_fraction x the spectral step with allowance, the expected ratio to the guard's), the step

@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // Single-stone crushing (seed section 4): fragments of a bonded body, stone generation with a
 // target particle count, and a small crushing test whose reported measures must be consistent.
 #include <bdem/analysis/fragments.hpp>

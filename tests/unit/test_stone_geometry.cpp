@@ -1,3 +1,4 @@
+// bdem-test-group: solids
 // Convex hull and platen contact area (seed section 4), ellipsoid tangent-plane stones
 // (seed section 3).
 #include <bdem/data/system.hpp>

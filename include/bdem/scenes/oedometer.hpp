@@ -49,7 +49,9 @@
 // ProgressiveFailure as in rock_test and stone_crushing, gravity): the stones' own bonds are
 // switched on; unbonded pairs (between stones, and broken bonds) are repulsive contacts of the
 // linear law with k_c; walls 2 x k_c (the seed: twice the bond stiffness), frictionless. Time step
-// dt_fraction (stone.rock.dt_fraction) x Simulator::critical_time_step().
+// dt_fraction (stone.rock.dt_fraction) x the stable step of stone.rock.time_step_method: guard =
+// Simulator::critical_time_step(); spectral = spectral_time_step(...).time_step_with_allowance of
+// the converted aggregate, taken once for the whole bonded phase.
 //   3. Relaxation: the piston reloads from unload_stress() to sigma_c in compaction_ramp_time and
 //      holds it until at rest (rest_checks checks with the lid slower than rest_speed and its
 //      stress within compaction_tolerance of sigma_c; relax_at_rest) or relax_time, damping
@@ -108,6 +110,7 @@
 #include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 #include <bdem/simulator/simulator.hpp>
+#include <bdem/simulator/spectral_time_step.hpp>
 #include <bdem/wall/plane_walls.hpp>
 #include <bdem/wall/stress_piston.hpp>
 
@@ -883,6 +886,9 @@ struct OedometerResult {
   double kinetic_to_work_max = 0;       ///< largest kinetic energy / (stress W^2 (h0 - h)) before the yield (or the end), after 1 % strain
   std::size_t loading_steps = 0;
   double time_step = 0, critical_time_step = 0;
+  std::string time_step_method = "guard";  ///< RockParams::time_step_method of the stones' rock parameters
+  double stable_time_step = 0;          ///< the step dt_fraction applied to (the guard's, or the spectral step with its allowance), s
+  double spectral_time_step = 0;        ///< spectral method: the spectral step without allowance at the set-up, s (0: guard)
   double max_wall_speed = 0;            ///< largest lid speed during loading, m/s
   std::string stopped_by;
   std::vector<OedometerSample> samples;
@@ -1014,6 +1020,8 @@ struct OedometerLoadState {
     w.put(res.loading_steps); w.put(res.time_step); w.put(res.critical_time_step); w.put(res.max_wall_speed); w.put(res.stopped_by);
     w.put(static_cast<std::uint64_t>(res.samples.size()));
     for (const OedometerSample& s : res.samples) put_sample(w, s);
+    // appended with the spectral time step (a checkpoint written before has none: read below)
+    w.put(res.time_step_method); w.put(res.stable_time_step); w.put(res.spectral_time_step);
   }
   template <class R>
   void read(R& r) {
@@ -1035,6 +1043,12 @@ struct OedometerLoadState {
     r.get(res.loading_steps); r.get(res.time_step); r.get(res.critical_time_step); r.get(res.max_wall_speed); r.get(res.stopped_by);
     res.samples.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
     for (OedometerSample& s : res.samples) get_sample(r, s);
+    if (r.remaining() > 0) {
+      r.get(res.time_step_method); r.get(res.stable_time_step); r.get(res.spectral_time_step);
+    } else {  // a checkpoint of a build without the spectral method: the guard's step
+      res.time_step_method = "guard";
+      res.stable_time_step = res.critical_time_step;
+    }
     r.expect_end();
     if (phase != Phase::relaxing && phase != Phase::loading && phase != Phase::finished)
       throw io::CheckpointError("oedometer state: unknown phase " + std::to_string(int(phase)));
@@ -1199,10 +1213,24 @@ class OedometerLoadRun {
                                       .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
     sim.set_max_contacts(rp.max_contacts);
     res.critical_time_step = double(sim.critical_time_step());
-    double dt = rp.dt_fraction * res.critical_time_step;
-    if (p.relax_damping_rate > 0) dt = std::min(dt, 0.1 / p.relax_damping_rate);
-    if (p.loading_damping_rate > 0) dt = std::min(dt, 0.1 / p.loading_damping_rate);
-    sim.set_time_step(S(dt));
+    double cap = std::numeric_limits<double>::infinity();
+    if (p.relax_damping_rate > 0) cap = std::min(cap, 0.1 / p.relax_damping_rate);
+    if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
+    res.time_step_method = to_string(rp.time_step_method);
+    double dt = 0;
+    if (rp.time_step_method == TimeStepMethod::spectral) {
+      // one spectral step for the whole bonded phase, taken on the converted aggregate at rest:
+      // its allowance covers the contacts that form later (up to max_contacts per particle and
+      // three walls), and broken bonds only soften the network (spectral_time_step.hpp)
+      const SpectralTimeStep sts = set_spectral_time_step(sim, rp.dt_fraction, cap);
+      res.stable_time_step = sts.time_step_with_allowance;
+      res.spectral_time_step = sts.time_step;
+      dt = double(sim.time_step());
+    } else {
+      res.stable_time_step = res.critical_time_step;
+      dt = std::min(rp.dt_fraction * res.critical_time_step, cap);
+      sim.set_time_step(S(dt));
+    }
     res.time_step = dt;
     auto& W = sim.walls();
     st_.lid = W.find("zmax");
