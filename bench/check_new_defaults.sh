@@ -17,7 +17,7 @@ echo "start $(date -u +%FT%TZ) $(uptime)" > "$out/load.txt"
 
 # uniaxial rock test, one packing (seed 1): the study's reference (0.1 of the guard, 2.5 1/s),
 # the old defaults (0.5, 10 1/s) and the new ones (0.9, 20 1/s)
-rt() { /usr/bin/time -f "%e %U %S" -o "$out/$1.time" $bin/rock_test --test uniaxial --threads 1 --quiet --out "$out/$1" "${@:2}"; }
+rt() { /usr/bin/time -f "%e %U %S" -o "$out/$1.time" $bin/rock_test --test uniaxial --threads 1 --quiet --time-step-method guard --out "$out/$1" "${@:2}"; }
 # (the packing is made by a run of its own: a run that loads it draws its clusters from the same
 # random stream, one that makes it does not, so all three compared runs load it)
 rt rock_pack --dt-fraction 0.5 --strain-rate 10 --max-strain 1e-4 --save-packing "$out/prism.txt"

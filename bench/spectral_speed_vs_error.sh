@@ -59,7 +59,7 @@ else
 fi
 pk="$out/prism.txt"
 if [[ ! -s "$pk" ]]; then
-  $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --dt-fraction 0.5 --strain-rate "$rate" --out "$out/make_packing" \
+  $bin/rock_test --test uniaxial --threads 1 --time-step-method guard "${rargs[@]}" --dt-fraction 0.5 --strain-rate "$rate" --out "$out/make_packing" \
     --save-packing "$pk.tmp" --quiet > /dev/null
   mv "$pk.tmp" "$pk"
 fi

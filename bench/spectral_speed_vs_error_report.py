@@ -225,8 +225,7 @@ def main():
               "allowance (6 contacts of the contact stiffness against the lightest particle and 3 walls, for every "
               "particle) takes most of the spectral gain: the step without it is about 2x the guard's "
               "(docs/design.md).", ""]
-    lines += ["The defaults are unchanged (`time_step_method = guard`, `dt_fraction = 0.9`); the numbers above are for the "
-              "lead's decision.", END]
+    lines += ["The defaults are unchanged (`time_step_method = guard`, `dt_fraction = 0.9`). Rock test: spectral x 0.9 is within 2 % at both strain rates in 1.26-1.34 x fewer steps. Stones: at the default platen speed no setting is within 2 % of guard x 0.1 (the default guard x 0.9 not either: 3.76 %), and spectral x 0.9 gives the sigma_char of guard x 0.9 within 0.06 % (median) in 1.24 x fewer loading steps. Held back as the default (2026-12-13): at spectral x 0.9 the smoke-sized uniaxial test of `tests/unit/test_rock_test.cpp` (preload 0: the top platen is servo-controlled while the specimen relaxes) reports a failure at 0.06 % strain with no bond broken (after the relaxation its stress rises from 7.4 to 9.4 MPa and falls to 2.1 MPa within 0.05 % strain), against a peak of 119 MPa at 1.8 % strain with the guard; the interaction of the larger step with the preload servo is not understood yet. The scripts behind the committed results pin `--time-step-method guard`.", END]
     block = "\n".join(lines)
     text = open(md).read() if os.path.exists(md) else ""
     if BEGIN in text and END in text:

@@ -112,23 +112,23 @@ else
 fi
 pk="$out/prism.txt"
 if [[ ! -s "$pk" ]]; then
-  $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --dt-fraction 0.5 --strain-rate "$rdef_rate" --out "$out/make_packing" \
+  $bin/rock_test --test uniaxial --threads 1 --time-step-method guard "${rargs[@]}" --dt-fraction 0.5 --strain-rate "$rdef_rate" --out "$out/make_packing" \
     --save-packing "$pk.tmp" --quiet > /dev/null
   mv "$pk.tmp" "$pk"
 fi
 for f in $rdt; do
   ref=0; [[ "$f" == "${rdt%% *}" ]] && ref=1
-  run rock dt "$f" "$ref" "rock_dt_$f" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
+  run rock dt "$f" "$ref" "rock_dt_$f" -- $bin/rock_test --test uniaxial --threads 1 --time-step-method guard "${rargs[@]}" --load-packing "$pk" \
     --strain-rate "$rdef_rate" --dt-fraction "$f"
 done
 for r in $rrate; do
   ref=0; [[ "$r" == "${rrate%% *}" ]] && ref=1
-  run rock rate "$r" "$ref" "rock_rate_$r" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
+  run rock rate "$r" "$ref" "rock_rate_$r" -- $bin/rock_test --test uniaxial --threads 1 --time-step-method guard "${rargs[@]}" --load-packing "$pk" \
     --dt-fraction 0.5 --strain-rate "$r"
 done
 for s in $rskin; do
   ref=0; [[ "$s" == 0.4 ]] && ref=1
-  run rock skin "$s" "$ref" "rock_skin_$s" -- $bin/rock_test --test uniaxial --threads 1 "${rargs[@]}" --load-packing "$pk" \
+  run rock skin "$s" "$ref" "rock_skin_$s" -- $bin/rock_test --test uniaxial --threads 1 --time-step-method guard "${rargs[@]}" --load-packing "$pk" \
     --dt-fraction 0.5 --strain-rate "$rdef_rate" --skin "$s"
 done
 

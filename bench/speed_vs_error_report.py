@@ -40,7 +40,7 @@ CHANGED_DEFAULTS = ("**Defaults changed after this study** (2026-12-13), to the 
                     "strain rate 20 1/s in `rock_test`, platen speed 0.1 m/s in `stone_crushing`, and 0.1 of the pair "
                     "limit in `collision`. A combined check of the new rock and stone defaults (both knobs at once) is "
                     "in `docs/speed-vs-error-defaults.md`. The oedometer keeps 0.5 of the guard's step (not studied "
-                    "here). The results in `granite-results.md` and `single-stone-results.md` were taken at the old "
+                    "here; section \"Oedometer\" below). The results in `granite-results.md` and `single-stone-results.md` were taken at the old "
                     "defaults, and their scripts pin them.")
 
 
@@ -710,12 +710,14 @@ def main():
               "run of this script and (except the collision) one to three specimens; the time step recommendations of "
               "the collision are in units of the pair's limit, those of the other scenes in units of their Gershgorin "
               "bound (see the collision's reading).", "", CHANGED_DEFAULTS, ""]
-    # the section of bench/spectral_speed_vs_error.sh, kept as it is (that script regenerates it)
-    begin, end = "<!-- spectral-step:begin -->", "<!-- spectral-step:end -->"
-    if os.path.exists(md):
-        old = open(md).read()
-        if begin in old and end in old:
-            lines += [old[old.index(begin):old.index(end) + len(end)], ""]
+    # the sections of bench/spectral_speed_vs_error.sh and bench/oedometer_speed_vs_error.sh, kept
+    # as they are (those scripts regenerate them)
+    for begin, end in (("<!-- spectral-step:begin -->", "<!-- spectral-step:end -->"),
+                       ("<!-- oedometer:begin -->", "<!-- oedometer:end -->")):
+        if os.path.exists(md):
+            old = open(md).read()
+            if begin in old and end in old:
+                lines += [old[old.index(begin):old.index(end) + len(end)], ""]
     with open(md, "w") as f:
         f.write("\n".join(lines) + "\n")
 

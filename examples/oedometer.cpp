@@ -95,7 +95,7 @@ struct Options {
   OedometerParams p;
   bdem::app::CommonOptions common;
   std::string assembly_in, assembly_out;
-  std::string time_step_method = "guard";  ///< RockParams::time_step_method of the bonded phase
+  std::string time_step_method = bdem::scenes::to_string(OedometerParams{}.stone.rock.time_step_method);  ///< of the bonded phase
   bdem::app::CheckpointOptions ck;
 };
 

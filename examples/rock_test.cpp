@@ -58,7 +58,7 @@ struct Options {
   RockParams p;
   bdem::app::CommonOptions common;
   std::string test = "uniaxial", shape = "prism", save_packing, load_packing;
-  std::string time_step_method = "guard";
+  std::string time_step_method = bdem::scenes::to_string(bdem::scenes::RockParams{}.time_step_method);
   bdem::app::CheckpointOptions ck;
 };
 

@@ -313,7 +313,7 @@ struct Options {
   bdem::app::CommonOptions common;
   std::size_t stones = 1;
   std::string cut = "centre", placement = "gravity";
-  std::string time_step_method = "guard";
+  std::string time_step_method = bdem::scenes::to_string(bdem::scenes::StoneCrushParams{}.rock.time_step_method);
   bool resume_series = false;
   bdem::app::CheckpointOptions ck;
 };

@@ -23,7 +23,7 @@ if [ -z "${RT:-}" ]; then
 fi
 mkdir -p "$out"
 # the time step and strain rate the study was run at (defaults until 2026-12-13; later flags override)
-pinned=(--dt-fraction 0.5 --strain-rate 10)
+pinned=(--dt-fraction 0.5 --strain-rate 10 --time-step-method guard)
 run() {  # run NAME TEST [FLAGS...]: one test, skipped if done
   local name="$1" test="$2"; shift 2
   [ -f "$out/$name/summary.json" ] && return 0

@@ -16,7 +16,7 @@ rt=build/examples/rock_test
 # the time step and strain rate of the calibration (the defaults until 2026-12-13, when the defaults
 # became 0.9 and 20 1/s after docs/speed-vs-error.md); pinned so that this script reproduces
 # docs/granite-results.md
-rt="$rt --dt-fraction 0.5"
+rt="$rt --dt-fraction 0.5 --time-step-method guard"
 
 echo "== friction (uniaxial + triaxial 1 MPa + 10 MPa on one specimen)"
 $rt --test friction --threads 2 --strain-rate 10 --out "$out/friction" --save-packing "$out/prism.txt" --quiet

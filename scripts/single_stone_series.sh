@@ -24,7 +24,7 @@ cmake --build "$bdir" -j"$(nproc)" --target stone_crushing > "$out/build.log"
 sc="$bdir/examples/stone_crushing"
 # the time step of the committed results (the default until 2026-12-13, then 0.9 after
 # docs/speed-vs-error.md); the series ran at the old default platen speed 0.2 m/s
-sc="$sc --dt-fraction 0.5"
+sc="$sc --dt-fraction 0.5 --time-step-method guard"
 py=/usr/bin/python3
 [[ -x "$py" ]] || py=python3
 

@@ -316,6 +316,8 @@ TEST_CASE("oedometer: the spectral time step of the bonded phase is at least the
   p.relax_time = 1e-3;
   p.sample_every = 10;
   const auto a = two_cube_stones();
+  p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
+  p.stone.rock.dt_fraction = 0.5;
   const auto guard = bdem::scenes::load_oedometer(p, a);
   p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::spectral;
   p.stone.rock.dt_fraction = 0.9;

@@ -60,6 +60,7 @@ TEST_CASE("rock_test: the spectral method sets dt_fraction x the spectral step w
   const auto& sp = rock_specimen();
   auto p = small_rock();
   p.dt_fraction = 0.9;
+  p.time_step_method = TimeStepMethod::guard;  // (explicit: the guard run of the comparison)
 
   bdem::scenes::RockTestRun guard(p, RockTestKind::uniaxial, sp);
   const double dtc = guard.sim().critical_time_step();
@@ -172,6 +173,7 @@ TEST_CASE("stone_crushing: the spectral method sets dt_fraction x the spectral s
   auto stone = bdem::scenes::make_crush_stone(p, rng);
   bdem::scenes::place_stone(p, stone);
   p.rock.dt_fraction = 0.7;
+  p.rock.time_step_method = TimeStepMethod::guard;  // (explicit: the guard run of the comparison)
   bdem::scenes::StoneCrushRun guard(p, stone);
   p.rock.time_step_method = TimeStepMethod::spectral;
   bdem::scenes::StoneCrushRun spec(p, stone);
