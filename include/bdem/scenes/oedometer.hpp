@@ -2,11 +2,15 @@
 // Scene: oedometric compression of a small aggregate of breakable ballast stones (seed section
 // 5.1, Figs. 7-8; model.md §8.3). docs/oedometer.md describes the method and what was measured.
 //
-// Stones (make_oedometer_stones): `stones` stones (default 90), each made by make_crush_stone
-// (scenes/stone_crushing.hpp) with its own dense packing, cut, pruned, bonded with the bond
-// parameters of the rock (the calibrated granite of rock_test, strengths multiplied by
-// strength_scale) and turned by a uniformly random rotation. Stone k uses the random stream
-// seed_seq{seed, k}, so a stone does not depend on how many stones are made or on the threads.
+// Stones (make_oedometer_stones): `stones` stones (default 90), cut stones_per_packing at a time
+// from one dense packing (make_crush_stone_batch, scenes/stone_crushing.hpp: the seed's "single
+// ballast stones are extracted from a large sphere packing"; disjoint cells of the packing, so
+// no particle is in two stones), pruned, bonded with the bond parameters of the rock (the
+// calibrated granite of rock_test, strengths multiplied by strength_scale) and turned by a
+// uniformly random rotation. Packing j holds stones j M ... j M + M - 1 (M = stones_per_packing,
+// the last one the rest) and uses the random stream seed_seq{seed, j}, so the stones depend on
+// seed, stones_per_packing and j only, not on the threads (the packings are made in parallel).
+// With M = 1 every stone has its own packing (stone k: seed_seq{seed, k}, make_crush_stone).
 // The bonds of a stone are made once, here; the aggregate keeps them with the particle indices
 // remapped into the aggregate system and group id = stone id.
 //
@@ -151,6 +155,7 @@ struct OedometerParams {
     return s;
   }();
   std::size_t stones = 90;            ///< the seed: 90
+  std::size_t stones_per_packing = 15;///< stones cut from one packing (disjoint cells), [1, 1000]; 1 = a packing per stone
   double box_width = 0;               ///< W, m; 0 = cbrt(stones x mean stone volume / fill_solid_fraction)
   double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
@@ -214,6 +219,8 @@ struct OedometerParams {
   void validate() const {
     stone.validate();
     if (stones < 1 || stones > 1'000'000) throw_invalid("stones", double(stones), "in [1, 1e6]");
+    if (stones_per_packing < 1 || stones_per_packing > 1000)
+      throw_invalid("stones_per_packing", double(stones_per_packing), "in [1, 1000]");
     require_range("box_width", box_width, 0.0, 1e3, true, true, "m");
     require_range("fill_solid_fraction", fill_solid_fraction, 0.05, 0.9);
     require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
@@ -285,29 +292,35 @@ struct OedometerParams {
   }
 };
 
-/// Makes the stones (see the header comment); `threads` workers (0 = all cores), one OpenMP
-/// thread each. The result does not depend on `threads`.
+/// Makes the stones (see the header comment); `threads` workers (0 = all cores), one packing
+/// at a time each (with fewer packings than threads, each worker's packing gets the spare
+/// OpenMP threads). The result does not depend on `threads`.
 inline std::vector<CrushStone> make_oedometer_stones(const OedometerParams& p, unsigned long long seed, int threads = 1) {
   p.validate();
   const StoneCrushParams sp = p.scaled_stone();
+  const std::size_t M = p.stones_per_packing;
+  const std::size_t packings = (p.stones + M - 1) / M;
   std::vector<CrushStone> out(p.stones);
-  std::vector<std::string> errors(p.stones);
+  std::vector<std::string> errors(packings);
   std::atomic<std::size_t> next{0};
+  int workers = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int total_threads = workers;
+  workers = int(std::min<std::size_t>(std::size_t(workers), packings));
   auto work = [&](bool own_thread) {
-    if (own_thread) set_threads(1);
-    for (std::size_t k; (k = next.fetch_add(1)) < p.stones;) {
+    if (own_thread) set_threads(std::max(1, total_threads / workers));
+    for (std::size_t j; (j = next.fetch_add(1)) < packings;) {
       try {
-        std::seed_seq sq{std::uint64_t(seed) & 0xffffffffu, std::uint64_t(seed) >> 32, std::uint64_t(k) & 0xffffffffu,
-                         std::uint64_t(k) >> 32};
+        std::seed_seq sq{std::uint64_t(seed) & 0xffffffffu, std::uint64_t(seed) >> 32, std::uint64_t(j) & 0xffffffffu,
+                         std::uint64_t(j) >> 32};
         std::mt19937_64 rng(sq);
-        out[k] = make_crush_stone(sp, rng);
+        const std::size_t first = j * M, count = std::min(M, p.stones - first);
+        CrushStoneBatch b = make_crush_stone_batch(sp, count, rng);
+        for (std::size_t i = 0; i < count; ++i) out[first + i] = std::move(b.stones[i]);
       } catch (const std::exception& e) {
-        errors[k] = e.what();
+        errors[j] = e.what();
       }
     }
   };
-  int workers = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  workers = int(std::min<std::size_t>(std::size_t(workers), p.stones));
   if (workers <= 1) {
     work(false);
   } else {
@@ -315,8 +328,13 @@ inline std::vector<CrushStone> make_oedometer_stones(const OedometerParams& p, u
     for (int t = 0; t < workers; ++t) pool.emplace_back(work, true);
     for (auto& t : pool) t.join();
   }
-  for (std::size_t k = 0; k < p.stones; ++k)
-    if (!errors[k].empty()) throw InvalidParameter("stone " + std::to_string(k) + ": " + errors[k]);
+  for (std::size_t j = 0; j < packings; ++j)
+    if (!errors[j].empty()) {
+      const std::size_t first = j * M, last = std::min(p.stones, first + M) - 1;
+      throw InvalidParameter(M == 1 ? "stone " + std::to_string(first) + ": " + errors[j]
+                                    : "stones " + std::to_string(first) + "-" + std::to_string(last) + " (packing " +
+                                          std::to_string(j) + "): " + errors[j]);
+    }
   return out;
 }
 

@@ -421,8 +421,10 @@ inline Vec3<double> packing_box(const RockParams& p, RockTestKind kind) {
 
 /// Dense packing of the box [0, L] (m) by radius expansion (seed Eq. 1) and deflation, with the
 /// packing parameters of p (radius_min/max, particles, growth and damping rates, overlaps).
+/// `observer` (optional) follows the radius expansion (radius_expansion's observer).
 template <class S = double>
-RockPacking<S> make_box_packing(const RockParams& p, const Vec3<double>& L, std::mt19937_64& rng) {
+RockPacking<S> make_box_packing(const RockParams& p, const Vec3<double>& L, std::mt19937_64& rng,
+                                const RadiusExpansionObserver<S>& observer = {}) {
   p.validate();
   for (int d = 0; d < 3; ++d)
     if (!(L[d] > 0) || !std::isfinite(L[d])) throw_invalid("packing box side", L[d], "> 0 and finite", "m");
@@ -466,7 +468,7 @@ RockPacking<S> make_box_packing(const RockParams& p, const Vec3<double>& L, std:
   rp.max_mean_overlap = std::max(p.expansion_overlap, p.packing_overlap);
   rp.relax_steps = p.packing_relax_steps;
   const auto t0 = std::chrono::steady_clock::now();
-  auto pk = radius_expansion<S>(rp, rng);
+  auto pk = radius_expansion<S>(rp, rng, observer);
 
   // Deflation: scale every radius by (1 - s) and relax with damping, s from the affine estimate
   // (a pair's overlap / min radius changes by about -2.4 s), until the relaxed mean overlap is

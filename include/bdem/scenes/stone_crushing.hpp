@@ -182,9 +182,11 @@ struct CrushStone {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< random rotation applied after the cut
   std::size_t pruned = 0;          ///< particles inside the shape dropped as mechanisms (< min_bonds bonds) or outside the largest bonded part
   RigidityReport rigidity;         ///< floppy modes before / after and the bonds added (rigidify; zeros when off)
-  std::size_t packing_particles = 0;
+  std::vector<Index> packing_index; ///< the kept particles' indices in the packing they were cut from
+  std::size_t packing_particles = 0;  ///< particles of that packing
+  std::size_t packing_stones = 1;  ///< stones cut from that packing (make_crush_stone_batch)
   double packing_solid_fraction = 0;
-  double packing_wall_seconds = 0;
+  double packing_wall_seconds = 0;  ///< making that packing (shared by its stones), s
   PackingStop packing_stop = PackingStop::max_steps;
   double radius_min = 0, radius_max = 0;  ///< m
   // placement
@@ -195,17 +197,11 @@ struct CrushStone {
   std::size_t placement_contacts = 0;  ///< particles within 1e-3 r of the platen after placement
 };
 
-/// Draws the shape, packs, cuts and bonds a stone (see the header comment). The particles are
-/// returned rotated about their centroid, with the lowest particle touching z = 0
-/// (place_stone then puts it on the platen).
-inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& rng) {
+/// The rock parameters of the packing stones are cut from (step 1 of the header): radii from
+/// the target count (radius_min_for_target, radius_ratio), particles = 0 (from the box), the
+/// time-like packing rates scaled by reference_radius / r_mean.
+inline RockParams stone_packing_rock(const StoneCrushParams& p) {
   p.validate();
-  CrushStone cs;
-  StoneParams sp = p.stone;
-  sp.random_orientation = false;
-  cs.shape = make_stone(sp, rng);
-  const StonePolytope P = stone_polytope(cs.shape);
-
   RockParams rp = p.rock;
   rp.radius_min = p.radius_min_for_target();
   rp.radius_max = rp.radius_min * p.radius_ratio;
@@ -214,19 +210,23 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   const double rate_scale = p.reference_radius / rmean;
   rp.growth_rate *= rate_scale;
   rp.packing_damping_rate *= rate_scale;
+  return rp;
+}
+
+/// Steps 2 (the cut), 3, 4 and 5 of the header for one stone whose half-spaces `shape` are given
+/// in the frame of `packing` (particles of the packing, radii and positions as packed): cut,
+/// prune, describe, bond (bond_body with `rng`), rigidify (if p.rigidify), rotate by a uniformly
+/// random rotation (drawn from `rng`) about the centroid and shift so that the lowest particle
+/// touches z = 0. `rp` are the rock parameters the packing was made with (stone_packing_rock).
+/// The packing_* fields of the result are left for the caller; packing_index holds the indices
+/// of the kept particles in `packing`.
+inline CrushStone cut_crush_stone(const StoneCrushParams& p, const RockParams& rp, const System<double>& packing,
+                                  const StoneShape& shape, std::mt19937_64& rng) {
+  CrushStone cs;
+  cs.shape = shape;
   cs.radius_min = rp.radius_min;
   cs.radius_max = rp.radius_max;
-
-  const double margin = p.packing_margin * rp.radius_max;
-  const Vec3<double> L = (P.hi - P.lo).array() + 2 * margin;
-  RockPacking<double> pk = make_box_packing<double>(rp, L, rng);
-  cs.packing_particles = pk.system.size();
-  cs.packing_solid_fraction = pk.stats.solid_fraction;
-  cs.packing_wall_seconds = pk.wall_seconds;
-  cs.packing_stop = pk.stop;
-  cs.shape.translate(Eigen::Vector3d::Constant(margin) - P.lo);
-
-  const std::vector<Index> members = cut_stone(pk.system, cs.shape, p.cut);
+  const std::vector<Index> members = cut_stone(packing, cs.shape, p.cut);
   if (members.size() < 10)
     throw InvalidParameter("the stone holds " + std::to_string(members.size()) +
                            " particles (fewer than 10): raise 'particles' or the stone size");
@@ -237,7 +237,7 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   std::vector<Index> kept_idx = members;
   {
     System<double> probe;
-    for (Index i : members) probe.add(pk.system.x[i], pk.system.radius[i] * (1 + rp.bond_gap), rp.density);
+    for (Index i : members) probe.add(packing.x[i], packing.radius[i] * (1 + rp.bond_gap), rp.density);
     const auto pairs = overlapping_pairs(probe);
     const std::size_t n = members.size();
     std::vector<std::vector<Index>> nb(n);
@@ -280,10 +280,11 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   if (kept_idx.size() < 10)
     throw InvalidParameter("the stone holds " + std::to_string(kept_idx.size()) +
                            " rigidly bonded particles (fewer than 10): raise 'particles' or the stone size");
-  cs.descriptors = describe_stone(pk.system, kept_idx, cs.shape);
+  cs.descriptors = describe_stone(packing, kept_idx, cs.shape);
   System<double> kept;
   kept.reserve(kept_idx.size());
-  for (Index i : kept_idx) kept.add(pk.system.x[i], pk.system.radius[i], rp.density);
+  for (Index i : kept_idx) kept.add(packing.x[i], packing.radius[i], rp.density);
+  cs.packing_index = std::move(kept_idx);
   cs.body = bond_body(rp, std::move(kept), rng, 0);
   if (p.rigidify) {
     cs.rigidity = add_rigidity_bonds(cs.body.system, cs.body.bonds,
@@ -307,6 +308,106 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   }
   for (auto& x : X.x) x.z() -= zmin;
   return cs;
+}
+
+/// Where the stones of one packing go (make_crush_stone_batch): a grid of nx x ny x nz equal
+/// cells, each as large as the largest bounding box of the stones along that axis, filled in
+/// order x, y, z; each stone's bounding box centred in its cell. The cells are disjoint and each
+/// polytope lies in its bounding box, so the stones' regions are disjoint. The packing box is
+/// the grid plus `margin` on every side.
+struct StoneGridLayout {
+  int nx = 1, ny = 1, nz = 1;
+  Eigen::Vector3d cell = Eigen::Vector3d::Zero();  ///< cell edges, m
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< packing box [0, box], m
+  std::vector<Eigen::Vector3d> shift;              ///< translation of each stone's shape into the box, m
+};
+
+/// The grid of the smallest packing-box volume (grid + 2 margin per axis) with at least as many
+/// cells as shapes, ties to the fewer cells (see StoneGridLayout). `shapes` in any frame.
+inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, double margin) {
+  if (shapes.empty()) throw InvalidParameter("stone_grid_layout: no stones");
+  if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("packing margin", margin, ">= 0 and finite", "m");
+  StoneGridLayout g;
+  std::vector<StonePolytope> P;
+  P.reserve(shapes.size());
+  for (const auto& s : shapes) {
+    P.push_back(stone_polytope(s));
+    g.cell = g.cell.cwiseMax(P.back().hi - P.back().lo);
+  }
+  const int m = int(shapes.size());
+  double best = std::numeric_limits<double>::max();
+  int best_cells = 0;
+  for (int nx = 1; nx <= m; ++nx)
+    for (int ny = 1; ny <= m; ++ny) {
+      const int nz = (m + nx * ny - 1) / (nx * ny);
+      const double v = (nx * g.cell.x() + 2 * margin) * (ny * g.cell.y() + 2 * margin) * (nz * g.cell.z() + 2 * margin);
+      const int cells = nx * ny * nz;
+      if (v < best * (1 - 1e-12) || (v <= best * (1 + 1e-12) && cells < best_cells)) {
+        best = v;
+        best_cells = cells;
+        g.nx = nx;
+        g.ny = ny;
+        g.nz = nz;
+      }
+      if (nx * ny >= m) break;  // one layer already: more cells only add volume
+    }
+  g.box = Eigen::Vector3d(g.nx * g.cell.x(), g.ny * g.cell.y(), g.nz * g.cell.z()).array() + 2 * margin;
+  g.shift.resize(shapes.size());
+  for (int k = 0; k < m; ++k) {
+    const int ix = k % g.nx, iy = (k / g.nx) % g.ny, iz = k / (g.nx * g.ny);
+    const Eigen::Vector3d ext = P[std::size_t(k)].hi - P[std::size_t(k)].lo;
+    const Eigen::Vector3d corner = Eigen::Vector3d(ix * g.cell.x(), iy * g.cell.y(), iz * g.cell.z()).array() + margin;
+    g.shift[std::size_t(k)] = corner + 0.5 * (g.cell - ext) - P[std::size_t(k)].lo;
+  }
+  return g;
+}
+
+/// Stones cut from one packing, and the packing.
+struct CrushStoneBatch {
+  RockPacking<double> packing;     ///< the shared packing (particles as packed)
+  StoneGridLayout layout;
+  std::vector<CrushStone> stones;  ///< their packing_index refer to packing.system
+};
+
+/// `count` stones from one packing (the seed, section 3: "extracted from a large sphere packing
+/// by removal of the unnecessary particles"): the shapes are drawn (axis aligned, in order),
+/// laid out in disjoint cells (stone_grid_layout, margin packing_margin x r_max), one packing
+/// of the whole box is made (make_box_packing with stone_packing_rock), and each stone is cut
+/// from it in order (cut_crush_stone: prune, bond, rigidify, random rotation). Every draw comes
+/// from `rng` in that order, so the batch is reproducible. No particle of the packing is in two
+/// stones. With count = 1 this is make_crush_stone.
+inline CrushStoneBatch make_crush_stone_batch(const StoneCrushParams& p, std::size_t count, std::mt19937_64& rng) {
+  p.validate();
+  if (count < 1 || count > 100'000) throw_invalid("stones per packing", double(count), "in [1, 100000]");
+  StoneParams sp = p.stone;
+  sp.random_orientation = false;
+  std::vector<StoneShape> shapes;
+  shapes.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) shapes.push_back(make_stone(sp, rng));
+  const RockParams rp = stone_packing_rock(p);
+  CrushStoneBatch b;
+  b.layout = stone_grid_layout(shapes, p.packing_margin * rp.radius_max);
+  b.packing = make_box_packing<double>(rp, b.layout.box, rng);
+  b.stones.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    shapes[k].translate(b.layout.shift[k]);
+    CrushStone cs = cut_crush_stone(p, rp, b.packing.system, shapes[k], rng);
+    cs.packing_particles = b.packing.system.size();
+    cs.packing_solid_fraction = b.packing.stats.solid_fraction;
+    cs.packing_wall_seconds = b.packing.wall_seconds;
+    cs.packing_stop = b.packing.stop;
+    cs.packing_stones = count;
+    b.stones.push_back(std::move(cs));
+  }
+  return b;
+}
+
+/// Draws the shape, packs, cuts and bonds a stone (see the header comment): one stone from its
+/// own packing (make_crush_stone_batch with count 1). The particles are returned rotated about
+/// their centroid, with the lowest particle touching z = 0 (place_stone then puts it on the
+/// platen).
+inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& rng) {
+  return std::move(make_crush_stone_batch(p, 1, rng).stones.front());
 }
 
 /// One sample of the loading phase.
