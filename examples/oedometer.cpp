@@ -108,6 +108,10 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--stones", o.p.stones, "", "stones in the aggregate (the seed: 90)", std::pair<std::size_t, std::size_t>{1, 100000});
   cli.option("--particles", o.p.stone.particles, "", "target particles per stone (the seed: about 175)",
              std::pair<std::size_t, std::size_t>{10, 10000000});
+  cli.option("--stones-per-packing", o.p.stones_per_packing, "",
+             "stones cut from disjoint regions of one radius-expansion packing (the seed: stones extracted from a large packing); "
+             "1 = a packing per stone; the stones depend on it and the seed, not on --threads",
+             std::pair<std::size_t, std::size_t>{1, 1000});
   cli.option("--stone-size", o.p.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
   cli.option("--box-width", o.p.box_width, "m", "width W of the square box; 0 = cbrt(stones x mean stone volume / fill fraction)",
              std::pair{0.0, 1e3});
@@ -639,6 +643,7 @@ int run(int argc, char** argv) {
   js.set("assembly_in", assembly_in);
   js.set("stones", static_cast<long long>(p.stones));
   js.set("target_particles_per_stone", static_cast<long long>(p.stone.particles));
+  js.set("stones_per_packing", static_cast<long long>(p.stones_per_packing));
   js.set("stone_particles_min", static_cast<long long>(a.stone_particles_min));
   js.set("stone_particles_max", static_cast<long long>(a.stone_particles_max));
   js.set("stone_particles_mean", a.stone_particles_mean);

@@ -155,7 +155,8 @@ struct OedometerParams {
     return s;
   }();
   std::size_t stones = 90;            ///< the seed: 90
-  std::size_t stones_per_packing = 15;///< stones cut from one packing (disjoint cells), [1, 1000]; 1 = a packing per stone
+  std::size_t stones_per_packing = 1; ///< stones cut from disjoint regions of one packing, [1, 1000]; 1 = a packing per stone
+                                      ///< (the default: more per packing did not make the stones faster, docs/oedometer.md)
   double box_width = 0;               ///< W, m; 0 = cbrt(stones x mean stone volume / fill_solid_fraction)
   double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)

@@ -13,7 +13,12 @@
 //      dense packing (radius expansion, seed Eq. 1, make_box_packing) fills the polytope's
 //      bounding box plus packing_margin x r_max on every side (so the wall-ordered layers of the
 //      packing box stay outside the stone), and the particles whose centres (or spheres, see
-//      `cut`) satisfy all 12 inequalities form the stone.
+//      `cut`) satisfy all 12 inequalities form the stone. make_crush_stone_batch cuts several
+//      stones from one packing instead (the seed: "single ballast stones are extracted from a
+//      large sphere packing by removal of the unnecessary particles"): their polytopes are laid
+//      out disjoint in one box (stone_grid_layout), the box plus the same margin is packed once,
+//      and each stone is cut, pruned, bonded and rotated as below (cut_crush_stone, shared with
+//      make_crush_stone, which is the batch of one).
 //   3. Particles with fewer than min_bonds (3) bonding partners inside the stone are dropped,
 //      repeatedly, and so is everything outside the largest bonded component: with central
 //      bonds such a particle is a mechanism (it swings freely; a platen would push it aside).
@@ -186,6 +191,7 @@ struct CrushStone {
   std::size_t packing_particles = 0;  ///< particles of that packing
   std::size_t packing_stones = 1;  ///< stones cut from that packing (make_crush_stone_batch)
   double packing_solid_fraction = 0;
+  PackingStats packing_stats;      ///< of that packing, at its end (make_box_packing)
   double packing_wall_seconds = 0;  ///< making that packing (shared by its stones), s
   PackingStop packing_stop = PackingStop::max_steps;
   double radius_min = 0, radius_max = 0;  ///< m
@@ -310,55 +316,144 @@ inline CrushStone cut_crush_stone(const StoneCrushParams& p, const RockParams& r
   return cs;
 }
 
-/// Where the stones of one packing go (make_crush_stone_batch): a grid of nx x ny x nz equal
-/// cells, each as large as the largest bounding box of the stones along that axis, filled in
-/// order x, y, z; each stone's bounding box centred in its cell. The cells are disjoint and each
-/// polytope lies in its bounding box, so the stones' regions are disjoint. The packing box is
-/// the grid plus `margin` on every side.
+/// Where the stones of one packing go (make_crush_stone_batch), all axis aligned as drawn. They
+/// are dropped one after the other, in order, into a heap on a square footprint of side
+/// W = max(cbrt(sum of polytope volumes / 0.5), the largest x and y extents): for each of 5 x 5
+/// positions of its bounding box across the footprint, the lowest height at which it is
+/// disjoint from the stones already placed (exact test: no vertex of the intersection of the
+/// two polytopes, detail::polytopes_intersect; bisection between the floor and the top of the
+/// heap, every accepted position tested) is found, and the lowest of these is taken. Then
+/// `sweeps` times each stone in order is moved along -z, -x and -y in turn as far as it stays
+/// disjoint from all others (bisection again). The packing box is the stones' bounding box plus
+/// `margin` on every side (the floor of the heap is at `margin`). Every pair of stone regions is
+/// disjoint (checked at the end; an Error otherwise), so no particle of the packing can be in
+/// two stones. One stone: box = its bounding box + 2 margin, as make_crush_stone always did.
 struct StoneGridLayout {
-  int nx = 1, ny = 1, nz = 1;
-  Eigen::Vector3d cell = Eigen::Vector3d::Zero();  ///< cell edges, m
+  double footprint = 0;                            ///< W, m
   Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< packing box [0, box], m
   std::vector<Eigen::Vector3d> shift;              ///< translation of each stone's shape into the box, m
 };
 
-/// The grid of the smallest packing-box volume (grid + 2 margin per axis) with at least as many
-/// cells as shapes, ties to the fewer cells (see StoneGridLayout). `shapes` in any frame.
-inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, double margin) {
+namespace detail {
+
+/// Whether the convex polytopes {x : n.x <= d + n.s} of the half-spaces a (shifted by sa) and b
+/// (shifted by sb) have a common point, within tol (m): the intersection of the two is a bounded
+/// polytope, non-empty iff one of its vertices exists, i.e. a point where three of the planes
+/// meet (independent normals) that satisfies all of them (n.x - d <= tol).
+inline bool polytopes_intersect(const std::vector<HalfSpace>& a, const Eigen::Vector3d& sa, const std::vector<HalfSpace>& b,
+                                const Eigen::Vector3d& sb, double tol) {
+  std::vector<Eigen::Vector3d> n;
+  std::vector<double> d;
+  n.reserve(a.size() + b.size());
+  d.reserve(a.size() + b.size());
+  for (const auto& h : a) {
+    n.push_back(h.normal);
+    d.push_back(h.offset + h.normal.dot(sa));
+  }
+  for (const auto& h : b) {
+    n.push_back(h.normal);
+    d.push_back(h.offset + h.normal.dot(sb));
+  }
+  const std::size_t m = n.size();
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j) {
+      const Eigen::Vector3d nij = n[i].cross(n[j]);
+      if (nij.squaredNorm() < 1e-20) continue;
+      for (std::size_t k = j + 1; k < m; ++k) {
+        const double det = nij.dot(n[k]);
+        if (std::abs(det) < 1e-10) continue;
+        // Cramer: x = (d_i (n_j x n_k) + d_j (n_k x n_i) + d_k (n_i x n_j)) / det
+        const Eigen::Vector3d x = (d[i] * n[j].cross(n[k]) + d[j] * n[k].cross(n[i]) + d[k] * nij) / det;
+        bool in = true;
+        for (std::size_t q = 0; q < m && in; ++q) in = n[q].dot(x) - d[q] <= tol;
+        if (in) return true;
+      }
+    }
+  return false;
+}
+
+}  // namespace detail
+
+/// The layout of StoneGridLayout for `shapes` (any frame), margin in m, `sweeps` >= 0.
+inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, double margin, int positions = 5, int sweeps = 2) {
+  if (positions < 2 || positions > 1000) throw_invalid("layout positions", positions, "in [2, 1000]");
+  if (sweeps < 0 || sweeps > 1000) throw_invalid("layout sweeps", sweeps, "in [0, 1000]");
   if (shapes.empty()) throw InvalidParameter("stone_grid_layout: no stones");
   if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("packing margin", margin, ">= 0 and finite", "m");
   StoneGridLayout g;
-  std::vector<StonePolytope> P;
-  P.reserve(shapes.size());
+  const std::size_t m = shapes.size();
+  std::vector<Eigen::Vector3d> lo, ext;
+  double size = 0, volume = 0, wmin = 0;
   for (const auto& s : shapes) {
-    P.push_back(stone_polytope(s));
-    g.cell = g.cell.cwiseMax(P.back().hi - P.back().lo);
+    const StonePolytope P = stone_polytope(s);
+    lo.push_back(P.lo);
+    ext.push_back(P.hi - P.lo);
+    size = std::max(size, (P.hi - P.lo).maxCoeff());
+    wmin = std::max({wmin, P.hi.x() - P.lo.x(), P.hi.y() - P.lo.y()});
+    volume += P.volume;
   }
-  const int m = int(shapes.size());
-  double best = std::numeric_limits<double>::max();
-  int best_cells = 0;
-  for (int nx = 1; nx <= m; ++nx)
-    for (int ny = 1; ny <= m; ++ny) {
-      const int nz = (m + nx * ny - 1) / (nx * ny);
-      const double v = (nx * g.cell.x() + 2 * margin) * (ny * g.cell.y() + 2 * margin) * (nz * g.cell.z() + 2 * margin);
-      const int cells = nx * ny * nz;
-      if (v < best * (1 - 1e-12) || (v <= best * (1 + 1e-12) && cells < best_cells)) {
-        best = v;
-        best_cells = cells;
-        g.nx = nx;
-        g.ny = ny;
-        g.nz = nz;
-      }
-      if (nx * ny >= m) break;  // one layer already: more cells only add volume
+  g.footprint = std::max(std::cbrt(volume / 0.5), wmin);
+  g.shift.resize(m);
+  if (m == 1) {
+    g.box = ext[0].array() + 2 * margin;
+    g.shift[0] = Eigen::Vector3d::Constant(margin) - lo[0];
+    return g;
+  }
+  std::vector<Eigen::Vector3d> at(m);  // low corner of each bounding box
+  const double tol = 1e-6 * size;      // a touching pair counts as intersecting
+  auto fits = [&](std::size_t k, const Eigen::Vector3d& corner, std::size_t others) {
+    for (std::size_t o = 0; o < others; ++o) {
+      if (o == k) continue;
+      bool apart = false;  // bounding boxes apart: disjoint
+      for (int d = 0; d < 3 && !apart; ++d)
+        apart = corner[d] > at[o][d] + ext[o][d] + tol || at[o][d] > corner[d] + ext[k][d] + tol;
+      if (apart) continue;
+      if (detail::polytopes_intersect(shapes[k].planes, corner - lo[k], shapes[o].planes, at[o] - lo[o], tol)) return false;
     }
-  g.box = Eigen::Vector3d(g.nx * g.cell.x(), g.ny * g.cell.y(), g.nz * g.cell.z()).array() + 2 * margin;
-  g.shift.resize(shapes.size());
-  for (int k = 0; k < m; ++k) {
-    const int ix = k % g.nx, iy = (k / g.nx) % g.ny, iz = k / (g.nx * g.ny);
-    const Eigen::Vector3d ext = P[std::size_t(k)].hi - P[std::size_t(k)].lo;
-    const Eigen::Vector3d corner = Eigen::Vector3d(ix * g.cell.x(), iy * g.cell.y(), iz * g.cell.z()).array() + margin;
-    g.shift[std::size_t(k)] = corner + 0.5 * (g.cell - ext) - P[std::size_t(k)].lo;
+    return true;
+  };
+  // lowest fitting move (0 ... room) of stone k from `c` along -axis d, by bisection
+  auto slide = [&](std::size_t k, Eigen::Vector3d c, int d, double room, std::size_t others) {
+    Eigen::Vector3d t = c;
+    t[d] -= room;
+    if (fits(k, t, others)) return room;
+    double ok = 0, bad = room;  // moves known to fit / not to fit
+    for (int it = 0; it < 30 && bad - ok > tol; ++it) {
+      const double h = 0.5 * (ok + bad);
+      t = c;
+      t[d] -= h;
+      (fits(k, t, others) ? ok : bad) = h;
+    }
+    return ok;
+  };
+  const int G = positions;
+  double top = margin;  // top of the heap
+  for (std::size_t k = 0; k < m; ++k) {
+    double best = std::numeric_limits<double>::max();
+    for (int a = 0; a < G; ++a)
+      for (int b = 0; b < G; ++b) {
+        const Eigen::Vector3d c(margin + (g.footprint - ext[k].x()) * a / (G - 1), margin + (g.footprint - ext[k].y()) * b / (G - 1),
+                                top + tol);
+        const double z = c.z() - slide(k, c, 2, c.z() - margin, k);
+        if (z < best) {
+          best = z;
+          at[k] = Eigen::Vector3d(c.x(), c.y(), z);
+        }
+      }
+    top = std::max(top, at[k].z() + ext[k].z());
   }
+  for (int sweep = 0; sweep < sweeps; ++sweep)
+    for (std::size_t k = 0; k < m; ++k)
+      for (int d : {2, 0, 1}) {
+        const double room = at[k][d] - margin;
+        if (room > tol) at[k][d] -= slide(k, at[k], d, room, m);
+      }
+  for (std::size_t k = 0; k < m; ++k)
+    if (!fits(k, at[k], m)) throw Error("stone_grid_layout: stone " + std::to_string(k) + " overlaps another (internal error)");
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < m; ++k) hi = hi.cwiseMax(at[k] + ext[k]);
+  g.box = hi.array() + margin;
+  for (std::size_t k = 0; k < m; ++k) g.shift[k] = at[k] - lo[k];
   return g;
 }
 
@@ -394,6 +489,7 @@ inline CrushStoneBatch make_crush_stone_batch(const StoneCrushParams& p, std::si
     CrushStone cs = cut_crush_stone(p, rp, b.packing.system, shapes[k], rng);
     cs.packing_particles = b.packing.system.size();
     cs.packing_solid_fraction = b.packing.stats.solid_fraction;
+    cs.packing_stats = b.packing.stats;
     cs.packing_wall_seconds = b.packing.wall_seconds;
     cs.packing_stop = b.packing.stop;
     cs.packing_stones = count;
