@@ -113,11 +113,11 @@ foreach(_mode restart sigterm bad_missing bad_combined refused resume_series)
     PASS_REGULAR_EXPRESSION "checkpoint-ok")
 endforeach()
 
-# oedometer: 6 stones of ~30 particles, sedimented, compacted, converted and loaded to 2 MPa at a
+# oedometer: 6 stones of ~30 particles (two packings of 3), sedimented, compacted, converted and loaded to 2 MPa at a
 # fast ramp; the summary must hold the oedometer keys and the CSVs must be written. Bad input:
 # exit 2 naming the flag (an unwritable output folder: exit 1, as in the other programs).
 bdem_add_example_smoke_test(NAME oedometer_small
-  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in yield_stress_pa yielded strain_at_max_stress broken_bonds_total stones_intact_fraction solid_fraction stones_per_side coordination sediment_at_rest particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && test -s out/stones.csv && test -s out/vtk/final.vtu && test -s out/vtk/aggregate_converted.vtu && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in yield_stress_pa yielded strain_at_max_stress broken_bonds_total stones_intact_fraction solid_fraction stones_per_side coordination sediment_at_rest stones_per_packing particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && test -s out/stones.csv && test -s out/vtk/final.vtu && test -s out/vtk/aggregate_converted.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 foreach(_case
@@ -129,6 +129,7 @@ foreach(_case
     "box_too_small|--box-width 0.01|box_width"
     "bad_dt_fraction|--dt-fraction 2|--dt-fraction"
     "bad_strength_scale|--strength-scale 0|--strength-scale"
+    "zero_stones_per_packing|--stones-per-packing 0|--stones-per-packing"
     "unknown_flag|--stonse 8|did you mean '--stones'"
     "unwritable_out|--out /proc/version/sub|cannot be written")
   string(REPLACE "|" ";" _parts "${_case}")

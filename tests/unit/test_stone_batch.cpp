@@ -65,7 +65,7 @@ TEST_CASE("polytopes_intersect: overlapping, touching and separated boxes", "[st
   CHECK(polytopes_intersect(cut, o, cube, Eigen::Vector3d(0.3, 0.3, 0.3), 1e-9));
 }
 
-TEST_CASE("Stones of one packing: disjoint, inside their half-spaces, near the target count, reproducible", "[stone_batch]") {
+TEST_CASE("Stones of one packing: disjoint, inside their half-spaces, near the target count", "[stone_batch]") {
   bdem::ScopedThreads one(1);
   const auto p = fast_params(40);
   const std::size_t m = 3;
@@ -115,10 +115,7 @@ TEST_CASE("Stones of one packing: disjoint, inside their half-spaces, near the t
   INFO("mean particles per stone " << mean);
   CHECK(mean > 0.7 * double(p.particles));
   CHECK(mean < 1.3 * double(p.particles));
-  // the same seed gives the same stones
-  std::mt19937_64 rng2(11);
-  const auto b2 = bdem::scenes::make_crush_stone_batch(p, m, rng2);
-  for (std::size_t k = 0; k < m; ++k) CHECK(same_stone(b.stones[k], b2.stones[k]));
+  // (reproducibility for the same seed: the last test case, at 1 and 2 threads)
 }
 
 TEST_CASE("One stone per packing is make_crush_stone", "[stone_batch]") {
@@ -133,7 +130,7 @@ TEST_CASE("One stone per packing is make_crush_stone", "[stone_batch]") {
   for (int d = 0; d < 3; ++d) CHECK(b.layout.box[d] == Approx(P.hi[d] - P.lo[d] + 2 * margin).epsilon(1e-12));
 }
 
-TEST_CASE("Oedometer stones from shared packings: independent of the thread count, validated parameter", "[stone_batch][oedometer]") {
+TEST_CASE("Oedometer stones from shared packings: reproducible, independent of the thread count, validated parameter", "[stone_batch][oedometer]") {
   bdem::set_threads(1);
   bdem::scenes::OedometerParams p;
   p.stone = fast_params(20);
