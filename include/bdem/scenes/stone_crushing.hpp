@@ -16,7 +16,7 @@
 //      `cut`) satisfy all 12 inequalities form the stone. make_crush_stone_batch cuts several
 //      stones from one packing instead (the seed: "single ballast stones are extracted from a
 //      large sphere packing by removal of the unnecessary particles"): their polytopes are laid
-//      out disjoint in one box (stone_grid_layout), the box plus the same margin is packed once,
+//      out disjoint in one box (stone_heap_layout), the box plus the same margin is packed once,
 //      and each stone is cut, pruned, bonded and rotated as below (cut_crush_stone, shared with
 //      make_crush_stone, which is the batch of one).
 //   3. Particles with fewer than min_bonds (3) bonding partners inside the stone are dropped,
@@ -328,7 +328,7 @@ inline CrushStone cut_crush_stone(const StoneCrushParams& p, const RockParams& r
 /// `margin` on every side (the floor of the heap is at `margin`). Every pair of stone regions is
 /// disjoint (checked at the end; an Error otherwise), so no particle of the packing can be in
 /// two stones. One stone: box = its bounding box + 2 margin, as make_crush_stone always did.
-struct StoneGridLayout {
+struct StoneHeapLayout {
   double footprint = 0;                            ///< W, m
   Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< packing box [0, box], m
   std::vector<Eigen::Vector3d> shift;              ///< translation of each stone's shape into the box, m
@@ -374,13 +374,13 @@ inline bool polytopes_intersect(const std::vector<HalfSpace>& a, const Eigen::Ve
 
 }  // namespace detail
 
-/// The layout of StoneGridLayout for `shapes` (any frame), margin in m, `sweeps` >= 0.
-inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, double margin, int positions = 5, int sweeps = 2) {
+/// The layout of StoneHeapLayout for `shapes` (any frame), margin in m, `sweeps` >= 0.
+inline StoneHeapLayout stone_heap_layout(const std::vector<StoneShape>& shapes, double margin, int positions = 5, int sweeps = 2) {
   if (positions < 2 || positions > 1000) throw_invalid("layout positions", positions, "in [2, 1000]");
   if (sweeps < 0 || sweeps > 1000) throw_invalid("layout sweeps", sweeps, "in [0, 1000]");
-  if (shapes.empty()) throw InvalidParameter("stone_grid_layout: no stones");
+  if (shapes.empty()) throw InvalidParameter("stone_heap_layout: no stones");
   if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("packing margin", margin, ">= 0 and finite", "m");
-  StoneGridLayout g;
+  StoneHeapLayout g;
   const std::size_t m = shapes.size();
   std::vector<Eigen::Vector3d> lo, ext;
   double size = 0, volume = 0, wmin = 0;
@@ -449,7 +449,7 @@ inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, 
         if (room > tol) at[k][d] -= slide(k, at[k], d, room, m);
       }
   for (std::size_t k = 0; k < m; ++k)
-    if (!fits(k, at[k], m)) throw Error("stone_grid_layout: stone " + std::to_string(k) + " overlaps another (internal error)");
+    if (!fits(k, at[k], m)) throw Error("stone_heap_layout: stone " + std::to_string(k) + " overlaps another (internal error)");
   Eigen::Vector3d hi = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < m; ++k) hi = hi.cwiseMax(at[k] + ext[k]);
   g.box = hi.array() + margin;
@@ -460,13 +460,13 @@ inline StoneGridLayout stone_grid_layout(const std::vector<StoneShape>& shapes, 
 /// Stones cut from one packing, and the packing.
 struct CrushStoneBatch {
   RockPacking<double> packing;     ///< the shared packing (particles as packed)
-  StoneGridLayout layout;
+  StoneHeapLayout layout;
   std::vector<CrushStone> stones;  ///< their packing_index refer to packing.system
 };
 
 /// `count` stones from one packing (the seed, section 3: "extracted from a large sphere packing
 /// by removal of the unnecessary particles"): the shapes are drawn (axis aligned, in order),
-/// laid out in disjoint cells (stone_grid_layout, margin packing_margin x r_max), one packing
+/// laid out in disjoint cells (stone_heap_layout, margin packing_margin x r_max), one packing
 /// of the whole box is made (make_box_packing with stone_packing_rock), and each stone is cut
 /// from it in order (cut_crush_stone: prune, bond, rigidify, random rotation). Every draw comes
 /// from `rng` in that order, so the batch is reproducible. No particle of the packing is in two
@@ -481,7 +481,7 @@ inline CrushStoneBatch make_crush_stone_batch(const StoneCrushParams& p, std::si
   for (std::size_t k = 0; k < count; ++k) shapes.push_back(make_stone(sp, rng));
   const RockParams rp = stone_packing_rock(p);
   CrushStoneBatch b;
-  b.layout = stone_grid_layout(shapes, p.packing_margin * rp.radius_max);
+  b.layout = stone_heap_layout(shapes, p.packing_margin * rp.radius_max);
   b.packing = make_box_packing<double>(rp, b.layout.box, rng);
   b.stones.reserve(count);
   for (std::size_t k = 0; k < count; ++k) {
