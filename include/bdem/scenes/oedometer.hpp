@@ -4,7 +4,7 @@
 //
 // Stones (make_oedometer_stones): `stones` stones (default 90), cut stones_per_packing at a time
 // from one dense packing (make_crush_stone_batch, scenes/stone_crushing.hpp: the seed's "single
-// ballast stones are extracted from a large sphere packing"; disjoint cells of the packing, so
+// ballast stones are extracted from a large sphere packing"; disjoint regions of it, so
 // no particle is in two stones), pruned, bonded with the bond parameters of the rock (the
 // calibrated granite of rock_test, strengths multiplied by strength_scale) and turned by a
 // uniformly random rotation. Packing j holds stones j M ... j M + M - 1 (M = stones_per_packing,

@@ -466,7 +466,7 @@ struct CrushStoneBatch {
 
 /// `count` stones from one packing (the seed, section 3: "extracted from a large sphere packing
 /// by removal of the unnecessary particles"): the shapes are drawn (axis aligned, in order),
-/// laid out in disjoint cells (stone_heap_layout, margin packing_margin x r_max), one packing
+/// laid out disjoint in a heap (stone_heap_layout, margin packing_margin x r_max), one packing
 /// of the whole box is made (make_box_packing with stone_packing_rock), and each stone is cut
 /// from it in order (cut_crush_stone: prune, bond, rigidify, random rotation). Every draw comes
 /// from `rng` in that order, so the batch is reproducible. No particle of the packing is in two
