@@ -13,7 +13,12 @@
 //      dense packing (radius expansion, seed Eq. 1, make_box_packing) fills the polytope's
 //      bounding box plus packing_margin x r_max on every side (so the wall-ordered layers of the
 //      packing box stay outside the stone), and the particles whose centres (or spheres, see
-//      `cut`) satisfy all 12 inequalities form the stone.
+//      `cut`) satisfy all 12 inequalities form the stone. make_crush_stone_batch cuts several
+//      stones from one packing instead (the seed: "single ballast stones are extracted from a
+//      large sphere packing by removal of the unnecessary particles"): their polytopes are laid
+//      out disjoint in one box (stone_heap_layout), the box plus the same margin is packed once,
+//      and each stone is cut, pruned, bonded and rotated as below (cut_crush_stone, shared with
+//      make_crush_stone, which is the batch of one).
 //   3. Particles with fewer than min_bonds (3) bonding partners inside the stone are dropped,
 //      repeatedly, and so is everything outside the largest bonded component: with central
 //      bonds such a particle is a mechanism (it swings freely; a platen would push it aside).
@@ -182,9 +187,12 @@ struct CrushStone {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< random rotation applied after the cut
   std::size_t pruned = 0;          ///< particles inside the shape dropped as mechanisms (< min_bonds bonds) or outside the largest bonded part
   RigidityReport rigidity;         ///< floppy modes before / after and the bonds added (rigidify; zeros when off)
-  std::size_t packing_particles = 0;
+  std::vector<Index> packing_index; ///< the kept particles' indices in the packing they were cut from
+  std::size_t packing_particles = 0;  ///< particles of that packing
+  std::size_t packing_stones = 1;  ///< stones cut from that packing (make_crush_stone_batch)
   double packing_solid_fraction = 0;
-  double packing_wall_seconds = 0;
+  PackingStats packing_stats;      ///< of that packing, at its end (make_box_packing)
+  double packing_wall_seconds = 0;  ///< making that packing (shared by its stones), s
   PackingStop packing_stop = PackingStop::max_steps;
   double radius_min = 0, radius_max = 0;  ///< m
   // placement
@@ -195,17 +203,11 @@ struct CrushStone {
   std::size_t placement_contacts = 0;  ///< particles within 1e-3 r of the platen after placement
 };
 
-/// Draws the shape, packs, cuts and bonds a stone (see the header comment). The particles are
-/// returned rotated about their centroid, with the lowest particle touching z = 0
-/// (place_stone then puts it on the platen).
-inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& rng) {
+/// The rock parameters of the packing stones are cut from (step 1 of the header): radii from
+/// the target count (radius_min_for_target, radius_ratio), particles = 0 (from the box), the
+/// time-like packing rates scaled by reference_radius / r_mean.
+inline RockParams stone_packing_rock(const StoneCrushParams& p) {
   p.validate();
-  CrushStone cs;
-  StoneParams sp = p.stone;
-  sp.random_orientation = false;
-  cs.shape = make_stone(sp, rng);
-  const StonePolytope P = stone_polytope(cs.shape);
-
   RockParams rp = p.rock;
   rp.radius_min = p.radius_min_for_target();
   rp.radius_max = rp.radius_min * p.radius_ratio;
@@ -214,19 +216,23 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   const double rate_scale = p.reference_radius / rmean;
   rp.growth_rate *= rate_scale;
   rp.packing_damping_rate *= rate_scale;
+  return rp;
+}
+
+/// Steps 2 (the cut), 3, 4 and 5 of the header for one stone whose half-spaces `shape` are given
+/// in the frame of `packing` (particles of the packing, radii and positions as packed): cut,
+/// prune, describe, bond (bond_body with `rng`), rigidify (if p.rigidify), rotate by a uniformly
+/// random rotation (drawn from `rng`) about the centroid and shift so that the lowest particle
+/// touches z = 0. `rp` are the rock parameters the packing was made with (stone_packing_rock).
+/// The packing_* fields of the result are left for the caller; packing_index holds the indices
+/// of the kept particles in `packing`.
+inline CrushStone cut_crush_stone(const StoneCrushParams& p, const RockParams& rp, const System<double>& packing,
+                                  const StoneShape& shape, std::mt19937_64& rng) {
+  CrushStone cs;
+  cs.shape = shape;
   cs.radius_min = rp.radius_min;
   cs.radius_max = rp.radius_max;
-
-  const double margin = p.packing_margin * rp.radius_max;
-  const Vec3<double> L = (P.hi - P.lo).array() + 2 * margin;
-  RockPacking<double> pk = make_box_packing<double>(rp, L, rng);
-  cs.packing_particles = pk.system.size();
-  cs.packing_solid_fraction = pk.stats.solid_fraction;
-  cs.packing_wall_seconds = pk.wall_seconds;
-  cs.packing_stop = pk.stop;
-  cs.shape.translate(Eigen::Vector3d::Constant(margin) - P.lo);
-
-  const std::vector<Index> members = cut_stone(pk.system, cs.shape, p.cut);
+  const std::vector<Index> members = cut_stone(packing, cs.shape, p.cut);
   if (members.size() < 10)
     throw InvalidParameter("the stone holds " + std::to_string(members.size()) +
                            " particles (fewer than 10): raise 'particles' or the stone size");
@@ -237,7 +243,7 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   std::vector<Index> kept_idx = members;
   {
     System<double> probe;
-    for (Index i : members) probe.add(pk.system.x[i], pk.system.radius[i] * (1 + rp.bond_gap), rp.density);
+    for (Index i : members) probe.add(packing.x[i], packing.radius[i] * (1 + rp.bond_gap), rp.density);
     const auto pairs = overlapping_pairs(probe);
     const std::size_t n = members.size();
     std::vector<std::vector<Index>> nb(n);
@@ -280,10 +286,11 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   if (kept_idx.size() < 10)
     throw InvalidParameter("the stone holds " + std::to_string(kept_idx.size()) +
                            " rigidly bonded particles (fewer than 10): raise 'particles' or the stone size");
-  cs.descriptors = describe_stone(pk.system, kept_idx, cs.shape);
+  cs.descriptors = describe_stone(packing, kept_idx, cs.shape);
   System<double> kept;
   kept.reserve(kept_idx.size());
-  for (Index i : kept_idx) kept.add(pk.system.x[i], pk.system.radius[i], rp.density);
+  for (Index i : kept_idx) kept.add(packing.x[i], packing.radius[i], rp.density);
+  cs.packing_index = std::move(kept_idx);
   cs.body = bond_body(rp, std::move(kept), rng, 0);
   if (p.rigidify) {
     cs.rigidity = add_rigidity_bonds(cs.body.system, cs.body.bonds,
@@ -307,6 +314,196 @@ inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& r
   }
   for (auto& x : X.x) x.z() -= zmin;
   return cs;
+}
+
+/// Where the stones of one packing go (make_crush_stone_batch), all axis aligned as drawn. They
+/// are dropped one after the other, in order, into a heap on a square footprint of side
+/// W = max(cbrt(sum of polytope volumes / 0.5), the largest x and y extents): for each of 5 x 5
+/// positions of its bounding box across the footprint, the lowest height at which it is
+/// disjoint from the stones already placed (exact test: no vertex of the intersection of the
+/// two polytopes, detail::polytopes_intersect; bisection between the floor and the top of the
+/// heap, every accepted position tested) is found, and the lowest of these is taken. Then
+/// `sweeps` times each stone in order is moved along -z, -x and -y in turn as far as it stays
+/// disjoint from all others (bisection again). The packing box is the stones' bounding box plus
+/// `margin` on every side (the floor of the heap is at `margin`). Every pair of stone regions is
+/// disjoint (checked at the end; an Error otherwise), so no particle of the packing can be in
+/// two stones. One stone: box = its bounding box + 2 margin, as make_crush_stone always did.
+struct StoneHeapLayout {
+  double footprint = 0;                            ///< W, m
+  Eigen::Vector3d box = Eigen::Vector3d::Zero();   ///< packing box [0, box], m
+  std::vector<Eigen::Vector3d> shift;              ///< translation of each stone's shape into the box, m
+};
+
+namespace detail {
+
+/// Whether the convex polytopes {x : n.x <= d + n.s} of the half-spaces a (shifted by sa) and b
+/// (shifted by sb) have a common point, within tol (m): the intersection of the two is a bounded
+/// polytope, non-empty iff one of its vertices exists, i.e. a point where three of the planes
+/// meet (independent normals) that satisfies all of them (n.x - d <= tol).
+inline bool polytopes_intersect(const std::vector<HalfSpace>& a, const Eigen::Vector3d& sa, const std::vector<HalfSpace>& b,
+                                const Eigen::Vector3d& sb, double tol) {
+  std::vector<Eigen::Vector3d> n;
+  std::vector<double> d;
+  n.reserve(a.size() + b.size());
+  d.reserve(a.size() + b.size());
+  for (const auto& h : a) {
+    n.push_back(h.normal);
+    d.push_back(h.offset + h.normal.dot(sa));
+  }
+  for (const auto& h : b) {
+    n.push_back(h.normal);
+    d.push_back(h.offset + h.normal.dot(sb));
+  }
+  const std::size_t m = n.size();
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j) {
+      const Eigen::Vector3d nij = n[i].cross(n[j]);
+      if (nij.squaredNorm() < 1e-20) continue;
+      for (std::size_t k = j + 1; k < m; ++k) {
+        const double det = nij.dot(n[k]);
+        if (std::abs(det) < 1e-10) continue;
+        // Cramer: x = (d_i (n_j x n_k) + d_j (n_k x n_i) + d_k (n_i x n_j)) / det
+        const Eigen::Vector3d x = (d[i] * n[j].cross(n[k]) + d[j] * n[k].cross(n[i]) + d[k] * nij) / det;
+        bool in = true;
+        for (std::size_t q = 0; q < m && in; ++q) in = n[q].dot(x) - d[q] <= tol;
+        if (in) return true;
+      }
+    }
+  return false;
+}
+
+}  // namespace detail
+
+/// The layout of StoneHeapLayout for `shapes` (any frame), margin in m, `sweeps` >= 0.
+inline StoneHeapLayout stone_heap_layout(const std::vector<StoneShape>& shapes, double margin, int positions = 5, int sweeps = 2) {
+  if (positions < 2 || positions > 1000) throw_invalid("layout positions", positions, "in [2, 1000]");
+  if (sweeps < 0 || sweeps > 1000) throw_invalid("layout sweeps", sweeps, "in [0, 1000]");
+  if (shapes.empty()) throw InvalidParameter("stone_heap_layout: no stones");
+  if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("packing margin", margin, ">= 0 and finite", "m");
+  StoneHeapLayout g;
+  const std::size_t m = shapes.size();
+  std::vector<Eigen::Vector3d> lo, ext;
+  double size = 0, volume = 0, wmin = 0;
+  for (const auto& s : shapes) {
+    const StonePolytope P = stone_polytope(s);
+    lo.push_back(P.lo);
+    ext.push_back(P.hi - P.lo);
+    size = std::max(size, (P.hi - P.lo).maxCoeff());
+    wmin = std::max({wmin, P.hi.x() - P.lo.x(), P.hi.y() - P.lo.y()});
+    volume += P.volume;
+  }
+  g.footprint = std::max(std::cbrt(volume / 0.5), wmin);
+  g.shift.resize(m);
+  if (m == 1) {
+    g.box = ext[0].array() + 2 * margin;
+    g.shift[0] = Eigen::Vector3d::Constant(margin) - lo[0];
+    return g;
+  }
+  std::vector<Eigen::Vector3d> at(m);  // low corner of each bounding box
+  const double tol = 1e-6 * size;      // a touching pair counts as intersecting
+  auto fits = [&](std::size_t k, const Eigen::Vector3d& corner, std::size_t others) {
+    for (std::size_t o = 0; o < others; ++o) {
+      if (o == k) continue;
+      bool apart = false;  // bounding boxes apart: disjoint
+      for (int d = 0; d < 3 && !apart; ++d)
+        apart = corner[d] > at[o][d] + ext[o][d] + tol || at[o][d] > corner[d] + ext[k][d] + tol;
+      if (apart) continue;
+      if (detail::polytopes_intersect(shapes[k].planes, corner - lo[k], shapes[o].planes, at[o] - lo[o], tol)) return false;
+    }
+    return true;
+  };
+  // lowest fitting move (0 ... room) of stone k from `c` along -axis d, by bisection
+  auto slide = [&](std::size_t k, Eigen::Vector3d c, int d, double room, std::size_t others) {
+    Eigen::Vector3d t = c;
+    t[d] -= room;
+    if (fits(k, t, others)) return room;
+    double ok = 0, bad = room;  // moves known to fit / not to fit
+    for (int it = 0; it < 30 && bad - ok > tol; ++it) {
+      const double h = 0.5 * (ok + bad);
+      t = c;
+      t[d] -= h;
+      (fits(k, t, others) ? ok : bad) = h;
+    }
+    return ok;
+  };
+  const int G = positions;
+  double top = margin;  // top of the heap
+  for (std::size_t k = 0; k < m; ++k) {
+    double best = std::numeric_limits<double>::max();
+    for (int a = 0; a < G; ++a)
+      for (int b = 0; b < G; ++b) {
+        const Eigen::Vector3d c(margin + (g.footprint - ext[k].x()) * a / (G - 1), margin + (g.footprint - ext[k].y()) * b / (G - 1),
+                                top + tol);
+        const double z = c.z() - slide(k, c, 2, c.z() - margin, k);
+        if (z < best) {
+          best = z;
+          at[k] = Eigen::Vector3d(c.x(), c.y(), z);
+        }
+      }
+    top = std::max(top, at[k].z() + ext[k].z());
+  }
+  for (int sweep = 0; sweep < sweeps; ++sweep)
+    for (std::size_t k = 0; k < m; ++k)
+      for (int d : {2, 0, 1}) {
+        const double room = at[k][d] - margin;
+        if (room > tol) at[k][d] -= slide(k, at[k], d, room, m);
+      }
+  for (std::size_t k = 0; k < m; ++k)
+    if (!fits(k, at[k], m)) throw Error("stone_heap_layout: stone " + std::to_string(k) + " overlaps another (internal error)");
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < m; ++k) hi = hi.cwiseMax(at[k] + ext[k]);
+  g.box = hi.array() + margin;
+  for (std::size_t k = 0; k < m; ++k) g.shift[k] = at[k] - lo[k];
+  return g;
+}
+
+/// Stones cut from one packing, and the packing.
+struct CrushStoneBatch {
+  RockPacking<double> packing;     ///< the shared packing (particles as packed)
+  StoneHeapLayout layout;
+  std::vector<CrushStone> stones;  ///< their packing_index refer to packing.system
+};
+
+/// `count` stones from one packing (the seed, section 3: "extracted from a large sphere packing
+/// by removal of the unnecessary particles"): the shapes are drawn (axis aligned, in order),
+/// laid out disjoint in a heap (stone_heap_layout, margin packing_margin x r_max), one packing
+/// of the whole box is made (make_box_packing with stone_packing_rock), and each stone is cut
+/// from it in order (cut_crush_stone: prune, bond, rigidify, random rotation). Every draw comes
+/// from `rng` in that order, so the batch is reproducible. No particle of the packing is in two
+/// stones. With count = 1 this is make_crush_stone.
+inline CrushStoneBatch make_crush_stone_batch(const StoneCrushParams& p, std::size_t count, std::mt19937_64& rng) {
+  p.validate();
+  if (count < 1 || count > 100'000) throw_invalid("stones per packing", double(count), "in [1, 100000]");
+  StoneParams sp = p.stone;
+  sp.random_orientation = false;
+  std::vector<StoneShape> shapes;
+  shapes.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) shapes.push_back(make_stone(sp, rng));
+  const RockParams rp = stone_packing_rock(p);
+  CrushStoneBatch b;
+  b.layout = stone_heap_layout(shapes, p.packing_margin * rp.radius_max);
+  b.packing = make_box_packing<double>(rp, b.layout.box, rng);
+  b.stones.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    shapes[k].translate(b.layout.shift[k]);
+    CrushStone cs = cut_crush_stone(p, rp, b.packing.system, shapes[k], rng);
+    cs.packing_particles = b.packing.system.size();
+    cs.packing_solid_fraction = b.packing.stats.solid_fraction;
+    cs.packing_stats = b.packing.stats;
+    cs.packing_wall_seconds = b.packing.wall_seconds;
+    cs.packing_stop = b.packing.stop;
+    cs.packing_stones = count;
+    b.stones.push_back(std::move(cs));
+  }
+  return b;
+}
+
+/// Draws the shape, packs, cuts and bonds a stone (see the header comment): one stone from its
+/// own packing (make_crush_stone_batch with count 1). The particles are returned rotated about
+/// their centroid, with the lowest particle touching z = 0 (place_stone then puts it on the
+/// platen).
+inline CrushStone make_crush_stone(const StoneCrushParams& p, std::mt19937_64& rng) {
+  return std::move(make_crush_stone_batch(p, 1, rng).stones.front());
 }
 
 /// One sample of the loading phase.
