@@ -1,3 +1,4 @@
+// bdem-test-group: scenes
 // Several stones cut from one packing (make_crush_stone_batch, make_oedometer_stones with
 // stones_per_packing > 1): the stones are disjoint parts of the packing, each inside its own
 // half-spaces, reproducible and independent of the thread count.
