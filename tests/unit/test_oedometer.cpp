@@ -147,6 +147,13 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   p.stress_rate = 1e8;
   p.relax_time = 0.15;
   p.lag_check_from = 1.5e6;
+  // The pass of this case depends on the particular packing (a frictionless slip at about 1.53
+  // MPa on this one, see below); any change of the rigid phases' rounding or time step gives
+  // another packing of the same statistics, on which the first slip comes elsewhere (the new
+  // defaults: at 0.5 MPa). So this case keeps the rigid settings it was written with: the
+  // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run).
+  p.rigid_body_bound = false;
+  p.rigid_skip_internal_pairs = false;
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
@@ -304,4 +311,12 @@ TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends 
     CHECK(x == x_full);
   }
   std::filesystem::remove(file);
+}
+
+TEST_CASE("oedometer: a rigid time step above the rigid bound is refused", "[oedometer]") {
+  bdem::scenes::OedometerParams p;
+  p.rigid_dt_fraction = 1.0;
+  CHECK_NOTHROW(p.validate());
+  p.rigid_dt_fraction = 1.01;
+  CHECK_THROWS_WITH(p.validate(), Catch::Matchers::Contains("rigid_dt_fraction"));
 }

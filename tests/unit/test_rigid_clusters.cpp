@@ -546,3 +546,93 @@ TEST_CASE("RigidClusters: stones and free spheres at 1 and 2 threads are bitwise
   SECTION("full lists") { check_rigid_threads<StoneConfig>(); }
   SECTION("half lists") { check_rigid_threads<StoneHalfConfig>(); }
 }
+
+// ---------------------------------------------------------------------------------------------
+// (e) The per-body time-step bound (body_time_step)
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+struct StoneBodyListConfig : bdem::DefaultConfig<double> {  // gravity, plane walls, no pairs inside a body
+  using integrator = bdem::RigidClusters<double>;
+  using neighbor = bdem::BodyVerletList<double>;
+};
+using BodyListSim = bdem::Simulator<StoneBodyListConfig>;
+
+/// Total energy of a rigid-body run: exact kinetic energy of bodies and free particles, contact,
+/// wall and gravity energies (no pairs inside a body are listed, so no internal contacts).
+double total_energy(BodyListSim& sim) {
+  const auto e = sim.energies();
+  return sim.integrator().kinetic_energy(sim.system()) + e.contact + e.wall + e.gravity;
+}
+}  // namespace
+
+TEST_CASE("RigidClusters: at the per-body bound stacked stones with elastic contacts keep their energy",
+          "[rigid_clusters]") {
+  // The 6 stones of (c) stacked in their column (damped sedimentation for 0.8 s), then elastic
+  // contacts (restitution 1, no damping: the hard case, nothing removes an instability), every
+  // stone kicked with a random rigid velocity of 2 cm/s, and run for 20,000 steps at exactly the
+  // per-body bound (fraction 1) with the contacts within 0.2 r. Energy error of a stable
+  // symplectic step: bounded and small; an unstable mode grows exponentially.
+  Sediment sc = sediment_scene(0, 0.0);
+  const auto walls = sc.walls;
+  const auto body_of = sc.body_of;
+  bdem::RigidClusters<double> rc0(sc.sys, sc.body_of, {.damping_rate = 20.0, .contact_mass = bdem::ContactMass::particle});
+  BodyListSim settle(std::move(sc.sys), {.neighbor = bdem::BodyVerletList<double>(0.2 * kSedR, body_of),
+                                         .contact = {kSedK, kSedE}, .walls = walls, .integrator = rc0});
+  settle.set_time_step(0.5 * settle.integrator().critical_time_step(settle, 40, 16), bdem::TimeStepCheck::allow_unstable);
+  settle.run(std::size_t(0.8 / settle.time_step()));
+  REQUIRE(bdem::max_contacts_per_body(settle).max_particle_contacts >= 3);  // stacked: stones touch stones
+
+  // returns the largest |E - E0| / KE0 over the first and over the second half of the run
+  auto run = [&](double fraction, std::size_t steps, double& dt_body, double& dt_gersh) -> std::pair<double, double> {
+    auto sys = bdem::to_system_bodies(settle.system(), settle.integrator()).system;
+    bdem::PlaneWalls<double> ew;
+    ew.add_box(V3::Zero(), walls[walls.find("xmax")].point.cwiseMax(walls[walls.find("ymax")].point).cwiseMax(walls[walls.find("zmax")].point),
+               kSedK, 1.0);
+    bdem::RigidClusters<double> rc(sys, body_of, {.damping_rate = 0.0, .contact_mass = bdem::ContactMass::particle});
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t b = 0; b < rc.body_count(); ++b) {
+      auto& body = rc.mutable_body(b);
+      body.set_velocity(0.02 * V3(u(rng), u(rng), u(rng)));
+      body.set_angular_momentum(body.mass() * kSedR * 0.02 * V3(u(rng), u(rng), u(rng)) * 0.004);
+    }
+    rc.sync(sys);
+    BodyListSim sim(std::move(sys), {.neighbor = bdem::BodyVerletList<double>(0.2 * kSedR, body_of),
+                                     .contact = {kSedK, 1.0}, .walls = ew, .integrator = rc});
+    dt_body = sim.integrator().body_time_step(sim, 0.2 * kSedR);
+    dt_gersh = sim.integrator().critical_time_step(sim, 40, 16);
+    sim.set_time_step(fraction * dt_body, bdem::TimeStepCheck::allow_unstable);
+    sim.run(1);
+    const double e0 = total_energy(sim), ke0 = sim.integrator().kinetic_energy(sim.system());
+    double worst[2] = {0, 0};
+    const double inf = std::numeric_limits<double>::infinity();
+    for (std::size_t n = 0; n < steps / 100; ++n) {
+      sim.run(100);
+      const double e = total_energy(sim);
+      if (!std::isfinite(e)) return {worst[0], inf};
+      double& w = worst[2 * n < steps / 100 ? 0 : 1];
+      w = std::max(w, std::abs(e - e0) / ke0);
+      if (w > 1e3) return {worst[0], inf};
+    }
+    return {worst[0], worst[1]};
+  };
+  double dt_body = 0, dt_gersh = 0;
+  const auto [e1a, e1b] = run(1.0, 20000, dt_body, dt_gersh);
+  double d1 = 0, d2 = 0;
+  const auto [e5a, e5b] = run(0.5, 20000, d1, d2);
+  const auto [e6a, e6b] = run(6.0, 20000, d1, d2);
+  std::cout << "[rigid_clusters] per-body bound " << dt_body << " s (Gershgorin bound with Z = 40, Zw = 16: " << dt_gersh
+            << " s); elastic stack, 20000 steps, max |E - E0| / KE0 over the first / second 10000 steps: at the bound "
+            << e1a << " / " << e1b << ", at 0.5 x the bound " << e5a << " / " << e5b << ", at 6 x the bound " << e6a << " / "
+            << e6b << "\n";
+  CHECK(dt_body > 1.5 * dt_gersh);  // sharper than the Gershgorin bound
+  // at the bound: the energy error of the step (~ (omega dt)^2, large near the limit) but no growth
+  CHECK(e1b < 5.0);
+  CHECK(e1b < 3.0 * e1a);  // an unstable mode grows by orders of magnitude in 10000 steps
+  // at the fraction the oedometer uses: small, no growth
+  CHECK(e5b < 0.2);
+  CHECK(e5b < 3.0 * e5a);
+  // the test can fail: far above the bound the same run blows up
+  CHECK(e6b > 1e3);
+}

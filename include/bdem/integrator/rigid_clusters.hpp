@@ -123,12 +123,30 @@
 // allows ~6e-5 s), so for stones of ~50 spheres the rigid bound is not larger than the
 // per-sphere one; it is the safe one for bodies with many contacts.
 //
+// Per-body bound (body_time_step(sim, margin)). The same stiffness matrix K = sum_c k_c g_c g_c^T,
+// bounded by blocks instead of by Gershgorin: for a contact between bodies a and b,
+// g_c g_c^T = (J_a, -J_b)(J_a, -J_b)^T <= 2 (J_a J_a^T (+) J_b J_b^T) (Loewner order), so
+// K <= blockdiag_a(K_a) with K_a = sum over a's pair contacts 2 k J J^T + sum over its wall
+// contacts k_w J J^T, and omega^2 <= max_a lambda_max(M_a^-1/2 K_a M_a^-1/2) (6 x 6 per body,
+// M_a = diag(M, I); a free particle: (2 k n_pairs + k_w n_walls) / m). The dashpots give gamma
+// in the same way; the step formula is the one above. The contacts counted are those closer to
+// touching than `margin` at their current normals (BodyVerletList pairs inside a body are never
+// contacts), and each body gets one more pair and wall contact at its worst point
+// (mu (2 k + k_w) by Weyl's inequality). Unlike the Gershgorin bound it does not assume Z
+// contacts at the worst point in the worst direction: for the oedometer's stones it is 3-7x
+// larger (tests/unit/test_rigid_clusters.cpp: 3.1x on 6 stacked stones, stable with elastic
+// contacts at the bound, blowing up at 6x). It holds while no contact beyond the margin forms:
+// recompute it often enough, with a margin covering the relative motion in between (the
+// oedometer: every rest check, margin = skin + 2 (v_max T + g T^2 / 2) for T the check interval).
+//
 // Particles flagged removed by the escape check keep their place in their body (the body goes
 // on; the removed sphere no longer feels forces); use EscapeAction::stop with rigid bodies.
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
 #include <bdem/core/types.hpp>
 #include <bdem/data/system.hpp>
+#include <bdem/neighbor/cell_grid.hpp>
+#include <bdem/neighbor/verlet_list.hpp>
 #include <bdem/rigid/rigid_body.hpp>
 
 #include <Eigen/Core>
@@ -139,6 +157,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -462,6 +481,136 @@ class RigidClusters {
                               double(sim.contact().damping_ratio()), zw);
   }
 
+  /// Per-body stable time step (s) of the current configuration (file comment, "Per-body
+  /// bound"): the contacts counted are the sphere pairs and sphere-wall pairs closer than
+  /// `margin` (m, >= 0) to touching, each at its current normal, plus one more contact of the
+  /// worst kind per body (allowance). Needs plane walls (operator[] with point, normal, law).
+  /// If `counted` is given, it receives the largest numbers of pair and wall contacts of one
+  /// body that the bound counted (those within `margin`; never fewer than the touching ones).
+  template <class Sim, class Counts = std::nullptr_t>
+  [[nodiscard]] double body_time_step(const Sim& sim, double margin, Counts* counted = nullptr) const {
+    if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("margin", margin, ">= 0 and finite", "m");
+    const auto& s = sim.system();
+    const double k = double(sim.contact().stiffness()), zeta = double(sim.contact().damping_ratio());
+    double kw_max = 0, zw_max = 0;
+    if constexpr (Sim::has_walls) {
+      kw_max = double(sim.walls().max_stiffness());
+      zw_max = double(sim.walls().max_damping_ratio());
+    }
+    const std::size_t n = s.size();
+    if (n == 0) return std::numeric_limits<double>::infinity();
+    detail::CellGrid<S> grid;
+    grid.build(s.x, S(2) * s.max_radius() + S(margin));
+    double inv_min = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < n; ++i)
+      if (s.inv_mass[i] > S(0)) inv_min = std::min(inv_min, double(s.inv_mass[i]));
+    const double m_max = 1.0 / inv_min;
+    // allowance: one more pair and one more wall contact at the worst point of a body
+    const double c_pair_max = 2 * zeta * std::sqrt(k * 0.5 * m_max), c_wall_max = 2 * zw_max * std::sqrt(kw_max * m_max);
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    using Vec6 = Eigen::Matrix<double, 6, 1>;
+    const std::size_t nb = bodies_.size();
+    std::vector<double> W(nb + free_.size(), 0.0), G(nb + free_.size(), 0.0);
+    std::vector<std::size_t> npair(nb, 0), nwall(nb, 0);
+    auto near = [&](Index i, std::int32_t own, auto&& pair, auto&& wall) {
+      const Vec xi = s.x[i].template cast<double>();
+      const double ri = double(s.radius[i]);
+      grid.for_each_near(i, [&](Index j) {
+        if (j == i || (s.flags[j] & flag::removed) || (own >= 0 && body_index(j) == own)) return;
+        const Vec d = xi - s.x[j].template cast<double>();
+        const double reach = ri + double(s.radius[j]) + margin, r2 = d.squaredNorm();
+        if (!(r2 < reach * reach)) return;
+        const double dist = std::sqrt(r2);
+        pair(dist > 0 ? Vec(d / dist) : Vec(0, 0, 1), j);
+      });
+      if constexpr (Sim::has_walls)
+        for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+          const auto& pl = sim.walls()[w];
+          const double gap = double(pl.normal.dot(s.x[i] - pl.point)) - ri;
+          if (gap < margin) wall(pl.normal.template cast<double>(), double(pl.law.stiffness()), double(pl.law.damping_ratio()));
+        }
+    };
+    bdem::parallel_for(std::ptrdiff_t(nb), 1, [&](std::ptrdiff_t bb) {
+      const auto b = std::size_t(bb);
+      const RigidBody& body = bodies_[b];
+      const Eigen::Matrix3d Rt = body.rotation().transpose();
+      const Vec c = body.position(), Dh = body.principal_moments().cwiseInverse().cwiseSqrt();
+      const double sm = 1.0 / std::sqrt(body.mass());
+      Mat6 A = Mat6::Zero(), C = Mat6::Zero();
+      for (std::size_t kk = begin_[b]; kk < begin_[b + 1]; ++kk) {
+        const Index i = members_[kk];
+        if (s.flags[i] & flag::removed) continue;
+        const Vec arm = s.x[i].template cast<double>() - c;
+        const double imi = double(s.inv_mass[i]);
+        auto u_of = [&](const Vec& nrm) {
+          Vec6 u;
+          u.template head<3>() = sm * nrm;
+          u.template tail<3>() = Dh.cwiseProduct(Rt * arm.cross(nrm));
+          return u;
+        };
+        near(
+            i, std::int32_t(b),
+            [&](const Vec& nrm, Index j) {
+              const Vec6 u = u_of(nrm);
+              const double ims = imi + double(s.inv_mass[j]);
+              const double cp = ims > 0 ? 2 * zeta * std::sqrt(k / ims) : 0.0;
+              ++npair[b];
+              A.noalias() += (2 * k) * u * u.transpose();  // (g_a - g_b)(g_a - g_b)^T <= 2 (g_a g_a^T + g_b g_b^T)
+              C.noalias() += (2 * cp) * u * u.transpose();
+            },
+            [&](const Vec& nrm, double kw, double zw) {
+              const Vec6 u = u_of(nrm);
+              ++nwall[b];
+              A.noalias() += kw * u * u.transpose();
+              C.noalias() += (imi > 0 ? 2 * zw * std::sqrt(kw / imi) : 0.0) * u * u.transpose();
+            });
+      }
+      Eigen::SelfAdjointEigenSolver<Mat6> es;
+      const double mu = body_inverse_effective_mass(body);
+      es.compute(A, Eigen::EigenvaluesOnly);
+      W[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * k + kw_max);
+      es.compute(C, Eigen::EigenvaluesOnly);
+      G[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * c_pair_max + c_wall_max);
+    });
+    for (std::size_t f = 0; f < free_.size(); ++f) {
+      const Index i = free_[f];
+      if (!(s.inv_mass[i] > S(0)) || (s.flags[i] & flag::removed)) continue;
+      const double im = 1.0 / double(s.mass[i]);
+      double kk = 2 * k + kw_max, cc = 2 * c_pair_max + c_wall_max;  // allowance
+      near(
+          i, -1,
+          [&](const Vec&, Index j) {
+            const double ims = double(s.inv_mass[i]) + double(s.inv_mass[j]);
+            kk += 2 * k;
+            cc += ims > 0 ? 4 * zeta * std::sqrt(k / ims) : 0.0;
+          },
+          [&](const Vec&, double kw, double zw) {
+            kk += kw;
+            cc += 2 * zw * std::sqrt(kw / double(s.inv_mass[i]));
+          });
+      W[nb + f] = im * kk;
+      G[nb + f] = im * cc;
+    }
+    if constexpr (!std::is_same_v<Counts, std::nullptr_t>)
+      if (counted && nb > 0) {
+        counted->max_particle_contacts = *std::max_element(npair.begin(), npair.end());
+        counted->max_wall_contacts = *std::max_element(nwall.begin(), nwall.end());
+      }
+    const double Wm = *std::max_element(W.begin(), W.end()), gm = *std::max_element(G.begin(), G.end());
+    if (!(Wm > 0)) return std::numeric_limits<double>::infinity();
+    return 2.0 / (std::sqrt(Wm + 0.25 * gm * gm) + 0.5 * gm);
+  }
+
+  /// Largest speed (m/s) of any member sphere centre of any body (|v| + |omega| x the largest
+  /// member distance) or free particle.
+  template <class Sys>
+  [[nodiscard]] double max_point_speed(const Sys& s) const {
+    double v = 0;
+    for (const auto& b : bodies_) v = std::max(v, b.velocity().norm() + b.angular_velocity().norm() * b.max_member_distance());
+    for (Index i : free_) v = std::max(v, double(s.v[i].norm()));
+    return v;
+  }
+
  private:
   static double body_inverse_effective_mass(const RigidBody& body) {
     const Vec Dinv = body.principal_moments().cwiseInverse();
@@ -554,6 +703,40 @@ RigidExport<S, R> to_system_bodies(const System<S, R>& sys, const RigidClusters<
   }
   return out;
 }
+
+/// Half Verlet lists (neighbor/verlet_list.hpp) that leave out the pairs of two members of one
+/// rigid body: their forces are internal and cancel in the body's wrench (file comment,
+/// "Contacts inside one body"), so evaluating them only costs time. For a stone cut from a dense
+/// packing they are nearly all the listed pairs (~6 per sphere against well under 1 to other
+/// stones), so this list removes most of the pair work of a rigid-body run. body_of as given to
+/// RigidClusters (-1: free; free particles are never excluded). The motion differs from plain
+/// lists only by the rounding of the internal forces' sums, and Energies::contact no longer
+/// contains the internal overlaps.
+template <class S>
+class BodyVerletList : public VerletList<S, true> {
+ public:
+  /// exclude = false lists the same pairs in the same order as HalfVerletList (bitwise the same run).
+  BodyVerletList(S skin, std::vector<std::int32_t> body_of, bool exclude = true)
+      : VerletList<S, true>(skin), excl_{std::move(body_of), exclude} {}
+
+  template <class Sys, class Excl = NoBonds>
+  bool update(const Sys& s, const Excl& = {}) {
+    if (excl_.body_of.size() != s.size())
+      throw InvalidParameter("invalid parameter 'body_of' of BodyVerletList: " + std::to_string(excl_.body_of.size()) +
+                             " ids for " + std::to_string(s.size()) + " particles");
+    return VerletList<S, true>::update(s, excl_);
+  }
+  [[nodiscard]] const std::vector<std::int32_t>& body_of() const { return excl_.body_of; }
+
+ private:
+  struct SameBody {
+    std::vector<std::int32_t> body_of;
+    bool on = true;
+    [[nodiscard]] bool excluded(Index i, Index j) const { return on && body_of[i] >= 0 && body_of[i] == body_of[j]; }
+    [[nodiscard]] static constexpr std::size_t version() { return 0; }
+  };
+  SameBody excl_;
+};
 
 /// Largest numbers of particle contacts (sphere pairs with a member of a body on one side and a
 /// particle of another body or a free particle on the other) and of wall contacts of any one

@@ -131,7 +131,7 @@ namespace bdem::scenes {
 template <class S = double>
 struct OedometerRigidConfig : DefaultConfig<S> {
   using integrator = RigidClusters<S>;
-  using neighbor = HalfVerletList<S>;
+  using neighbor = BodyVerletList<S>;  // no pairs inside one stone
 };
 using OedometerRigidSim = Simulator<OedometerRigidConfig<double>>;
 /// The bonded aggregate (conversion and loading): the crushing test's configuration.
@@ -166,6 +166,8 @@ struct OedometerParams {
   int rigid_max_contacts = 30;        ///< sphere contacts per body assumed by the rigid time-step bound
   int rigid_max_wall_contacts = 15;   ///< wall contacts per body assumed by the rigid time-step bound
   double rigid_dt_fraction = 0.5;     ///< rigid time step / rigid bound
+  bool rigid_skip_internal_pairs = true;  ///< rigid phases: no sphere pairs inside one stone in the neighbor lists (their forces cancel in the wrench); false: the plain half lists
+  bool rigid_body_bound = true;       ///< rigid bound: RigidClusters::body_time_step (per body, its contacts within reach); false: critical_time_step with the contact counts above
   // ---- compaction (rigid stones) ----
   double compaction_stress = 0.25e6;  ///< sigma_c, Pa (the seed: 0.25 MPa)
   double compaction_ramp_time = 2e-3; ///< s
@@ -553,7 +555,7 @@ struct RigidPhaseResult {
   double max_body_speed = 0;      ///< largest stone speed at the last check, m/s (compaction)
   double piston_mass = 0;         ///< kg (compaction)
   BodyContactCounts contacts;     ///< largest seen at the checks
-  int assumed_contacts = 0, assumed_wall_contacts = 0;  ///< Z, Z_w of the time-step bound (raised to 1.5 x the counts seen)
+  int assumed_contacts = 0, assumed_wall_contacts = 0;  ///< Z, Z_w of the Gershgorin time-step bound (raised to 1.5 x the counts seen); with rigid_body_bound the largest contact counts of one stone the per-body bound counted
   PackingState packing;
   double wall_seconds = 0;
 };
@@ -632,11 +634,40 @@ using RigidCheckCallback = std::function<void(const OedometerRigidSim&, const Ri
 
 namespace detail {
 
-/// Sets the rigid time step from the bound with at least the assumed contact counts, raised to
-/// 1.5 x the counts seen when these exceed them (z, zw updated).
+/// Sets the rigid time step (called at the start and at every rest check). rigid_body_bound:
+/// rigid_dt_fraction x RigidClusters::body_time_step with the contacts closer to touching than
+/// the reach m = skin + 2 (v_max T + g T^2 / 2), T = rest_check_every steps of the new step and
+/// v_max the fastest sphere (every contact that can form before the next check is counted), never
+/// raised within a phase (the piston's mass was sized with the first step). Otherwise the
+/// Gershgorin bound with at least the assumed contact counts, raised to 1.5 x the counts seen
+/// when these exceed them (z, zw updated).
 inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw) {
   const BodyContactCounts c = max_contacts_per_body(sim);
   max_counts(r.contacts, c);
+  if (p.rigid_body_bound) {
+    const auto& rc = sim.integrator();
+    const double skin = double(sim.neighbor().skin()), v = rc.max_point_speed(sim.system());
+    auto reach = [&](double dt) {
+      const double T = double(p.rest_check_every) * dt;
+      return skin + 2 * (v * T + 0.5 * p.gravity * T * T);
+    };
+    // the step with the contacts within the skin, then again with the reach of that step (a
+    // larger reach than that of the final, smaller step: conservative)
+    // (after the first call: one evaluation, with the reach of the current step, which is
+    // never smaller than the new one)
+    double bound = r.time_step > 0 ? r.time_step / p.rigid_dt_fraction : rc.body_time_step(sim, skin);
+    BodyContactCounts counted;
+    bound = std::min(bound, rc.body_time_step(sim, reach(p.rigid_dt_fraction * bound), &counted));
+    // the contacts the bound counted (within the reach: at least the touching ones)
+    r.assumed_contacts = std::max(r.assumed_contacts, int(counted.max_particle_contacts));
+    r.assumed_wall_contacts = std::max(r.assumed_wall_contacts, int(counted.max_wall_contacts));
+    const double dt = p.rigid_dt_fraction * bound;
+    if (r.time_step > 0 && !(dt < r.time_step)) return;
+    r.rigid_bound = bound;
+    r.time_step = dt;
+    sim.set_time_step(r.time_step, TimeStepCheck::allow_unstable);
+    return;
+  }
   bool changed = r.time_step == 0;
   if (int(c.max_particle_contacts) > z) {
     z = int(1.5 * double(c.max_particle_contacts)) + 1;
@@ -670,7 +701,7 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
   RigidClusters<double> rc(a.system, a.stone_of, {.damping_rate = p.sediment_damping_rate, .contact_mass = ContactMass::particle});
   Gravity<double> g;
   g.g = Vec3<double>(0, 0, -p.gravity);
-  OedometerRigidSim sim(a.system, {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+  OedometerRigidSim sim(a.system, {.neighbor = BodyVerletList<double>(0.4 * a.mean_radius, a.stone_of, p.rigid_skip_internal_pairs),
                                    .contact = {ks, e},
                                    .walls = detail::oedometer_box(a, 2 * ks, e),
                                    .body_force = g,
@@ -713,7 +744,7 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
   RigidClusters<double> rc(a.system, a.stone_of, {.damping_rate = eta, .contact_mass = ContactMass::particle});
   Gravity<double> g;
   g.g = Vec3<double>(0, 0, -p.gravity);
-  OedometerRigidSim sim(a.system, {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+  OedometerRigidSim sim(a.system, {.neighbor = BodyVerletList<double>(0.4 * a.mean_radius, a.stone_of, p.rigid_skip_internal_pairs),
                                    .contact = {k, e},
                                    .walls = detail::oedometer_box(a, 2 * k, e),
                                    .body_force = g,
