@@ -128,8 +128,10 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--max-strain", o.p.max_strain, "", "stop at this vertical strain", std::pair{1e-6, 0.9});
   cli.option("--dt-fraction", o.p.stone.rock.dt_fraction, "", "time step / critical time step of the bonded solid", std::pair{1e-6, 1.0});
   cli.option("--rigid-dt-fraction", o.p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
-  cli.option("--rigid-body-bound", o.p.rigid_body_bound, "rigid phases: time step from the per-body bound over the contacts within reach "
+  cli.option("--rigid-body-bound", o.p.rigid_body_bound, "sedimentation: time step from the per-body bound over the contacts within reach "
              "(RigidClusters::body_time_step); false: the Gershgorin bound with at least 30 sphere and 15 wall contacts per stone");
+  cli.option("--rigid-body-bound-compaction", o.p.rigid_body_bound_compaction, "the same for the compaction stages (off by default: "
+             "the lid piston's mass grows with the step and a heavier lid compacts less in the same time)");
   cli.option("--rigid-skip-internal-pairs", o.p.rigid_skip_internal_pairs, "rigid phases: leave the sphere pairs inside one stone out of the "
              "neighbor lists (their forces cancel); false: plain half lists");
   cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
@@ -731,6 +733,7 @@ int run(int argc, char** argv) {
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);
   js.set("param_rigid_body_bound", p.rigid_body_bound);
+  js.set("param_rigid_body_bound_compaction", p.rigid_body_bound_compaction);
   js.set("param_rigid_skip_internal_pairs", p.rigid_skip_internal_pairs);
   js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
   js.set("param_piston_damping_ratio", p.piston_damping_ratio);

@@ -4,7 +4,7 @@
 //   sediment_cost run ASSEMBLED [key value ...]          -> sedimentation + compaction, one line per phase
 // keys: overlap (sediment_overlap), damping (sediment_damping_rate), rest_ratio (rest_kinetic_ratio),
 //       dt_fraction (rigid_dt_fraction), z (rigid_max_contacts), zw (rigid_max_wall_contacts),
-//       max_time (sediment_max_time), body_bound 0|1 (rigid_body_bound), trace N (print every N rest checks), compact 0|1 (default 1), out PREFIX (save PREFIX-sedimented.bin, PREFIX-compacted.bin)
+//       max_time (sediment_max_time), body_bound 0|1 (rigid_body_bound), body_bound_compaction 0|1, trace N (print every N rest checks), compact 0|1 (default 1), out PREFIX (save PREFIX-sedimented.bin, PREFIX-compacted.bin)
 #include <bdem/bdem.hpp>
 #include <bdem/scenes/oedometer.hpp>
 #include <cstdio>
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     else if (k == "out") out = argv[i + 1];
     else if (k == "trace") trace = int(v);
     else if (k == "body_bound") p.rigid_body_bound = v != 0;
+    else if (k == "body_bound_compaction") p.rigid_body_bound_compaction = v != 0;
     else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
   }
   const std::size_t n = a.system.size();

@@ -149,8 +149,9 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   p.lag_check_from = 1.5e6;
   // The pass of this case depends on the particular packing (a frictionless slip at about 1.53
   // MPa on this one, see below); any change of the rigid phases' rounding or time step gives
-  // another packing of the same statistics, on which the first slip comes elsewhere (the new
-  // defaults: at 0.5 MPa). So this case keeps the rigid settings it was written with: the
+  // another packing of the same statistics, on which the first slip comes elsewhere (measured:
+  // at 0.5 MPa with the per-body step in both rigid phases, and with the lists without pairs
+  // inside a stone alone). So this case keeps the rigid settings it was written with: the
   // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run).
   p.rigid_body_bound = false;
   p.rigid_skip_internal_pairs = false;

@@ -133,8 +133,8 @@
 // touching than `margin` at their current normals (BodyVerletList pairs inside a body are never
 // contacts), and each body gets one more pair and wall contact at its worst point
 // (mu (2 k + k_w) by Weyl's inequality). Unlike the Gershgorin bound it does not assume Z
-// contacts at the worst point in the worst direction: for the oedometer's stones it is 3-7x
-// larger (tests/unit/test_rigid_clusters.cpp: 3.1x on 6 stacked stones, stable with elastic
+// contacts at the worst point in the worst direction: for the oedometer's stones it is 1.8-3.5x
+// larger in the sedimentation (27-100 spheres per stone), 3.5-7x in the compaction stages (tests/unit/test_rigid_clusters.cpp: 3.1x on 6 stacked stones, stable with elastic
 // contacts at the bound, blowing up at 6x). It holds while no contact beyond the margin forms:
 // recompute it often enough, with a margin covering the relative motion in between (the
 // oedometer: every rest check, margin = skin + 2 (v_max T + g T^2 / 2) for T the check interval).

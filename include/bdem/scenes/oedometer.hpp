@@ -167,7 +167,12 @@ struct OedometerParams {
   int rigid_max_wall_contacts = 15;   ///< wall contacts per body assumed by the rigid time-step bound
   double rigid_dt_fraction = 0.5;     ///< rigid time step / rigid bound
   bool rigid_skip_internal_pairs = true;  ///< rigid phases: no sphere pairs inside one stone in the neighbor lists (their forces cancel in the wrench); false: the plain half lists
-  bool rigid_body_bound = true;       ///< rigid bound: RigidClusters::body_time_step (per body, its contacts within reach); false: critical_time_step with the contact counts above
+  bool rigid_body_bound = true;       ///< sedimentation: rigid bound = RigidClusters::body_time_step (per body, its contacts within reach); false: critical_time_step with the contact counts above
+  /// the same for the compaction stages; default false: the lid piston's mass is sized by the
+  /// step (lid_piston, M >= N_layer k_w (dt / piston_max_omega_dt)^2), so the larger per-body step
+  /// makes a heavier lid that compacts less within compaction_max_time (27 stones x ~100: solid
+  /// fraction 0.452 against 0.503 from the same sedimented aggregate, docs/oedometer.md)
+  bool rigid_body_bound_compaction = false;
   // ---- compaction (rigid stones) ----
   double compaction_stress = 0.25e6;  ///< sigma_c, Pa (the seed: 0.25 MPa)
   double compaction_ramp_time = 2e-3; ///< s
@@ -641,10 +646,10 @@ namespace detail {
 /// raised within a phase (the piston's mass was sized with the first step). Otherwise the
 /// Gershgorin bound with at least the assumed contact counts, raised to 1.5 x the counts seen
 /// when these exceed them (z, zw updated).
-inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw) {
+inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw, bool body_bound) {
   const BodyContactCounts c = max_contacts_per_body(sim);
   max_counts(r.contacts, c);
-  if (p.rigid_body_bound) {
+  if (body_bound) {
     const auto& rc = sim.integrator();
     const double skin = double(sim.neighbor().skin()), v = rc.max_point_speed(sim.system());
     auto reach = [&](double dt) {
@@ -707,7 +712,7 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
                                    .body_force = g,
                                    .integrator = std::move(rc)});
   int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
-  detail::set_rigid_step(sim, p, r, z, zw);
+  detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound);
   const std::size_t floor = sim.walls().find("zmin");
   int quiet = 0;
   while (sim.time() < p.sediment_max_time && quiet < p.rest_checks) {
@@ -718,7 +723,7 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
     r.floor_force = sim.walls()[floor].normal_force();
     const bool still = r.kinetic_energy < p.rest_kinetic_ratio * weight * a.width && std::abs(r.floor_force / weight - 1) < 1e-3;
     quiet = still ? quiet + 1 : 0;
-    detail::set_rigid_step(sim, p, r, z, zw);
+    detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound);
     r.steps = sim.steps();
     r.time = sim.time();
     if (cb) cb(sim, r);
@@ -750,7 +755,7 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
                                    .body_force = g,
                                    .integrator = std::move(rc)});
   int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
-  detail::set_rigid_step(sim, p, r, z, zw);
+  detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound_compaction);
   const double A = a.width * a.width;
   const std::size_t lid = sim.walls().find("zmax"), floor = sim.walls().find("zmin");
   const StressPistonParams pp = detail::lid_piston(p, a, 2 * k, double(sim.time_step()), p.compaction_max_speed);
@@ -781,7 +786,7 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
                        std::abs(r.lid_stress / hold - 1) < p.compaction_tolerance && r.max_body_speed < p.rest_speed &&
                        std::abs(r.lid_velocity) < p.rest_speed;
     quiet = still ? quiet + 1 : 0;
-    detail::set_rigid_step(sim, p, r, z, zw);
+    detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound_compaction);
     r.steps = sim.steps();
     r.time = sim.time();
     if (cb) cb(sim, r);
