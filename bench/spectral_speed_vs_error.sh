@@ -35,21 +35,7 @@ cmake --build build -j1 --target rock_test stone_sweep > "$out/build.log"
 bin=build/examples
 source bench/lib/machine.sh
 
-# run NAME -- command...: /usr/bin/time's "wall user sys" in $out/NAME/time.txt
-run() {
-  local name="$1"
-  shift 2
-  local dir="$out/$name"
-  if [[ "$resume" == 1 && -s "$dir/time.txt" ]]; then return 0; fi
-  mkdir -p "$dir"
-  echo "== $name" >&2
-  local rc=0
-  /usr/bin/time -f "%e %U %S" -o "$dir/time.txt.tmp" "$@" --out "$dir" --quiet > "$dir/stdout.txt" 2> "$dir/stderr.txt" || rc=$?
-  echo "$rc" > "$dir/rc.txt"
-  [[ "$rc" == 0 ]] || { echo "   failed with exit status $rc: $(tail -1 "$dir/stderr.txt")" >&2; rm -f "$dir/summary.json"; }
-  tail -1 "$dir/time.txt.tmp" > "$dir/time.txt"
-  rm -f "$dir/time.txt.tmp"
-}
+source bench/lib/timed_run.sh  # run NAME -- command...
 
 # ---- uniaxial rock test: the packing of bench/speed_vs_error.sh, strain rate 10 1/s ----
 if [[ "$quick" == 1 ]]; then

@@ -243,16 +243,22 @@ bdem::scenes::OedometerAssembly two_cube_stones() {
   return a;
 }
 
-}  // namespace
-
-TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends exactly like the uninterrupted one",
-          "[oedometer][checkpoint]") {
-  bdem::set_threads(1);
+// The loading of two_cube_stones(): a short hold and a fast ramp to 2 MPa, dense samples.
+bdem::scenes::OedometerParams two_cube_params() {
   bdem::scenes::OedometerParams p;
   p.max_stress = 2e6;
   p.stress_rate = 1e9;
   p.relax_time = 1e-3;
   p.sample_every = 10;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends exactly like the uninterrupted one",
+          "[oedometer][checkpoint]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p = two_cube_params();
   const auto a = two_cube_stones();
   std::vector<Eigen::Vector3d> x_full;
   bdem::scenes::OedometerCallbacks cb_full;
@@ -318,11 +324,7 @@ TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends 
 TEST_CASE("oedometer: the spectral time step of the bonded phase is at least the guard's, and a saved state keeps it",
           "[oedometer][spectral]") {
   bdem::set_threads(1);
-  bdem::scenes::OedometerParams p;
-  p.max_stress = 2e6;
-  p.stress_rate = 1e9;
-  p.relax_time = 1e-3;
-  p.sample_every = 10;
+  bdem::scenes::OedometerParams p = two_cube_params();
   const auto a = two_cube_stones();
   p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
   p.stone.rock.dt_fraction = 0.5;
