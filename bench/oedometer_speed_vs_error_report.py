@@ -117,7 +117,7 @@ def main():
     # loading rate
     data = {r: load(run, f"s1_rate_{r}") for r in rates}
     ref = data[rref]
-    lines += ["### Loading rate, aggregate of seed 1, default time step (guard x 0.5; reference: the slowest rate)", ""]
+    lines += ["### Loading rate, aggregate of seed 1, time step guard x 0.5 (the default when this ran; reference: the slowest rate)", ""]
     if ref is None:
         lines += ["(the reference run failed: see its stderr.txt)", ""]
     else:

@@ -55,10 +55,10 @@ expect_refused() {  # expected text in the message, then the program's arguments
   [ ! -e out ] || fail "output folder was created"
 }
 
-# the tiny aggregate: ~6 s to make the stones, the bonded phase (6,620 steps of reload and hold,
-# 12,200 of loading) well under a second
+# the tiny aggregate: ~6 s to make the stones, the bonded phase (about 6,100 steps of reload and
+# hold, 5,600 of loading at the default spectral step) well under a second
 gen="--stones 2 --particles 20 --box-width 0.1 --grid-gap 0.02 --compaction-max-time 0.02 --strength-scale 1e-4"
-load="--max-stress 2e6 --stress-rate 1e9 --relax-time 1e-3"
+load="--max-stress 2e6 --stress-rate 1e9 --relax-time 2e-3"
 
 case "$mode" in
   restart)
@@ -93,8 +93,8 @@ case "$mode" in
     cat err.txt
     grep -qF "written by --assembly-out" err.txt || fail "the message does not say what the file is"
     [ ! -e notck ] || fail "output folder was created"
-    # SIGTERM during a longer hold (about 66,000 steps)
-    long="--max-stress 2e6 --stress-rate 1e9 --relax-time 0.01"
+    # SIGTERM during a longer hold (about 61,000 steps at the default spectral step)
+    long="--max-stress 2e6 --stress-rate 1e9 --relax-time 0.02"
     "$bin" --assembly-in full/agg-compacted.bin $long --out sig --checkpoint-every 2000 --threads 1 --quiet 2> err.txt &
     pid=$!
     waited=0
@@ -151,10 +151,10 @@ case "$mode" in
     settle="$4"
     rm -rf crush settle
     # stone_crushing's bonded Simulator has the oedometer's type: refused by the program's sections
-    "$crush" --out crush --particles 20 --relax-steps 100 --platen-speed 2 --checkpoint-every 30000 --threads 1 --quiet ||
+    "$crush" --out crush --particles 20 --relax-steps 100 --platen-speed 2 --checkpoint-every 15000 --threads 1 --quiet ||
       fail "stone_crushing run"
-    test -s crush/checkpoint-30000.bin || fail "no stone_crushing checkpoint"
-    expect_refused "is not a checkpoint of oedometer but of stone_crushing" --restart crush/checkpoint-30000.bin
+    test -s crush/checkpoint-15000.bin || fail "no stone_crushing checkpoint"
+    expect_refused "is not a checkpoint of oedometer but of stone_crushing" --restart crush/checkpoint-15000.bin
     "$settle" --out settle --particles 50 --steps 20 --checkpoint-every 10 --threads 1 --quiet || fail "settle run"
     expect_refused "is not a checkpoint of oedometer: it holds a simulation of another configuration" \
       --restart settle/checkpoint-10.bin

@@ -32,11 +32,12 @@ case "$program" in
     every=5000
     ;;
   stone_crushing)
-    # a stone of ~110 particles, ~11000 loading steps (making the stone takes most of the time)
+    # a stone of ~110 particles, ~4100 loading steps at the default (spectral) step (making the
+    # stone takes most of the time)
     args="--particles 100 --platen-speed 0.5"
     csvs="force_displacement.csv breaks.csv"
     vtk_base=stone_crushing
-    every=1000  # the bonds break within the last ~1000 steps
+    every=500  # the bonds break within the last ~500 steps
     ;;
   *) fail "unknown program $program" ;;
 esac
@@ -84,7 +85,7 @@ restart_test() {
     fail "uninterrupted run"
   last=$(ls full | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
   test -s full/checkpoint-5000.bin || fail "no full/checkpoint-5000.bin"
-  [ -n "$last" ] && [ "$last" -ge 10000 ] || fail "no checkpoint in the loading"
+  [ -n "$last" ] && [ "$last" -gt 5500 ] || fail "no checkpoint in the loading"
   ls full/*.tmp.* 2> /dev/null && fail "temporary files left"
   "$bin" --restart full/checkpoint-5000.bin --out resumed_relax --threads 1 --quiet || fail "restart from the relaxation"
   compare_runs full resumed_relax

@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -315,22 +316,28 @@ TEST_CASE("The break log of a small uniaxial test is identical at 1 and 2 thread
   auto run = [&](int threads) {
     ScopedThreads t(threads);
     std::vector<bdem::BreakEvent> log;
+    std::map<std::size_t, double> clock{{0, 0.0}};  // simulator time at each step count seen by on_step
     bdem::scenes::RockCallbacks cb;
     cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
       for (std::size_t e = log.size(); e < sim.break_log().size(); ++e) log.push_back(sim.break_log()[e]);
+      clock[sim.steps()] = double(sim.time());
     };
     const auto res = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp, cb);
-    return std::pair{log, res};
+    return std::tuple{log, res, clock};
   };
-  const auto [log1, res1] = run(1);
-  const auto [log2, res2] = run(2);
+  const auto [log1, res1, clock1] = run(1);
+  const auto [log2, res2, clock2] = run(2);
+  CHECK(clock1 == clock2);
   REQUIRE(log1.size() > 10);
   REQUIRE(log1.size() == log2.size());
   for (std::size_t e = 0; e < log1.size(); ++e) {
     INFO("break " << e);
     CHECK(log1[e].step == log2[e].step);
-    // a break found in the n-th step is logged with step n and time n dt
-    CHECK(log1[e].time == Approx(double(log1[e].step) * res1.time_step).epsilon(1e-9));
+    // a break is logged with the simulator's step count n and its time at that count (the
+    // spectral step, the default, changes as bonds break: the time is not n x a fixed dt)
+    const auto t = clock1.find(log1[e].step);
+    REQUIRE(t != clock1.end());
+    CHECK(log1[e].time == Approx(t->second).epsilon(1e-12));
     CHECK(log1[e].i == log2[e].i);
     CHECK(log1[e].j == log2[e].j);
     CHECK(log1[e].mode == log2[e].mode);

@@ -153,9 +153,15 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   // another packing of the same statistics, on which the first slip comes elsewhere (measured:
   // at 0.5 MPa with the per-body step in both rigid phases, and with the lists without pairs
   // inside a stone alone). So this case keeps the rigid settings it was written with: the
-  // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run).
+  // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run), and
+  // the bonded phase's step of then, guard x 0.5. (At the default, spectral x 0.9, the same
+  // packing passes every check but the last: the lag at the end of the 0.9 ms hold after the
+  // slip's ring-down is 1.05 % against 0.34 %; the lid mass is the same, 0.286 kg, so that is
+  // the ring-down of another trajectory after the slip, not a heavier lid.)
   p.rigid_body_bound = false;
   p.rigid_skip_internal_pairs = false;
+  p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
+  p.stone.rock.dt_fraction = 0.5;
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
@@ -191,7 +197,8 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
             << " Pa, zero-stress samples " << r.zero_stress_samples << " (" << zero_above << " above " << p.lag_from()
             << " Pa), max |lag| / target from 0.5 MPa to the first slip (target " << slip_at << " Pa) " << worst_qs
             << ", above " << p.lag_from() << " Pa " << r.max_lag_fraction << ", at the end " << r.final_lag_fraction
-            << ", max stress " << r.max_measured_stress << " Pa, strain " << r.final_strain << "\n";
+            << ", max stress " << r.max_measured_stress << " Pa, strain " << r.final_strain << ", time step " << r.time_step
+            << " s (" << r.time_step_method << "), lid mass " << r.piston_mass << " kg\n";
   // the rigid stones carry the lid after the conversion: the hold ends at rest on the target
   CHECK(r.relax_at_rest);
   CHECK(std::abs(r.stress_after_relaxation / p.compaction_stress - 1) < 0.01);

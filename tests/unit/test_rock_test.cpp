@@ -58,6 +58,9 @@ TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and wr
   CHECK(r.peak_stress > 1e6);
   CHECK(r.strain_at_peak > 0);
   CHECK(r.broken_bonds > 0);
+  // the failure peak, not the oscillation after the relaxation (see the next case)
+  CHECK(r.strain_at_peak > 1e-3);
+  CHECK(r.broken_bonds > r.broken_at_peak);
   CHECK(r.compressive_failure_fraction >= 0);
   CHECK(r.compressive_failure_fraction <= 1);
   CHECK(r.samples.size() > 10);
@@ -85,6 +88,29 @@ TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and wr
   }
   CHECK(bdem::io::json_number(back.at("ucs_pa")) == r.peak_stress);
   std::filesystem::remove_all(dir);
+}
+
+// The unloading transient after the relaxation (preload 0: the top platen backs off the
+// packing's prestress; the stress then oscillates by more than drop_fraction within 0.1 % strain)
+// is an elastic oscillation, not a failure: a drop counts only once min_failure_breaks bonds have
+// broken since the peak. Without that criterion the same test at 0.9 x the spectral step stops
+// at the transient with no bond broken (docs/speed-vs-error.md, "Spectral time step").
+TEST_CASE("A stress drop without broken bonds is not read as failure", "[rock_test]") {
+  ScopedThreads one(1);
+  auto p = smoke_params();
+  p.time_step_method = bdem::scenes::TimeStepMethod::spectral;
+  p.dt_fraction = 0.9;
+  p.min_failure_breaks = 0;  // the detector before the criterion
+  std::mt19937_64 rng(1);
+  const auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+  const auto r = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp);
+  INFO("stopped by " << r.stopped_by << " at strain " << r.final_strain << ", peak " << r.peak_stress << " Pa at strain "
+                     << r.strain_at_peak << ", broken " << r.broken_bonds);
+  // the false failure the criterion removes: a "peak" of an elastic oscillation, no bond broken
+  CHECK(r.stopped_by == "failure");
+  CHECK(r.strain_at_peak < 1e-3);
+  CHECK(r.broken_bonds == 0);
+  // with the default criterion the same specimen and step reach the real peak (the smoke case above)
 }
 
 TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tension, strength follows the bond tensile strength",

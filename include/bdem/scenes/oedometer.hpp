@@ -149,13 +149,12 @@ struct OedometerParams {
   StoneCrushParams stone = [] {
     StoneCrushParams s;
     s.particles = 175;  // the seed: about 175 particles per stone
-    // 0.5 x the guard's step for the bonded phase. --time-step-method spectral --dt-fraction 0.9
-    // takes 2.5x fewer steps: on the 8-stone aggregate of seed 1 every step from guard x 0.25 to
-    // spectral x 0.9 puts the collapse onset within 1 % of guard x 0.1, on seed 2 none does (this
-    // default not either: the onset of so small an aggregate jumps with any change of the
-    // setting; docs/speed-vs-error.md, "Oedometer"). Not the default yet: the loading test's
-    // final lag is 1.05 % at spectral x 0.9 against its 1 % criterion (0.34 % here).
-    s.rock.dt_fraction = 0.5;
+    // the bonded phase at 0.9 x the spectral step (RockParams' default method): 2.5x fewer steps
+    // than guard x 0.5 (the default before 2026-12-13); on the 8-stone aggregate of seed 1 every
+    // step from guard x 0.25 to spectral x 0.9 puts the collapse onset within 1.1 % of guard x 0.1,
+    // on seed 2 none does (guard x 0.5 not either: the onset of so small an aggregate jumps with
+    // any change of the setting; docs/speed-vs-error.md, "Oedometer")
+    s.rock.dt_fraction = 0.9;
     // stress-free bonds until every stone is rigid (stone_crushing.hpp step 5): without them the
     // stones flatten under the lid along their zero-stiffness modes (docs/oedometer.md)
     s.rigidify = true;

@@ -267,7 +267,11 @@ struct RockParams {
                                         ///< while the specimen relaxes; < 0 = keep it fixed at the packing box (the
                                         ///< seed's sigma(eps = 0) != 0 then comes from the packing's prestress)
   double dt_fraction = 0.9;             ///< time step / stable step of time_step_method (docs/speed-vs-error.md)
-  TimeStepMethod time_step_method = TimeStepMethod::guard;  ///< guard: dt = dt_fraction x Simulator::critical_time_step()
+  /// Default spectral (since 2026-12-13): within 2 % of the reference (guard x 0.1) on the UCS at
+  /// both strain rates of docs/speed-vs-error.md in 1.26-1.34x fewer steps than guard x 0.9; the
+  /// stones' sigma_char of guard x 0.9 within 0.06 % (median) in 1.24x fewer loading steps; the
+  /// oedometer's collapse onset within 1.1 % in 2.5x fewer steps than guard x 0.5.
+  TimeStepMethod time_step_method = TimeStepMethod::spectral;  ///< guard: dt = dt_fraction x Simulator::critical_time_step()
                                         ///< (Gershgorin), once at the set-up. spectral: dt = dt_fraction x
                                         ///< spectral_time_step(...).time_step_with_allowance (Lanczos; the contacts
                                         ///< that may form later included, never below the guard's), computed at the
@@ -293,6 +297,9 @@ struct RockParams {
   double max_post_peak_ratio = 1.5;     ///< stop when strain > strain_at_peak x (1 + this) ...
   double min_post_peak_strain = 5e-4;   ///< ... and strain > strain_at_peak + this
   double min_peak_strain = 2e-4;        ///< a peak counts (for the drop and the stop) only beyond this strain
+  std::size_t min_failure_breaks = 1;   ///< ... and only once this many bonds have broken since it: a stress
+                                        ///< drop (or plateau) with no bond broken is an elastic oscillation, e.g.
+                                        ///< the unloading transient after the relaxation, not a failure (0 = off)
   double max_strain = 0.05;             ///< hard strain limit
   std::size_t max_steps = 20'000'000;   ///< hard limit of loading steps
   std::size_t sample_every = 20;        ///< steps between samples of the stress-strain curve
@@ -1325,7 +1332,10 @@ class RockTestRun {
         st_.ke_at_peak = en.kinetic;
       }
       const RockSample& pk = res.samples[peak];
-      const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain;
+      // a failure peak: beyond min_peak_strain, and bonds have broken since it (the stress of an
+      // elastic specimen can oscillate by more than drop_fraction after the relaxation, with the
+      // top platen backing off the prestress, without anything failing)
+      const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain && s.broken >= pk.broken + p.min_failure_breaks;
       if (drop_index == 0 && real_peak && s.stress < p.drop_fraction * pk.stress) drop_index = k;
       if (drop_index > 0 && s.strain >= res.samples[drop_index].strain + p.post_failure_strain_ratio * pk.strain) {
         res.stopped_by = "failure";
