@@ -39,8 +39,10 @@ CHANGED_DEFAULTS = ("**Defaults changed after this study** (2026-12-13), to the 
                     "the guard's step in `settle` and in `rock_test` and `stone_crushing` (`RockParams::dt_fraction`), "
                     "strain rate 20 1/s in `rock_test`, platen speed 0.1 m/s in `stone_crushing`, and 0.1 of the pair "
                     "limit in `collision`. A combined check of the new rock and stone defaults (both knobs at once) is "
-                    "in `docs/speed-vs-error-defaults.md`. The oedometer keeps 0.5 of the guard's step (not studied "
-                    "here; section \"Oedometer\" below). The results in `granite-results.md` and `single-stone-results.md` were taken at the old "
+                    "in `docs/speed-vs-error-defaults.md`. The oedometer kept 0.5 of the guard's step (not studied "
+                    "here; section \"Oedometer\" below). Later the same day the bonded scenes (`rock_test`, "
+                    "`stone_crushing`, the oedometer's bonded phase) moved to 0.9 x the spectral step (sections "
+                    "\"Spectral time step\" and \"Oedometer\"). The results in `granite-results.md` and `single-stone-results.md` were taken at the old "
                     "defaults, and their scripts pin them.")
 
 
