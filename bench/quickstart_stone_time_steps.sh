@@ -28,4 +28,4 @@ for s in "${settings[@]}"; do
       'BEGIN { printf "| %s | %s | %.3g | %.1f | %.2f | %.2f | %s | %d |\n", m, f, dt, F / 1e3, sc / 1e6, 100 * e, mode, n }'
 done
 echo
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) cores; $("${CXX:-c++}" --version | head -n1); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc --all) cores; $("${CXX:-c++}" --version | head -n1); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

@@ -164,6 +164,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--piston-filter-time", o.p.piston_filter_time, "s",
              "loading: the lid damper acts on the lid velocity minus its running mean over this time; 0 = on the velocity",
              std::pair{0.0, 1e3});
+  cli.option("--max-wall-speed", o.p.max_wall_speed, "m/s", "loading: lid speed limit; 0 = none", std::pair{0.0, 1e4});
   cli.option("--piston-damping-ratio", o.p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
              std::pair{0.0, 1e3});
   cli.option("--stiff-compaction-max-time", o.p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
@@ -751,6 +752,7 @@ int run(int argc, char** argv) {
   js.set("param_rigid_skip_internal_pairs", p.rigid_skip_internal_pairs);
   js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
   js.set("param_piston_damping_ratio", p.piston_damping_ratio);
+  js.set("param_max_wall_speed_m_per_s", p.max_wall_speed);
   js.set("param_piston_filter_time_s", p.piston_filter_time);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);
