@@ -165,6 +165,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "loading: the lid damper acts on the lid velocity minus its running mean over this time; 0 = on the velocity",
              std::pair{0.0, 1e3});
   cli.option("--max-wall-speed", o.p.max_wall_speed, "m/s", "loading: lid speed limit; 0 = none", std::pair{0.0, 1e4});
+  cli.option("--wait-lag-fraction", o.p.wait_lag_fraction, "",
+             "loading: the target ramp waits while the lid stress is below (1 - this) x the target; 0 = never",
+             std::pair{0.0, 0.999999});
   cli.option("--piston-damping-ratio", o.p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
              std::pair{0.0, 1e3});
   cli.option("--stiff-compaction-max-time", o.p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
@@ -729,6 +732,8 @@ int run(int argc, char** argv) {
   js.set("max_lag_fraction", res.max_lag_fraction);
   js.set("max_lag_fraction_before_collapse", res.max_lag_fraction_before_collapse);
   js.set("final_lag_fraction", res.final_lag_fraction);
+  js.set("max_overshoot_fraction", res.max_overshoot_fraction);
+  js.set("target_wait_s", res.target_wait);
   js.set("lag_check_from_pa", p.lag_from());
   js.set("zero_stress_samples", static_cast<long long>(res.zero_stress_samples));
   js.set("piston_mass_kg", res.piston_mass);
@@ -753,6 +758,7 @@ int run(int argc, char** argv) {
   js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
   js.set("param_piston_damping_ratio", p.piston_damping_ratio);
   js.set("param_max_wall_speed_m_per_s", p.max_wall_speed);
+  js.set("param_wait_lag_fraction", p.wait_lag_fraction);
   js.set("param_piston_filter_time_s", p.piston_filter_time);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);

@@ -130,6 +130,8 @@ foreach(_case
     "bad_dt_fraction|--dt-fraction 2|--dt-fraction"
     "bad_strength_scale|--strength-scale 0|--strength-scale"
     "zero_stones_per_packing|--stones-per-packing 0|--stones-per-packing"
+    "negative_wall_speed|--max-wall-speed -1|--max-wall-speed"
+    "wait_lag_fraction_one|--wait-lag-fraction 1|--wait-lag-fraction"
     "unknown_flag|--stonse 8|did you mean '--stones'"
     "unwritable_out|--out /proc/version/sub|cannot be written")
   string(REPLACE "|" ";" _parts "${_case}")

@@ -376,3 +376,50 @@ TEST_CASE("oedometer: a rigid time step above the rigid bound is refused", "[oed
   p.rigid_dt_fraction = 1.01;
   CHECK_THROWS_WITH(p.validate(), Catch::Matchers::Contains("rigid_dt_fraction"));
 }
+
+// wait_lag_fraction: the ramp's clock stops while the lid stress lags the target by more than the
+// fraction. Fails if a sample's target rose faster than the ramp rate, if the wait is not
+// reported, if the run with the wait off differs from the default, or if the ramp and hold are not
+// counted on the target's clock (the waiting run must be longer by the time waited). (A lid slowed
+// to 2 mm/s on this frictionless column waits for 4.8 s and ends at the strain limit without lid
+// stress: the column gives way, which is no test of the wait.)
+TEST_CASE("oedometer: a target that waits for the lid never runs ahead of the ramp, which runs on the target clock",
+          "[oedometer][stress_control]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p = two_cube_params();
+  p.compaction_stress = 0.02e6;  // low stresses: no bond breaks, the stack stays standing
+  p.max_stress = 0.4e6;
+  p.stress_rate = 1e8;
+  auto a = two_cube_stones();
+  for (std::size_t i = 0; i < a.system.size(); ++i)  // the upper cube straight above the lower: a column that cannot tip
+    if (a.stone_of[i] == 1) a.system.x[i].x() = a.system.x[i - 8].x();
+  const auto base = bdem::scenes::load_oedometer(p, a);
+  std::cout << "[oedometer] waiting target, base: stopped by " << base.stopped_by << ", broken " << base.broken_total
+            << ", final lag " << base.final_lag_fraction << ", loading steps " << base.loading_steps << "\n";
+  p.wait_lag_fraction = 0;
+  const auto off = bdem::scenes::load_oedometer(p, a);
+  CHECK(off.target_wait == 0);
+  CHECK(off.loading_steps == base.loading_steps);
+  CHECK(off.max_measured_stress == base.max_measured_stress);  // bitwise: off is the default
+  p.wait_lag_fraction = 0.05;
+  p.max_wall_speed = 0.05;  // a slower lid than the ramp needs at its start: the target waits
+  const auto wait = bdem::scenes::load_oedometer(p, a);
+  p.wait_lag_fraction = 0;
+  const auto run_on = bdem::scenes::load_oedometer(p, a);
+  std::cout << "[oedometer] waiting target: waited " << wait.target_wait << " s, loading steps " << wait.loading_steps
+            << " (on its clock " << run_on.loading_steps << "), final lag " << wait.final_lag_fraction << " ("
+            << run_on.final_lag_fraction << "), largest overshoot " << wait.max_overshoot_fraction << " ("
+            << run_on.max_overshoot_fraction << "), stopped by " << wait.stopped_by << "\n";
+  CHECK(wait.target_wait > 0);
+  REQUIRE(wait.samples.size() > 2);
+  for (std::size_t k = 1; k < wait.samples.size(); ++k) {
+    const auto& s0 = wait.samples[k - 1];
+    const auto& s1 = wait.samples[k];
+    CHECK(s1.target - s0.target <= p.stress_rate * (s1.time - s0.time) * (1 + 1e-9) + 1e-6);
+  }
+  // the ramp and the hold are counted on the target's clock: the run is longer by the wait
+  CHECK(wait.stopped_by == "max_stress_held");
+  CHECK(run_on.stopped_by == "max_stress_held");
+  const double extra = double(wait.loading_steps) - double(run_on.loading_steps);
+  CHECK(std::abs(extra * wait.time_step - wait.target_wait) <= 1.01 * double(p.sample_every) * wait.time_step);
+}

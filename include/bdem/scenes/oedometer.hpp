@@ -209,6 +209,15 @@ struct OedometerParams {
   double loading_damping_rate = 0;    ///< 1/s
   double servo_window = 0.02;         ///< analysis window (collapse onset), x (max_stress / stress_rate) of time
   double max_wall_speed = 0;          ///< piston speed limit during loading, m/s; 0 = none
+  /// loading: the target's clock stops while the lid stress is below (1 - this) x the target, so
+  /// the ramp waits for a sample that gave way (a slip, the collapse) instead of running ahead of
+  /// a lid that cannot follow (with max_wall_speed > 0); 0 = never (the ramp runs on its clock).
+  /// The ramp and the hold are then counted on the target's clock (summary target_wait_s). Not
+  /// the default: it changes what the collapse onset measures (bonds keep breaking while the
+  /// target stands still, so the breaks per MPa of target jump at the first slip) and on the
+  /// 8-stone aggregates it avoided the collapse instead of bounding the overshoot
+  /// (docs/oedometer.md, Known problems 5).
+  double wait_lag_fraction = 0;
   // ---- the lid piston (StressPiston, wall/stress_piston.hpp; header comment "Piston") ----
   double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
   double piston_damping_ratio = 0.3;  ///< damper / critical on the piston's contact springs (touching x wall stiffness)
@@ -278,6 +287,7 @@ struct OedometerParams {
     require_range("piston_max_omega_dt", piston_max_omega_dt, 0.0, 1.0, false, true);
     require_range("lag_check_from", lag_check_from, 0.0, 1e12, true, true, "Pa");
     require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
+    require_range("wait_lag_fraction", wait_lag_fraction, 0.0, 1.0, true, false);
     if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
     if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
     require_range("linear_from", linear_from, 0.0, 1e12, true, true, "Pa");
@@ -938,6 +948,8 @@ struct OedometerResult {
   double max_lag_fraction = 0;          ///< largest |target - stress| / target during the ramp at targets >= lag_from()
   double max_lag_fraction_before_collapse = 0;  ///< the same before the collapse onset
   double final_lag_fraction = 0;        ///< |target - stress| / target at the last sample
+  double max_overshoot_fraction = 0;    ///< largest (stress - target) / target at targets >= lag_from() (finish(), from the samples)
+  double target_wait = 0;               ///< s the target's clock stood still (wait_lag_fraction; finish())
   std::size_t zero_stress_samples = 0;  ///< ramp samples with zero lid stress after the first with contact
   double piston_mass = 0;               ///< kg
   double lid_velocity_after_relaxation = 0;  ///< m/s
@@ -1178,6 +1190,10 @@ class OedometerLoadRun {
     res.max_measured_stress = res.samples[kmax].stress;
     res.strain_at_max_stress = res.samples[kmax].strain;
     res.final_strain = res.samples.back().strain;
+    for (const auto& s : res.samples)
+      if (s.target >= p_.lag_from() && s.target > 0)
+        res.max_overshoot_fraction = std::max(res.max_overshoot_fraction, (s.stress - s.target) / s.target);
+    if (st_.piston) res.target_wait = st_.piston->path().start_time - st_.t0;
     const YieldAnalysis y = analyse_yield(p_, res.samples, res.stopped_by == "max_strain");
     res.yielded = y.yielded;
     res.yield_stress = y.stress;
@@ -1384,7 +1400,7 @@ class OedometerLoadRun {
     const double A = a_->width * a_->width, h0 = st_.h0;
     OedometerSample s;
     s.step = step;
-    s.time = sim_.time() - st_.t0;
+    s.time = sim_.time() - st_.t0;  // (the ramp's clock: target_clock())
     s.target = piston.path().at(sim_.time());
     s.stress = double(W[st_.lid].normal_force()) / A;
     s.stress_bottom = double(W[st_.floor].normal_force()) / A;
@@ -1405,6 +1421,16 @@ class OedometerLoadRun {
     OedometerResult& res = st_.res;
     StressPiston& piston = *st_.piston;
     sim_.step();
+    if (p.wait_lag_fraction > 0) {
+      // hold the target's clock for this step while the lid stress lags by more than the fraction
+      const double target = piston.path().at(sim_.time());
+      const double stress = double(sim_.walls()[st_.lid].normal_force()) / (a_->width * a_->width);
+      if (target > 0 && stress < (1 - p.wait_lag_fraction) * target) {
+        StressPath path = piston.path();
+        path.start_time += double(sim_.time_step());
+        piston.set_path(path);
+      }
+    }
     piston.update(sim_);
     const std::size_t step = ++st_.step;
     res.max_wall_speed = std::max(res.max_wall_speed, std::abs(piston.velocity()));
@@ -1417,7 +1443,8 @@ class OedometerLoadRun {
       std::size_t& back = st_.back;
       while (back + 1 < res.samples.size() && res.samples[back + 1].time <= s.time - st_.window) ++back;
       const OedometerSample& o = res.samples[back];
-      const bool ramping = s.time <= st_.ramp_time;
+      const double tau = target_clock();  // = s.time unless the target waited
+      const bool ramping = tau <= st_.ramp_time;
       if (ramping) {
         res.max_servo_lag = std::max(res.max_servo_lag, s.target - s.stress);
         st_.contact = st_.contact || s.stress > 0;
@@ -1445,7 +1472,7 @@ class OedometerLoadRun {
       if (s.strain >= p.max_strain) {
         res.stopped_by = "max_strain";
         stop = true;
-      } else if (s.time >= st_.t_end) {
+      } else if (tau >= st_.t_end) {
         res.stopped_by = "max_stress_held";
         stop = true;
       }
@@ -1457,6 +1484,10 @@ class OedometerLoadRun {
       st_.phase = OedometerLoadState::Phase::finished;
     }
   }
+
+  /// Time on the loading ramp's clock, s: since the start of loading less the time the target
+  /// waited (wait_lag_fraction; the path's start moves on while it waits).
+  [[nodiscard]] double target_clock() const { return sim_.time() - st_.piston->path().start_time; }
 
   OedometerParams p_;
   const OedometerAssembly* a_;
