@@ -395,6 +395,72 @@ TEST_CASE("StressPiston: with the velocity filter the ramp lag vanishes and the 
   }
 }
 
+// Implicit contact (StressPistonParams::implicit_contact): a piston 400x lighter than the layer
+// it can touch, at the layer's own time step, oscillates on its contact springs at omega_p dt
+// of about 3 (above the explicit limit 2). The explicit update must blow up (or at least leave
+// the target: the negative control, so that this case can fail), the implicit one must settle on
+// the exact equilibrium and follow a ramp with the lag of its equation of motion, (c + K_t dt) r
+// / K_a, which dynamic_stress() reports.
+TEST_CASE("StressPiston: implicit contact keeps a light piston stable where the explicit update is not", "[stress_servo]") {
+  const double N = kSide * kSide;
+  const double s = 1e5;  // Pa
+  for (const bool implicit : {false, true}) {
+    Sim sim = make_layer(0.5);
+    const double m = sim.system().mass[0], dt = double(sim.time_step());
+    const double M = 0.0025 * N * m;
+    const double omega_dt = std::sqrt(N * kK / M) * dt;
+    bdem::StressPistonParams p{.area = kArea, .mass = M, .damping = 0, .damping_ratio = 0.3, .max_velocity = 0,
+                               .implicit_contact = implicit};
+    sim.walls()[1].point.z() = 2 * kR;
+    bdem::StressPiston piston(1, bdem::StressPath::constant(s), p);
+    bool finite = true, threw = false;
+    double peak = 0;
+    try {
+      piston.update(sim);
+      for (int k = 0; k < 40000 && finite; ++k) {
+        sim.step();
+        piston.update(sim);
+        peak = std::max(peak, piston.stress());
+        finite = std::isfinite(piston.stress()) && std::isfinite(sim.walls()[1].point.z());
+      }
+    } catch (const bdem::Error&) {
+      threw = true;
+    }
+    const double z_eq = gap(s, int(N), kR);
+    std::cout << "[stress_piston] light piston, implicit " << implicit << ": omega_p dt " << omega_dt << ", threw " << threw
+              << ", final stress " << piston.stress() / s << " x target, peak " << peak / s << " x target, K_t "
+              << piston.implicit_stiffness() << " N/m\n";
+    REQUIRE(omega_dt > 2.5);  // beyond the explicit limit
+    if (!implicit) {
+      CHECK((threw || !finite || std::abs(piston.stress() / s - 1) > 0.1 || peak > 10 * s));
+      continue;
+    }
+    REQUIRE_FALSE(threw);
+    CHECK(finite);
+    CHECK(piston.touching() == 9);
+    CHECK(piston.implicit_stiffness() == Approx(9 * kK));
+    CHECK(std::abs(piston.stress() / s - 1) < 1e-3);
+    CHECK(std::abs(sim.walls()[1].point.z() - z_eq) < 1e-3 * (2 * kR - z_eq));
+    CHECK(peak < 2 * s);
+    // ramp: lag (c + K_t dt) r / K_a, reported by dynamic_stress()
+    const double rate = 2e8;  // Pa/s
+    piston.set_path(bdem::StressPath::ramp(s, rate, 1e9, sim.time()));
+    double lag = 0;
+    for (int k = 0; k < 20000; ++k) {
+      sim.step();
+      piston.update(sim);
+      lag = piston.target() - piston.stress();
+    }
+    const double Ka = N * kK / 2;
+    const double predicted = (piston.damping() + piston.implicit_stiffness() * dt) * rate / Ka;
+    std::cout << "[stress_piston] light piston ramp: lag " << lag << " Pa, (c + K_t dt) r / K_a = " << predicted
+              << " Pa, dynamic stress " << piston.dynamic_stress() << " Pa\n";
+    CHECK(std::isfinite(lag));
+    CHECK(std::abs(lag / predicted - 1) < 0.05);
+    CHECK(std::abs(piston.dynamic_stress() / lag - 1) < 0.05);
+  }
+}
+
 TEST_CASE("StressPiston: bad parameters throw InvalidParameter naming the parameter", "[stress_servo]") {
   bdem::StressPistonParams p;
   CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("area"));

@@ -186,6 +186,11 @@ struct OedometerParams {
   /// makes a heavier lid that compacts less within compaction_max_time (27 stones x ~100: solid
   /// fraction 0.452 against 0.503 from the same sedimented aggregate, docs/oedometer.md)
   bool rigid_body_bound_compaction = false;
+  /// compaction stages: the lid piston takes its contact force implicitly (StressPistonParams::
+  /// implicit_contact) and keeps its physical mass M_p = piston_mass_ratio x N_layer m_mean for
+  /// any time step; false: M_p raised to N_layer k_w (dt / piston_max_omega_dt)^2 (the bonded
+  /// phase always does that)
+  bool compaction_piston_implicit = false;
   // ---- compaction (rigid stones) ----
   double compaction_stress = 0.25e6;  ///< sigma_c, Pa (the seed: 0.25 MPa)
   double compaction_ramp_time = 2e-3; ///< s
@@ -585,6 +590,7 @@ struct RigidPhaseResult {
   double lid_velocity = 0;        ///< piston velocity into the sample, m/s (compaction)
   double max_body_speed = 0;      ///< largest stone speed at the last check, m/s (compaction)
   double piston_mass = 0;         ///< kg (compaction)
+  double piston_omega_dt = 0;     ///< largest sqrt(k_w N_t / M_p) dt over the steps (compaction; N_t particles touching the lid): the explicit piston update is stable below 2
   BodyContactCounts contacts;     ///< largest seen at the checks
   int assumed_contacts = 0, assumed_wall_contacts = 0;  ///< Z, Z_w of the Gershgorin time-step bound (raised to 1.5 x the counts seen); with rigid_body_bound the largest contact counts of one stone the per-body bound counted
   PackingState packing;
@@ -642,14 +648,18 @@ inline void max_counts(BodyContactCounts& acc, const BodyContactCounts& c) {
 /// The lid piston (header comment, "Piston"): M_p = piston_mass_ratio x N_layer x m_mean,
 /// N_layer = W^2 / (2 sqrt(3) r_mean^2) (a hexagonal monolayer of mean particles over the lid),
 /// raised to N_layer k_w (dt / piston_max_omega_dt)^2 if that is larger; damper
-/// piston_damping_ratio x critical on the touching contact springs.
-inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAssembly& a, double k_wall, double dt, double vmax) {
+/// piston_damping_ratio x critical on the touching contact springs. implicit (the compaction
+/// stages with compaction_piston_implicit): M_p is not raised, the piston takes its contact
+/// force implicitly instead (StressPistonParams::implicit_contact), so its mass and dynamics do
+/// not depend on the time step.
+inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAssembly& a, double k_wall, double dt, double vmax,
+                                     bool implicit = false) {
   const double A = a.width * a.width;
   const double n_layer = A / (2 * std::sqrt(3.0) * a.mean_radius * a.mean_radius);
   const double m_mean = a.total_mass / double(std::max<std::size_t>(a.system.size(), 1));
   double M = p.piston_mass_ratio * n_layer * m_mean;
-  M = std::max(M, n_layer * k_wall * (dt / p.piston_max_omega_dt) * (dt / p.piston_max_omega_dt));
-  return {.area = A, .mass = M, .damping = 0, .damping_ratio = p.piston_damping_ratio, .max_velocity = vmax};
+  if (!implicit) M = std::max(M, n_layer * k_wall * (dt / p.piston_max_omega_dt) * (dt / p.piston_max_omega_dt));
+  return {.area = A, .mass = M, .damping = 0, .damping_ratio = p.piston_damping_ratio, .max_velocity = vmax, .implicit_contact = implicit};
 }
 
 inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wall, double e) {
@@ -784,7 +794,8 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
   detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound_compaction);
   const double A = a.width * a.width;
   const std::size_t lid = sim.walls().find("zmax"), floor = sim.walls().find("zmin");
-  const StressPistonParams pp = detail::lid_piston(p, a, 2 * k, double(sim.time_step()), p.compaction_max_speed);
+  const StressPistonParams pp =
+      detail::lid_piston(p, a, 2 * k, double(sim.time_step()), p.compaction_max_speed, p.compaction_piston_implicit);
   r.piston_mass = pp.mass;
   StressPiston piston(lid, path, pp);
   piston.update(sim);
@@ -792,10 +803,14 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
   const double t_ramped = path.start_time + (path.rate > 0 ? (path.limit - path.initial) / path.rate : 0.0);
   int quiet = 0;
   while (sim.time() < max_time && quiet < p.rest_checks) {
+    const double kw_over_m = 2 * k / pp.mass, dt = double(sim.time_step());
+    std::size_t touching = 0;
     for (std::size_t n = 0; n < p.rest_check_every; ++n) {
       sim.step();
       piston.update(sim);
+      touching = std::max(touching, piston.touching());
     }
+    r.piston_omega_dt = std::max(r.piston_omega_dt, std::sqrt(kw_over_m * double(touching)) * dt);
     r.lid_velocity = piston.velocity();
     r.kinetic_energy = sim.integrator().kinetic_energy(sim.system()) + 0.5 * pp.mass * r.lid_velocity * r.lid_velocity;
     if (!std::isfinite(r.kinetic_energy))

@@ -31,6 +31,23 @@
 // stable for omega_p dt < 2. The user chooses M so that omega_p dt stays well below that for the
 // largest possible N_t (e.g. M >= the mass of the particles that can touch the plane, which makes
 // omega_p^2 <= 2 k_w / m, a term the simulator's critical step already contains).
+// Optional implicit contact (implicit_contact = true): the contact force of the next step is
+// linearised in the piston's own velocity v' (the particles held fixed, the stiffest case),
+//   F_c + K_t dt v' + C_t (v' - v),   K_t = k_w N_r,   C_t = sum over the N_r of 2 zeta_w sqrt(k_w m_i)
+// (N_r the particles closer to the plane than the next move can bring it, max(v, v_e, 0) dt with
+// v_e the explicit update below without K_t, C_t: touching, or touched by the next move, counted
+// as if touching, which only slows the last step of an approach; C_t their contact dashpots),
+// and the velocity update takes it implicitly:
+//   v' = (M v + C_t dt v + dt (sigma*(t) A - F_c) + c dt w) / (M + (c + C_t) dt + K_t dt^2).
+// On fixed springs this is backward Euler in the contact stiffness and dashpots: the
+// amplification factor is at most 1 / sqrt(1 + K_t dt^2 / M) < 1 for every dt (the contact
+// dashpot, integrated explicitly, would also need C_t dt / M < 2), so M needs no sizing from the
+// time step and can be the physical choice. The price is a numerical damper K_t dt on the piston
+// (the lid velocity meets an extra force K_t dt v'; dynamic_stress() includes it), negligible
+// where omega_p dt << 1 and the dominant damping of the unresolved lid-on-contact oscillation
+// where omega_p dt >~ 1 (which the explicit update could not integrate at all). A creep at v has
+// the lag (c + K_t dt) v / A instead of c v / A. Tested in tests/unit/test_stress_servo.cpp (a
+// piston 400x lighter than its layer at omega_p dt = 3: the explicit update blows up).
 //
 // Tracking (quasi-static sample of apparent stiffness K_a, target ramp at rate r), without the
 // velocity filter: exactly,
@@ -59,6 +76,7 @@ struct StressPistonParams {
   double damping_ratio = 0;  ///< damper as a ratio to critical on the piston's contact springs, >= 0
   double max_velocity = 0;   ///< m/s, >= 0; 0: no limit
   double velocity_filter_time = 0;  ///< T, s, >= 0: the damper acts on v - (running mean of v over T); 0: on v
+  bool implicit_contact = false;     ///< the next step's contact force linearised and taken implicitly (header comment): stable for any M and dt
 
   void validate() const {
     require_positive("area", area, "m^2");
@@ -92,23 +110,41 @@ class StressPiston {
     auto& pl = walls[wall_];
     const double dt = double(sim.time_step());
     if (!(dt > 0)) throw Error("StressPiston::update: set the simulator's time step first");
-    std::size_t touching = 0;
-    if (p_.damping_ratio > 0) {
-      const auto& s = sim.system();
-      for (std::size_t i = 0; i < s.size(); ++i)
-        if (double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point)) > 0) ++touching;
-    }
-    touching_ = touching;
-    const double M = p_.mass;
-    c_ = p_.damping + 2 * p_.damping_ratio * std::sqrt(double(std::max<std::size_t>(touching, 1)) * double(pl.law.stiffness()) * M);
+    const double kw = double(pl.law.stiffness());
+    const double two_zeta_sqrt_k = 2 * double(pl.law.damping_ratio()) * std::sqrt(kw);
     force_ = double(pl.normal_force());
     target_ = path_.at(sim.time());
     const double applied = target_ * p_.area;
-    double v = (v_ + dt * (applied - force_) / M + c_ * dt * w_ / M) / (1 + c_ * dt / M);
+    const double M = p_.mass;
+    std::size_t touching = 0, near = 0;
+    double c_contacts = 0;  // sum of the contact dashpots of the near particles, N s/m
+    if (p_.damping_ratio > 0 || p_.implicit_contact) {
+      const auto& s = sim.system();
+      // the plane's move in the next step into the sample, at most (the explicit velocity update
+      // bounds the implicit one from above when it is positive)
+      const double reach = std::max({v_, v_ + dt * (applied - force_) / M, 0.0}) * dt;
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const double overlap = double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point));
+        touching += overlap > 0;
+        if (overlap > -reach) {
+          ++near;
+          if (s.inv_mass[i] > 0) c_contacts += two_zeta_sqrt_k / std::sqrt(double(s.inv_mass[i]));
+        }
+      }
+    }
+    touching_ = touching;
+    c_ = p_.damping + 2 * p_.damping_ratio * std::sqrt(double(std::max<std::size_t>(touching, 1)) * kw * M);
+    k_implicit_ = p_.implicit_contact ? kw * double(near) : 0.0;
+    c_implicit_ = p_.implicit_contact ? c_contacts : 0.0;
+    // the next step's contact force F_c + K_t dt v' + C_t (v' - v) (implicit_contact; else K_t = C_t = 0)
+    double v = p_.implicit_contact
+                   ? (M * v_ + c_implicit_ * dt * v_ + dt * (applied - force_) + c_ * dt * w_) /
+                         (M + (c_ + c_implicit_) * dt + k_implicit_ * dt * dt)
+                   : (v_ + dt * (applied - force_) / M + c_ * dt * w_ / M) / (1 + c_ * dt / M);
     if (p_.max_velocity > 0) v = std::clamp(v, -p_.max_velocity, p_.max_velocity);
     if (!std::isfinite(v)) throw Error("StressPiston::update: the piston velocity became non-finite (time step too large for the piston mass?)");
     accel_ = (v - v_) / dt;
-    damper_force_ = c_ * (v - w_);
+    damper_force_ = p_.implicit_contact ? c_ * (v - w_) + k_implicit_ * dt * v + c_implicit_ * (v - v_) : c_ * (v - w_);
     v_ = v;
     if (p_.velocity_filter_time > 0) w_ += -std::expm1(-dt / p_.velocity_filter_time) * (v - w_);
     pl.velocity = pl.normal * static_cast<typename Sim::scalar>(v);
@@ -136,8 +172,13 @@ class StressPiston {
   [[nodiscard]] double acceleration() const { return accel_; }
   [[nodiscard]] double damping() const { return c_; }
   [[nodiscard]] std::size_t touching() const { return touching_; }
-  /// (c v + M a) / A, Pa: the lag of the measured stress behind the target implied by the
-  /// piston's equation of motion (equals target - stress up to the discretisation).
+  /// K_t and C_t of the implicit contact (N/m, N s/m; 0 without implicit_contact): k_w and the
+  /// contact dashpots summed over the particles within the next move.
+  [[nodiscard]] double implicit_stiffness() const { return k_implicit_; }
+  [[nodiscard]] double implicit_damping() const { return c_implicit_; }
+  /// (c v + M a) / A, Pa (with implicit_contact: (c v + K_t dt v + C_t dv + M a) / A): the lag of the
+  /// measured stress behind the target implied by the piston's equation of motion (equals
+  /// target - stress up to the discretisation).
   [[nodiscard]] double dynamic_stress() const { return (damper_force_ + p_.mass * accel_) / p_.area; }
   /// Running mean w of the velocity the damper is relative to (m/s; 0 without the filter).
   [[nodiscard]] double filtered_velocity() const { return w_; }
@@ -149,9 +190,13 @@ class StressPiston {
   }
 
   /// Checkpoint hooks (io/checkpoint.hpp): the wall index, path, parameters and the values of
-  /// the last update, so that a restored piston continues bit for bit.
+  /// the last update, so that a restored piston continues bit for bit. A piston with
+  /// implicit_contact is refused (the format has no field for it; the oedometer uses it only in
+  /// the rigid compaction stages, which are checkpointed at their start, not within).
   template <class W>
   void write_state(W& w) const {
+    if (p_.implicit_contact)
+      throw InvalidParameter("invalid parameter 'implicit_contact': a StressPiston with implicit_contact cannot be checkpointed");
     w.put(wall_);
     w.put(path_.initial); w.put(path_.rate); w.put(path_.limit); w.put(path_.start_time);
     w.put(p_.area); w.put(p_.mass); w.put(p_.damping); w.put(p_.damping_ratio); w.put(p_.max_velocity);
@@ -165,6 +210,8 @@ class StressPiston {
     r.get(p_.area); r.get(p_.mass); r.get(p_.damping); r.get(p_.damping_ratio); r.get(p_.max_velocity);
     r.get(p_.velocity_filter_time);
     r.get(v_); r.get(w_); r.get(accel_); r.get(c_); r.get(force_); r.get(target_); r.get(damper_force_); r.get(touching_);
+    p_.implicit_contact = false;
+    k_implicit_ = c_implicit_ = 0;
     p_.validate();
   }
 
@@ -172,7 +219,7 @@ class StressPiston {
   std::size_t wall_;
   StressPath path_;
   StressPistonParams p_;
-  double v_ = 0, w_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0, damper_force_ = 0;
+  double v_ = 0, w_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0, damper_force_ = 0, k_implicit_ = 0, c_implicit_ = 0;
   std::size_t touching_ = 0;
 };
 
