@@ -139,8 +139,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--rigid-dt-fraction", o.p.rigid_dt_fraction, "", "time step / rigid-body bound during generation", std::pair{1e-6, 1.0});
   cli.option("--rigid-body-bound", o.p.rigid_body_bound, "sedimentation: time step from the per-body bound over the contacts within reach "
              "(RigidClusters::body_time_step); false: the Gershgorin bound with at least 30 sphere and 15 wall contacts per stone");
-  cli.option("--rigid-body-bound-compaction", o.p.rigid_body_bound_compaction, "the same for the compaction stages (off by default: "
-             "the lid piston's mass grows with the step and a heavier lid compacts less in the same time)");
+  cli.option("--rigid-body-bound-compaction", o.p.rigid_body_bound_compaction, "the same for the compaction stages");
+  cli.option("--compaction-piston-implicit", o.p.compaction_piston_implicit, "compaction stages: the lid piston takes its contact force "
+             "implicitly and keeps its physical mass; false: its mass is raised with the time step (as in the bonded phase)");
   cli.option("--rigid-skip-internal-pairs", o.p.rigid_skip_internal_pairs, "rigid phases: leave the sphere pairs inside one stone out of the "
              "neighbor lists (their forces cancel); false: plain half lists");
   cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
@@ -149,7 +150,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{1e-6, 0.5});
   cli.option("--sediment-max-time", o.p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
   cli.option("--compaction-damping-rate", o.p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
-  cli.option("--compaction-max-time", o.p.compaction_max_time, "s", "longest compaction", std::pair{1e-9, 1e3});
+  cli.option("--compaction-max-time", o.p.compaction_max_time, "s", "longest soft compaction and unloading; 0 = auto, "
+             "max(0.05 s, ramp + compaction-time-factor x eta M H_0 / (sigma_c W^2))", std::pair{0.0, 1e3});
+  cli.option("--compaction-time-factor", o.p.compaction_time_factor, "", "auto compaction-max-time in units of eta M H_0 / (sigma_c W^2)",
+             std::pair{1e-6, 1e3});
+  cli.option("--rattler-load-fraction", o.p.rattler_load_fraction, "", "compaction rest test: a touching stone whose contact forces sum to "
+             "less than this x the stage's stress x d_mean^2 is a rattler and need only be slower than g / eta; 0 = none", std::pair{0.0, 1.0});
   cli.option("--relax-time", o.p.relax_time, "s", "damped relaxation at the compaction stress after the conversion", std::pair{0.0, 1e3});
   cli.option("--relax-damping-rate", o.p.relax_damping_rate, "1/s", "absolute damping of that relaxation", std::pair{0.0, 1e9});
   cli.option("--loading-damping-rate", o.p.loading_damping_rate, "1/s", "absolute damping during loading", std::pair{0.0, 1e9});
@@ -748,6 +754,9 @@ int run(int argc, char** argv) {
   js.set("param_rigidify", p.stone.rigidify);
   js.set("param_rigid_body_bound", p.rigid_body_bound);
   js.set("param_rigid_body_bound_compaction", p.rigid_body_bound_compaction);
+  js.set("param_compaction_piston_implicit", p.compaction_piston_implicit);
+  js.set("param_rattler_load_fraction", p.rattler_load_fraction);
+  js.set("param_compaction_time_factor", p.compaction_time_factor);
   js.set("param_rigid_skip_internal_pairs", p.rigid_skip_internal_pairs);
   js.set("param_rigidity_max_gap", p.stone.rigidity_max_gap);
   js.set("param_piston_damping_ratio", p.piston_damping_ratio);

@@ -119,7 +119,7 @@ case "$mode" in
     compare_runs ref sig
     # a signal during the compaction: the checkpoint of the sedimented aggregate; the restart does
     # the compaction again and ends like the uninterrupted run
-    comp="--assembly-in full/agg-sedimented.bin $load --compaction-max-time 0.1 --compaction-damping-rate 1"
+    comp="--assembly-in full/agg-sedimented.bin $load --compaction-max-time 0.4 --compaction-damping-rate 1"
     "$bin" $comp --out gref --threads 1 --quiet || fail "uninterrupted run from the sedimented aggregate"
     # --checkpoint-every also writes OUT/checkpoint-sedimented.bin when the compaction starts
     "$bin" $comp --out gsig --checkpoint-every 5000 --threads 1 --quiet 2> err.txt &

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -153,9 +154,16 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   // another packing of the same statistics, on which the first slip comes elsewhere (measured:
   // at 0.5 MPa with the per-body step in both rigid phases, and with the lists without pairs
   // inside a stone alone). So this case keeps the rigid settings it was written with: the
-  // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run).
+  // Gershgorin time-step bound and the plain half neighbor lists (bitwise the earlier run), and the
+  // compaction as it was then: Gershgorin step, lid mass raised with the step, no rattler
+  // exemption, 50 ms stages (with the per-body step, the implicit lid and the auto time limit of
+  // the compaction this aggregate slips at 0.64 MPa, measured).
   p.rigid_body_bound = false;
   p.rigid_skip_internal_pairs = false;
+  p.rigid_body_bound_compaction = false;
+  p.compaction_piston_implicit = false;
+  p.rattler_load_fraction = 0;
+  p.compaction_max_time = 0.05;
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
@@ -368,4 +376,55 @@ TEST_CASE("oedometer: a rigid time step above the rigid bound is refused", "[oed
   CHECK_NOTHROW(p.validate());
   p.rigid_dt_fraction = 1.01;
   CHECK_THROWS_WITH(p.validate(), Catch::Matchers::Contains("rigid_dt_fraction"));
+}
+
+// The rigid compaction stages with the per-body time step (rigid_body_bound_compaction) and the
+// implicit lid piston (compaction_piston_implicit): the lid keeps its physical mass, and even a
+// lid 100x lighter than the default (piston_mass_ratio 0.01), whose explicit update would be
+// unstable on its contact springs at this step (omega_p dt > 2, checked), stays stable: every
+// stage holds its target stress (soft stage at rest on sigma_c, unloading and stiffening on
+// sigma_u), no non-finite state, the lid never leaves the stones after the ramp. Two stones of
+// 2 x 2 x 2 spheres (two_cube_stones), so it takes well under a second.
+TEST_CASE("oedometer: the compaction with the per-body step keeps a light implicit lid stable and on target", "[oedometer]") {
+  bdem::set_threads(1);
+  bdem::scenes::OedometerParams p;
+  p.rigid_body_bound_compaction = true;
+  p.compaction_piston_implicit = true;
+  p.piston_mass_ratio = 0.01;
+  auto a = two_cube_stones();
+  a.mean_stone_diameter = std::cbrt(6 * a.stones_volume / 2 / std::numbers::pi);
+  const double A = a.width * a.width;
+  const double n_layer = A / (2 * std::sqrt(3.0) * a.mean_radius * a.mean_radius);
+  const double m_mean = a.total_mass / double(a.system.size());
+  std::size_t checks = 0, lost = 0;
+  bool finite = true;
+  double worst_after_ramp = 0;  // |lid stress / target - 1| of the soft stage's checks from 2 ramp times on
+  int stage = 0;
+  double last_time = 0;
+  const auto c = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const bdem::scenes::RigidPhaseResult& r) {
+    if (r.time < last_time) ++stage;  // a new stage starts at t = 0
+    last_time = r.time;
+    ++checks;
+    finite = finite && std::isfinite(r.lid_stress) && std::isfinite(r.lid_velocity) && std::isfinite(r.kinetic_energy);
+    if (stage == 0 && r.time > 2 * p.compaction_ramp_time) {
+      lost += r.lid_stress == 0;
+      worst_after_ramp = std::max(worst_after_ramp, std::abs(r.lid_stress / p.compaction_stress - 1));
+    }
+  });
+  const double su = p.unload_stress();
+  std::cout << "[oedometer] light implicit lid, per-body step: piston " << c.soft.piston_mass << " kg, omega_p dt " << c.soft.piston_omega_dt
+            << " (soft) " << c.stiff.piston_omega_dt << " (last stiffening), soft at rest " << c.soft.at_rest << " after " << c.soft.steps
+            << " steps of " << c.soft.time_step << " s, lid stress " << c.soft.lid_stress << " Pa (worst check after the ramp "
+            << worst_after_ramp << "), unload " << c.unload.lid_stress << " Pa at rest " << c.unload.at_rest << ", stiffening "
+            << c.stiff.lid_stress << " Pa at rest " << c.stiff.at_rest << ", " << checks << " checks\n";
+  CHECK(finite);
+  CHECK(c.soft.piston_mass == Approx(0.01 * n_layer * m_mean).epsilon(1e-12));  // not raised by the step
+  CHECK(c.stiff.piston_mass == Approx(c.soft.piston_mass).epsilon(1e-12));
+  CHECK(c.soft.piston_omega_dt > 2);  // beyond the explicit update's limit
+  CHECK(c.soft.at_rest);
+  CHECK(std::abs(c.soft.lid_stress / p.compaction_stress - 1) < p.compaction_tolerance);
+  CHECK(lost == 0);
+  CHECK(worst_after_ramp < 0.1);
+  CHECK(std::abs(c.unload.lid_stress / su - 1) < p.compaction_tolerance);
+  CHECK(std::abs(c.stiff.lid_stress / su - 1) < p.compaction_tolerance);
 }

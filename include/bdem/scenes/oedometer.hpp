@@ -43,7 +43,11 @@
 //      energy of the bodies and the piston < compaction_kinetic_ratio x sigma_c W^3, the lid stress
 //      within compaction_tolerance of the stage's target, and every stone and the lid slower than
 //      rest_speed: with heavy damping a stone hanging in the air falls at g / eta with a tiny
-//      kinetic energy) or at its time limit.
+//      kinetic energy; except the rattlers, touching stones whose contact spring forces sum to
+//      less than rattler_load_fraction x the stage's target x d_mean^2 (their share of the lid
+//      load): gravity alone moves them, the lid does not rest on them, and they need only be
+//      slower than g / eta, the speed a stone moved by gravity alone never exceeds) or at its
+//      time limit.
 //   Reported after compaction: solid fraction = sum of stone polytope volumes / (W^2 h), h the lid
 //   height; the same with the sphere volumes; stones per box side = cbrt(stones x W / h) (stones
 //   in a cube of side W); stone-stone coordination = 2 x (pairs of stones with at least one
@@ -181,21 +185,23 @@ struct OedometerParams {
   double rigid_dt_fraction = 0.5;     ///< rigid time step / rigid bound
   bool rigid_skip_internal_pairs = true;  ///< rigid phases: no sphere pairs inside one stone in the neighbor lists (their forces cancel in the wrench); false: the plain half lists
   bool rigid_body_bound = true;       ///< sedimentation: rigid bound = RigidClusters::body_time_step (per body, its contacts within reach); false: critical_time_step with the contact counts above
-  /// the same for the compaction stages; default false: the lid piston's mass is sized by the
-  /// step (lid_piston, M >= N_layer k_w (dt / piston_max_omega_dt)^2), so the larger per-body step
-  /// makes a heavier lid that compacts less within compaction_max_time (27 stones x ~100: solid
-  /// fraction 0.452 against 0.503 from the same sedimented aggregate, docs/oedometer.md)
-  bool rigid_body_bound_compaction = false;
+  /// the same for the compaction stages (default since the lid piston is implicit,
+  /// compaction_piston_implicit: its mass no longer grows with the step; before, the heavier lid
+  /// of the larger step compacted 27 stones x ~100 to 0.452 against 0.503, docs/oedometer.md)
+  bool rigid_body_bound_compaction = true;
   /// compaction stages: the lid piston takes its contact force implicitly (StressPistonParams::
   /// implicit_contact) and keeps its physical mass M_p = piston_mass_ratio x N_layer m_mean for
   /// any time step; false: M_p raised to N_layer k_w (dt / piston_max_omega_dt)^2 (the bonded
   /// phase always does that)
-  bool compaction_piston_implicit = false;
+  bool compaction_piston_implicit = true;
   // ---- compaction (rigid stones) ----
   double compaction_stress = 0.25e6;  ///< sigma_c, Pa (the seed: 0.25 MPa)
   double compaction_ramp_time = 2e-3; ///< s
   double compaction_damping_rate = 200;  ///< 1/s
-  double compaction_max_time = 0.05;  ///< s, soft stage
+  /// s, longest soft stage (and unloading); 0 = auto: max(0.05 s, compaction_ramp_time +
+  /// compaction_time_factor x t_c), t_c = eta M H_0 / (sigma_c W^2) (compaction_time_scale)
+  double compaction_max_time = 0;
+  double compaction_time_factor = 10; ///< auto compaction_max_time in units of t_c (measured time to rest: 4-5.5 t_c, docs/oedometer.md)
   double stiff_compaction_max_time = 0.005;  ///< s, per stiffening stage
   double compaction_stiffness_step = 4;  ///< stiffness factor between compaction stages, > 1
   double compaction_overlap = 0.01;   ///< soft stage stiffness: a stone's share of the load overlaps one contact by this x r_mean
@@ -204,6 +210,10 @@ struct OedometerParams {
   double compaction_tolerance = 0.01; ///< |sigma - sigma_c| < this x sigma_c at rest
   double compaction_kinetic_ratio = 1e-6;  ///< at rest: body kinetic energy < this x sigma_c W^3
   double rest_speed = 1e-3;           ///< at rest (compaction): every stone and the lid slower than this, m/s
+  /// at rest (compaction): a touching stone whose contact forces sum to less than this x the
+  /// stage's target stress x d_mean^2 (its share of the lid load) is a rattler, carried by
+  /// gravity alone, and need only be slower than its damped fall speed g / eta; 0: no exemption
+  double rattler_load_fraction = 0.02;
   double unload_fraction = 0.02;      ///< the rigid aggregate is unloaded to this x sigma_c before stiffening and conversion
   // ---- conversion and loading (bonded) ----
   double relax_time = 0.15;           ///< s, longest reload + hold at sigma_c after the conversion (ends earlier at rest)
@@ -258,7 +268,8 @@ struct OedometerParams {
     require_positive("compaction_stress", compaction_stress, "Pa");
     require_range("compaction_ramp_time", compaction_ramp_time, 0.0, 1e3, false, true, "s");
     require_range("compaction_damping_rate", compaction_damping_rate, 0.0, 1e9, true, true, "1/s");
-    require_positive("compaction_max_time", compaction_max_time, "s");
+    require_range("compaction_max_time", compaction_max_time, 0.0, 1e3, true, true, "s");
+    require_range("compaction_time_factor", compaction_time_factor, 0.0, 1e3, false, true);
     require_positive("stiff_compaction_max_time", stiff_compaction_max_time, "s");
     require_range("compaction_stiffness_step", compaction_stiffness_step, 1.0, 1e6, false, true);
     require_range("stiffening_damping_rate", stiffening_damping_rate, 0.0, 1e9, true, true, "1/s");
@@ -267,6 +278,7 @@ struct OedometerParams {
     require_range("compaction_tolerance", compaction_tolerance, 0.0, 1.0, false, true);
     require_positive("compaction_kinetic_ratio", compaction_kinetic_ratio);
     require_positive("rest_speed", rest_speed, "m/s");
+    require_range("rattler_load_fraction", rattler_load_fraction, 0.0, 1.0, true, true);
     require_range("unload_fraction", unload_fraction, 0.0, 1.0, false, true);
     require_range("relax_time", relax_time, 0.0, 1e3, true, true, "s");
     require_range("relax_damping_rate", relax_damping_rate, 0.0, 1e9, true, true, "1/s");
@@ -589,6 +601,9 @@ struct RigidPhaseResult {
   double lid_stress = 0;          ///< Pa (compaction)
   double lid_velocity = 0;        ///< piston velocity into the sample, m/s (compaction)
   double max_body_speed = 0;      ///< largest stone speed at the last check, m/s (compaction)
+  std::size_t rattlers = 0;       ///< rattlers at the last check (compaction; rattler_load_fraction)
+  double max_rattler_speed = 0;   ///< largest rattler speed at the last check, m/s (compaction)
+  double max_loaded_speed = 0;    ///< largest speed of the other stones at the last check, m/s (compaction)
   double piston_mass = 0;         ///< kg (compaction)
   double piston_omega_dt = 0;     ///< largest sqrt(k_w N_t / M_p) dt over the steps (compaction; N_t particles touching the lid): the explicit piston update is stable below 2
   BodyContactCounts contacts;     ///< largest seen at the checks
@@ -773,6 +788,46 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
   return r;
 }
 
+namespace detail {
+
+struct StoneLoad {
+  std::size_t contacts = 0;  ///< sphere contacts with other stones and with the walls
+  double force = 0;          ///< sum of their spring force magnitudes, N
+};
+
+/// Per stone: its contacts and the sum of their spring forces (k x overlap with other stones,
+/// the wall's stiffness x overlap with the walls).
+inline std::vector<StoneLoad> stone_contact_loads(OedometerRigidSim& sim, double k) {
+  const auto& rc = sim.integrator();
+  const auto& s = sim.system();
+  std::vector<StoneLoad> out(rc.body_count());
+  for (std::size_t b = 0; b < rc.body_count(); ++b)
+    for (Index i : rc.members(b)) {
+      // half lists: each pair once, counted for both stones
+      sim.for_each_contact(i, [&](Index j, double d, const auto&) {
+        const int bj = rc.body_index(j);
+        if (bj == int(b)) return;
+        out[b].contacts += 1;
+        out[b].force += k * d;
+        if (bj >= 0) {
+          out[std::size_t(bj)].contacts += 1;
+          out[std::size_t(bj)].force += k * d;
+        }
+      });
+      for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+        const auto& pl = sim.walls()[w];
+        const double ov = double(s.radius[i]) - double(pl.normal.dot(s.x[i] - pl.point));
+        if (ov > 0) {
+          out[b].contacts += 1;
+          out[b].force += double(pl.law.stiffness()) * ov;
+        }
+      }
+    }
+  return out;
+}
+
+}  // namespace detail
+
 /// One compaction stage of the rigid stones at contact stiffness k (walls 2 k): the lid servo-
 /// controlled along `path` until at rest or max_time. Updates a.system and a.lid.
 inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembly& a, double k, StressPath path, double max_time,
@@ -817,15 +872,31 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
       throw Error("oedometer compaction: the kinetic energy became non-finite at step " + std::to_string(sim.steps()));
     r.floor_force = sim.walls()[floor].normal_force();
     r.lid_stress = sim.walls()[lid].normal_force() / A;
-    r.max_body_speed = 0;
-    for (std::size_t b = 0; b < sim.integrator().body_count(); ++b)
-      r.max_body_speed = std::max(r.max_body_speed, double(sim.integrator().body(b).velocity().norm()));
-    // at rest: kinetic energy (bodies + piston) small, lid stress on target, and no stone (a
-    // floating one falling at its damped terminal speed included) nor the lid moving faster
-    // than rest_speed
+    // speeds: of every stone, of the rattlers (touching, contact forces below their share of
+    // the lid load: gravity alone carries them), of the others
+    const auto loads = detail::stone_contact_loads(sim, k);
+    const double rattler_load = p.rattler_load_fraction * hold * a.mean_stone_diameter * a.mean_stone_diameter;
+    r.max_body_speed = r.max_rattler_speed = r.max_loaded_speed = 0;
+    r.rattlers = 0;
+    for (std::size_t b = 0; b < sim.integrator().body_count(); ++b) {
+      const double v = double(sim.integrator().body(b).velocity().norm());
+      r.max_body_speed = std::max(r.max_body_speed, v);
+      if (loads[b].contacts > 0 && loads[b].force < rattler_load) {
+        ++r.rattlers;
+        r.max_rattler_speed = std::max(r.max_rattler_speed, v);
+      } else {
+        r.max_loaded_speed = std::max(r.max_loaded_speed, v);
+      }
+    }
+    // at rest: kinetic energy (bodies + piston) small, lid stress on target, the lid and every
+    // stone slower than rest_speed (a floating stone, without contacts, falling at its damped
+    // terminal speed included), except the rattlers, which need only be slower than g / eta (not
+    // launched: a stone that gravity alone moves never exceeds it; the lid does not rest on them,
+    // so the stage does not wait for them to land)
+    const double rattler_speed = eta > 0 ? std::max(p.rest_speed, p.gravity / eta) : p.rest_speed;
     const bool still = sim.time() >= t_ramped && r.kinetic_energy < p.compaction_kinetic_ratio * e_ref &&
-                       std::abs(r.lid_stress / hold - 1) < p.compaction_tolerance && r.max_body_speed < p.rest_speed &&
-                       std::abs(r.lid_velocity) < p.rest_speed;
+                       std::abs(r.lid_stress / hold - 1) < p.compaction_tolerance && r.max_loaded_speed < p.rest_speed &&
+                       r.max_rattler_speed < rattler_speed && std::abs(r.lid_velocity) < p.rest_speed;
     quiet = still ? quiet + 1 : 0;
     detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound_compaction);
     r.steps = sim.steps();
@@ -855,7 +926,26 @@ struct CompactionResult {
   PackingState soft_packing;
   RigidPhaseResult stiff;  ///< the last stage (at the bonded stiffness); steps, time and wall_seconds summed over the stiffening stages
   int stiff_stages = 0;
+  double time_scale = 0;   ///< t_c of compaction_time_scale, s
+  double max_time = 0;     ///< time limit of the soft stage and the unloading, s (compaction_time_limit)
 };
+
+/// Time scale of the soft compaction, s: t_c = eta M H_0 / (sigma_c W^2) (eta =
+/// compaction_damping_rate, M the mass of the stones, H_0 the lid's start height), the time the lid
+/// takes to travel H_0 if it pushed the whole aggregate at its damped terminal speed sigma_c W^2 /
+/// (eta M). The absolute damping limits the speed of the collapse under the lid: the measured time
+/// to rest was 4-5.5 t_c from 8 to 27 stones (docs/oedometer.md), and t_c grows like H_0^2 (like
+/// stones^(2/3) in the default box).
+inline double compaction_time_scale(const OedometerParams& p, const OedometerAssembly& a, double h0) {
+  return p.compaction_damping_rate * a.total_mass * h0 / (p.compaction_stress * a.width * a.width);
+}
+
+/// The time limit of the soft stage and the unloading: compaction_max_time, or if 0 max(0.05 s,
+/// compaction_ramp_time + compaction_time_factor x t_c).
+inline double compaction_time_limit(const OedometerParams& p, const OedometerAssembly& a, double h0) {
+  if (p.compaction_max_time > 0) return p.compaction_max_time;
+  return std::max(0.05, p.compaction_ramp_time + p.compaction_time_factor * compaction_time_scale(p, a, h0));
+}
 
 inline CompactionResult compact_oedometer(const OedometerParams& p, OedometerAssembly& a, const RigidCheckCallback& cb = {}) {
   p.validate();
@@ -863,17 +953,19 @@ inline CompactionResult compact_oedometer(const OedometerParams& p, OedometerAss
   for (std::size_t i = 0; i < a.system.size(); ++i) top = std::max(top, double(a.system.x[i].z() + a.system.radius[i]));
   a.lid = top;
   CompactionResult out;
+  out.time_scale = compaction_time_scale(p, a, top);
+  out.max_time = compaction_time_limit(p, a, top);
   const double d = a.mean_stone_diameter, kc = a.mean_bond_stiffness;
   double k = std::min(kc, p.compaction_stress * d * d / (p.compaction_overlap * a.mean_radius));
   out.soft = compact_stage(p, a, k, StressPath::ramp(0.0, p.compaction_stress / p.compaction_ramp_time, p.compaction_stress, 0.0),
-                           p.compaction_max_time, p.compaction_damping_rate, cb, p.compaction_stress);
+                           out.max_time, p.compaction_damping_rate, cb, p.compaction_stress);
   out.soft_height = a.lid;
   out.soft_packing = out.soft.packing;
   // unload to sigma_u before stiffening: the contact forces at the conversion (and the energy
   // they release when the stones become elastic) scale with sigma_u
   const double su = p.unload_stress();
   out.unload = compact_stage(p, a, k, StressPath::ramp(p.compaction_stress, -(p.compaction_stress - su) / p.compaction_ramp_time, su, 0.0),
-                             p.compaction_max_time, p.compaction_damping_rate, cb, su);
+                             out.max_time, p.compaction_damping_rate, cb, su);
   out.stiff = out.unload;
   out.stiff_stages = 0;
   while (k < kc) {
