@@ -47,7 +47,12 @@
 //      less than rattler_load_fraction x the stage's target x d_mean^2 (their share of the lid
 //      load): gravity alone moves them, the lid does not rest on them, and they need only be
 //      slower than g / eta, the speed a stone moved by gravity alone never exceeds) or at its
-//      time limit.
+//      time limit: compaction_max_time for the soft stage and the unloading, by default (0)
+//      max(50 ms, compaction_ramp_time + compaction_time_factor x t_c) with t_c = eta M H_0 /
+//      (sigma_c W^2) (compaction_time_scale: the damping limits the collapse under the lid;
+//      measured time to rest 4-6 t_c), stiff_compaction_max_time per stiffening stage. Time step:
+//      as in the sedimentation, the per-body bound (rigid_body_bound_compaction), recomputed at
+//      every check and never raised within a stage.
 //   Reported after compaction: solid fraction = sum of stone polytope volumes / (W^2 h), h the lid
 //   height; the same with the sphere volumes; stones per box side = cbrt(stones x W / h) (stones
 //   in a cube of side W); stone-stone coordination = 2 x (pairs of stones with at least one
@@ -73,7 +78,13 @@
 //   moves under M_p dv/dt = sigma*(t) W^2 - F_c - c v. M_p = piston_mass_ratio x N_layer x m_mean,
 //   N_layer = W^2 / (2 sqrt(3) r_mean^2) (a hexagonal monolayer of mean particles: at most that
 //   many touch the lid), raised to N_layer k_w (dt / piston_max_omega_dt)^2 if larger, so that the
-//   lid on its contact springs is resolved by the time step (omega_p^2 <= 2 k_w / m); c =
+//   lid on its contact springs is resolved by the time step (omega_p^2 <= 2 k_w / m; the bonded
+//   phase). The compaction stages (compaction_piston_implicit, the default) keep the physical M_p
+//   at any step and take the lid's contact springs and dashpots implicitly instead
+//   (StressPistonParams::implicit_contact: backward Euler on them, stable for every omega_p dt;
+//   measured omega_p dt <= 0.1 in the soft stages of 8-27 stones, so the implicit terms change
+//   the lid's motion by <= 1 % per step there, while the mass raise made the lid up to 20x
+//   heavier at the per-body step, which changed the compaction); c =
 //   piston_damping_ratio x 2 sqrt(max(N_t, 1) k_w M_p), critical on the springs of the N_t
 //   touching particles (the stiffest path into the sample): no overshoot on any softer
 //   aggregate, a lag c r / K_a on a ramp at rate r (K_a the aggregate's stiffness), and no lasting
@@ -694,7 +705,8 @@ namespace detail {
 /// rigid_dt_fraction x RigidClusters::body_time_step with the contacts closer to touching than
 /// the reach m = skin + 2 (v_max T + g T^2 / 2), T = rest_check_every steps of the new step and
 /// v_max the fastest sphere (every contact that can form before the next check is counted), never
-/// raised within a phase (the piston's mass was sized with the first step). Otherwise the
+/// raised within a phase (with the explicit lid the piston's mass was sized with the first step;
+/// the implicit lid of the compaction does not depend on the step). Otherwise the
 /// Gershgorin bound with at least the assumed contact counts, raised to 1.5 x the counts seen
 /// when these exceed them (z, zw updated).
 inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw, bool body_bound) {
