@@ -50,7 +50,7 @@
 //      time limit: compaction_max_time for the soft stage and the unloading, by default (0)
 //      max(50 ms, compaction_ramp_time + compaction_time_factor x t_c) with t_c = eta M H_0 /
 //      (sigma_c W^2) (compaction_time_scale: the damping limits the collapse under the lid;
-//      measured time to rest 4-6 t_c), stiff_compaction_max_time per stiffening stage. Time step:
+//      measured time to rest 4-7 t_c), stiff_compaction_max_time per stiffening stage. Time step:
 //      as in the sedimentation, the per-body bound (rigid_body_bound_compaction), recomputed at
 //      every check and never raised within a stage.
 //   Reported after compaction: solid fraction = sum of stone polytope volumes / (W^2 h), h the lid
@@ -212,7 +212,7 @@ struct OedometerParams {
   /// s, longest soft stage (and unloading); 0 = auto: max(0.05 s, compaction_ramp_time +
   /// compaction_time_factor x t_c), t_c = eta M H_0 / (sigma_c W^2) (compaction_time_scale)
   double compaction_max_time = 0;
-  double compaction_time_factor = 10; ///< auto compaction_max_time in units of t_c (measured time to rest: 4-5.5 t_c, docs/oedometer.md)
+  double compaction_time_factor = 10; ///< auto compaction_max_time in units of t_c (measured time to rest of the soft stage: 4-7 t_c, docs/oedometer.md)
   double stiff_compaction_max_time = 0.005;  ///< s, per stiffening stage
   double compaction_stiffness_step = 4;  ///< stiffness factor between compaction stages, > 1
   double compaction_overlap = 0.01;   ///< soft stage stiffness: a stone's share of the load overlaps one contact by this x r_mean
@@ -946,7 +946,7 @@ struct CompactionResult {
 /// compaction_damping_rate, M the mass of the stones, H_0 the lid's start height), the time the lid
 /// takes to travel H_0 if it pushed the whole aggregate at its damped terminal speed sigma_c W^2 /
 /// (eta M). The absolute damping limits the speed of the collapse under the lid: the measured time
-/// to rest was 4-5.5 t_c from 8 to 27 stones (docs/oedometer.md), and t_c grows like H_0^2 (like
+/// to rest was 4-7 t_c from 8 to 27 stones (docs/oedometer.md), and t_c grows like H_0^2 (like
 /// stones^(2/3) in the default box).
 inline double compaction_time_scale(const OedometerParams& p, const OedometerAssembly& a, double h0) {
   return p.compaction_damping_rate * a.total_mass * h0 / (p.compaction_stress * a.width * a.width);
