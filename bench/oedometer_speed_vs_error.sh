@@ -48,7 +48,10 @@ for seed in "${seeds[@]}"; do
   agg="$out/agg$seed"
   if [[ ! -s "$agg-compacted.bin" ]]; then
     # the generation (stones, sedimentation, compaction); its short loading is not used
+    # (the compaction as it was when the committed results were taken, before the per-body step
+    # and the implicit lid became the default)
     "$bin/oedometer" "${gen[@]}" --seed "$seed" --threads 1 --max-stress 2e6 --stress-rate 1e9 --assembly-out "$agg" \
+      --compaction-max-time 0.05 --rattler-load-fraction 0 --rigid-body-bound-compaction=false --compaction-piston-implicit=false \
       --out "$out/make$seed" --quiet > "$out/make$seed.log" 2>&1
   fi
   # time step at the default rate; reference guard x 0.1
