@@ -42,6 +42,7 @@ function(bdem_add_unit_tests)
   # Usage requirements shared by every test executable.
   add_library(bdem_test_options INTERFACE)
   target_link_libraries(bdem_test_options INTERFACE bdem::bdem bdem_warnings)
+  target_include_directories(bdem_test_options INTERFACE "${PROJECT_SOURCE_DIR}/tests")  # <support/...>
   target_compile_definitions(bdem_test_options INTERFACE
     "BDEM_TEST_DATA_DIR=\"${PROJECT_SOURCE_DIR}/tests/data\""
     "BDEM_PROJECT_VERSION=\"${PROJECT_VERSION}\"")

@@ -1,36 +1,15 @@
-// The smoke-sized uniaxial test of tests/unit/test_rock_test.cpp (its parameters, copied below:
-// preload 0, 1000 relaxation steps, 40 1/s) run once with the guard's step and once with the
+// The smoke-sized uniaxial test of tests/unit/test_rock_test.cpp (its parameters,
+// tests/support/rock_smoke_params.hpp: preload 0, 1000 relaxation steps, 40 1/s) run once with the guard's step and once with the
 // spectral step (both x 0.9, one thread): time steps, peak, broken bonds, how the test stopped,
 // and the first 40 stress samples (strain, MPa) after the relaxation. Source of the numbers on
 // the unloading transient in docs/speed-vs-error.md ("Spectral time step", why the default was
-// held back). Build: g++ -std=c++20 -O2 -fopenmp -Iinclude -isystem /usr/include/eigen3
+// held back). Build: g++ -std=c++20 -O2 -fopenmp -Iinclude -Itests -isystem /usr/include/eigen3
 //   scripts/time_step_diagnostics/rock_smoke_transient.cpp -o /tmp/rock_smoke_transient
 #include <bdem/scenes/rock_test.hpp>
+#include <support/rock_smoke_params.hpp>
 #include <cstdio>
 #include <random>
-bdem::scenes::RockParams smoke_params() {
-  bdem::scenes::RockParams p;
-  // Smoke-sized and valid for any engine: bonds at overlaps only, touching-distance rest length
-  // (the seed's prestress); a strongly compressed packing so that the bond network is rigid enough.
-  p.width = 0.008;            // 8 x 8 x 16 mm prism, about 270 particles
-  p.radius_min = 0.6e-3;
-  p.radius_max = 1.0e-3;
-  p.growth_rate = 1000;
-  p.c_hat = 7;
-  p.expansion_overlap = 0.02;
-  p.packing_overlap = 0.02;
-  p.bond_gap = 0;
-  p.prestress_fraction = 1;
-  p.bond_modulus = 100e9;
-  p.tensile_strength = 1e9;
-  p.compressive_strength = 4e9;
-  p.preload = 0;              // the top platen backs off the packing's prestress before loading
-  p.servo_max_velocity = 20;
-  p.strain_rate = 40;
-  p.relax_steps = 1000;
-  p.sample_every = 10;
-  return p;
-}
+using bdem_test::smoke_params;
 int main() {
   bdem::set_threads(1);
   for (int m = 0; m < 2; ++m) {

@@ -5,6 +5,7 @@
 #include <bdem/bdem.hpp>
 #include <bdem/generate/bonding.hpp>
 #include <bdem/scenes/rock_test.hpp>
+#include <support/rock_smoke_params.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -28,30 +29,7 @@ struct PairConfig : bdem::DefaultConfig<double> {
   using failure = Failure;
 };
 
-/// A smoke-sized unconfined test (see test_rock_test.cpp).
-bdem::scenes::RockParams smoke_params() {
-  bdem::scenes::RockParams p;
-  // Smoke-sized and valid for any engine: bonds at overlaps only, touching-distance rest length
-  // (the seed's prestress); a strongly compressed packing so that the bond network is rigid enough.
-  p.width = 0.008;            // 8 x 8 x 16 mm prism, about 270 particles
-  p.radius_min = 0.6e-3;
-  p.radius_max = 1.0e-3;
-  p.growth_rate = 1000;
-  p.c_hat = 7;
-  p.expansion_overlap = 0.02;
-  p.packing_overlap = 0.02;
-  p.bond_gap = 0;
-  p.prestress_fraction = 1;
-  p.bond_modulus = 100e9;
-  p.tensile_strength = 1e9;
-  p.compressive_strength = 4e9;
-  p.preload = 0;              // the top platen backs off the packing's prestress before loading
-  p.servo_max_velocity = 20;
-  p.strain_rate = 40;
-  p.relax_steps = 1000;
-  p.sample_every = 10;
-  return p;
-}
+using bdem_test::smoke_params;  // tests/support/rock_smoke_params.hpp
 
 using bdem::ScopedThreads;
 
