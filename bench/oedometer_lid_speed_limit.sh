@@ -8,10 +8,12 @@
 # Prints a markdown table for docs/oedometer.md ("Known problems").
 # Usage: bench/oedometer_lid_speed_limit.sh [AGG_DIR] [OUT_DIR]   (about 4 min of CPU)
 set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
 agg="${1:-build/oedometer-speed-vs-error}"
 out="${2:-build/oedometer-lid-speed-limit}"
 bin=build/examples/oedometer
 [ -x "$bin" ] || { echo "no $bin: build the examples first" >&2; exit 2; }
+source bench/lib/machine.sh  # cpu, compiler, flags of build/
 mkdir -p "$out"
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 cases=(0:0 1:0 0.3:0 0.1:0 0.03:0 0:0.1 1:0.1 0.3:0.1 0.1:0.1)  # speed limit (m/s) : wait lag fraction
@@ -43,4 +45,4 @@ for seed in (1, 2):
               f"{j['broken_bonds_total']} | {j['loading_steps']} | {j['stopped_by']} |")
 PY
 echo
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc --all) cores; $("${CXX:-c++}" --version | head -n1); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+echo "machine: $cpu, $(nproc --all) cores; $compiler, Release ($flags); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

@@ -3,12 +3,13 @@
 # a series of 6 stones of N = 300 (seeds 1-6) at --platen-stiffness-factor 2 (the default), 0.5
 # and 0.1; prints a markdown table of the failed stones: sigma0 and modulus of sigma_char (from the
 # series summary), median failure force, mean upper and lower contact areas, median breakage strain.
-# Usage: bench/platen_stiffness_series.sh [BUILD_DIR] [OUT_DIR]   (about 10 min on 2 cores)
+# Usage: bench/platen_stiffness_series.sh [OUT_DIR]   (about 10 min on 2 cores; needs the Release build in build/)
 set -euo pipefail
-build="${1:-build}"
-out="${2:-out/platen_stiffness_series}"
-bin="$build/examples/stone_crushing"
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out="${1:-out/platen_stiffness_series}"
+bin=build/examples/stone_crushing
 [ -x "$bin" ] || { echo "no $bin: build the examples first" >&2; exit 2; }
+source bench/lib/machine.sh  # cpu, compiler, flags of build/
 mkdir -p "$out"
 factors=(2 0.5 0.1)
 for f in "${factors[@]}"; do
@@ -30,4 +31,4 @@ for f in factors:
           f"{st.mean(col('area_lower_m2')) * 1e6:.0f} | {100 * st.median(col('breakage_strain')):.2f} |")
 PY
 echo
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc --all) cores; $("${CXX:-c++}" --version | head -n1); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+echo "machine: $cpu, $(nproc --all) cores; $compiler, Release ($flags); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

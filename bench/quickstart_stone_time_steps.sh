@@ -4,12 +4,13 @@
 # 2026-12-13). Prints a markdown table of failure force, sigma_char, breakage strain, failure
 # mode and loading steps, for docs/single-stone.md ("The quick-start stone and the time step").
 # Each run is deterministic and independent of the thread count.
-# Usage: bench/quickstart_stone_time_steps.sh [BUILD_DIR] [OUT_DIR]   (about 10 min on 2 cores)
+# Usage: bench/quickstart_stone_time_steps.sh [OUT_DIR]   (about 10 min on 2 cores; needs the Release build in build/)
 set -euo pipefail
-build="${1:-build}"
-out="${2:-out/quickstart_stone_time_steps}"
-bin="$build/examples/stone_crushing"
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out="${1:-out/quickstart_stone_time_steps}"
+bin=build/examples/stone_crushing
 [ -x "$bin" ] || { echo "no $bin: build the examples first" >&2; exit 2; }
+source bench/lib/machine.sh  # cpu, compiler, flags of build/
 mkdir -p "$out"
 key() { sed -n "s/^ *\"$1\": \"*\([^\",]*\)\"*,*$/\1/p" "$2"; }
 settings=("guard 0.1" "guard 0.5" "guard 0.9" "spectral 0.5" "spectral 0.7" "spectral 0.9")
@@ -28,4 +29,4 @@ for s in "${settings[@]}"; do
       'BEGIN { printf "| %s | %s | %.3g | %.1f | %.2f | %.2f | %s | %d |\n", m, f, dt, F / 1e3, sc / 1e6, 100 * e, mode, n }'
 done
 echo
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc --all) cores; $("${CXX:-c++}" --version | head -n1); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+echo "machine: $cpu, $(nproc --all) cores; $compiler, Release ($flags); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
