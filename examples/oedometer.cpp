@@ -174,6 +174,13 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--wait-lag-fraction", o.p.wait_lag_fraction, "",
              "loading: the target ramp waits while the lid stress is below (1 - this) x the target; 0 = never",
              std::pair{0.0, 0.999999});
+  cli.option("--lid-overshoot-fraction", o.p.lid_overshoot_fraction, "",
+             "loading: lid speed limited so that its landing on the contacts it rested on exceeds the target by at most this "
+             "fraction (StressPiston's overshoot bound); 0 = none",
+             std::pair{0.0, 1e3});
+  cli.option("--stress-filter-time", o.p.stress_filter_time, "s",
+             "time constant of the filtered lid stress (a load cell's low-pass; CSV stress_filtered_pa); 0 = instantaneous",
+             std::pair{0.0, 1e3});
   cli.option("--piston-damping-ratio", o.p.piston_damping_ratio, "", "lid piston damper / critical on its contact springs",
              std::pair{0.0, 1e3});
   cli.option("--stiff-compaction-max-time", o.p.stiff_compaction_max_time, "s", "longest stiffening stage of the compaction",
@@ -559,7 +566,7 @@ int run(int argc, char** argv) {
   }
   bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
                                                 "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
-                                                "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching"});
+                                                "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching", "stress_filtered_pa"});
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
   if (vtk && bonded_restart) vtk->resume(so.vtk_times);
@@ -568,7 +575,7 @@ int run(int argc, char** argv) {
   bdem::scenes::OedometerCallbacks cb;
   cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
     csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
-            s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching));
+            s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching), s.stress_filtered);
   };
   if (bonded_restart)
     for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
@@ -739,6 +746,7 @@ int run(int argc, char** argv) {
   js.set("max_lag_fraction_before_collapse", res.max_lag_fraction_before_collapse);
   js.set("final_lag_fraction", res.final_lag_fraction);
   js.set("max_overshoot_fraction", res.max_overshoot_fraction);
+  js.set("max_overshoot_fraction_filtered", res.max_overshoot_fraction_filtered);
   js.set("target_wait_s", res.target_wait);
   js.set("lag_check_from_pa", p.lag_from());
   js.set("zero_stress_samples", static_cast<long long>(res.zero_stress_samples));
@@ -768,6 +776,8 @@ int run(int argc, char** argv) {
   js.set("param_piston_damping_ratio", p.piston_damping_ratio);
   js.set("param_max_wall_speed_m_per_s", p.max_wall_speed);
   js.set("param_wait_lag_fraction", p.wait_lag_fraction);
+  js.set("param_lid_overshoot_fraction", p.lid_overshoot_fraction);
+  js.set("param_stress_filter_time_s", p.stress_filter_time);
   js.set("param_piston_filter_time_s", p.piston_filter_time);
   js.set("param_compaction_stress_pa", p.compaction_stress);
   js.set("param_max_stress_pa", p.max_stress);

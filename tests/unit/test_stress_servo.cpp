@@ -473,4 +473,84 @@ TEST_CASE("StressPiston: bad parameters throw InvalidParameter naming the parame
   p.velocity_filter_time = -1e-3;
   CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("velocity_filter_time"));
   p.velocity_filter_time = 0;
+  p.overshoot_fraction = -0.1;
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("overshoot_fraction"));
+  p.overshoot_fraction = 0.1;
+  p.overshoot_stiffness = std::nan("");
+  CHECK_THROWS_WITH(bdem::StressPiston(0, bdem::StressPath::constant(1), p), Contains("overshoot_stiffness"));
 }
+
+// The overshoot bound (StressPistonParams::overshoot_fraction f; header comment of
+// wall/stress_piston.hpp): the piston starts 0.02 r above the 3 x 3 spheres with a constant
+// target and falls onto them. Fixed spheres and undamped contacts and piston: the piston lands on
+// known springs K = N k (the heavy spheres: see land()), so the known answer is an overshoot of exactly f sqrt(K / K_ref) (the
+// speed is clamped at v_f until the contact force reaches the load, then the piston oscillates
+// with amplitude v_f sqrt(K M); a K_ref above K lowers it to f sqrt(K / K_ref)); without the bound it lands at its free-fall speed and exceeds
+// the load several times over. The piston is 100x the layer's mass so that omega_p dt ~ 0.05.
+namespace overshoot {
+struct Landing {
+  double overshoot = 0;  // (peak stress - target) / target
+  double final_stress = 0;
+  double v_limit = 0, k_ref = 0;
+  bool finite = true;
+};
+Landing land(double f, double k_ref, bool fixed_spheres, double damping_ratio, std::size_t steps) {
+  Sim sim = make_layer(1.0);  // undamped wall contacts
+  const double N = kSide * kSide, m = sim.system().mass[0];
+  // "fixed": 1e8 x heavier spheres (a fixed particle carries no wall force); over the 30 ms of
+  // the test they move by < 1 % of the piston's contact deflection, and the step stays that of
+  // the light layer
+  if (fixed_spheres)
+    for (std::size_t i = 0; i < sim.system().size(); ++i) {
+      sim.mutable_system().mass[i] *= 1e8;
+      sim.mutable_system().inv_mass[i] /= 1e8;
+    }
+  const double s = 1e5;  // Pa
+  bdem::StressPistonParams p{.area = kArea, .mass = 100 * N * m, .damping = 0, .damping_ratio = damping_ratio, .max_velocity = 0,
+                             .overshoot_fraction = f, .overshoot_stiffness = k_ref};
+  bdem::StressPiston piston(1, bdem::StressPath::constant(s), p);  // the plane is 0.02 r above the spheres (make_layer)
+  piston.update(sim);
+  Landing out;
+  double peak = 0;
+  for (std::size_t k = 0; k < steps; ++k) {
+    sim.step();
+    piston.update(sim);
+    peak = std::max(peak, piston.stress());
+    out.finite = out.finite && std::isfinite(piston.velocity());
+  }
+  out.overshoot = peak / s - 1;
+  out.final_stress = piston.stress() / s;
+  out.v_limit = piston.overshoot_velocity_limit();
+  out.k_ref = piston.overshoot_stiffness();
+  return out;
+}
+}  // namespace overshoot
+
+TEST_CASE("StressPiston: the overshoot bound holds on the landing, with the known answer f sqrt(K / K_ref) on fixed springs",
+          "[stress_servo]") {
+  const double N = kSide * kSide, K = N * kK, f = 0.1;
+  const std::size_t steps = 60000;
+  const auto exact = overshoot::land(f, K, true, 0.0, steps);         // K_ref = K
+  const auto stiffer = overshoot::land(f, 4 * K, true, 0.0, steps);   // K_ref = 4 K given: f sqrt(K / K_ref) = f / 2
+  const auto learned = overshoot::land(f, 0.0, true, 0.0, steps);     // K_ref learned: k_w x 1 before the first touch, then 9 k_w
+  const auto none = overshoot::land(0.0, 0.0, true, 0.0, steps);      // no bound: free fall onto the springs
+  const auto free_damped = overshoot::land(f, K, false, 1.0, steps);  // mobile spheres, damped piston: below the bound, settles
+  std::cout << "[stress_piston] overshoot bound f = " << f << ": K_ref = K " << exact.overshoot << " (v_f " << exact.v_limit
+            << " m/s), K_ref = 4 K " << stiffer.overshoot << ", learned " << learned.overshoot << " (K_ref at the end "
+            << learned.k_ref << " N/m), no bound " << none.overshoot << ", mobile spheres, damped " << free_damped.overshoot
+            << " (final " << free_damped.final_stress << " x target)\n";
+  CHECK(exact.finite);
+  CHECK(exact.overshoot <= f * 1.02);
+  CHECK(exact.overshoot >= f * 0.95);                       // the known answer, not just a bound
+  CHECK(stiffer.overshoot == Approx(f / 2).epsilon(0.05));  // f sqrt(K / K_ref)
+  // learned: K_ref = k_w before the first touch; the nine contacts touch in the same step and
+  // the clamp of that step already uses 9 k_w, so the bound f holds without a hint
+  CHECK(learned.k_ref == Approx(K));
+  CHECK(learned.overshoot <= f * 1.02);
+  CHECK(learned.overshoot >= f * 0.95);
+  CHECK(none.overshoot > 10 * f);  // the test can fail: without the clamp the landing is far above the bound
+  CHECK(free_damped.finite);
+  CHECK(free_damped.overshoot <= f * 1.02);
+  CHECK(std::abs(free_damped.final_stress - 1) < 1e-3);
+}
+

@@ -244,6 +244,16 @@ struct OedometerParams {
   /// 8-stone aggregates it avoided the collapse instead of bounding the overshoot
   /// (docs/oedometer.md, Known problems 5).
   double wait_lag_fraction = 0;
+  /// loading: the lid's overshoot bound f (StressPistonParams::overshoot_fraction, wall/
+  /// stress_piston.hpp "Overshoot bound"): the lid speed is limited so that its landing on the
+  /// contact springs it has rested on exceeds the target by at most f; 0 = none (the default:
+  /// docs/oedometer.md, Known problems 5, for what it changes).
+  double lid_overshoot_fraction = 0;
+  /// the filtered lid stress (a load cell's reading): first-order low-pass of the lid stress with
+  /// this time constant, s (CSV stress_filtered_pa, summary max_overshoot_fraction_filtered); 0 =
+  /// the instantaneous stress. Impacts of single particles on the lid last about pi sqrt(m / k_w)
+  /// (about 20 microseconds for the default stones), so the default 0.1 ms averages over them.
+  double stress_filter_time = 1e-4;
   // ---- the lid piston (StressPiston, wall/stress_piston.hpp; header comment "Piston") ----
   double piston_mass_ratio = 1;       ///< M_p = this x the mass of a hexagonal monolayer of mean particles over W^2
   double piston_damping_ratio = 0.3;  ///< damper / critical on the piston's contact springs (touching x wall stiffness)
@@ -316,6 +326,8 @@ struct OedometerParams {
     require_range("lag_check_from", lag_check_from, 0.0, 1e12, true, true, "Pa");
     require_range("max_wall_speed", max_wall_speed, 0.0, 1e4, true, true, "m/s");
     require_range("wait_lag_fraction", wait_lag_fraction, 0.0, 1.0, true, false);
+    require_range("lid_overshoot_fraction", lid_overshoot_fraction, 0.0, 1e3, true, true);
+    require_range("stress_filter_time", stress_filter_time, 0.0, 1e3, true, true, "s");
     if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
     if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
     require_range("linear_from", linear_from, 0.0, 1e12, true, true, "Pa");
@@ -1019,6 +1031,7 @@ struct OedometerSample {
   double piston_damping = 0;  ///< damper of the lid piston, N s/m
   double wall_velocity = 0;   ///< lid velocity into the sample, m/s
   double dynamic_stress = 0;  ///< (c v + M a) / A of the piston, Pa: the lag its equation of motion implies
+  double stress_filtered = 0; ///< the lid stress through a first-order low-pass of time constant stress_filter_time, Pa
   std::size_t touching = 0;   ///< particles touching the lid
   std::size_t step = 0;       ///< loading steps
 };
@@ -1068,6 +1081,7 @@ struct OedometerResult {
   double max_lag_fraction_before_collapse = 0;  ///< the same before the collapse onset
   double final_lag_fraction = 0;        ///< |target - stress| / target at the last sample
   double max_overshoot_fraction = 0;    ///< largest (stress - target) / target at targets >= lag_from() (finish(), from the samples)
+  double max_overshoot_fraction_filtered = 0;  ///< the same with the filtered lid stress (stress_filter_time)
   double target_wait = 0;               ///< s the target's clock stood still (wait_lag_fraction; finish())
   std::size_t zero_stress_samples = 0;  ///< ramp samples with zero lid stress after the first with contact
   double piston_mass = 0;               ///< kg
@@ -1177,6 +1191,7 @@ struct OedometerLoadState {
   std::size_t step = 0;             ///< loading steps done
   std::size_t back = 0;             ///< index of the sample one window ago
   bool contact = false;             ///< the lid has carried load during the ramp
+  double stress_filtered = 0;       ///< the filtered lid stress, Pa (stress_filter_time)
   std::optional<StressPiston> piston;  ///< the lid: the reload-and-hold piston, then the loading piston
   double wall_before = 0;           ///< s of wall-clock time spent before the current process
   OedometerResult res;              ///< what is known so far: set-up values, relaxation results, samples, running statistics
@@ -1211,6 +1226,10 @@ struct OedometerLoadState {
     for (const OedometerSample& s : res.samples) put_sample(w, s);
     // appended with the spectral time step (a checkpoint written before has none: read below)
     w.put(res.time_step_method); w.put(res.stable_time_step); w.put(res.spectral_time_step);
+    // appended with the lid's overshoot bound and the filtered stress (read only if present)
+    w.put(stress_filtered);
+    if (piston) piston->write_overshoot_state(w);
+    for (const OedometerSample& s : res.samples) w.put(s.stress_filtered);
   }
   template <class R>
   void read(R& r) {
@@ -1237,6 +1256,14 @@ struct OedometerLoadState {
     } else {  // a checkpoint of a build without the spectral method: the guard's step
       res.time_step_method = "guard";
       res.stable_time_step = res.critical_time_step;
+    }
+    if (r.remaining() > 0) {  // the overshoot bound and the filtered stress (absent from older checkpoints: off, and the instantaneous stress)
+      r.get(stress_filtered);
+      if (piston) piston->read_overshoot_state(r);
+      for (OedometerSample& s : res.samples) r.get(s.stress_filtered);
+    } else {
+      stress_filtered = res.samples.empty() ? 0.0 : res.samples.back().stress;
+      for (OedometerSample& s : res.samples) s.stress_filtered = s.stress;
     }
     r.expect_end();
     if (phase != Phase::relaxing && phase != Phase::loading && phase != Phase::finished)
@@ -1312,6 +1339,9 @@ class OedometerLoadRun {
     for (const auto& s : res.samples)
       if (s.target >= p_.lag_from() && s.target > 0)
         res.max_overshoot_fraction = std::max(res.max_overshoot_fraction, (s.stress - s.target) / s.target);
+    for (const auto& s : res.samples)
+      if (s.target >= p_.lag_from() && s.target > 0)
+        res.max_overshoot_fraction_filtered = std::max(res.max_overshoot_fraction_filtered, (s.stress_filtered - s.target) / s.target);
     if (st_.piston) res.target_wait = st_.piston->path().start_time - st_.t0;
     const YieldAnalysis y = analyse_yield(p_, res.samples, res.stopped_by == "max_strain");
     res.yielded = y.yielded;
@@ -1500,9 +1530,11 @@ class OedometerLoadRun {
     StressPistonParams ppl = st_.piston->params();
     ppl.max_velocity = p.max_wall_speed;
     ppl.velocity_filter_time = p.piston_filter_time;
+    ppl.overshoot_fraction = p.lid_overshoot_fraction;
     // the piston goes on with the velocity it had at the end of the relaxation
     st_.piston.emplace(lid, path, ppl, res.lid_velocity_after_relaxation);
     st_.piston->update(sim_);
+    st_.stress_filtered = double(W[lid].normal_force()) / A;
     st_.log0 = sim_.break_log().size();
     res.samples.push_back(sample_now(0));
     if (cb.on_sample) cb.on_sample(res.samples.back());
@@ -1532,6 +1564,7 @@ class OedometerLoadRun {
     s.wall_velocity = piston.velocity();
     s.dynamic_stress = piston.dynamic_stress();
     s.touching = piston.touching();
+    s.stress_filtered = st_.stress_filtered;
     return s;
   }
 
@@ -1551,6 +1584,12 @@ class OedometerLoadRun {
       }
     }
     piston.update(sim_);
+    {
+      const double stress = double(sim_.walls()[st_.lid].normal_force()) / (a_->width * a_->width);
+      st_.stress_filtered = p.stress_filter_time > 0
+                                ? st_.stress_filtered - std::expm1(-double(sim_.time_step()) / p.stress_filter_time) * (stress - st_.stress_filtered)
+                                : stress;
+    }
     const std::size_t step = ++st_.step;
     res.max_wall_speed = std::max(res.max_wall_speed, std::abs(piston.velocity()));
     if (cb.on_step) cb.on_step(sim_, true);

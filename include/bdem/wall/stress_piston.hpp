@@ -26,6 +26,26 @@
 // particles' velocity Verlet the piston is one more leapfrog degree of freedom). Optional speed
 // limit |v| <= max_velocity.
 //
+// Overshoot bound (overshoot_fraction f > 0): the piston's speed is also limited to
+//   v_f = f max(sigma*, sigma) A / sqrt(K_ref M),
+//   K_ref = max(overshoot_stiffness, k_w x the largest number of particles seen touching, k_w)
+// (N/m: the stiffest contact set the piston has rested on, including the particles touching it
+// now, or the user's value). Why: a piston that lands on contact springs of total stiffness K
+// (held fixed: the stiffest case) at speed v exceeds its applied force by at most v sqrt(K M)
+// once the contact force has reached it (the undamped amplitude of its oscillation about the
+// equilibrium; the damper only lowers it), and before that the clamp keeps v <= v_f while the
+// applied force would accelerate it. K_ref includes the particles touching in the current
+// step, so K <= K_ref and the contact force never exceeds the applied force by more than
+//   f sigma* A sqrt(K / K_ref) <= f sigma* A     (stated bound),
+// up to the discretisation and the change of sigma* within the landing. Tested in
+// tests/unit/test_stress_servo.cpp on nine springs held by 1e8x heavier spheres, undamped:
+// overshoot 0.09999 at f = 0.1 (the known answer f), f / 2 with K_ref = 4 K given, 6.74 without
+// the bound (the free-fall landing: a suddenly applied load on a spring overshoots by at least
+// 100 %). Softer samples (contact springs in series with mobile particles) only lower it. The bound is on the piston's own landing:
+// particles of a sample in motion that hit the piston add their own impact forces, which no
+// controller of the piston can bound. The price: a piston that must follow a sample faster
+// than v_f (a collapse, or a ramp on a sample much softer than K_ref) lags its target.
+//
 // Stability: the piston on N_t contact springs held fixed oscillates at omega_p = sqrt(N_t k_w /
 // M) (against free particles of mass m: sqrt(k_w (N_t / M + 1 / m))); the explicit update is
 // stable for omega_p dt < 2. The user chooses M so that omega_p dt stays well below that for the
@@ -77,6 +97,8 @@ struct StressPistonParams {
   double max_velocity = 0;   ///< m/s, >= 0; 0: no limit
   double velocity_filter_time = 0;  ///< T, s, >= 0: the damper acts on v - (running mean of v over T); 0: on v
   bool implicit_contact = false;     ///< the next step's contact force linearised and taken implicitly (header comment): stable for any M and dt
+  double overshoot_fraction = 0;     ///< f, >= 0: speed limit v_f = f max(sigma*, sigma) A / sqrt(K_ref M) (header comment, "Overshoot bound"); 0: none
+  double overshoot_stiffness = 0;    ///< K_ref at least this, N/m, >= 0 (0: learned from the contacts, k_w x the most particles seen touching)
 
   void validate() const {
     require_positive("area", area, "m^2");
@@ -86,6 +108,9 @@ struct StressPistonParams {
     if (!(max_velocity >= 0) || !std::isfinite(max_velocity)) throw_invalid("max_velocity", max_velocity, ">= 0 and finite", "m/s");
     if (!(velocity_filter_time >= 0) || !std::isfinite(velocity_filter_time))
       throw_invalid("velocity_filter_time", velocity_filter_time, ">= 0 and finite", "s");
+    if (!(overshoot_fraction >= 0) || !std::isfinite(overshoot_fraction)) throw_invalid("overshoot_fraction", overshoot_fraction, ">= 0 and finite");
+    if (!(overshoot_stiffness >= 0) || !std::isfinite(overshoot_stiffness))
+      throw_invalid("overshoot_stiffness", overshoot_stiffness, ">= 0 and finite", "N/m");
   }
 };
 
@@ -118,7 +143,7 @@ class StressPiston {
     const double M = p_.mass;
     std::size_t touching = 0, near = 0;
     double c_contacts = 0;  // sum of the contact dashpots of the near particles, N s/m
-    if (p_.damping_ratio > 0 || p_.implicit_contact) {
+    if (p_.damping_ratio > 0 || p_.implicit_contact || p_.overshoot_fraction > 0) {
       const auto& s = sim.system();
       // the plane's move in the next step into the sample, at most (the explicit velocity update
       // bounds the implicit one from above when it is positive)
@@ -142,6 +167,11 @@ class StressPiston {
                          (M + (c_ + c_implicit_) * dt + k_implicit_ * dt * dt)
                    : (v_ + dt * (applied - force_) / M + c_ * dt * w_ / M) / (1 + c_ * dt / M);
     if (p_.max_velocity > 0) v = std::clamp(v, -p_.max_velocity, p_.max_velocity);
+    if (p_.overshoot_fraction > 0) {
+      k_ref_ = std::max({k_ref_, p_.overshoot_stiffness, kw * double(std::max<std::size_t>(touching, 1))});
+      v_limit_ = p_.overshoot_fraction * std::max(target_, stress()) * p_.area / std::sqrt(k_ref_ * M);
+      v = std::clamp(v, -v_limit_, v_limit_);
+    }
     if (!std::isfinite(v)) throw Error("StressPiston::update: the piston velocity became non-finite (time step too large for the piston mass?)");
     accel_ = (v - v_) / dt;
     damper_force_ = p_.implicit_contact ? c_ * (v - w_) + k_implicit_ * dt * v + c_implicit_ * (v - v_) : c_ * (v - w_);
@@ -176,6 +206,10 @@ class StressPiston {
   /// contact dashpots summed over the particles within the next move.
   [[nodiscard]] double implicit_stiffness() const { return k_implicit_; }
   [[nodiscard]] double implicit_damping() const { return c_implicit_; }
+  /// Overshoot bound (overshoot_fraction > 0; else 0): K_ref (N/m) and the speed limit v_f of
+  /// the last update (m/s).
+  [[nodiscard]] double overshoot_stiffness() const { return k_ref_; }
+  [[nodiscard]] double overshoot_velocity_limit() const { return v_limit_; }
   /// (c v + M a) / A, Pa (with implicit_contact: (c v + K_t dt v + C_t dv + M a) / A): the lag of the
   /// measured stress behind the target implied by the piston's equation of motion (equals
   /// target - stress up to the discretisation).
@@ -203,6 +237,18 @@ class StressPiston {
     w.put(p_.velocity_filter_time);
     w.put(v_); w.put(w_); w.put(accel_); w.put(c_); w.put(force_); w.put(target_); w.put(damper_force_); w.put(touching_);
   }
+  /// The overshoot bound's parameters and state, a section of their own so that a checkpoint
+  /// written before the bound existed (without it) is still read: the caller appends it after
+  /// its own fields and reads it back only if present (read_state leaves the bound off).
+  template <class W>
+  void write_overshoot_state(W& w) const {
+    w.put(p_.overshoot_fraction); w.put(p_.overshoot_stiffness); w.put(k_ref_); w.put(v_limit_);
+  }
+  template <class R>
+  void read_overshoot_state(R& r) {
+    r.get(p_.overshoot_fraction); r.get(p_.overshoot_stiffness); r.get(k_ref_); r.get(v_limit_);
+    p_.validate();
+  }
   template <class R>
   void read_state(R& r) {
     r.get(wall_);
@@ -210,6 +256,7 @@ class StressPiston {
     r.get(p_.area); r.get(p_.mass); r.get(p_.damping); r.get(p_.damping_ratio); r.get(p_.max_velocity);
     r.get(p_.velocity_filter_time);
     r.get(v_); r.get(w_); r.get(accel_); r.get(c_); r.get(force_); r.get(target_); r.get(damper_force_); r.get(touching_);
+    p_.overshoot_fraction = p_.overshoot_stiffness = k_ref_ = v_limit_ = 0;
     p_.implicit_contact = false;
     k_implicit_ = c_implicit_ = 0;
     p_.validate();
@@ -220,6 +267,7 @@ class StressPiston {
   StressPath path_;
   StressPistonParams p_;
   double v_ = 0, w_ = 0, accel_ = 0, c_ = 0, force_ = 0, target_ = 0, damper_force_ = 0, k_implicit_ = 0, c_implicit_ = 0;
+  double k_ref_ = 0, v_limit_ = 0;  // overshoot bound: K_ref (N/m), v_f (m/s)
   std::size_t touching_ = 0;
 };
 
