@@ -192,7 +192,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--assembly-out", o.assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
              "and PREFIX-compacted.bin");
   cli.option("--assembly-in", o.assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
-             "the stone and box parameters are those of the file)");
+             "the stone and box parameters are those of the file, except --strength-scale, which rescales its bond strengths)");
   bdem::app::add_checkpoint_options(cli, o.ck);
 }
 
@@ -471,6 +471,11 @@ int run(int argc, char** argv) {
       p.stones = a.stone_volume.size();
       say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
           assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
+      if (a.strength_scale != p.strength_scale) {
+        say("oedometer: bond strengths rescaled from the file's strength scale %g to --strength-scale %g\n", a.strength_scale,
+            p.strength_scale);
+        bdem::scenes::rescale_oedometer_strengths(a, p.strength_scale);
+      }
     } else {
       const auto stones = bdem::scenes::make_oedometer_stones(p, common.seed, common.threads);
       const double t_stones = since();
@@ -548,7 +553,9 @@ int run(int argc, char** argv) {
   const auto& comps = gen.comps;
   const auto& comp = comps.stiff;
   const std::size_t floppy_modes = gen.floppy_modes;
-  if (!resumed || !resumed->bonded)
+  if ((!resumed || !resumed->bonded) && comp.steps == 0)
+    say("compaction: not run here (the aggregate was loaded compacted: its compaction values in the summary are 0)\n");
+  else if (!resumed || !resumed->bonded)
     say("compaction: %s after %zu steps (t = %.4g s, dt %.3g s), height %.4g m, solid fraction %.4f, %.2f stones per side, "
         "coordination %.2f, %.1f s\n",
         comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,

@@ -482,3 +482,42 @@ TEST_CASE("oedometer: the compaction with the per-body step keeps a light implic
   CHECK(std::abs(c.unload.lid_stress / su - 1) < p.compaction_tolerance);
   CHECK(std::abs(c.stiff.lid_stress / su - 1) < p.compaction_tolerance);
 }
+
+TEST_CASE("oedometer: rescaling a saved aggregate's strengths equals making its stones with that strength scale", "[oedometer]") {
+  bdem::set_threads(1);
+  auto p = small_params();
+  p.stones = 2;
+  p.box_width = 0.2;  // m: room for two stones on the grid
+  p.stone.particles = 20;
+  const auto made1 = bdem::scenes::make_oedometer_stones(p, 3, 1);
+  std::mt19937_64 rng1(3);
+  auto a = bdem::scenes::assemble_oedometer(p, made1, rng1);
+  CHECK(a.strength_scale == 1);
+  p.strength_scale = 2.5;
+  const auto made2 = bdem::scenes::make_oedometer_stones(p, 3, 1);
+  std::mt19937_64 rng2(3);
+  const auto b = bdem::scenes::assemble_oedometer(p, made2, rng2);
+  CHECK(b.strength_scale == 2.5);
+  // a file round trip keeps the scale the bonds were made with
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_oedo_scale_" + std::to_string(::getpid()) + ".bin");
+  bdem::scenes::save_oedometer_assembly(file, a, "assembled");
+  auto loaded = bdem::scenes::load_oedometer_assembly(file).first;
+  std::filesystem::remove(file);
+  CHECK(loaded.strength_scale == 1);
+  bdem::scenes::rescale_oedometer_strengths(loaded, 2.5);
+  CHECK(loaded.strength_scale == 2.5);
+  REQUIRE(loaded.bonds.size() == b.bonds.size());
+  REQUIRE(loaded.system.size() == b.system.size());
+  double worst = 0;
+  std::size_t same_pairs = 0;
+  for (std::size_t k = 0; k < b.bonds.size(); ++k) {
+    same_pairs += loaded.bonds.i[k] == b.bonds.i[k] && loaded.bonds.j[k] == b.bonds.j[k] && loaded.bonds.stiffness[k] == b.bonds.stiffness[k];
+    worst = std::max({worst, std::abs(loaded.bonds.tensile_strength[k] / b.bonds.tensile_strength[k] - 1),
+                      std::abs(loaded.bonds.compressive_strength[k] / b.bonds.compressive_strength[k] - 1)});
+  }
+  CHECK(same_pairs == b.bonds.size());
+  CHECK(worst < 1e-12);
+  // and the factor is not 1: the unscaled aggregate differs by 2.5
+  CHECK(b.bonds.tensile_strength[0] == Approx(2.5 * a.bonds.tensile_strength[0]).epsilon(1e-12));
+  CHECK_THROWS_AS(bdem::scenes::rescale_oedometer_strengths(loaded, -1.0), bdem::InvalidParameter);
+}

@@ -426,6 +426,7 @@ struct OedometerAssembly {
   double total_mass = 0;                   ///< kg
   double stone_wall_seconds = 0;           ///< making the stones
   double converted_at_stress = 0;          ///< lid stress the rigid aggregate was left at (unload_stress()), Pa; 0 = compaction_stress
+  double strength_scale = 1;               ///< OedometerParams::strength_scale its bond strengths were made with (rescale_oedometer_strengths)
 };
 
 /// Places the stones in the loose grid of the header comment and merges their bonds.
@@ -434,6 +435,7 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   if (stones.empty()) throw InvalidParameter("invalid parameter 'stones': no stones to assemble");
   OedometerAssembly a;
   a.width = p.width();
+  a.strength_scale = p.strength_scale;  // the stones are those of make_oedometer_stones(p, ...)
   const double W = a.width;
   // centres of mass and reach
   std::vector<Eigen::Vector3d> com(stones.size());
@@ -544,6 +546,25 @@ inline std::size_t stone_floppy_modes(const OedometerAssembly& a) {
   return total;
 }
 
+/// Sets the bond strengths of an aggregate to those of strength_scale `scale` (> 0): every bond's
+/// tensile and compressive strength is multiplied by scale / a.strength_scale, which is what
+/// making the stones with that scale gives (the strengths enter nothing else of the stones'
+/// making: same particles, same bonds; tests/unit/test_oedometer.cpp). Used by the oedometer
+/// program for --strength-scale with --assembly-in, so that a saved aggregate can be loaded with
+/// other strengths without making its stones again.
+inline void rescale_oedometer_strengths(OedometerAssembly& a, double scale) {
+  if (!(scale > 0) || !std::isfinite(scale)) throw_invalid("strength_scale", scale, "> 0 and finite");
+  if (!(a.strength_scale > 0) || !std::isfinite(a.strength_scale))
+    throw InvalidParameter("invalid aggregate: its strength_scale " + std::to_string(a.strength_scale) + " is not > 0");
+  if (scale == a.strength_scale) return;
+  const double f = scale / a.strength_scale;
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    a.bonds.tensile_strength[b] *= f;
+    a.bonds.compressive_strength[b] *= f;
+  }
+  a.strength_scale = scale;
+}
+
 /// Writes the aggregate and its stage name to one checkpoint section (the layout of
 /// save_oedometer_assembly; also used by the oedometer program's checkpoints).
 inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly& a, const std::string& stage) {
@@ -559,6 +580,7 @@ inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly
     w.put(v);
   for (std::size_t v : {a.grid_per_row, a.grid_layers, a.stone_particles_min, a.stone_particles_max}) w.put(std::uint64_t(v));
   w.put(a.converted_at_stress);
+  w.put(a.strength_scale);
 }
 
 /// Reads what write_oedometer_assembly wrote; `what` names the source in errors.
@@ -578,6 +600,7 @@ inline void read_oedometer_assembly(io::StateReader& r, OedometerAssembly& a, st
   for (std::size_t* v : {&a.grid_per_row, &a.grid_layers, &a.stone_particles_min, &a.stone_particles_max})
     *v = std::size_t(r.get<std::uint64_t>());
   if (r.remaining() >= sizeof(double)) r.get(a.converted_at_stress);  // absent in the first files
+  if (r.remaining() >= sizeof(double)) r.get(a.strength_scale);       // absent before 2026-12-13: made at 1, the default
   r.expect_end();
   if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
     throw io::CheckpointError(what + ": inconsistent particle arrays");
