@@ -128,6 +128,8 @@ class BondStore {
   [[nodiscard]] Index incidence_end(Index p) const { return start_[p + 1]; }
   [[nodiscard]] std::size_t incidence_size() const { return incident_.size(); }
   [[nodiscard]] Index slot(std::size_t b, Index side) const { return slot_[2 * b + side]; }
+  /// slot(b, side) is slots()[2 b + side] (for loops over all bonds).
+  [[nodiscard]] const Index* slots() const { return slot_.data(); }
 
   /// True while an intact bond joins p and q: such pairs are skipped by the contact loop.
   [[nodiscard]] bool excluded(Index p, Index q) const {
@@ -155,6 +157,41 @@ class BondStore {
       --count_[j[b]];
     }
     ++breaks_;
+  }
+
+  /// Renames the endpoints after the particles were reordered (particle p is now
+  /// new_of_old[p], see generate/spatial_order.hpp) and sorts the bonds by (i, j), each bond
+  /// keeping all its properties and state. Returns the old index of each bond in the new order.
+  /// The incidence lists are dropped (finalize() again, as the Simulator does).
+  std::vector<std::size_t> remap_particles(const std::vector<Index>& new_of_old) {
+    const std::size_t n = size();
+    for (std::size_t b = 0; b < n; ++b) {
+      if (i[b] >= new_of_old.size() || j[b] >= new_of_old.size())
+        throw InvalidParameter("remap_particles: bond " + std::to_string(b) + " refers to a particle beyond the map (" +
+                               std::to_string(new_of_old.size()) + " entries)");
+      const Index a = new_of_old[i[b]], c = new_of_old[j[b]];
+      i[b] = std::min(a, c);
+      j[b] = std::max(a, c);
+    }
+    std::vector<std::size_t> order(n);
+    for (std::size_t b = 0; b < n; ++b) order[b] = b;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) { return i[a] != i[c] ? i[a] < i[c] : j[a] < j[c]; });
+    auto apply = [&](auto& v) {
+      if (v.size() != n) return;  // an empty optional array (rest_length)
+      std::remove_reference_t<decltype(v)> out;
+      out.reserve(n);
+      for (std::size_t b : order) out.push_back(v[b]);
+      v = std::move(out);
+    };
+    apply(i); apply(j); apply(stiffness); apply(damping); apply(tensile_strength); apply(compressive_strength);
+    apply(alive); apply(breakable); apply(group); apply(rest_length);
+    start_.assign(1, 0);
+    incident_.clear();
+    slot_.clear();
+    count0_.clear();
+    count_.clear();
+    finalized_ = false;
+    return order;
   }
 
   // ---- checkpoint hooks (core/state_hooks.hpp): the edge list, damage state and the break

@@ -68,6 +68,10 @@ class VerletList {
   void invalidate() { valid_ = false; }
 
   [[nodiscard]] S skin() const { return skin_; }
+  /// Positions and radii at the last rebuild: until the next one, every particle stays within
+  /// skin / 2 of them (displacement plus radius growth, see the header comment).
+  [[nodiscard]] const std::vector<Vec3<S>>& reference_positions() const { return x0_; }
+  [[nodiscard]] const std::vector<S>& reference_radii() const { return r0_; }
   [[nodiscard]] std::size_t rebuilds() const { return rebuilds_; }
   /// Mean number of partners listed per particle (full-list meaning for both layouts).
   [[nodiscard]] double mean_list_length() const {

@@ -20,6 +20,11 @@
 //      packing at small overlap has about 6 contacts per particle or fewer (isostatic), so a
 //      central-force network bonded at overlaps only is not rigid, and compressing it further
 //      to gain contacts stores prestress far above any bond strength.
+//   4. Spatial order (spatial_order, on by default): the carved, bonded particles are put in
+//      Morton order and the bonds re-sorted by (i, j) (generate/spatial_order.hpp), so the bond
+//      and contact loops read both ends of a bond or pair from nearby memory. The same
+//      specimen (particles, bonds, clusters); only the indices and thus the order of the
+//      floating-point sums differ.
 //   The packing stage (make_rock_packing) and the carving/bonding stage (make_specimen_from) are
 //   separate so that a packing can be saved and reused (io/packing.hpp).
 //
@@ -86,6 +91,7 @@
 #include <bdem/force/body_force.hpp>
 #include <bdem/generate/bonding.hpp>
 #include <bdem/generate/radius_expansion.hpp>
+#include <bdem/generate/spatial_order.hpp>
 #include <bdem/integrator/velocity_verlet.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/neighbor/verlet_list.hpp>
@@ -253,6 +259,9 @@ struct RockParams {
                                         ///< bonding: overlapping pairs keep the fraction f of their overlap as prestress
                                         ///< (1 = the touching distance, the seed), pairs bonded across a gap start stress
                                         ///< free. Anything but (f = 1, bond_gap = 0) needs BondStore::rest_length.
+
+  bool spatial_order = true;            ///< put the carved specimen's particles in Morton order (step 4 of the header);
+                                        ///< false keeps the packing's order (the specimens before 2026-12-13)
 
   // ---- contacts and platens ----
   double contact_stiffness = 0;         ///< unbonded pairs, N/m; 0 = mean breakable bond stiffness
@@ -543,6 +552,18 @@ struct BondedBody {
   double mean_bond_overlap = 0;        ///< mean (r_i + r_j - d) / min(r_i, r_j) over bonds at bonding
 };
 
+/// Puts the particles of a bonded body in Morton order (generate/spatial_order.hpp: ids, radii,
+/// masses and cluster ids travel with their particles) and its bonds in (i, j) order. Returns
+/// the permutation: the particle now at k was perm[k].
+template <class S>
+std::vector<Index> spatially_order(BondedBody<S>& body) {
+  const std::vector<Index> perm = morton_order(body.system);
+  permute_particles(body.system, perm);
+  body.bonds.remap_particles(inverse_permutation(perm));
+  if (body.cluster.size() == perm.size()) bdem::detail::permute_vector(body.cluster, perm);
+  return perm;
+}
+
 /// Bonds the particles `kept` with the bond parameters of p (see the header comment: overlaps,
 /// or gaps up to bond_gap with rest lengths from prestress_fraction; unbreakable clusters drawn
 /// from rng; bonds get group id `group`).
@@ -648,6 +669,7 @@ Specimen<S> make_specimen_from(const RockParams& p, RockTestKind kind, const Roc
   }
   if (kept.size() < 2) throw InvalidParameter("the specimen holds fewer than 2 particles: use smaller particles or a larger specimen");
   BondedBody<S> body = bond_body(p, std::move(kept), rng);
+  if (p.spatial_order) spatially_order(body);
   out.mean_radius = body.mean_radius;
   out.mean_bond_stiffness = body.mean_bond_stiffness;
   out.mean_bond_overlap = body.mean_bond_overlap;
@@ -1503,6 +1525,7 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_damping_ratio", p.damping_ratio);
   js.set("param_bond_gap", p.bond_gap);
   js.set("param_prestress_fraction", p.prestress_fraction);
+  js.set("param_spatial_order", p.spatial_order);
   js.set("param_density_kg_per_m3", p.density);
   js.set("param_radius_min_m", p.radius_min);
   js.set("param_radius_max_m", p.radius_max);

@@ -35,6 +35,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace bdem {
 
 /// What set_time_step does with a step above the stable limit.
@@ -152,7 +156,6 @@ class Simulator {
     if constexpr (has_bonds) {
       p_.bonds.finalize(sys_.size());
       if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
-      bond_force_.assign(p_.bonds.size(), vec3::Zero());
       slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
       if constexpr (can_break) {
         factor_.assign(p_.bonds.size(), S(1));
@@ -354,7 +357,7 @@ class Simulator {
     if constexpr (has_bonds) {
       p_.bonds.for_each_bond_of(i, [&](Index b, Index side) {
         os << " [bond " << b << (p_.bonds.alive[b] ? "" : " (broken)") << " to " << (side ? p_.bonds.i[b] : p_.bonds.j[b])
-           << ", force (" << (side ? vec3(-bond_force_[b]) : bond_force_[b]).transpose() << ") N]";
+           << ", force (" << (side ? vec3(-bond_force(b)) : bond_force(b)).transpose() << ") N]";
       });
     }
     if constexpr (has_walls) {
@@ -394,7 +397,7 @@ class Simulator {
     else return S(1);
   }
   /// Force of bond b on its particle i in the last step, N.
-  [[nodiscard]] const vec3& bond_force(std::size_t b) const { return bond_force_[b]; }
+  [[nodiscard]] const vec3& bond_force(std::size_t b) const { return slot_force_[p_.bonds.slot(b, 0)]; }
 
   // ---- access ------------------------------------------------------------------------------
 
@@ -523,7 +526,13 @@ class Simulator {
     { auto w = section("bonds"); detail::write_policy_state(w, p_.bonds); }
     { auto w = section("failure"); detail::write_policy_state(w, p_.failure); }
     auto w = section("simulator");
-    w.put(bond_force_);
+    {
+      // the last bond forces (on each bond's i), as the format has them
+      std::vector<vec3> last(has_bonds ? p_.bonds.size() : 0);
+      if constexpr (has_bonds)
+        for (std::size_t b = 0; b < last.size(); ++b) last[b] = bond_force(b);
+      w.put(last);
+    }
     w.put(factor_);
     w.put(static_cast<std::uint64_t>(break_log_.size()));
     for (const BreakEvent& e : break_log_) {
@@ -552,7 +561,8 @@ class Simulator {
     { auto r = section("failure"); detail::read_policy_state(r, p_.failure); r.expect_end(); }
     if constexpr (has_bonds) p_.bonds.finalize(sys_.size());
     auto r = section("simulator");
-    r.get(bond_force_);
+    std::vector<vec3> last_bond_force;  // on each bond's i, see write_state
+    r.get(last_bond_force);
     r.get(factor_);
     const auto nbreaks = r.template get<std::uint64_t>();
     break_log_.clear();
@@ -576,18 +586,21 @@ class Simulator {
     r.get(forces_valid_);
     r.expect_end();
     const std::size_t nb = p_.bonds.size();
-    if (bond_force_.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
+    if (last_bond_force.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
       throw Error("checkpoint: bond forces or strength factors do not match the bond count (corrupted simulator section)");
     broken_now_.assign(can_break ? nb : 0, 0);
     if constexpr (has_bonds) {
       slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
       for (std::size_t b = 0; b < nb; ++b) {
-        slot_force_[p_.bonds.slot(b, 0)] = bond_force_[b];
-        slot_force_[p_.bonds.slot(b, 1)] = -bond_force_[b];
+        slot_force_[p_.bonds.slot(b, 0)] = last_bond_force[b];
+        slot_force_[p_.bonds.slot(b, 1)] = -last_bond_force[b];
       }
     }
     pair_force_.clear();
     wall_partial_.clear();
+    wall_seen_.clear();  // every wall is tested again at the next force computation
+    wall_far_.clear();
+    active_walls_.clear();
   }
 
  private:
@@ -681,7 +694,7 @@ class Simulator {
         if constexpr (has_walls) {
           if (imi > S(0)) {
             vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
-            for (std::size_t w = 0; w < nw; ++w) {
+            for (const std::size_t w : active_walls_) {  // the walls in reach, see update_far_walls
               if (!p_.walls.touches(w, xi, ri)) continue;
               const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
               fi += fw;
@@ -704,15 +717,94 @@ class Simulator {
   /// Neighbor update, bonds, forces and breaks, with t (s) the time the positions refer to.
   /// Forces at time t, the state after `step` steps (breaks are logged with that step number).
   void forces_at(double t, std::size_t step) {
+    bool rebuilt = false;
     if constexpr (has_bonds) {
-      p_.neighbor.update(sys_, p_.bonds);
+      rebuilt = p_.neighbor.update(sys_, p_.bonds);
       bond_phase();
     } else {
-      p_.neighbor.update(sys_);
+      rebuilt = p_.neighbor.update(sys_);
     }
+    if constexpr (has_walls) update_far_walls(rebuilt);
     force_phase();
     if constexpr (can_break) apply_breaks(t, step);
     forces_valid_ = true;
+  }
+
+  // ---- walls out of reach -------------------------------------------------------------------
+  //
+  // A wall that no particle can touch until the next neighbor rebuild is left out of the force
+  // loop (e.g. the parked face planes of the uniaxial test). It would contribute exactly zero
+  // (no force on any particle, a reaction sum of zeros), so skipping it changes no result. The
+  // proof uses the Verlet list's guarantee: until the next rebuild every particle stays within
+  // skin / 2 of its position at the last rebuild, its radius growth included (see VerletList,
+  // whose reference positions and radii are used here). A wall is out of reach when it does not
+  // move (velocity zero) and every particle that is not removed had a clearance
+  // n . (x0 - p) - r0 > 2 skin from it at the last rebuild (skin / 2 would do; the margin is far
+  // above the rounding of the clearance). Walls are tested at every rebuild, and a wall whose
+  // point, normal or velocity differ from those at its last test (a scene moved it), or every
+  // wall when the wall count changed, at once. Neighbor searches without that guarantee skip no
+  // wall.
+  static constexpr bool can_skip_walls =
+      has_walls && requires(const neighbor_type& nb) {
+        nb.skin();
+        nb.reference_positions();
+        nb.reference_radii();
+      };
+
+  void update_far_walls(bool rebuilt) {
+    const std::size_t nw = p_.walls.size();
+    if constexpr (!can_skip_walls) {
+      if (active_walls_.size() != nw) {
+        active_walls_.resize(nw);
+        for (std::size_t w = 0; w < nw; ++w) active_walls_[w] = w;
+      }
+      return;
+    } else {
+      bool changed = false;
+      if (wall_seen_.size() != nw) {
+        wall_seen_.resize(nw);
+        wall_far_.assign(nw, 0);
+        changed = true;
+        rebuilt = true;  // test every wall now
+      }
+      for (std::size_t w = 0; w < nw; ++w) {
+        const auto& pl = p_.walls[w];
+        WallSeen& ws = wall_seen_[w];
+        const bool same = ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity;
+        if (rebuilt || !same) {
+          ws = {pl.point, pl.normal, pl.velocity};
+          const std::uint8_t far = wall_out_of_reach(w) ? 1 : 0;
+          changed = changed || far != wall_far_[w];
+          wall_far_[w] = far;
+        }
+      }
+      if (changed) {
+        active_walls_.clear();
+        for (std::size_t w = 0; w < nw; ++w)
+          if (!wall_far_[w]) active_walls_.push_back(w);
+      }
+    }
+  }
+
+  /// Whether wall w is still and every particle that is not removed had a clearance above two
+  /// skins from it at the last neighbor rebuild (see update_far_walls).
+  [[nodiscard]] bool wall_out_of_reach(std::size_t w) const {
+    if constexpr (!can_skip_walls) {
+      return false;
+    } else {
+      const auto& pl = p_.walls[w];
+      if (!(pl.velocity.array() == S(0)).all()) return false;
+      const auto& x0 = p_.neighbor.reference_positions();
+      const auto& r0 = p_.neighbor.reference_radii();
+      if (x0.size() != sys_.size() || r0.size() != sys_.size()) return false;
+      const S margin = S(2) * p_.neighbor.skin();
+      for (std::size_t i = 0; i < sys_.size(); ++i) {
+        if (sys_.flags[i] & flag::removed) continue;
+        const S clearance = pl.normal.dot(x0[i] - pl.point) - r0[i];
+        if (!(clearance > margin)) return false;  // a NaN keeps the wall in
+      }
+      return true;
+    }
   }
 
   /// True for a pair joined by an intact bond when the neighbor search does not filter those.
@@ -728,45 +820,134 @@ class Simulator {
   }
 
   /// Force of every intact bond (on its particle i), and the bonds that exceed their strength
-  /// (flagged in broken_now_, counted in flagged_).
+  /// (flagged in broken_now_, counted in flagged_). The force is stored at the bond's two
+  /// entries of the incidence lists only (+F at i's, -F at j's, see force_phase); bond_force(b)
+  /// reads it back from i's entry. Raw pointers: the loop body is inlined and keeps no vector
+  /// headers to reload per bond.
   void bond_phase() {
     const auto& B = p_.bonds;
     const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
     // B.reference(b, r_i + r_j) without reading the radii when every bond has a rest length
     const bool rest = B.rest_length.size() == B.size();
+    const Index* bi = B.i.data();
+    const Index* bj = B.j.data();
+    const std::uint8_t* alive = B.alive.data();
+    const S* stiff = B.stiffness.data();
+    const S* damp = B.damping.data();
+    const S* rest_len = B.rest_length.data();
+    const Index* slot = B.slots();
+    const vec3* x = sys_.x.data();
+    const vec3* v = sys_.v.data();
+    const S* rad = sys_.radius.data();
+    vec3* sf = slot_force_.data();
+    [[maybe_unused]] const std::uint8_t* breakable = B.breakable.data();
+    [[maybe_unused]] const S* comp = B.compressive_strength.data();
+    [[maybe_unused]] const S* tens = B.tensile_strength.data();
+    [[maybe_unused]] const S* fac = factor_.data();
+    [[maybe_unused]] std::uint8_t* broken = broken_now_.data();
     std::size_t flagged = 0;
-    auto one = [&](std::ptrdiff_t bb) -> std::size_t {  // 1 if bond bb exceeds its strength
+    auto one = [&](std::ptrdiff_t bb) __attribute__((always_inline)) -> std::size_t {  // 1 if bond bb exceeds its strength
       const auto b = static_cast<std::size_t>(bb);
-      if (!B.alive[b]) {
-        bond_force_[b].setZero();
-        slot_force_[B.slot(b, 0)].setZero();
-        slot_force_[B.slot(b, 1)].setZero();
+      if (!alive[b]) {
+        sf[slot[2 * b]].setZero();
+        sf[slot[2 * b + 1]].setZero();
         return 0;
       }
-      const Index i = B.i[b], j = B.j[b];
-      const vec3 d = sys_.x[i] - sys_.x[j];
+      const Index i = bi[b], j = bj[b];
+      const vec3 d = x[i] - x[j];
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
-      const S ref = rest ? B.rest_length[b] : S(sys_.radius[i] + sys_.radius[j]);
+      const S ref = rest ? rest_len[b] : S(rad[i] + rad[j]);
       const S delta = ref - dist;                                    // > 0 compression
-      const S rate = -(sys_.v[i] - sys_.v[j]).dot(nrm);              // d delta / dt
-      const S spring = B.stiffness[b] * delta;
-      const vec3 fb = (spring + B.damping[b] * rate) * nrm;
-      bond_force_[b] = fb;
-      slot_force_[B.slot(b, 0)] = fb;   // on i
-      slot_force_[B.slot(b, 1)] = -fb;  // on j
+      const S rate = -(v[i] - v[j]).dot(nrm);                        // d delta / dt
+      const S spring = stiff[b] * delta;
+      const vec3 fb = (spring + damp[b] * rate) * nrm;
+      sf[slot[2 * b]] = fb;       // on i
+      sf[slot[2 * b + 1]] = -fb;  // on j
       if constexpr (can_break) {
-        broken_now_[b] = 0;
-        if (B.breakable[b]) {
-          const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
-          if (std::abs(spring) > lim * factor_[b]) {
-            broken_now_[b] = 1;
+        broken[b] = 0;
+        if (breakable[b]) {
+          const S lim = spring > S(0) ? comp[b] : tens[b];
+          if (std::abs(spring) > lim * fac[b]) {
+            broken[b] = 1;
             return 1;
           }
         }
       }
       return 0;
     };
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<S, double>) {
+      // Two bonds per pass in the two lanes of SSE2 registers: the same IEEE operations in the
+      // same order as one() (which the tail and other scalar types use), so the same bits; half
+      // the instructions per bond, which is what limits this loop (its data fit the cache).
+      const __m128d zero = _mm_setzero_pd(), unit = _mm_set1_pd(1.0), sign = _mm_set1_pd(-0.0);
+      auto two = [&](std::ptrdiff_t q) __attribute__((always_inline)) -> std::size_t {
+        const auto b = static_cast<std::size_t>(2 * q);
+        const Index i0 = bi[b], j0 = bj[b], i1 = bi[b + 1], j1 = bj[b + 1];
+        const double *xi0 = x[i0].data(), *xj0 = x[j0].data(), *xi1 = x[i1].data(), *xj1 = x[j1].data();
+        const double *vi0 = v[i0].data(), *vj0 = v[j0].data(), *vi1 = v[i1].data(), *vj1 = v[j1].data();
+        const __m128d dx = _mm_sub_pd(_mm_set_pd(xi1[0], xi0[0]), _mm_set_pd(xj1[0], xj0[0]));
+        const __m128d dy = _mm_sub_pd(_mm_set_pd(xi1[1], xi0[1]), _mm_set_pd(xj1[1], xj0[1]));
+        const __m128d dz = _mm_sub_pd(_mm_set_pd(xi1[2], xi0[2]), _mm_set_pd(xj1[2], xj0[2]));
+        // |d| = sqrt((dx^2 + dy^2) + dz^2), Eigen's order
+        const __m128d dist = _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)));
+        const __m128d pos = _mm_cmpgt_pd(dist, zero);  // else the normal is (0, 0, 1)
+        const __m128d nx = _mm_and_pd(pos, _mm_div_pd(dx, dist));
+        const __m128d ny = _mm_and_pd(pos, _mm_div_pd(dy, dist));
+        const __m128d nz = _mm_or_pd(_mm_and_pd(pos, _mm_div_pd(dz, dist)), _mm_andnot_pd(pos, unit));
+        const __m128d ref = rest ? _mm_loadu_pd(rest_len + b)
+                                 : _mm_add_pd(_mm_set_pd(rad[i1], rad[i0]), _mm_set_pd(rad[j1], rad[j0]));
+        const __m128d delta = _mm_sub_pd(ref, dist);
+        const __m128d wx = _mm_sub_pd(_mm_set_pd(vi1[0], vi0[0]), _mm_set_pd(vj1[0], vj0[0]));
+        const __m128d wy = _mm_sub_pd(_mm_set_pd(vi1[1], vi0[1]), _mm_set_pd(vj1[1], vj0[1]));
+        const __m128d wz = _mm_sub_pd(_mm_set_pd(vi1[2], vi0[2]), _mm_set_pd(vj1[2], vj0[2]));
+        const __m128d rate =  // -((wx nx + wy ny) + wz nz)
+            _mm_xor_pd(sign, _mm_add_pd(_mm_add_pd(_mm_mul_pd(wx, nx), _mm_mul_pd(wy, ny)), _mm_mul_pd(wz, nz)));
+        const __m128d spring = _mm_mul_pd(_mm_loadu_pd(stiff + b), delta);
+        const __m128d mag = _mm_add_pd(spring, _mm_mul_pd(_mm_loadu_pd(damp + b), rate));
+        alignas(16) double f[3][2], g[3][2], sp[2];
+        const __m128d fx = _mm_mul_pd(mag, nx), fy = _mm_mul_pd(mag, ny), fz = _mm_mul_pd(mag, nz);
+        _mm_store_pd(f[0], fx); _mm_store_pd(f[1], fy); _mm_store_pd(f[2], fz);
+        _mm_store_pd(g[0], _mm_xor_pd(sign, fx)); _mm_store_pd(g[1], _mm_xor_pd(sign, fy)); _mm_store_pd(g[2], _mm_xor_pd(sign, fz));
+        _mm_store_pd(sp, spring);
+        std::size_t over = 0;
+        for (int l = 0; l < 2; ++l) {
+          const std::size_t c = b + std::size_t(l);
+          vec3& fi = sf[slot[2 * c]];
+          vec3& fj = sf[slot[2 * c + 1]];
+          if (!alive[c]) {
+            fi.setZero();
+            fj.setZero();
+            continue;
+          }
+          fi = vec3(f[0][l], f[1][l], f[2][l]);  // on i
+          fj = vec3(g[0][l], g[1][l], g[2][l]);  // on j
+          if constexpr (can_break) {
+            broken[c] = 0;
+            if (breakable[c]) {
+              const S lim = sp[l] > S(0) ? comp[c] : tens[c];
+              if (std::abs(sp[l]) > lim * fac[c]) {
+                broken[c] = 1;
+                ++over;
+              }
+            }
+          }
+        }
+        return over;
+      };
+      const std::ptrdiff_t npairs = nbonds / 2;
+      if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
+#pragma omp parallel for schedule(static) reduction(+ : flagged)
+        for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
+      } else {
+        for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
+      }
+      if (nbonds % 2) flagged += one(nbonds - 1);
+      flagged_ = flagged;
+      return;
+    }
+#endif
     if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
 #pragma omp parallel for schedule(static) reduction(+ : flagged)
       for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) flagged += one(bb);
@@ -809,8 +990,7 @@ class Simulator {
 
   system_type sys_;
   Parts p_;
-  std::vector<vec3> bond_force_;
-  std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see force_phase
+  std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see bond_phase and force_phase
   std::vector<vec3> pair_force_;  // half pair lists only
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
@@ -827,6 +1007,12 @@ class Simulator {
   std::vector<EscapeEvent> escapes_;
   bool forces_valid_ = false;
   std::vector<vec3> wall_partial_;
+  struct WallSeen {
+    vec3 point, normal, velocity;
+  };
+  std::vector<WallSeen> wall_seen_;       // each wall as last tested by update_far_walls
+  std::vector<std::uint8_t> wall_far_;    // 1: out of reach until the next rebuild or change
+  std::vector<std::size_t> active_walls_; // the walls the force loop tests, increasing
 };
 
 }  // namespace bdem
