@@ -120,7 +120,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "bond rest length = d0 + f (r_i + r_j - d0); 1 = touching distance (seed), 0 = stress free (needs BondStore::rest_length)",
              std::pair{0.0, 1.0});
   cli.option("--spatial-order", p.spatial_order,
-             "put the specimen's particles in Morton order when it is built (faster; =false keeps the packing's order)");
+             "put the specimen's particles in Morton order when it is built (changes the order of the sums, not the specimen)");
   cli.option("--contact-stiffness", p.contact_stiffness, "N/m",
              "stiffness of unbonded (broken) pairs, 0 = mean breakable bond stiffness", std::pair{0.0, 1e15});
   cli.option("--platen-stiffness", p.platen_stiffness, "N/m", "platen contact stiffness, 0 = factor x mean bond stiffness",

@@ -20,7 +20,7 @@
 //      packing at small overlap has about 6 contacts per particle or fewer (isostatic), so a
 //      central-force network bonded at overlaps only is not rigid, and compressing it further
 //      to gain contacts stores prestress far above any bond strength.
-//   4. Spatial order (spatial_order, on by default): the carved, bonded particles are put in
+//   4. Spatial order (spatial_order, off by default): the carved, bonded particles are put in
 //      Morton order and the bonds re-sorted by (i, j) (generate/spatial_order.hpp), so the bond
 //      and contact loops read both ends of a bond or pair from nearby memory. The same
 //      specimen (particles, bonds, clusters); only the indices and thus the order of the
@@ -260,8 +260,9 @@ struct RockParams {
                                         ///< (1 = the touching distance, the seed), pairs bonded across a gap start stress
                                         ///< free. Anything but (f = 1, bond_gap = 0) needs BondStore::rest_length.
 
-  bool spatial_order = true;            ///< put the carved specimen's particles in Morton order (step 4 of the header);
-                                        ///< false keeps the packing's order (the specimens before 2026-12-13)
+  bool spatial_order = false;           ///< put the carved specimen's particles in Morton order (step 4 of the header);
+                                        ///< off by default: no measured gain for specimens of a few thousand particles,
+                                        ///< whose positions and velocities fit the core's cache (docs/performance.md)
 
   // ---- contacts and platens ----
   double contact_stiffness = 0;         ///< unbonded pairs, N/m; 0 = mean breakable bond stiffness
