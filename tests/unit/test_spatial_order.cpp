@@ -139,6 +139,8 @@ TEST_CASE("The bond kernel gives the scalar formula's bits, and a reordered body
   std::mt19937_64 rng(7);
   bdem::System<double> s = random_lattice(5, rng);
   bdem::BondStore<double> B = bond_all(s);
+  const bool rest = GENERATE(true, false);  // rest lengths, or the touching distance r_i + r_j
+  if (!rest) B.rest_length.clear();
   if (B.size() % 2 == 0) B.kill(B.size() - 1);  // an odd count (the scalar tail) and a broken bond
   B.kill(3);
   REQUIRE(B.size() % 2 == 1);
@@ -158,17 +160,18 @@ TEST_CASE("The bond kernel gives the scalar formula's bits, and a reordered body
     const Vec d = s0.x[i] - s0.x[j];
     const double dist = d.norm();
     const Vec nrm = dist > 0 ? Vec(d / dist) : Vec(0, 0, 1);
-    const double spring = B0.stiffness[b] * (B0.rest_length[b] - dist);
+    const double ref = rest ? B0.rest_length[b] : s0.radius[i] + s0.radius[j];
+    const double spring = B0.stiffness[b] * (ref - dist);
     const double rate = -(s0.v[i] - s0.v[j]).dot(nrm);
     const Vec expect = (spring + B0.damping[b] * rate) * nrm;
-    INFO("bond " << b);
+    INFO("bond " << b << (rest ? " (rest lengths)" : " (touching distance)"));
     REQUIRE(f.x() == expect.x());
     REQUIRE(f.y() == expect.y());
     REQUIRE(f.z() == expect.z());
     flagged += B0.breakable[b] && std::abs(spring) > (spring > 0 ? B0.compressive_strength[b] : B0.tensile_strength[b]);
   }
   INFO("bonds over their strength in the first force computation: " << flagged);
-  CHECK(flagged > 0);  // the break test runs on this body (rest lengths up to 1 % above the distance)
+  CHECK(flagged > 0);  // the break test runs on this body (rest lengths up to 1 % above the distance; overlaps)
   CHECK(sim.break_log().size() == flagged);
 
   // the same body in Morton order: the same force on every particle (by id), up to the order of
