@@ -97,6 +97,7 @@ struct Options {
   std::string assembly_in, assembly_out;
   std::string time_step_method = bdem::scenes::to_string(OedometerParams{}.stone.rock.time_step_method);  ///< of the bonded phase
   bdem::app::CheckpointOptions ck;
+  bool strength_scale_given = false;  ///< --strength-scale was on the command line (with --assembly-in: rescale the file's bonds)
 };
 
 const char* const description =
@@ -192,7 +193,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--assembly-out", o.assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
              "and PREFIX-compacted.bin");
   cli.option("--assembly-in", o.assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
-             "the stone and box parameters are those of the file, except --strength-scale, which rescales its bond strengths)");
+             "the stone and box parameters are those of the file; --strength-scale, if given, rescales its bond strengths)");
   bdem::app::add_checkpoint_options(cli, o.ck);
 }
 
@@ -303,6 +304,7 @@ void parse_saved(const std::vector<std::string>& args, Options& o) {
   for (const auto& x : args) av.push_back(x.c_str());
   std::ostringstream ignored;
   cli.parse(int(av.size()), av.data(), ignored);
+  o.strength_scale_given = cli.was_set("--strength-scale");
   o.p.validate();
 }
 
@@ -384,6 +386,7 @@ int run(int argc, char** argv) {
   bdem::app::Cli cli("oedometer", description);
   define_options(cli, o);
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
+  o.strength_scale_given = cli.was_set("--strength-scale");
 
   RunState rs;
   std::optional<Resumed> resumed;
@@ -471,7 +474,7 @@ int run(int argc, char** argv) {
       p.stones = a.stone_volume.size();
       say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
           assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
-      if (a.strength_scale != p.strength_scale) {
+      if (o.strength_scale_given && a.strength_scale != p.strength_scale) {
         say("oedometer: bond strengths rescaled from the file's strength scale %g to --strength-scale %g\n", a.strength_scale,
             p.strength_scale);
         bdem::scenes::rescale_oedometer_strengths(a, p.strength_scale);
@@ -549,6 +552,7 @@ int run(int argc, char** argv) {
       return bdem::app::interrupted_exit_code();
     }
   }
+  p.strength_scale = a.strength_scale;  // what the aggregate's bonds are (the summary's param_strength_scale)
   const auto& sed = gen.sed;
   const auto& comps = gen.comps;
   const auto& comp = comps.stiff;
