@@ -226,7 +226,10 @@ class StressPiston {
   /// Checkpoint hooks (io/checkpoint.hpp): the wall index, path, parameters and the values of
   /// the last update, so that a restored piston continues bit for bit. A piston with
   /// implicit_contact is refused (the format has no field for it; the oedometer uses it only in
-  /// the rigid compaction stages, which are checkpointed at their start, not within).
+  /// the rigid compaction stages, which are checkpointed at their start, not within). The
+  /// overshoot bound is not in this layout: a caller that uses it appends write_overshoot_state
+  /// (and reads it back with read_overshoot_state), as the oedometer does; without that, a
+  /// restored piston has the bound off.
   template <class W>
   void write_state(W& w) const {
     if (p_.implicit_contact)
