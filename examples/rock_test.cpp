@@ -385,9 +385,9 @@ int run(int argc, char** argv) {
     sp = bdem::scenes::make_specimen_from<double>(p, kind, pk, rng);
     if (!common.quiet)
       std::fprintf(stderr, "rock_test: packing of %zu particles (%s after %zu steps, %.1f s), specimen %zu particles, %zu bonds, "
-                           "bond coordination %.3f (packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
+                           "bond coordination %.3f (bulk %.3f; packing: interior %.3f, mean overlap %.3g, %d deflation rounds), %zu clusters, mean radius %.4g m\n",
                    sp.packing_particles, bdem::to_string(sp.packing_stop), sp.packing_steps, sp.packing_wall_seconds,
-                   sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.packing.interior_mean_coordination,
+                   sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.interior_bond_coordination, sp.packing.interior_mean_coordination,
                    sp.packing.mean_overlap, sp.deflation_rounds, sp.clusters, sp.mean_radius);
     if (test != "friction") single.emplace(p, kind, sp);
   } else if (!common.quiet) {

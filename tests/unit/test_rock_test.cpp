@@ -8,10 +8,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -67,6 +69,46 @@ TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and wr
   }
   CHECK(bdem::io::json_number(back.at("ucs_pa")) == r.peak_stress);
   std::filesystem::remove_all(dir);
+}
+
+// The bulk bond coordination excludes the surface layer, whose particles have fewer bonding
+// partners (the box walls of the packing, the carved surface of a cylinder): it must exceed the
+// specimen's mean and count only particles at least 4 mean radii inside the surface.
+TEST_CASE("The bulk bond coordination counts only the particles away from the surface and exceeds the mean", "[rock_test]") {
+  using bdem::scenes::RockTestKind;
+  using bdem::scenes::SpecimenShape;
+  ScopedThreads one(1);
+  auto p = smoke_params();
+  p.width = 0.012;  // m: 12 x 12 x 24 mm, about 1,000 particles, so that the bulk is not empty
+  std::mt19937_64 rng(3);
+  const auto pk = bdem::scenes::make_rock_packing<double>(p, RockTestKind::uniaxial, rng);
+  for (const SpecimenShape shape : {SpecimenShape::prism, SpecimenShape::cylinder}) {
+    INFO(bdem::scenes::to_string(shape));
+    p.shape = shape;
+    std::mt19937_64 r2(4);
+    const auto sp = bdem::scenes::make_specimen_from<double>(p, RockTestKind::uniaxial, pk, r2);
+    std::vector<int> partners(sp.system.size(), 0);
+    for (std::size_t b = 0; b < sp.bonds.size(); ++b) {
+      ++partners[sp.bonds.i[b]];
+      ++partners[sp.bonds.j[b]];
+    }
+    const double m = 4 * sp.mean_radius, c = 0.5 * p.width;
+    std::size_t n = 0, sum = 0;
+    for (std::size_t i = 0; i < sp.system.size(); ++i) {
+      const auto& x = sp.system.x[i];
+      const double lateral = shape == SpecimenShape::prism
+                                 ? std::min({x.x(), p.width - x.x(), x.y(), p.width - x.y()})
+                                 : c - std::hypot(x.x() - c, x.y() - c);
+      if (lateral >= m && std::min(x.z(), sp.height - x.z()) >= m) {
+        ++n;
+        sum += std::size_t(partners[i]);
+      }
+    }
+    REQUIRE(n >= 50);
+    CHECK(sp.interior_particles == n);
+    CHECK(sp.interior_bond_coordination == Approx(double(sum) / double(n)).epsilon(1e-12));
+    CHECK(sp.interior_bond_coordination > sp.bond_coordination + 0.2);
+  }
 }
 
 // The unloading transient after the relaxation (preload 0: the top platen backs off the

@@ -397,6 +397,10 @@ struct Specimen {
   double area = 0;                     ///< loaded cross-section A0 (prism W^2, cylinder pi D^2 / 4, disc D t), m^2
   double mean_radius = 0;              ///< m
   double bond_coordination = 0;        ///< 2 bonds / particles
+  double interior_bond_coordination = 0;  ///< bonds per particle of the particles whose centres lie at least
+                                          ///< 4 mean radii inside the specimen's surface (the bulk, without the
+                                          ///< surface layer whose particles have fewer partners)
+  std::size_t interior_particles = 0;  ///< particles counted in interior_bond_coordination
   double mean_bond_stiffness = 0;      ///< mean over breakable bonds, N/m
   double mean_bond_overlap = 0;        ///< mean (r_i + r_j - d) / min(r_i, r_j) over bonds at bonding
   std::size_t packing_particles = 0;   ///< particles in the packing before carving
@@ -679,6 +683,40 @@ Specimen<S> make_specimen_from(const RockParams& p, RockTestKind kind, const Roc
   out.cluster = std::move(body.cluster);
   out.bonds = std::move(body.bonds);
   out.system = std::move(body.system);
+
+  // Bond coordination of the bulk: particles whose centres are at least 4 mean radii from every
+  // surface of the specimen (the box faces, and the curved surface of cylinder and disc).
+  {
+    const double m = 4.0 * out.mean_radius;
+    std::vector<int> partners(out.system.size(), 0);
+    for (std::size_t b = 0; b < out.bonds.size(); ++b) {
+      ++partners[out.bonds.i[b]];
+      ++partners[out.bonds.j[b]];
+    }
+    std::size_t n = 0, sum = 0;
+    for (std::size_t i = 0; i < out.system.size(); ++i) {
+      const auto& x = out.system.x[i];
+      bool in = true;
+      for (int d = 0; d < 3 && in; ++d) {
+        if (shape == SpecimenShape::cylinder && d < 2) continue;
+        if (shape == SpecimenShape::disc && d != 1) continue;
+        in = double(x[d]) - double(pk.box_lo[d]) >= m && double(pk.box_hi[d]) - double(x[d]) >= m;
+      }
+      if (in && shape == SpecimenShape::cylinder) {
+        const double dx = double(x.x()) - cx, dy = double(x.y()) - cy;
+        in = std::sqrt(dx * dx + dy * dy) <= 0.5 * p.width - m;
+      } else if (in && shape == SpecimenShape::disc) {
+        const double dx = double(x.x()) - cx, dz = double(x.z()) - cz;
+        in = std::sqrt(dx * dx + dz * dz) <= 0.5 * p.disc_diameter - m;
+      }
+      if (in) {
+        ++n;
+        sum += std::size_t(partners[i]);
+      }
+    }
+    out.interior_particles = n;
+    out.interior_bond_coordination = n ? double(sum) / double(n) : 0.0;
+  }
 
   if (shape == SpecimenShape::disc) {
     out.width = p.disc_diameter;
@@ -1407,6 +1445,7 @@ void write_specimen_info(W& w, const Specimen<S>& sp) {
   w.put(s.interior_mean_coordination); w.put(s.rattler_fraction); w.put(s.mean_coordination_non_rattlers); w.put(s.contacts);
   w.put(s.wall_contacts); w.put(s.interior_particles); w.put(s.mean_overlap); w.put(s.max_overlap); w.put(s.max_wall_overlap);
   w.put(s.wall_pressure); w.put(s.kinetic_energy); w.put(s.elastic_energy); w.put(s.radius_min); w.put(s.radius_max); w.put(s.radius_mean);
+  w.put(sp.interior_bond_coordination); w.put(sp.interior_particles);  // appended 2026-12-13 (read only when present)
 }
 /// Reads what write_specimen_info wrote (the specimen's system and bonds stay as they are).
 template <class R, class S>
@@ -1420,6 +1459,10 @@ void read_specimen_info(R& r, Specimen<S>& sp) {
   r.get(s.interior_mean_coordination); r.get(s.rattler_fraction); r.get(s.mean_coordination_non_rattlers); r.get(s.contacts);
   r.get(s.wall_contacts); r.get(s.interior_particles); r.get(s.mean_overlap); r.get(s.max_overlap); r.get(s.max_wall_overlap);
   r.get(s.wall_pressure); r.get(s.kinetic_energy); r.get(s.elastic_energy); r.get(s.radius_min); r.get(s.radius_max); r.get(s.radius_mean);
+  if (r.remaining() > 0) {  // absent from checkpoints written before 2026-12-13: reported as 0
+    r.get(sp.interior_bond_coordination);
+    r.get(sp.interior_particles);
+  }
   r.expect_end();
 }
 
@@ -1494,6 +1537,8 @@ void add_specimen_to_summary(io::JsonSummary& js, const Specimen<S>& sp) {
   js.set("specimen_area_m2", sp.area);
   js.set("mean_radius_m", sp.mean_radius);
   js.set("bond_coordination", sp.bond_coordination);
+  js.set("interior_bond_coordination", sp.interior_bond_coordination);
+  js.set("interior_particles", static_cast<long long>(sp.interior_particles));
   js.set("mean_bond_overlap", sp.mean_bond_overlap);
   js.set("mean_bond_stiffness_n_per_m", sp.mean_bond_stiffness);
   js.set("clusters", static_cast<long long>(sp.clusters));

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Resolution study of the shipped granite (issue 3): the uniaxial prism of rock_test (20 x 20 x
+# 40 mm) with its particle radii scaled by 1.25 ... 0.4 (about 1,100 to 33,000 particles), the
+# shipped defaults otherwise (spectral step x 0.9, strain rate 20 1/s). Two seeds at the coarser
+# scales show the specimen-to-specimen scatter. Writes docs/granite-resolution.md and
+# docs/figures/granite_resolution.png. About 30-40 minutes on 2 idle cores (the radius expansion
+# of the finest packing is the largest part).
+#
+# Usage: scripts/granite_resolution_study.sh [OUT_DIR]     (default build/granite_resolution)
+#        BDEM_RESOLUTION_SCALES="1.25 1.0" to run a subset (the report takes whatever is there)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out="${1:-build/granite_resolution}"
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
+mkdir -p "$out"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
+cmake --build build -j"$(nproc)" --target rock_test > "$out/build.log"
+source bench/lib/machine.sh
+export BDEM_MACHINE="$cpu, $(nproc) cores, idle ${idle:=$(idle_percent)} % at the start" BDEM_COMPILER="$compiler" BDEM_FLAGS="$flags"
+export BDEM_COMMIT="$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- include examples || echo '+local changes')"
+# a copy, so that rebuilding build/ during the study does not change the program under it
+cp build/examples/rock_test "$out/rock_test"
+rt="$out/rock_test"
+scales="${BDEM_RESOLUTION_SCALES:-1.25 1.0 0.8 0.64 0.5 0.4}"
+for s in $scales; do
+  rmin=$(python3 -c "print(0.75e-3*$s)"); rmax=$(python3 -c "print(1.25e-3*$s)")
+  seeds="1"
+  case "$s" in 1.25|1.0|0.8|0.64) seeds="1 2" ;; esac
+  for seed in $seeds; do
+    dir="$out/scale_${s}_seed_${seed}"
+    if [[ -f "$dir/summary.json" ]]; then echo "== radii x $s, seed $seed: kept"; continue; fi
+    echo "== radii x $s, seed $seed"
+    $rt --test uniaxial --threads 2 --seed "$seed" --radius-min "$rmin" --radius-max "$rmax" --out "$dir" --quiet
+  done
+done
+/usr/bin/python3 scripts/granite_resolution_report.py "$out" docs/granite-resolution.md docs/figures/granite_resolution.png
+echo "wrote docs/granite-resolution.md and docs/figures/granite_resolution.png"
