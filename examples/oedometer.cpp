@@ -453,6 +453,7 @@ int run(int argc, char** argv) {
     a = std::move(resumed->assembly);
     gen = resumed->generation;
     if (!assembly_in.empty()) p.stones = a.stone_volume.size();
+    (void)bdem::scenes::apply_oedometer_recipe(a, p);  // a restart of an --assembly-in run: report the file's stone parameters again
     if (resumed->bonded)
       say("oedometer: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
           static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
@@ -474,6 +475,10 @@ int run(int argc, char** argv) {
       p.stones = a.stone_volume.size();
       say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
           assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
+      if (!a.has_recipe)
+        say("oedometer: %s predates the record of its stones' parameters: the summary's stone parameters (param_bond_gap, "
+            "param_rigidify, ...) are this command's, not necessarily the aggregate's\n", assembly_in.c_str());
+      for (const std::string& d : bdem::scenes::apply_oedometer_recipe(a, p)) say("oedometer: stones of the aggregate: %s\n", d.c_str());
       if (o.strength_scale_given && a.strength_scale != p.strength_scale) {
         say("oedometer: bond strengths rescaled from the file's strength scale %g to --strength-scale %g\n", a.strength_scale,
             p.strength_scale);
@@ -681,6 +686,7 @@ int run(int argc, char** argv) {
   js.set("version", bdem::version_string);
   js.set("seed", static_cast<long long>(common.seed));
   js.set("assembly_in", assembly_in);
+  js.set("stone_params_from", assembly_in.empty() ? "command" : a.has_recipe ? "aggregate" : "command (the aggregate predates the record)");
   js.set("stones", static_cast<long long>(p.stones));
   js.set("target_particles_per_stone", static_cast<long long>(p.stone.particles));
   js.set("stones_per_packing", static_cast<long long>(p.stones_per_packing));

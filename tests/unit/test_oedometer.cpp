@@ -521,3 +521,50 @@ TEST_CASE("oedometer: rescaling a saved aggregate's strengths equals making its 
   CHECK(b.bonds.tensile_strength[0] == Approx(2.5 * a.bonds.tensile_strength[0]).epsilon(1e-12));
   CHECK_THROWS_AS(bdem::scenes::rescale_oedometer_strengths(loaded, -1.0), bdem::InvalidParameter);
 }
+
+TEST_CASE("oedometer: a saved aggregate carries the parameters its stones were made with", "[oedometer]") {
+  bdem::set_threads(1);
+  auto p = small_params();
+  p.stones = 2;
+  p.box_width = 0.2;  // m
+  p.stone.particles = 20;
+  p.stone.rock.bond_gap = 0.1;
+  p.stone.rigidity_max_gap = 0.6;
+  const auto made = bdem::scenes::make_oedometer_stones(p, 3, 1);
+  std::mt19937_64 rng(5);
+  const auto a = bdem::scenes::assemble_oedometer(p, made, rng);
+  REQUIRE(a.has_recipe);
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_oedo_recipe_" + std::to_string(::getpid()) + ".bin");
+  bdem::scenes::save_oedometer_assembly(file, a, "assembled");
+  const auto loaded = bdem::scenes::load_oedometer_assembly(file).first;
+  std::filesystem::remove(file);
+  REQUIRE(loaded.has_recipe);
+  // a command with other stone parameters takes the aggregate's and names each difference
+  auto q = small_params();
+  q.stone.particles = 175;
+  q.stone.stone.size = 0.04;
+  const auto diff = bdem::scenes::apply_oedometer_recipe(loaded, q);
+  CHECK(q.stone.particles == 20);
+  CHECK(q.stone.stone.size == p.stone.stone.size);
+  CHECK(q.stone.rock.bond_gap == 0.1);
+  CHECK(q.stone.rigidity_max_gap == 0.6);
+  CHECK(q.stone.rock.tensile_strength == p.stone.rock.tensile_strength);
+  auto names = [&](const std::string& key) {
+    for (const auto& d : diff)
+      if (d.rfind(key + " = ", 0) == 0) return true;
+    return false;
+  };
+  CHECK(diff.size() == 4);
+  CHECK(names("particles"));
+  CHECK(names("stone_size"));
+  CHECK(names("bond_gap"));
+  CHECK(names("rigidity_max_gap"));
+  // the same command again: nothing differs
+  CHECK(bdem::scenes::apply_oedometer_recipe(loaded, q).empty());
+  // an aggregate without the record leaves the parameters alone
+  auto old = loaded;
+  old.has_recipe = false;
+  auto r = small_params();
+  CHECK(bdem::scenes::apply_oedometer_recipe(old, r).empty());
+  CHECK(r.stone.particles == small_params().stone.particles);
+}

@@ -137,6 +137,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -402,6 +404,45 @@ inline std::vector<CrushStone> make_oedometer_stones(const OedometerParams& p, u
   return out;
 }
 
+/// The parameters the stones of an aggregate were made with, as far as a saved aggregate cannot
+/// change them afterwards (its particles and bonds are in the file). Recorded by
+/// assemble_oedometer and saved with the aggregate, so that a program loading it reports what the
+/// stones are rather than what its own command line says (apply_oedometer_recipe).
+struct OedometerStoneRecipe {
+  std::size_t particles = 0;            ///< target particles per stone (StoneCrushParams::particles)
+  std::size_t stones_per_packing = 0;   ///< OedometerParams::stones_per_packing
+  double stone_size = 0;                ///< equivalent diameter of the base ellipsoid, m
+  double aspect_ba = 0, aspect_cb = 0;  ///< ellipsoid b / a and c / b
+  double bond_modulus = 0;              ///< E_b, Pa
+  double tensile_strength = 0;          ///< bond tensile strength before strength_scale, Pa (stress over pi r_b^2)
+  double compressive_strength = 0;      ///< bond compressive strength before strength_scale, Pa
+  double bond_gap = 0;                  ///< RockParams::bond_gap
+  double cluster_fraction = 0;          ///< RockParams::cluster_fraction
+  double bond_damping_ratio = 0;        ///< RockParams::damping_ratio the bonds' dashpots were made with
+  double density = 0;                   ///< kg/m^3
+  bool rigidify = false;                ///< StoneCrushParams::rigidify
+  double rigidity_max_gap = 0;          ///< StoneCrushParams::rigidity_max_gap
+
+  static OedometerStoneRecipe of(const OedometerParams& p) {
+    OedometerStoneRecipe r;
+    r.particles = p.stone.particles;
+    r.stones_per_packing = p.stones_per_packing;
+    r.stone_size = p.stone.stone.size;
+    r.aspect_ba = p.stone.stone.aspect_ba;
+    r.aspect_cb = p.stone.stone.aspect_cb;
+    r.bond_modulus = p.stone.rock.bond_modulus;
+    r.tensile_strength = p.stone.rock.tensile_strength;
+    r.compressive_strength = p.stone.rock.compressive_strength;
+    r.bond_gap = p.stone.rock.bond_gap;
+    r.cluster_fraction = p.stone.rock.cluster_fraction;
+    r.bond_damping_ratio = p.stone.rock.damping_ratio;
+    r.density = p.stone.rock.density;
+    r.rigidify = p.stone.rigidify;
+    r.rigidity_max_gap = p.stone.rigidity_max_gap;
+    return r;
+  }
+};
+
 /// The aggregate: every stone's particles and bonds in one system (stone id = bond group).
 struct OedometerAssembly {
   System<double> system;
@@ -427,6 +468,8 @@ struct OedometerAssembly {
   double stone_wall_seconds = 0;           ///< making the stones
   double converted_at_stress = 0;          ///< lid stress the rigid aggregate was left at (unload_stress()), Pa; 0 = compaction_stress
   double strength_scale = 1;               ///< OedometerParams::strength_scale its bond strengths were made with (rescale_oedometer_strengths)
+  bool has_recipe = false;                 ///< recipe is known (false for aggregates saved before 2026-12-13)
+  OedometerStoneRecipe recipe;             ///< what the stones were made with
 };
 
 /// Places the stones in the loose grid of the header comment and merges their bonds.
@@ -436,6 +479,8 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   OedometerAssembly a;
   a.width = p.width();
   a.strength_scale = p.strength_scale;  // the stones are those of make_oedometer_stones(p, ...)
+  a.has_recipe = true;
+  a.recipe = OedometerStoneRecipe::of(p);
   const double W = a.width;
   // centres of mass and reach
   std::vector<Eigen::Vector3d> com(stones.size());
@@ -565,6 +610,45 @@ inline void rescale_oedometer_strengths(OedometerAssembly& a, double scale) {
   a.strength_scale = scale;
 }
 
+/// Sets the stone parameters of p to those the aggregate's stones were made with (its recipe) and
+/// returns one line per parameter whose value in p differed, naming the parameter, the
+/// aggregate's value and the value of p that is not used. An aggregate without a recipe (saved
+/// before 2026-12-13) leaves p as it is and returns nothing. The strength scale is not part of
+/// this: rescale_oedometer_strengths changes it on purpose.
+inline std::vector<std::string> apply_oedometer_recipe(const OedometerAssembly& a, OedometerParams& p) {
+  std::vector<std::string> diff;
+  if (!a.has_recipe) return diff;
+  const OedometerStoneRecipe& c = a.recipe;
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  auto take = [&](const char* name, auto& mine, auto theirs) {
+    if (mine != theirs)
+      diff.push_back(std::string(name) + " = " + num(double(theirs)) + " (the aggregate's; " + num(double(mine)) + " not used)");
+    mine = theirs;
+  };
+  take("particles", p.stone.particles, c.particles);
+  take("stones_per_packing", p.stones_per_packing, c.stones_per_packing);
+  take("stone_size", p.stone.stone.size, c.stone_size);
+  take("aspect_ba", p.stone.stone.aspect_ba, c.aspect_ba);
+  take("aspect_cb", p.stone.stone.aspect_cb, c.aspect_cb);
+  take("bond_modulus", p.stone.rock.bond_modulus, c.bond_modulus);
+  take("tensile_strength", p.stone.rock.tensile_strength, c.tensile_strength);
+  take("compressive_strength", p.stone.rock.compressive_strength, c.compressive_strength);
+  take("bond_gap", p.stone.rock.bond_gap, c.bond_gap);
+  take("cluster_fraction", p.stone.rock.cluster_fraction, c.cluster_fraction);
+  take("density", p.stone.rock.density, c.density);
+  take("rigidify", p.stone.rigidify, c.rigidify);
+  take("rigidity_max_gap", p.stone.rigidity_max_gap, c.rigidity_max_gap);
+  // the bonds' dashpots are in the file; p's damping ratio stays that of the contacts and walls
+  if (p.stone.rock.damping_ratio != c.bond_damping_ratio)
+    diff.push_back("damping_ratio: the aggregate's bonds have " + num(c.bond_damping_ratio) + ", contacts and walls use " +
+                   num(p.stone.rock.damping_ratio));
+  return diff;
+}
+
 /// Writes the aggregate and its stage name to one checkpoint section (the layout of
 /// save_oedometer_assembly; also used by the oedometer program's checkpoints).
 inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly& a, const std::string& stage) {
@@ -581,6 +665,15 @@ inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly
   for (std::size_t v : {a.grid_per_row, a.grid_layers, a.stone_particles_min, a.stone_particles_max}) w.put(std::uint64_t(v));
   w.put(a.converted_at_stress);
   w.put(a.strength_scale);
+  if (a.has_recipe) {  // appended 2026-12-13; read only when present
+    const OedometerStoneRecipe& c = a.recipe;
+    w.put(std::uint64_t(c.particles));
+    w.put(std::uint64_t(c.stones_per_packing));
+    for (double v : {c.stone_size, c.aspect_ba, c.aspect_cb, c.bond_modulus, c.tensile_strength, c.compressive_strength, c.bond_gap,
+                     c.cluster_fraction, c.bond_damping_ratio, c.density, c.rigidity_max_gap})
+      w.put(v);
+    w.put(std::uint64_t(c.rigidify ? 1 : 0));
+  }
 }
 
 /// Reads what write_oedometer_assembly wrote; `what` names the source in errors.
@@ -601,6 +694,16 @@ inline void read_oedometer_assembly(io::StateReader& r, OedometerAssembly& a, st
     *v = std::size_t(r.get<std::uint64_t>());
   if (r.remaining() >= sizeof(double)) r.get(a.converted_at_stress);  // absent in the first files
   if (r.remaining() >= sizeof(double)) r.get(a.strength_scale);       // absent before 2026-12-13: made at 1, the default
+  if (r.remaining() > 0) {                                             // the recipe, absent before 2026-12-13
+    OedometerStoneRecipe& c = a.recipe;
+    c.particles = std::size_t(r.get<std::uint64_t>());
+    c.stones_per_packing = std::size_t(r.get<std::uint64_t>());
+    for (double* v : {&c.stone_size, &c.aspect_ba, &c.aspect_cb, &c.bond_modulus, &c.tensile_strength, &c.compressive_strength,
+                      &c.bond_gap, &c.cluster_fraction, &c.bond_damping_ratio, &c.density, &c.rigidity_max_gap})
+      r.get(*v);
+    c.rigidify = r.get<std::uint64_t>() != 0;
+    a.has_recipe = true;
+  }
   r.expect_end();
   if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
     throw io::CheckpointError(what + ": inconsistent particle arrays");
