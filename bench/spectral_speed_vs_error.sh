@@ -39,7 +39,7 @@ source bench/lib/timed_run.sh  # run NAME -- command...
 
 # ---- uniaxial rock test: the packing of bench/speed_vs_error.sh, strain rate 10 1/s ----
 if [[ "$quick" == 1 ]]; then
-  rargs=(--width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --relax-steps 1000); rate=40
+  rargs=(--width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --packing-rate-radius 0 --relax-steps 1000); rate=40
 else
   rargs=(); rate=10
 fi

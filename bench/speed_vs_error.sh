@@ -105,7 +105,7 @@ fi
 
 # ---- uniaxial rock test ----
 if [[ "$quick" == 1 ]]; then
-  rargs=(--width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --relax-steps 1000)
+  rargs=(--width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --packing-rate-radius 0 --relax-steps 1000)
   rdt="0.25 0.5 0.9"; rrate="20 40 80"; rskin="0.2 0.4 0.8"; rdef_rate=40
 else
   rargs=(); rdt="0.1 0.25 0.5 0.75 0.9"; rrate="2.5 5 10 20 40"; rskin="0.1 0.2 0.4 0.8 1.6"; rdef_rate=10

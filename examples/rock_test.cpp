@@ -92,7 +92,13 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--density", p.density, "kg/m^3", "particle density", std::pair{1e-3, 1e6});
   cli.option("--c-hat", p.c_hat, "", "desired coordination number of the radius expansion (seed Eq. 1)", std::pair{0.1, 100.0});
   cli.option("--count-wall-contacts", p.count_wall_contacts, "count wall contacts in c_n of the radius expansion");
-  cli.option("--growth-rate", p.growth_rate, "1/s", "maximal normalized growth rate of the radius expansion", std::pair{1e-6, 1e9});
+  cli.option("--growth-rate", p.growth_rate, "1/s", "maximal normalized growth rate of the radius expansion, for particles of mean "
+             "radius --packing-rate-radius", std::pair{1e-6, 1e9});
+  cli.option("--packing-damping-rate", p.packing_damping_rate, "1/s", "absolute damping of the radius expansion and deflation, for "
+             "particles of mean radius --packing-rate-radius", std::pair{0.0, 1e12});
+  cli.option("--packing-rate-radius", p.packing_rate_radius, "m", "mean radius at which --growth-rate and --packing-damping-rate "
+             "are given; both are scaled by this / the mean radius, so the packing is the same process at any particle size; "
+             "0 = used as given", std::pair{0.0, 1.0});
   cli.option("--expansion-overlap", p.expansion_overlap, "", "mean overlap / radius that ends the radius expansion",
              std::pair{1e-9, 0.5});
   cli.option("--packing-overlap", p.packing_overlap, "", "mean overlap / radius after deflation (sets the prestress)",

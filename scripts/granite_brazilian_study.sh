@@ -64,10 +64,10 @@ for v in "${ORDER[@]}"; do
     # with radii x 0.7, platens 10x softer, a thinner disc (7.5 mm); direct tension with radii
     # x 0.7 and at half the strain rate
     run meas_d60_brazilian brazilian --disc-diameter 0.06
-    run meas_r07_brazilian brazilian --radius-min 0.525e-3 --radius-max 0.875e-3
+    run meas_r07_brazilian brazilian --radius-min 0.525e-3 --radius-max 0.875e-3 --packing-rate-radius 0
     run meas_softplaten_brazilian brazilian --load-packing "$out/disc.txt" --platen-stiffness-factor 0.2
     run meas_t75_brazilian brazilian --disc-thickness 0.0075
-    run meas_r07_tension tension --radius-min 0.525e-3 --radius-max 0.875e-3
+    run meas_r07_tension tension --radius-min 0.525e-3 --radius-max 0.875e-3 --packing-rate-radius 0
     run meas_tension_rate5 tension --load-packing "$out/prism.txt" --strain-rate 5
     continue
   fi

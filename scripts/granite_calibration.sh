@@ -29,7 +29,7 @@ $rt --test brazilian --threads 2 --strain-rate 10 --out "$out/brazilian" --quiet
 for s in 1.25 0.8; do
   rmin=$(python3 -c "print(0.75e-3*$s)"); rmax=$(python3 -c "print(1.25e-3*$s)")
   echo "== resolution: radii x $s"
-  $rt --test uniaxial --threads 2 --strain-rate 10 --out "$out/resolution_$s" --radius-min "$rmin" --radius-max "$rmax" --quiet
+  $rt --test uniaxial --threads 2 --strain-rate 10 --out "$out/resolution_$s" --radius-min "$rmin" --radius-max "$rmax" --packing-rate-radius 0 --quiet
 done
 /usr/bin/python3 scripts/granite_report.py "$out" docs/granite-results.md docs/figures/granite_stress_strain.png
 echo "wrote docs/granite-results.md and docs/figures/granite_stress_strain.png"

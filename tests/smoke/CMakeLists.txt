@@ -35,7 +35,7 @@ bdem_add_example_smoke_test(NAME rock_test_uniaxial_small
 # rock_test --test tension: direct tension of the same small prism (grips at both ends); the
 # summary carries the tensile strength and the compressive share of the breaks.
 bdem_add_example_smoke_test(NAME rock_test_tension_small
-  COMMAND sh -c "$<TARGET_FILE:rock_test> --test tension --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in tensile_strength_pa peak_force_n youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction class_ii particles bonds steps wall_seconds; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"failure\"' out/summary.json && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:rock_test> --test tension --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --packing-rate-radius 0 --strain-rate 40 --relax-steps 1000 --threads 2 --quiet && for k in tensile_strength_pa peak_force_n youngs_modulus_pa strain_at_peak broken_bonds compressive_failure_fraction class_ii particles bonds steps wall_seconds; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"failure\"' out/summary.json && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 # rock_test --time-step-method spectral: the same small test at 0.9 x the spectral step with

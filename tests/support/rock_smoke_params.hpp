@@ -27,6 +27,7 @@ inline bdem::scenes::RockParams smoke_params() {
   p.strain_rate = 40;         // 1/s
   p.relax_steps = 1000;
   p.sample_every = 10;
+  p.packing_rate_radius = 0;  // the packing rates as given (the packing these tests were written with)
   return p;
 }
 

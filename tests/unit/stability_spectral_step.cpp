@@ -42,6 +42,7 @@ const bdem::scenes::Specimen<double>& specimen() {
     p.width = 0.008;
     p.radius_min = 0.6e-3;
     p.radius_max = 1.0e-3;
+    p.packing_rate_radius = 0;  // the packing rates as given (the packing this test was written with)
     std::mt19937_64 rng(3);
     return bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
   }();

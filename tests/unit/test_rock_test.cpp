@@ -111,6 +111,36 @@ TEST_CASE("The bulk bond coordination counts only the particles away from the su
   }
 }
 
+// The packing's time-like rates are given for particles of mean radius packing_rate_radius:
+// make_rock_packing scales the growth and damping rates by packing_rate_radius / r_mean, which is
+// the packing of make_box_packing with those rates given directly; at r_mean equal to the
+// reference the rates are used as given.
+TEST_CASE("The packing rates scale with the reference radius over the mean radius", "[rock_test]") {
+  using bdem::scenes::RockTestKind;
+  ScopedThreads one(1);
+  auto p = smoke_params();
+  p.packing_rate_radius = 1.6e-3;  // m: twice the smoke packing's mean radius of 0.8 mm
+  std::mt19937_64 r1(7), r2(7), r3(7);
+  const auto scaled = bdem::scenes::make_rock_packing<double>(p, RockTestKind::uniaxial, r1);
+  const double scale = p.packing_rate_radius / bdem::scenes::packing_mean_radius(p, bdem::scenes::packing_box(p, RockTestKind::uniaxial));
+  CHECK(scale == Approx(2).epsilon(1e-12));
+  auto q = p;
+  q.growth_rate *= scale;
+  q.packing_damping_rate *= scale;
+  q.packing_rate_radius = 0;
+  const auto direct = bdem::scenes::make_rock_packing<double>(q, RockTestKind::uniaxial, r2);
+  REQUIRE(scaled.system.size() == direct.system.size());
+  bool same = true;
+  for (std::size_t i = 0; i < scaled.system.size(); ++i) same = same && scaled.system.x[i] == direct.system.x[i] && scaled.system.radius[i] == direct.system.radius[i];
+  CHECK(same);
+  CHECK(scaled.steps == direct.steps);
+  // and the rates matter: the unscaled packing is another one
+  q.growth_rate = p.growth_rate;
+  q.packing_damping_rate = p.packing_damping_rate;
+  const auto unscaled = bdem::scenes::make_rock_packing<double>(q, RockTestKind::uniaxial, r3);
+  CHECK(unscaled.steps != scaled.steps);
+}
+
 // The unloading transient after the relaxation (preload 0: the top platen backs off the
 // packing's prestress; the stress then oscillates by more than drop_fraction within 0.1 % strain)
 // is an elastic oscillation, not a failure: a drop counts only once min_failure_breaks bonds have

@@ -29,6 +29,7 @@ bdem::scenes::RockParams small_rock() {
   p.width = 0.008;  // 8 x 8 x 16 mm, about 270 particles (tests/smoke: rock_test_uniaxial_small)
   p.radius_min = 0.6e-3;
   p.radius_max = 1.0e-3;
+  p.packing_rate_radius = 0;  // the packing rates as given (the packing this test was written with)
   p.strain_rate = 40;
   p.relax_steps = 300;
   p.sample_every = 10;

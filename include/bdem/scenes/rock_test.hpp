@@ -238,6 +238,10 @@ struct RockParams {
   double packing_damping_rate = 2e5;   ///< absolute damping during the expansion and deflation, 1/s
   double packing_modulus = 100e9;      ///< contact stiffness of the packing = packing_modulus pi r_mean / 2 (a bond of
                                        ///< that modulus; walls 2x): only the dynamics, not the geometry, depend on it
+  double packing_rate_radius = 1e-3;   ///< mean radius at which growth_rate and packing_damping_rate are given, m:
+                                       ///< make_rock_packing scales both by this / r_mean, so that the expansion is
+                                       ///< the same process in units of the contact period (proportional to r) at
+                                       ///< any particle size; 0 = the rates as given at every size (before 2026-12-13)
   std::size_t packing_relax_steps = 2000;  ///< damped steps per deflation round
   int deflation_rounds = 8;            ///< at most this many deflation rounds (stops within 10 % of packing_overlap)
 
@@ -334,6 +338,7 @@ struct RockParams {
     require_range("solid_fraction_guess", solid_fraction_guess, 0.3, 0.74);
     require_range("packing_damping_rate", packing_damping_rate, 0.0, 1e12, true, true, "1/s");
     require_positive("packing_modulus", packing_modulus, "Pa");
+    require_range("packing_rate_radius", packing_rate_radius, 0.0, 1.0, true, true, "m");
     require_positive("bond_modulus", bond_modulus, "Pa");
     require_positive("tensile_strength", tensile_strength, "Pa");
     require_positive("compressive_strength", compressive_strength, "Pa");
@@ -536,11 +541,37 @@ RockPacking<S> make_box_packing(const RockParams& p, const Vec3<double>& L, std:
   return out;
 }
 
-/// Dense packing for `kind` by radius expansion (seed Eq. 1) and deflation.
+/// Mean particle radius of the packing of the box L that make_box_packing makes from p, m
+/// (the radii's mean, after their scaling to p.particles if that is given).
+inline double packing_mean_radius(const RockParams& p, const Vec3<double>& L) {
+  double rmin = p.radius_min, rmax = p.radius_max;
+  if (p.particles > 0) {
+    auto mean_r3 = [](double a, double b) { return b > a ? (b * b * b * b - a * a * a * a) / (4 * (b - a)) : a * a * a; };
+    const double box_volume = L.x() * L.y() * L.z();
+    const double scale = std::cbrt(p.solid_fraction_guess * box_volume / (double(p.particles) * 4.0 / 3.0 * std::numbers::pi * mean_r3(rmin, rmax)));
+    rmin *= scale;
+    rmax *= scale;
+  }
+  return 0.5 * (rmin + rmax);
+}
+
+/// Dense packing for `kind` by radius expansion (seed Eq. 1) and deflation. With
+/// p.packing_rate_radius > 0 the growth and damping rates are scaled by packing_rate_radius /
+/// r_mean (RockParams); at r_mean = packing_rate_radius (the default radii) they are used as given.
 template <class S = double>
 RockPacking<S> make_rock_packing(const RockParams& p, RockTestKind kind, std::mt19937_64& rng) {
   p.validate();
-  return make_box_packing<S>(p, packing_box(p, kind), rng);
+  const Vec3<double> L = packing_box(p, kind);
+  if (p.packing_rate_radius > 0) {
+    const double scale = p.packing_rate_radius / packing_mean_radius(p, L);
+    if (std::abs(scale - 1) > 1e-9) {
+      RockParams q = p;
+      q.growth_rate *= scale;
+      q.packing_damping_rate *= scale;
+      return make_box_packing<S>(q, L, rng);
+    }
+  }
+  return make_box_packing<S>(p, L, rng);
 }
 
 /// A bonded body: particles, bonds, clusters and their statistics (the bonding stage shared by
