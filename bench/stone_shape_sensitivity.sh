@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Stone shape and failure criterion against the single-stone statistics (docs/single-stone.md,
+# "Stone shape and failure criterion"): the same stones (N = 300, seeds 1-8) with the defaults
+# and with one parameter changed at a time (the shape: angle and normal perturbation, the cut,
+# the aspect ratios; the failure criterion: split_1e-6 counts only a drop without recovery,
+# split_only (--min-failure-breaks 1) only a split, recovery_0.1 waits for a recovery over 10 %
+# of the initial platen distance instead of 1 %); then bench/stone_shape_sensitivity_report.py writes
+# OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
+# reference, the machine and build).
+#
+# Usage: bench/stone_shape_sensitivity.sh [OUT_DIR] [VARIANT ...]
+#   OUT_DIR  default build/stone_shape; a variant whose OUT_DIR/VARIANT/summary.json (or, if the
+#            series itself failed, all its stone_KK/summary.json) exists is not run again
+#   VARIANT  any of the names below (default: all, in that order)
+#   environment: THREADS stones run in parallel (default 1; the machine is shared);
+#   STONES (default 8) and SEED (default 1): the stones are seeds SEED ... SEED + STONES - 1
+# An N = 300 stone takes about 5-30 s on one core (the packing it is cut from most of it): a
+# variant of 8 stones about 1-2.5 min of CPU, the 9 variants about 15-20 min.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out="${1:-build/stone_shape}"
+shift $(( $# > 0 ? 1 : 0 ))
+bin=build/examples/stone_crushing
+[ -x "$bin" ] || { echo "no $bin: build the examples first" >&2; exit 2; }
+threads="${THREADS:-1}"
+stones="${STONES:-8}"
+seed="${SEED:-1}"
+source bench/lib/machine.sh  # cpu, compiler, flags of build/
+mkdir -p "$out"
+
+# name -> the flags that differ from the defaults
+declare -A variant_flags=(
+  [reference]=""
+  [angle_0.15]="--angle-perturbation 0.15"
+  [angle_0]="--angle-perturbation 0"
+  [normal_0]="--normal-perturbation 0"
+  [cut_sphere]="--cut sphere"
+  [split_1e-6]="--split-fraction 1e-6"
+  [split_only]="--min-failure-breaks 1"
+  [recovery_0.1]="--recovery-min-strain 0.1"
+  [aspect_0.9]="--aspect-ba 0.9 --aspect-cb 0.9"
+)
+order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9)
+variants=("$@")
+[ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
+for v in "${variants[@]}"; do
+  [ -n "${variant_flags[$v]+x}" ] || { echo "unknown variant '$v' (one of: ${order[*]})" >&2; exit 2; }
+done
+
+common=(--stones "$stones" --seed "$seed" --particles 300 --threads "$threads" --quiet)
+last=$(printf 'stone_%02d' $((stones - 1)))
+for v in "${variants[@]}"; do
+  dir="$out/$v"
+  if [ -s "$dir/summary.json" ] || [ -s "$dir/$last/summary.json" ]; then continue; fi
+  # shellcheck disable=SC2086  # the flags are words
+  cmd=("$bin" "${common[@]}" ${variant_flags[$v]} --out "$dir")
+  echo "== $v: ${cmd[*]}" >&2
+  mkdir -p "$dir"
+  echo "${cmd[*]}" > "$dir/command.txt"
+  rc=0
+  OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE /usr/bin/time -f "%e %U %S" -o "$dir/time.txt" nice -n 10 "${cmd[@]}" \
+    > "$dir/stdout.txt" 2> "$dir/stderr.txt" || rc=$?
+  echo "$rc" > "$dir/rc.txt"
+  # a series with fewer than 2 failed stones exits with an error but keeps every stone's summary
+  [ "$rc" = 0 ] || echo "   exit status $rc: $(tail -1 "$dir/stderr.txt")" >&2
+done
+
+export BDEM_MACHINE="$cpu, $(nproc --all) cores; $compiler, Release ($flags); commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown); $(date -u +%Y-%m-%d)"
+/usr/bin/python3 bench/stone_shape_sensitivity_report.py "$out" "${order[@]}" > "$out/report.md"
+cat "$out/report.md"
