@@ -4,7 +4,8 @@
 # and with one parameter changed at a time (the shape: angle and normal perturbation, the cut,
 # the aspect ratios; the failure criterion: split_1e-6 counts only a drop without recovery,
 # split_only (--min-failure-breaks 1) only a split, recovery_0.1 waits for a recovery over 10 %
-# of the initial platen distance instead of 1 %); then bench/stone_shape_sensitivity_report.py writes
+# of the initial platen distance instead of 1 %; placement_flat lays each stone on its flattest
+# side before the fall); then bench/stone_shape_sensitivity_report.py writes
 # OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
 # reference, the machine and build).
 #
@@ -15,7 +16,7 @@
 #   environment: THREADS stones run in parallel (default 1; the machine is shared);
 #   STONES (default 8) and SEED (default 1): the stones are seeds SEED ... SEED + STONES - 1
 # An N = 300 stone takes about 5-30 s on one core (the packing it is cut from most of it): a
-# variant of 8 stones about 1-2.5 min of CPU, the 9 variants about 15-20 min.
+# variant of 8 stones about 1-3 min of CPU, the 10 variants about 20 min.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/stone_shape}"
@@ -39,8 +40,9 @@ declare -A variant_flags=(
   [split_only]="--min-failure-breaks 1"
   [recovery_0.1]="--recovery-min-strain 0.1"
   [aspect_0.9]="--aspect-ba 0.9 --aspect-cb 0.9"
+  [placement_flat]="--placement flat"
 )
-order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9)
+order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do

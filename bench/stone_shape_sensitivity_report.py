@@ -15,7 +15,10 @@ broken up to the peak (the scene's compressive_failure_fraction, pooled over the
 all bonds broken in the recorded test (compressive_breaks / broken_bonds, pooled; the measure
 of the rock tests' compressive_failure_fraction), median particles touching each platen at the
 peak, the median ratio of each hull area to the cross-sections sum pi r^2 of its particles (the
-seed: about 2), the failure modes, and per stone pair sigma_char / the reference's (median, and in how
+seed: about 2), the median ratio of the platen distance at first contact d0 to the shortest axis
+S of the stone's equal-moment ellipsoid (stone_axis_s_m; how the stone lies: a solid box
+lying on its largest face has d0 / S = 1 / 1.29 = 0.78, an ellipsoid lying on its flattest side
+1; standing on a narrower side gives more), the failure modes, and per stone pair sigma_char / the reference's (median, and in how
 many pairs it is higher).
 Then per stone: the failure force of each variant against the reference's, and for the
 reference the largest force of the whole recorded test (force_displacement.csv, which goes on
@@ -87,8 +90,9 @@ def main():
     print("| variant | failed stones | sigma0 (MPa) | m | median failure force (kN) | mean upper area (mm^2) | "
           "mean lower area (mm^2) | median breakage strain (%) | median bonds broken at the peak | "
           "compressive breaks up to the peak / of all breaks of the test (%) | "
-          "median particles on upper / lower platen | median hull / cross-section of the contact particles, upper / lower | split / no_recovery | sigma_char / reference's, median (higher in) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "median particles on upper / lower platen | median hull / cross-section of the contact particles, upper / lower | "
+          "median d0 / S | split / no_recovery | sigma_char / reference's, median (higher in) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     notes = []
     for v in names:
         if v not in data:
@@ -128,7 +132,8 @@ def main():
               f"{fmt(mean('area_lower_m2', 1e6), '.0f')} | {fmt(med('breakage_strain', 100), '.2f')} | "
               f"{fmt(med('broken_bonds_at_failure'), 'g')} | {fmt(comp_peak, '.0f')} / {fmt(comp_all, '.0f')} | "
               f"{fmt(med('contact_particles_upper'), 'g')} / {fmt(med('contact_particles_lower'), 'g')} | "
-              f"{fmt(med('hull_to_circle_area_upper'), '.1f')} / {fmt(med('hull_to_circle_area_lower'), '.1f')} | {modes} | "
+              f"{fmt(med('hull_to_circle_area_upper'), '.1f')} / {fmt(med('hull_to_circle_area_lower'), '.1f')} | "
+              f"{fmt(st.median(s['platen_distance_at_contact_m'] / s['stone_axis_s_m'] for s in f) if f else None, '.2f')} | {modes} | "
               f"{ratio} |")
     print()
     for line in notes:

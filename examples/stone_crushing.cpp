@@ -346,8 +346,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--rigidify", p.rigidify, "add stress-free bonds across the smallest gaps until the stone has no zero-stiffness "
              "deformation mode (generate/rigidity.hpp; off by default: the committed Table 2 results are without)");
   cli.option("--rigidity-max-gap", p.rigidity_max_gap, "", "largest gap of an added bond, x (r_i + r_j)", std::pair{0.0, 10.0});
-  cli.choice("--placement", placement, {"gravity", "as_cut"},
-             "gravity: rigid fall onto the lower platen to a stable face; as_cut: moved straight down");
+  cli.choice("--placement", placement, {"gravity", "as_cut", "flat"},
+             "gravity: rigid fall onto the lower platen to a stable face; flat: the same fall with the stone's shortest principal "
+             "axis turned vertical first (laid on its flattest side); as_cut: moved straight down");
   cli.option("--platen-speed", p.platen_speed, "m/s", "speed of the upper platen", std::pair{1e-9, 1e3});
   cli.option("--drop-fraction", p.drop_fraction, "", "a drop: force below this x peak", std::pair{1e-6, 0.999999});
   cli.option("--split-fraction", p.split_fraction, "", "failure needs the largest fragment below this share of the particles",
@@ -394,7 +395,9 @@ void check_options(Options& o) {
   StoneCrushParams& p = o.p;
   p.cut = o.cut == "sphere" ? bdem::StoneCut::sphere_inside : bdem::StoneCut::centre_inside;
   p.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
-  p.placement = o.placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut : bdem::scenes::StonePlacement::gravity;
+  p.placement = o.placement == "as_cut" ? bdem::scenes::StonePlacement::as_cut
+                : o.placement == "flat"  ? bdem::scenes::StonePlacement::flat
+                                         : bdem::scenes::StonePlacement::gravity;
   if (o.stones > 1 && o.ck.every > 0)
     throw bdem::app::CliError("--checkpoint-every is for single stones only (a series of --stones " + std::to_string(o.stones) +
                               " runs its stones in parallel threads); an interrupted series continues with the same command "

@@ -6,8 +6,10 @@
 #include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -192,6 +194,51 @@ TEST_CASE("A crushing test saved between two steps and continued ends exactly li
     CHECK(same);
   }
   std::filesystem::remove(file);
+}
+
+TEST_CASE("Flat placement lays a stone on its flattest side where the gravity fall alone need not", "[stone_crushing][placement]") {
+  // A brick of 8 x 5 x 2 particles (extents 16 r x 10 r x 4 r): a rigid brick rests stably on
+  // any of its faces, so the fall from a random attitude (gravity) can leave it standing on a
+  // narrow side, while flat must put the 16 r x 10 r face down: height 4 r for every attitude.
+  ScopedThreads one(1);
+  auto p = small_params();
+  const double r = 2e-3;
+  bdem::System<double> brick;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 2; ++k) brick.add(bdem::Vec3<double>(2 * r * i, 2 * r * j, 2 * r * k), r, 2650.0);
+  const auto height = [](const bdem::System<double>& X) {
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      lo = std::min(lo, X.x[i].z() - X.radius[i]);
+      hi = std::max(hi, X.x[i].z() + X.radius[i]);
+    }
+    return hi - lo;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double tallest_gravity = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Eigen::Vector3d ax = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(3.0 * u(rng), ax).toRotationMatrix();
+    bdem::scenes::CrushStone st;
+    st.body.system = brick;
+    for (auto& x : st.body.system.x) x = R * x + Eigen::Vector3d(0, 0, 0.1);
+    bdem::scenes::CrushStone st_gravity = st;
+    p.placement = bdem::scenes::StonePlacement::flat;
+    bdem::scenes::place_stone(p, st);
+    INFO("trial " << trial);
+    CHECK(st.placed_at_rest);
+    CHECK(st.stable_face);
+    CHECK(height(st.body.system) == Approx(4 * r).epsilon(0.01));
+    CHECK(st.placement_contacts == 8 * 5);  // the whole bottom layer touches the platen
+    p.placement = bdem::scenes::StonePlacement::gravity;
+    bdem::scenes::place_stone(p, st_gravity);
+    CHECK(st_gravity.stable_face);
+    tallest_gravity = std::max(tallest_gravity, height(st_gravity.body.system));
+  }
+  CHECK(tallest_gravity > 2 * 4 * r);  // some falls end on a narrow side: the point of flat
+  CHECK(std::string(bdem::scenes::to_string(bdem::scenes::StonePlacement::flat)) == "flat");
 }
 
 TEST_CASE("Bad crushing parameters throw InvalidParameter naming the parameter", "[stone_crushing][errors]") {

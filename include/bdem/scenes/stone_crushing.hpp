@@ -41,8 +41,11 @@
 //
 // Placement (placement = gravity, the default): the stone falls onto the lower platen as one
 // rigid body and comes to rest on a stable face (see place_on_platen below); then it becomes the
-// bonded solid again. placement = as_cut: the stone is only moved down until its lowest
-// particle touches the platen.
+// bonded solid again. placement = flat: the same fall, but the stone is first turned about its
+// centroid so that its shortest principal axis (the smallest eigenvalue of the second moments of
+// its particles, each sphere with its own r^2/5 per axis) is vertical, as a stone is laid down by
+// hand on its flattest side; it then settles on the stable face nearest that attitude.
+// placement = as_cut: the stone is only moved down until its lowest particle touches the platen.
 //
 // Test (run_stone_crushing; StoneCrushRun is the same test advanced step by step, whose state
 // StoneCrushState a checkpoint saves, docs/checkpoint.md):
@@ -110,9 +113,40 @@ struct StoneCrushConfig : RockConfig<S> {
 enum class StonePlacement {
   gravity,  ///< rigid-body fall onto the lower platen to a stable face (default)
   as_cut,   ///< moved straight down until the lowest particle touches the platen
+  flat,     ///< turned with its shortest principal axis vertical, then the rigid-body fall
 };
 
-inline const char* to_string(StonePlacement p) { return p == StonePlacement::gravity ? "gravity" : "as_cut"; }
+inline const char* to_string(StonePlacement p) {
+  switch (p) {
+    case StonePlacement::gravity: return "gravity";
+    case StonePlacement::as_cut: return "as_cut";
+    case StonePlacement::flat: return "flat";
+  }
+  return "unknown";
+}
+
+/// Unit direction of the shortest principal axis of the particles (mass-weighted second moments
+/// about their centre of mass, each sphere adding r^2/5 per axis; the eigenvector of the
+/// smallest eigenvalue), and that centre. Sign arbitrary.
+template <class S, bool R>
+std::pair<Eigen::Vector3d, Eigen::Vector3d> shortest_principal_axis(const System<S, R>& X) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double m = 0;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    c += double(X.mass[i]) * X.x[i].template cast<double>();
+    m += double(X.mass[i]);
+  }
+  if (!(m > 0)) throw InvalidParameter("shortest_principal_axis: the particles have no mass");
+  c /= m;
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const Eigen::Vector3d d = X.x[i].template cast<double>() - c;
+    const double r = double(X.radius[i]);
+    M += double(X.mass[i]) * (d * d.transpose() + Eigen::Matrix3d::Identity() * (r * r / 5));
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M / m);  // eigenvalues ascending
+  return {es.eigenvectors().col(0).normalized(), c};
+}
 
 /// Parameters of one single-stone crushing test, SI units.
 struct StoneCrushParams {
@@ -572,8 +606,16 @@ inline void place_stone(const StoneCrushParams& p, CrushStone& st) {
   st.placement_steps = 0;
   st.placement_time = 0;
   st.placement_contacts = 0;
-  if (p.placement == StonePlacement::gravity) {
-    if (!(p.gravity > 0)) throw_invalid("gravity", p.gravity, "> 0 for placement = gravity (use as_cut without gravity)", "m/s^2");
+  if (p.placement == StonePlacement::flat) {
+    // shortest principal axis vertical (about the centre of mass), then the fall below
+    const auto [axis, c] = shortest_principal_axis(X);
+    const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (auto& x : X.x) x = turn * (x - c) + c;
+  }
+  if (p.placement == StonePlacement::gravity || p.placement == StonePlacement::flat) {
+    if (!(p.gravity > 0))
+      throw_invalid("gravity", p.gravity, std::string("> 0 for placement = ") + to_string(p.placement) + " (use as_cut without gravity)",
+                    "m/s^2");
     PlaneSettleParams sp;
     sp.plane_z = 0;
     sp.gravity = p.gravity;
