@@ -90,6 +90,7 @@
 #include <bdem/scenes/rock_test.hpp>
 #include <bdem/simulator/simulator.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -100,6 +101,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bdem::scenes {
