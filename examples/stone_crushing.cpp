@@ -602,6 +602,7 @@ int run(int argc, char** argv) {
 
   std::vector<double> sig, pmin, pavg;
   double area = 0, strain = 0, comp = 0, parts = 0, lower_larger = 0, failed = 0;
+  double peak_broken = 0, peak_comp = 0, test_broken = 0, test_comp = 0;  // pooled over the failed stones
   bdem::io::CsvWriter table(dir / "series.csv",
                             {"stone", "seed", "particles", "bonds", "failed", "failure_force_n", "platen_distance_at_failure_m",
                              "sigma_char_pa", "area_upper_m2", "area_lower_m2", "p_min_pa", "p_avg_pa", "breakage_strain",
@@ -619,6 +620,10 @@ int run(int argc, char** argv) {
     area += 0.5 * (r.upper.hull_area + r.lower.hull_area);
     strain += r.breakage_strain;
     comp += r.compressive_failure_fraction;
+    peak_broken += double(r.broken_at_failure);
+    peak_comp += double(r.compressive_at_failure);
+    test_broken += double(r.broken_total);
+    test_comp += double(r.compressive_total);
     lower_larger += r.lower.hull_area > r.upper.hull_area ? 1 : 0;
     failed += 1;
   }
@@ -640,6 +645,9 @@ int run(int argc, char** argv) {
   js.set("share_lower_area_larger", lower_larger / Mf);
   js.set("mean_breakage_strain", strain / Mf);
   js.set("mean_compressive_failure_fraction", comp / Mf);
+  // the compressive share of all bonds of the failed stones broken up to their peaks, and in their whole tests
+  js.set("pooled_compressive_failure_fraction", peak_broken > 0 ? peak_comp / peak_broken : 0.0);
+  js.set("pooled_compressive_failure_fraction_test", test_broken > 0 ? test_comp / test_broken : 0.0);
   auto weibull = [&](const std::string& name, const std::vector<double>& v) {
     const bdem::WeibullFit f = bdem::weibull_fit(v);
     const bdem::WeibullMle m = bdem::weibull_mle(v);

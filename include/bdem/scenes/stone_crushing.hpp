@@ -77,7 +77,10 @@
 //     p_min = F / A_max, p_avg = 2 F / (A_min + A_max).
 //   * breakage_strain = (d0 - d_failure) / d0.
 //   * compressive_failure_fraction: of the bonds broken from the start of loading up to the
-//     peak, the share broken in compression (the seed: ~30 %).
+//     peak, the share broken in compression (a few bonds per stone: noisy);
+//     compressive_failure_fraction_test: the same share of all bonds broken in the test (to the
+//     end of the run, shortly after the failure), the measure the rock tests report under
+//     compressive_failure_fraction. The seed's ~30 % does not say which it is.
 #include <bdem/analysis/fragments.hpp>
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/contact/restitution.hpp>
@@ -1093,6 +1096,7 @@ inline void add_crush_to_summary(io::JsonSummary& js, const CrushResult& r, cons
   js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
   js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_total));
   js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_total));
+  js.set(prefix + "compressive_failure_fraction_test", r.broken_total ? double(r.compressive_total) / double(r.broken_total) : 0.0);
   js.set(prefix + "failure_mode", r.failure_mode);
   js.set(prefix + "drops", static_cast<long long>(r.drops));
   js.set(prefix + "largest_fragment_fraction", r.largest_fragment_fraction);
