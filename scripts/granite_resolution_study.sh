@@ -8,6 +8,9 @@
 #
 # Usage: scripts/granite_resolution_study.sh [OUT_DIR]     (default build/granite_resolution)
 #        BDEM_RESOLUTION_SCALES="1.25 1.0" to run a subset (the report takes whatever is there)
+#        BDEM_RESOLUTION_ARGS="--packing-rate-radius 0" adds arguments to every run (here: the
+#        packing rates as given at every size, the rule before 2026-12-13; docs/granite.md)
+#        BDEM_RESOLUTION_DOC=NAME writes docs/NAME.md and docs/figures/NAME.png instead
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/granite_resolution}"
@@ -30,8 +33,28 @@ for s in $scales; do
     dir="$out/scale_${s}_seed_${seed}"
     if [[ -f "$dir/summary.json" ]]; then echo "== radii x $s, seed $seed: kept"; continue; fi
     echo "== radii x $s, seed $seed"
-    $rt --test uniaxial --threads 2 --seed "$seed" --radius-min "$rmin" --radius-max "$rmax" --out "$dir" --quiet
+    # shellcheck disable=SC2086
+    $rt --test uniaxial --threads 2 --seed "$seed" --radius-min "$rmin" --radius-max "$rmax" ${BDEM_RESOLUTION_ARGS:-} --out "$dir" --quiet
   done
 done
-/usr/bin/python3 scripts/granite_resolution_report.py "$out" docs/granite-resolution.md docs/figures/granite_resolution.png
-echo "wrote docs/granite-resolution.md and docs/figures/granite_resolution.png"
+# A calibration for the finest resolution: the bond modulus scaled by 65 GPa / E and the bond
+# strengths by 200 MPa / UCS of the finest run of seed 1 (quasi-statically, E is proportional
+# to E_b and the UCS to the strengths), checked on the same packing (the packing does not depend
+# on the bond parameters, and the clusters are drawn alike).
+fine="${scales##* }"
+ref="$out/scale_${fine}_seed_1/summary.json"
+if [[ -f "$ref" && ! -f "$out/recalibrated_${fine}_seed_1/summary.json" ]]; then
+  read -r eb ts cs < <(python3 -c "
+import json; s = json.load(open('$ref'))
+fe = 65e9 / s['youngs_modulus_pa']; fs = 200e6 / s['ucs_pa']
+print(s['param_bond_modulus_pa'] * fe, s['param_tensile_strength_pa'] * fs, s['param_compressive_strength_pa'] * fs)")
+  rmin=$(python3 -c "print(0.75e-3*$fine)"); rmax=$(python3 -c "print(1.25e-3*$fine)")
+  echo "== radii x $fine, seed 1, recalibrated: bond modulus $eb Pa, strengths $ts / $cs Pa"
+  # shellcheck disable=SC2086
+  $rt --test uniaxial --threads 2 --seed 1 --radius-min "$rmin" --radius-max "$rmax" ${BDEM_RESOLUTION_ARGS:-} --bond-modulus "$eb" \
+      --tensile-strength "$ts" --compressive-strength "$cs" --out "$out/recalibrated_${fine}_seed_1" --quiet
+fi
+doc="${BDEM_RESOLUTION_DOC:-granite-resolution}"
+export BDEM_RESOLUTION_ARGS="${BDEM_RESOLUTION_ARGS:-}"
+/usr/bin/python3 scripts/granite_resolution_report.py "$out" "docs/$doc.md" "docs/figures/${doc//-/_}.png"
+echo "wrote docs/$doc.md and docs/figures/${doc//-/_}.png"
