@@ -37,6 +37,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -270,6 +271,13 @@ StoneRun stone_from_summary(const std::filesystem::path& file, const StoneCrushP
   c.p_avg = num("p_avg_pa");
   c.breakage_strain = num("breakage_strain");
   c.compressive_failure_fraction = num("compressive_failure_fraction");
+  // the bond counts the series pools (pooled_compressive_failure_fraction and _test)
+  c.broken_at_failure = std::size_t(num("broken_bonds_at_failure"));
+  c.compressive_at_failure = m.count("compressive_breaks_at_failure")
+                                 ? std::size_t(num("compressive_breaks_at_failure"))
+                                 : std::size_t(std::llround(c.compressive_failure_fraction * double(c.broken_at_failure)));
+  c.broken_total = std::size_t(num("broken_bonds"));
+  c.compressive_total = std::size_t(num("compressive_breaks"));
   c.wall_seconds = num("wall_seconds");
   const auto it = m.find("stopped_by");
   if (it != m.end() && std::holds_alternative<std::string>(it->second)) c.stopped_by = std::get<std::string>(it->second);

@@ -577,7 +577,7 @@ struct CrushResult {
   std::size_t broken_total = 0;      ///< during loading, to the end of the run
   std::size_t compressive_total = 0;
   std::string failure_mode = "none"; ///< "split", "no_recovery" or "none"
-  std::size_t drops = 0;             ///< drops below drop_fraction x the running peak (chips and the failure)
+  std::size_t drops = 0;             ///< drops below drop_fraction x the running peak with bonds broken since it (chips and the failure; not bounces)
   double largest_fragment_fraction = 1;  ///< at the end
   std::size_t fragments_over_10 = 0;     ///< fragments of >= 10 particles at the end
   double kinetic_to_elastic_at_peak = 0;
@@ -980,6 +980,7 @@ class StoneCrushRun {
       std::size_t& peak = st_.peak;
       const double d0 = st_.d0;
       if (!res.failed) {
+        const bool was_dropped = st_.dropped;
         const CrushSample& pk = res.samples[peak];
         if (s.force > pk.force) {
           peak = k;
@@ -989,7 +990,6 @@ class StoneCrushRun {
           st_.elastic_at_peak = en.bond + en.contact + en.wall;
           st_.ke_at_peak = en.kinetic;
         } else if (s.force < p.drop_fraction * pk.force) {
-          if (!st_.dropped) ++res.drops;
           st_.dropped = true;
           const Fragments fr = fragments_of(sim_.system().size(), sim_.bonds());
           if (fr.largest_fraction() < p.split_fraction) {
@@ -1000,7 +1000,15 @@ class StoneCrushRun {
         // a drop without broken bonds is a rearrangement (the stone tips or slides on the
         // frictionless platens), not a fracture
         const CrushSample& pk2 = res.samples[peak];
-        const bool fractured = double(s.broken - pk2.broken) >= std::max(1.0, p.min_failure_breaks * double(res.bonds));
+        const double min_breaks = std::max(1.0, p.min_failure_breaks * double(res.bonds));
+        const bool fractured = double(s.broken - pk2.broken) >= min_breaks;
+        // a drop counts once it comes with broken bonds (a bounce at first contact or a
+        // rearrangement does not); both conditions only grow between two peaks, so the previous
+        // sample tells whether this drop was counted already
+        if (st_.dropped && fractured) {
+          const bool counted = was_dropped && k > peak + 1 && double(res.samples[k - 1].broken - pk2.broken) >= min_breaks;
+          if (!counted) ++res.drops;
+        }
         if (!res.failed && st_.dropped && fractured &&
             s.travel >= pk2.travel + std::max(p.recovery_travel_ratio * pk2.travel, p.recovery_min_strain * d0)) {
           res.failed = true;
@@ -1093,6 +1101,7 @@ inline void add_crush_to_summary(io::JsonSummary& js, const CrushResult& r, cons
   js.set(prefix + "p_avg_pa", r.p_avg);
   js.set(prefix + "breakage_strain", r.breakage_strain);
   js.set(prefix + "broken_bonds_at_failure", static_cast<long long>(r.broken_at_failure));
+  js.set(prefix + "compressive_breaks_at_failure", static_cast<long long>(r.compressive_at_failure));
   js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
   js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_total));
   js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_total));
