@@ -5,7 +5,12 @@
 # the aspect ratios; the failure criterion: split_1e-6 counts only a drop without recovery,
 # split_only (--min-failure-breaks 1) only a split, recovery_0.1 waits for a recovery over 10 %
 # of the initial platen distance instead of 1 %; placement_flat lays each stone on its flattest
-# side before the fall); then bench/stone_shape_sensitivity_report.py writes
+# side before the fall; and the bond model, docs/single-stone.md "Bond model in the stones":
+# compressive bond strength halved (compressive_2550) and at 1.5 GPa, which leave the rock tests'
+# UCS within 2.5 % (docs/granite.md, Brazilian study section 3), no progressive failure
+# (alpha_0), no unbreakable clusters (clusters_0), and none with the bond modulus and strengths
+# recalibrated to the shipped UCS and E, clusters_0_recal: rock_test --cluster-fraction 0 gives
+# UCS 187.4 MPa, E 53.7 GPa; x 66.88 / 53.71 and x 203.4 / 187.4 give 205.8 MPa, 66.7 GPa); then bench/stone_shape_sensitivity_report.py writes
 # OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
 # reference, the machine and build).
 #
@@ -16,7 +21,7 @@
 #   environment: THREADS stones run in parallel (default 1; the machine is shared);
 #   STONES (default 8) and SEED (default 1): the stones are seeds SEED ... SEED + STONES - 1
 # An N = 300 stone takes about 5-30 s on one core (the packing it is cut from most of it): a
-# variant of 8 stones about 1-3 min of CPU, the 10 variants about 20 min.
+# variant of 8 stones about 1-3 min of CPU, the 15 variants about 30 min.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/stone_shape}"
@@ -41,8 +46,14 @@ declare -A variant_flags=(
   [recovery_0.1]="--recovery-min-strain 0.1"
   [aspect_0.9]="--aspect-ba 0.9 --aspect-cb 0.9"
   [placement_flat]="--placement flat"
+  [compressive_2550]="--compressive-strength 2.55e9"
+  [compressive_1500]="--compressive-strength 1.5e9"
+  [alpha_0]="--alpha 0 --b 0"
+  [clusters_0]="--cluster-fraction 0"
+  [clusters_0_recal]="--cluster-fraction 0 --bond-modulus 2.366e11 --tensile-strength 5.535e8 --compressive-strength 5.535e9"
 )
-order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat)
+order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat
+       compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do

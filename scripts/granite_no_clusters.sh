@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The shipped granite without unbreakable clusters (docs/single-stone.md, "Bond model in the
+# stones"): rock_test's uniaxial prism and Brazilian disc (seed 1) with the defaults, with
+# --cluster-fraction 0, and with --cluster-fraction 0 and the bond modulus and strengths
+# recalibrated to the defaults' UCS and E (the rule of docs/granite.md "Resolution": E_b x E_ref /
+# E, strengths x UCS_ref / UCS, rounded to 4 digits as bench/stone_shape_sensitivity.sh's
+# clusters_0_recal uses them). Prints a markdown table. About 3 minutes on one core.
+#
+# Usage: scripts/granite_no_clusters.sh [OUT_DIR]   (default build/granite_no_clusters)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+out="${1:-build/granite_no_clusters}"
+rt=build/examples/rock_test
+[ -x "$rt" ] || { echo "no $rt: build the examples first" >&2; exit 2; }
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
+mkdir -p "$out"
+run() {  # name test flags...
+  local name="$1" test="$2"; shift 2
+  [ -s "$out/${name}_$test/summary.json" ] || "$rt" --test "$test" --threads 1 --seed 1 "$@" --out "$out/${name}_$test" --quiet
+}
+for t in uniaxial brazilian; do
+  run default "$t"
+  run clusters_0 "$t" --cluster-fraction 0
+done
+read -r eb ts cs < <(python3 -c "
+import json
+d = json.load(open('$out/default_uniaxial/summary.json')); c = json.load(open('$out/clusters_0_uniaxial/summary.json'))
+fe = d['youngs_modulus_pa'] / c['youngs_modulus_pa']; fs = d['ucs_pa'] / c['ucs_pa']
+r = lambda x: float('%.4g' % x)
+print(r(c['param_bond_modulus_pa'] * fe), r(c['param_tensile_strength_pa'] * fs), r(c['param_compressive_strength_pa'] * fs))")
+for t in uniaxial brazilian; do
+  run clusters_0_recal "$t" --cluster-fraction 0 --bond-modulus "$eb" --tensile-strength "$ts" --compressive-strength "$cs"
+done
+source bench/lib/machine.sh
+python3 - "$out" <<PY
+import json, sys
+out = sys.argv[1]
+print("| variant | bond modulus (GPa) | tensile / compressive strength (MPa) | UCS (MPa) | E (GPa) | class II | compressive share, uniaxial | Brazilian (MPa) | UCS / Brazilian |")
+print("|---|---|---|---|---|---|---|---|---|")
+for n in ("default", "clusters_0", "clusters_0_recal"):
+    u = json.load(open(f"{out}/{n}_uniaxial/summary.json")); b = json.load(open(f"{out}/{n}_brazilian/summary.json"))
+    print(f"| {n} | {u['param_bond_modulus_pa']/1e9:.1f} | {u['param_tensile_strength_pa']/1e6:.1f} / {u['param_compressive_strength_pa']/1e6:.0f} | "
+          f"{u['ucs_pa']/1e6:.1f} | {u['youngs_modulus_pa']/1e9:.1f} | {u['class_ii']} | {100*u['compressive_failure_fraction']:.0f} % | "
+          f"{b['tensile_strength_pa']/1e6:.1f} | {u['ucs_pa']/b['tensile_strength_pa']:.2f} |")
+print()
+print("Machine: $cpu, $(nproc) cores; $compiler, Release ($flags); commit $(git rev-parse --short HEAD); $(date -u +%Y-%m-%d)")
+PY
