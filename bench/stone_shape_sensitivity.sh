@@ -10,7 +10,9 @@
 # UCS within 2.5 % (docs/granite.md, Brazilian study section 3), no progressive failure
 # (alpha_0), no unbreakable clusters (clusters_0), and none with the bond modulus and strengths
 # recalibrated to the shipped UCS and E, clusters_0_recal: rock_test --cluster-fraction 0 gives
-# UCS 187.4 MPa, E 53.7 GPa; x 66.88 / 53.71 and x 203.4 / 187.4 give 205.8 MPa, 66.7 GPa); then bench/stone_shape_sensitivity_report.py writes
+# UCS 187.4 MPa, E 53.7 GPa; x 66.88 / 53.71 and x 203.4 / 187.4 give 205.8 MPa, 66.7 GPa; the same
+# with a fifth of the particles in clusters, clusters_0.2_recal: scripts/granite_cluster_fraction.sh
+# OUT 0.2); then bench/stone_shape_sensitivity_report.py writes
 # OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
 # reference, the machine and build).
 #
@@ -21,7 +23,7 @@
 #   environment: THREADS stones run in parallel (default 1; the machine is shared);
 #   STONES (default 8) and SEED (default 1): the stones are seeds SEED ... SEED + STONES - 1
 # An N = 300 stone takes about 5-30 s on one core (the packing it is cut from most of it): a
-# variant of 8 stones about 1-3 min of CPU, the 15 variants about 30 min.
+# variant of 8 stones about 1-3 min of CPU, the 16 variants about 35 min.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/stone_shape}"
@@ -51,9 +53,10 @@ declare -A variant_flags=(
   [alpha_0]="--alpha 0 --b 0"
   [clusters_0]="--cluster-fraction 0"
   [clusters_0_recal]="--cluster-fraction 0 --bond-modulus 2.366e11 --tensile-strength 5.535e8 --compressive-strength 5.535e9"
+  [clusters_0.2_recal]="--cluster-fraction 0.2 --bond-modulus 2.143e11 --tensile-strength 5.252e8 --compressive-strength 5.252e9"
 )
 order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat
-       compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal)
+       compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal clusters_0.2_recal)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do

@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# The shipped granite without unbreakable clusters (docs/single-stone.md, "Bond model in the
+# The shipped granite with fewer unbreakable clusters (docs/single-stone.md, "Bond model in the
 # stones"): rock_test's uniaxial prism and Brazilian disc (seed 1) with the defaults, with
-# --cluster-fraction 0, and with --cluster-fraction 0 and the bond modulus and strengths
+# --cluster-fraction F (default 0: none), and with F and the bond modulus and strengths
 # recalibrated to the defaults' UCS and E (the rule of docs/granite.md "Resolution": E_b x E_ref /
 # E, strengths x UCS_ref / UCS, rounded to 4 digits as bench/stone_shape_sensitivity.sh's
-# clusters_0_recal uses them). Prints a markdown table. About 3 minutes on one core.
+# clusters_F_recal uses them). Prints a markdown table. About 3 minutes on one core.
 #
-# Usage: scripts/granite_no_clusters.sh [OUT_DIR]   (default build/granite_no_clusters)
+# Usage: scripts/granite_cluster_fraction.sh [OUT_DIR] [F]   (default build/granite_clusters, 0)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-out="${1:-build/granite_no_clusters}"
+out="${1:-build/granite_clusters}"
+f="${2:-0}"
 rt=build/examples/rock_test
 [ -x "$rt" ] || { echo "no $rt: build the examples first" >&2; exit 2; }
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}"
@@ -20,24 +21,24 @@ run() {  # name test flags...
 }
 for t in uniaxial brazilian; do
   run default "$t"
-  run clusters_0 "$t" --cluster-fraction 0
+  run "clusters_$f" "$t" --cluster-fraction "$f"
 done
 read -r eb ts cs < <(python3 -c "
 import json
-d = json.load(open('$out/default_uniaxial/summary.json')); c = json.load(open('$out/clusters_0_uniaxial/summary.json'))
+d = json.load(open('$out/default_uniaxial/summary.json')); c = json.load(open('$out/clusters_${f}_uniaxial/summary.json'))
 fe = d['youngs_modulus_pa'] / c['youngs_modulus_pa']; fs = d['ucs_pa'] / c['ucs_pa']
 r = lambda x: float('%.4g' % x)
 print(r(c['param_bond_modulus_pa'] * fe), r(c['param_tensile_strength_pa'] * fs), r(c['param_compressive_strength_pa'] * fs))")
 for t in uniaxial brazilian; do
-  run clusters_0_recal "$t" --cluster-fraction 0 --bond-modulus "$eb" --tensile-strength "$ts" --compressive-strength "$cs"
+  run "clusters_${f}_recal" "$t" --cluster-fraction "$f" --bond-modulus "$eb" --tensile-strength "$ts" --compressive-strength "$cs"
 done
 source bench/lib/machine.sh
-python3 - "$out" <<PY
+python3 - "$out" "$f" <<PY
 import json, sys
-out = sys.argv[1]
+out, f = sys.argv[1], sys.argv[2]
 print("| variant | bond modulus (GPa) | tensile / compressive strength (MPa) | UCS (MPa) | E (GPa) | class II | compressive share, uniaxial | Brazilian (MPa) | UCS / Brazilian |")
 print("|---|---|---|---|---|---|---|---|---|")
-for n in ("default", "clusters_0", "clusters_0_recal"):
+for n in ("default", f"clusters_{f}", f"clusters_{f}_recal"):
     u = json.load(open(f"{out}/{n}_uniaxial/summary.json")); b = json.load(open(f"{out}/{n}_brazilian/summary.json"))
     print(f"| {n} | {u['param_bond_modulus_pa']/1e9:.1f} | {u['param_tensile_strength_pa']/1e6:.1f} / {u['param_compressive_strength_pa']/1e6:.0f} | "
           f"{u['ucs_pa']/1e6:.1f} | {u['youngs_modulus_pa']/1e9:.1f} | {u['class_ii']} | {100*u['compressive_failure_fraction']:.0f} % | "
