@@ -3,8 +3,8 @@
 # 40 mm) with its particle radii scaled by 1.25 ... 0.4 (about 1,100 to 33,000 particles), the
 # shipped defaults otherwise (spectral step x 0.9, strain rate 20 1/s). Two seeds at the coarser
 # scales show the specimen-to-specimen scatter. Writes docs/granite-resolution.md and
-# docs/figures/granite_resolution.png. About 30-40 minutes on 2 idle cores (the radius expansion
-# of the finest packing is the largest part).
+# docs/figures/granite_resolution.png. About 30-60 minutes on 2 cores, the recalibrated run at the
+# finest scale included (the radius expansion of the finest packings is the largest part).
 #
 # Usage: scripts/granite_resolution_study.sh [OUT_DIR]     (default build/granite_resolution)
 #        BDEM_RESOLUTION_SCALES="1.25 1.0" to run a subset (the report takes whatever is there)
