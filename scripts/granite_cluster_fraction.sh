@@ -2,8 +2,8 @@
 # The shipped granite with fewer unbreakable clusters (docs/single-stone.md, "Bond model in the
 # stones"): rock_test's uniaxial prism and Brazilian disc (seed 1) with the defaults, with
 # --cluster-fraction F (default 0: none), and with F and the bond modulus and strengths
-# recalibrated to the defaults' UCS and E (the rule of docs/granite.md "Resolution": E_b x E_ref /
-# E, strengths x UCS_ref / UCS, rounded to 4 digits as bench/stone_shape_sensitivity.sh's
+# recalibrated to the defaults' UCS and E (scripts/recalibrate_bonds.py, the rule of docs/granite.md
+# "Resolution": E_b x E_ref / E, strengths x UCS_ref / UCS, rounded to 4 digits as bench/stone_shape_sensitivity.sh's
 # clusters_F_recal uses them). Prints a markdown table. About 3 minutes on one core.
 #
 # Usage: scripts/granite_cluster_fraction.sh [OUT_DIR] [F]   (default build/granite_clusters, 0)
@@ -23,12 +23,8 @@ for t in uniaxial brazilian; do
   run default "$t"
   run "clusters_$f" "$t" --cluster-fraction "$f"
 done
-read -r eb ts cs < <(python3 -c "
-import json
-d = json.load(open('$out/default_uniaxial/summary.json')); c = json.load(open('$out/clusters_${f}_uniaxial/summary.json'))
-fe = d['youngs_modulus_pa'] / c['youngs_modulus_pa']; fs = d['ucs_pa'] / c['ucs_pa']
-r = lambda x: float('%.4g' % x)
-print(r(c['param_bond_modulus_pa'] * fe), r(c['param_tensile_strength_pa'] * fs), r(c['param_compressive_strength_pa'] * fs))")
+ref="$out/default_uniaxial/summary.json"
+read -r eb ts cs < <(python3 scripts/recalibrate_bonds.py "$out/clusters_${f}_uniaxial/summary.json" "$ref" "$ref" 4)
 for t in uniaxial brazilian; do
   run "clusters_${f}_recal" "$t" --cluster-fraction "$f" --bond-modulus "$eb" --tensile-strength "$ts" --compressive-strength "$cs"
 done

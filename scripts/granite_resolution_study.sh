@@ -44,10 +44,7 @@ done
 fine="${scales##* }"
 ref="$out/scale_${fine}_seed_1/summary.json"
 if [[ -f "$ref" && ! -f "$out/recalibrated_${fine}_seed_1/summary.json" ]]; then
-  read -r eb ts cs < <(python3 -c "
-import json; s = json.load(open('$ref'))
-fe = 65e9 / s['youngs_modulus_pa']; fs = 200e6 / s['ucs_pa']
-print(s['param_bond_modulus_pa'] * fe, s['param_tensile_strength_pa'] * fs, s['param_compressive_strength_pa'] * fs)")
+  read -r eb ts cs < <(python3 scripts/recalibrate_bonds.py "$ref" 65e9 200e6)
   rmin=$(python3 -c "print(0.75e-3*$fine)"); rmax=$(python3 -c "print(1.25e-3*$fine)")
   echo "== radii x $fine, seed 1, recalibrated: bond modulus $eb Pa, strengths $ts / $cs Pa"
   # shellcheck disable=SC2086
