@@ -18,6 +18,7 @@
 // their failure model (Config::failure) are optional the same way: the default NoBonds removes
 // the bond phase and the contact exclusion, and a failure model with can_fail = false removes
 // the break machinery.
+#include <bdem/bond/bond_kernel_simd.hpp>
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
@@ -876,76 +877,104 @@ class Simulator {
       }
       return 0;
     };
+#if BDEM_HAVE_AVX2_KERNEL
+    if constexpr (std::is_same_v<S, double>) {
+      if (simd_level() == SimdLevel::avx2) {
+        // Four bonds per pass (bond/bond_kernel_simd.hpp), in blocks of quads; same bits.
+        const detail::BondKernelArrays arr{bi, bj, alive, stiff, damp, rest_len, rest, slot, x, v, rad, sf,
+                                           breakable, comp, tens, fac, broken};
+        constexpr std::ptrdiff_t quads_per_block = 256;
+        const std::ptrdiff_t nquads = nbonds / 4;
+        const std::ptrdiff_t nblocks = (nquads + quads_per_block - 1) / quads_per_block;
+        auto block = [&](std::ptrdiff_t k) -> std::size_t {
+          const auto lo = static_cast<std::size_t>(k * quads_per_block);
+          const auto hi = static_cast<std::size_t>(std::min(nquads, (k + 1) * quads_per_block));
+          return detail::bond_quads_avx2<can_break>(arr, lo, hi);
+        };
+        if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
+#pragma omp parallel for schedule(static) reduction(+ : flagged)
+          for (std::ptrdiff_t k = 0; k < nblocks; ++k) flagged += block(k);
+        } else {
+          for (std::ptrdiff_t k = 0; k < nblocks; ++k) flagged += block(k);
+        }
+        for (std::ptrdiff_t bb = 4 * nquads; bb < nbonds; ++bb) flagged += one(bb);
+        flagged_ = flagged;
+        return;
+      }
+    }
+#endif
 #if defined(__SSE2__)
     if constexpr (std::is_same_v<S, double>) {
-      // Two bonds per pass in the two lanes of SSE2 registers: the same IEEE operations in the
-      // same order as one() (which the tail and other scalar types use), so the same bits; half
-      // the instructions per bond, which is what limits this loop (its data fit the cache).
-      const __m128d zero = _mm_setzero_pd(), unit = _mm_set1_pd(1.0), sign = _mm_set1_pd(-0.0);
-      auto two = [&](std::ptrdiff_t q) __attribute__((always_inline)) -> std::size_t {
-        const auto b = static_cast<std::size_t>(2 * q);
-        const Index i0 = bi[b], j0 = bj[b], i1 = bi[b + 1], j1 = bj[b + 1];
-        const double *xi0 = x[i0].data(), *xj0 = x[j0].data(), *xi1 = x[i1].data(), *xj1 = x[j1].data();
-        const double *vi0 = v[i0].data(), *vj0 = v[j0].data(), *vi1 = v[i1].data(), *vj1 = v[j1].data();
-        const __m128d dx = _mm_sub_pd(_mm_set_pd(xi1[0], xi0[0]), _mm_set_pd(xj1[0], xj0[0]));
-        const __m128d dy = _mm_sub_pd(_mm_set_pd(xi1[1], xi0[1]), _mm_set_pd(xj1[1], xj0[1]));
-        const __m128d dz = _mm_sub_pd(_mm_set_pd(xi1[2], xi0[2]), _mm_set_pd(xj1[2], xj0[2]));
-        // |d| = sqrt((dx^2 + dy^2) + dz^2), Eigen's order
-        const __m128d dist = _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)));
-        const __m128d pos = _mm_cmpgt_pd(dist, zero);  // else the normal is (0, 0, 1)
-        const __m128d nx = _mm_and_pd(pos, _mm_div_pd(dx, dist));
-        const __m128d ny = _mm_and_pd(pos, _mm_div_pd(dy, dist));
-        const __m128d nz = _mm_or_pd(_mm_and_pd(pos, _mm_div_pd(dz, dist)), _mm_andnot_pd(pos, unit));
-        const __m128d ref = rest ? _mm_loadu_pd(rest_len + b)
-                                 : _mm_add_pd(_mm_set_pd(rad[i1], rad[i0]), _mm_set_pd(rad[j1], rad[j0]));
-        const __m128d delta = _mm_sub_pd(ref, dist);
-        const __m128d wx = _mm_sub_pd(_mm_set_pd(vi1[0], vi0[0]), _mm_set_pd(vj1[0], vj0[0]));
-        const __m128d wy = _mm_sub_pd(_mm_set_pd(vi1[1], vi0[1]), _mm_set_pd(vj1[1], vj0[1]));
-        const __m128d wz = _mm_sub_pd(_mm_set_pd(vi1[2], vi0[2]), _mm_set_pd(vj1[2], vj0[2]));
-        const __m128d rate =  // -((wx nx + wy ny) + wz nz)
-            _mm_xor_pd(sign, _mm_add_pd(_mm_add_pd(_mm_mul_pd(wx, nx), _mm_mul_pd(wy, ny)), _mm_mul_pd(wz, nz)));
-        const __m128d spring = _mm_mul_pd(_mm_loadu_pd(stiff + b), delta);
-        const __m128d mag = _mm_add_pd(spring, _mm_mul_pd(_mm_loadu_pd(damp + b), rate));
-        alignas(16) double f[3][2], g[3][2], sp[2];
-        const __m128d fx = _mm_mul_pd(mag, nx), fy = _mm_mul_pd(mag, ny), fz = _mm_mul_pd(mag, nz);
-        _mm_store_pd(f[0], fx); _mm_store_pd(f[1], fy); _mm_store_pd(f[2], fz);
-        _mm_store_pd(g[0], _mm_xor_pd(sign, fx)); _mm_store_pd(g[1], _mm_xor_pd(sign, fy)); _mm_store_pd(g[2], _mm_xor_pd(sign, fz));
-        _mm_store_pd(sp, spring);
-        std::size_t over = 0;
-        for (int l = 0; l < 2; ++l) {
-          const std::size_t c = b + std::size_t(l);
-          vec3& fi = sf[slot[2 * c]];
-          vec3& fj = sf[slot[2 * c + 1]];
-          if (!alive[c]) {
-            fi.setZero();
-            fj.setZero();
-            continue;
-          }
-          fi = vec3(f[0][l], f[1][l], f[2][l]);  // on i
-          fj = vec3(g[0][l], g[1][l], g[2][l]);  // on j
-          if constexpr (can_break) {
-            broken[c] = 0;
-            if (breakable[c]) {
-              const S lim = sp[l] > S(0) ? comp[c] : tens[c];
-              if (std::abs(sp[l]) > lim * fac[c]) {
-                broken[c] = 1;
-                ++over;
+      if (simd_level() != SimdLevel::scalar) {
+        // Two bonds per pass in the two lanes of SSE2 registers: the same IEEE operations in the
+        // same order as one() (which the tail and other scalar types use), so the same bits; half
+        // the instructions per bond, which is what limits this loop (its data fit the cache).
+        const __m128d zero = _mm_setzero_pd(), unit = _mm_set1_pd(1.0), sign = _mm_set1_pd(-0.0);
+        auto two = [&](std::ptrdiff_t q) __attribute__((always_inline)) -> std::size_t {
+          const auto b = static_cast<std::size_t>(2 * q);
+          const Index i0 = bi[b], j0 = bj[b], i1 = bi[b + 1], j1 = bj[b + 1];
+          const double *xi0 = x[i0].data(), *xj0 = x[j0].data(), *xi1 = x[i1].data(), *xj1 = x[j1].data();
+          const double *vi0 = v[i0].data(), *vj0 = v[j0].data(), *vi1 = v[i1].data(), *vj1 = v[j1].data();
+          const __m128d dx = _mm_sub_pd(_mm_set_pd(xi1[0], xi0[0]), _mm_set_pd(xj1[0], xj0[0]));
+          const __m128d dy = _mm_sub_pd(_mm_set_pd(xi1[1], xi0[1]), _mm_set_pd(xj1[1], xj0[1]));
+          const __m128d dz = _mm_sub_pd(_mm_set_pd(xi1[2], xi0[2]), _mm_set_pd(xj1[2], xj0[2]));
+          // |d| = sqrt((dx^2 + dy^2) + dz^2), Eigen's order
+          const __m128d dist = _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)));
+          const __m128d pos = _mm_cmpgt_pd(dist, zero);  // else the normal is (0, 0, 1)
+          const __m128d nx = _mm_and_pd(pos, _mm_div_pd(dx, dist));
+          const __m128d ny = _mm_and_pd(pos, _mm_div_pd(dy, dist));
+          const __m128d nz = _mm_or_pd(_mm_and_pd(pos, _mm_div_pd(dz, dist)), _mm_andnot_pd(pos, unit));
+          const __m128d ref = rest ? _mm_loadu_pd(rest_len + b)
+                                   : _mm_add_pd(_mm_set_pd(rad[i1], rad[i0]), _mm_set_pd(rad[j1], rad[j0]));
+          const __m128d delta = _mm_sub_pd(ref, dist);
+          const __m128d wx = _mm_sub_pd(_mm_set_pd(vi1[0], vi0[0]), _mm_set_pd(vj1[0], vj0[0]));
+          const __m128d wy = _mm_sub_pd(_mm_set_pd(vi1[1], vi0[1]), _mm_set_pd(vj1[1], vj0[1]));
+          const __m128d wz = _mm_sub_pd(_mm_set_pd(vi1[2], vi0[2]), _mm_set_pd(vj1[2], vj0[2]));
+          const __m128d rate =  // -((wx nx + wy ny) + wz nz)
+              _mm_xor_pd(sign, _mm_add_pd(_mm_add_pd(_mm_mul_pd(wx, nx), _mm_mul_pd(wy, ny)), _mm_mul_pd(wz, nz)));
+          const __m128d spring = _mm_mul_pd(_mm_loadu_pd(stiff + b), delta);
+          const __m128d mag = _mm_add_pd(spring, _mm_mul_pd(_mm_loadu_pd(damp + b), rate));
+          alignas(16) double f[3][2], g[3][2], sp[2];
+          const __m128d fx = _mm_mul_pd(mag, nx), fy = _mm_mul_pd(mag, ny), fz = _mm_mul_pd(mag, nz);
+          _mm_store_pd(f[0], fx); _mm_store_pd(f[1], fy); _mm_store_pd(f[2], fz);
+          _mm_store_pd(g[0], _mm_xor_pd(sign, fx)); _mm_store_pd(g[1], _mm_xor_pd(sign, fy)); _mm_store_pd(g[2], _mm_xor_pd(sign, fz));
+          _mm_store_pd(sp, spring);
+          std::size_t over = 0;
+          for (int l = 0; l < 2; ++l) {
+            const std::size_t c = b + std::size_t(l);
+            vec3& fi = sf[slot[2 * c]];
+            vec3& fj = sf[slot[2 * c + 1]];
+            if (!alive[c]) {
+              fi.setZero();
+              fj.setZero();
+              continue;
+            }
+            fi = vec3(f[0][l], f[1][l], f[2][l]);  // on i
+            fj = vec3(g[0][l], g[1][l], g[2][l]);  // on j
+            if constexpr (can_break) {
+              broken[c] = 0;
+              if (breakable[c]) {
+                const S lim = sp[l] > S(0) ? comp[c] : tens[c];
+                if (std::abs(sp[l]) > lim * fac[c]) {
+                  broken[c] = 1;
+                  ++over;
+                }
               }
             }
           }
-        }
-        return over;
-      };
-      const std::ptrdiff_t npairs = nbonds / 2;
-      if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
+          return over;
+        };
+        const std::ptrdiff_t npairs = nbonds / 2;
+        if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
 #pragma omp parallel for schedule(static) reduction(+ : flagged)
-        for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
-      } else {
-        for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
+          for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
+        } else {
+          for (std::ptrdiff_t q = 0; q < npairs; ++q) flagged += two(q);
+        }
+        if (nbonds % 2) flagged += one(nbonds - 1);
+        flagged_ = flagged;
+        return;
       }
-      if (nbonds % 2) flagged += one(nbonds - 1);
-      flagged_ = flagged;
-      return;
     }
 #endif
     if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
