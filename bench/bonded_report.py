@@ -2,9 +2,12 @@
 """Markdown report of bench/run_bonded_performance.sh (docs/performance-bonded-results.md).
 
     bench/bonded_report.py RESULTS KERNELS_JSON CPU COMPILER FLAGS > docs/performance-bonded-results.md
-    bench/bonded_report.py --bench-line BENCH_JSON IDLE     (one result line from a bench_kernels run)
+    bench/bonded_report.py --bench-line BENCH_JSON IDLE [CODE]   (one result line from a bench_kernels run;
+                                                                  CODE bdem (default) or bdem-sse2)
 
-RESULTS holds key=value lines (code=bdem ... / code=esys-particle ...) written by the script,
+RESULTS holds key=value lines (code=bdem ... / code=bdem-sse2 ... / code=esys-particle ...) written by
+the script (bdem-sse2: the same build with the bond kernel capped at SSE2, BDEM_SIMD=sse2, the baseline
+of the AVX2 kernel),
 KERNELS_JSON the Google Benchmark output of the bond benchmarks.
 """
 import json
@@ -30,7 +33,7 @@ def label_value(label, key):
     return "na"
 
 
-def bench_line(path, idle):
+def bench_line(path, idle, code="bdem"):
     data = json.load(open(path))
     for b in data["benchmarks"]:
         if b["name"].startswith("BM_BondedUniaxialStep/1/"):
@@ -38,10 +41,10 @@ def bench_line(path, idle):
             n = int(label_value(b["label"], "cylinder N"))
             steps = int(b["iterations"])
             med = b["median_step_s"]
-            print("code=bdem model=progressive particles=%d bonds=%s steps=%d loop_seconds=%.6f "
+            print("code=%s model=progressive particles=%d bonds=%s steps=%d loop_seconds=%.6f "
                   "particle_steps_per_second=%.4g median_step_seconds=%.6g particle_steps_per_second_median_step=%.4g "
                   "particle_steps_per_cpu_second=%.4g cpu_share_percent=%.1f breaks=%s idle_before_percent=%s"
-                  % (n, label_value(b["label"], "bonds"), steps, real * steps, n / real, med, n / med, n / cpu,
+                  % (code, n, label_value(b["label"], "bonds"), steps, real * steps, n / real, med, n / med, n / cpu,
                      100 * cpu / real, label_value(b["label"], "breaks"), idle))
             return
     sys.exit("no BM_BondedUniaxialStep/1 in " + path)
@@ -61,6 +64,7 @@ def num(s):
 def report(results, kernels, cpu, compiler, flags):
     rows = [kv(l) for l in open(results) if l.startswith("code=")]
     bdem = [r for r in rows if r["code"] == "bdem"]
+    sse2 = [r for r in rows if r["code"] == "bdem-sse2"]
     esys = [r for r in rows if r["code"] == "esys-particle" and "loop_seconds" in r]
     out = []
     w = out.append
@@ -97,9 +101,10 @@ def report(results, kernels, cpu, compiler, flags):
         med = r.get("median_step_seconds", "na")
         medrate = fmt(n / float(med)) if med not in ("na", "") else "na"
         medms = "%.3f" % (1e3 * float(med)) if med not in ("na", "") else "na"
-        if r["code"] == "bdem":
-            w("| %d | bdem | %.3f | %s | %s | %s | %s %% | %s %% | %s particle-steps per CPU second; breaks in the loop: %s |"
-              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
+        if r["code"] in ("bdem", "bdem-sse2"):
+            w("| %d | %s | %.3f | %s | %s | %s | %s %% | %s %% | %s particle-steps per CPU second; breaks in the loop: %s |"
+              % (k, "bdem" if r["code"] == "bdem" else "bdem, SSE2 bond kernel (`BDEM_SIMD=sse2`)",
+                 float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
                  r["cpu_share_percent"], r["idle_before_percent"], fmt(float(r["particle_steps_per_cpu_second"])),
                  r.get("breaks", "na")))
         else:
@@ -136,6 +141,17 @@ def report(results, kernels, cpu, compiler, flags):
         w("| particle-steps/s, loop | %s | %s | **%.2fx** |" % (fmt(bl), fmt(el), bl / el))
         w("| particle-steps/s, median step | %s | %s | **%.2fx** |" % (fmt(bb), fmt(eb), bb / eb))
         w("")
+    if bdem and sse2:
+        def meds(rs):
+            return [float(r["median_step_seconds"]) for r in rs if r.get("median_step_seconds", "na") not in ("na", "")]
+        a, o = meds(bdem), meds(sse2)
+        if a and o:
+            w("| same build, bond kernel | AVX2 (default where the processor has it) | SSE2 (`BDEM_SIMD=sse2`) | SSE2 / AVX2 step time |")
+            w("|---|---|---|---|")
+            w("| median step ms, median over the runs | %.3f | %.3f | **%.2fx** |"
+              % (1e3 * statistics.median(a), 1e3 * statistics.median(o), statistics.median(o) / statistics.median(a)))
+            w("| median step ms, best run | %.3f | %.3f | **%.2fx** |" % (1e3 * min(a), 1e3 * min(o), min(o) / min(a)))
+            w("")
     data = json.load(open(kernels))
     w("## Google Benchmark (`bench_kernels --benchmark_filter=Bond`)")
     w("")
@@ -151,8 +167,8 @@ def report(results, kernels, cpu, compiler, flags):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "--bench-line":
-        bench_line(sys.argv[2], sys.argv[3])
+    if len(sys.argv) in (4, 5) and sys.argv[1] == "--bench-line":
+        bench_line(*sys.argv[2:])
     elif len(sys.argv) == 6:
         report(*sys.argv[1:])
     else:

@@ -7,7 +7,8 @@
 #   3. runs the bond benchmarks of bench_kernels (BM_BondKernel, BM_BondedUniaxialStep, 1 and 2
 #      threads), which also write the specimen at the start of loading for the peer;
 #   4. PERF_REPEAT times, interleaved: bdem's timed loop (BM_BondedUniaxialStep/1, STEPS loading
-#      steps) and ESyS-Particle's (bench/peers/run_esys.sh, STEPS steps after 100 untimed ones);
+#      steps), the same with the bond kernel capped at SSE2 (BDEM_SIMD=sse2: the baseline of the
+#      AVX2 kernel, same build) and ESyS-Particle's (bench/peers/run_esys.sh, STEPS steps after 100 untimed ones);
 #   5. writes docs/performance-bonded-results.md (bench/bonded_report.py).
 #
 # Usage: bench/run_bonded_performance.sh [STEPS]      (default 2000)
@@ -45,6 +46,11 @@ for r in $(seq 1 "$repeat"); do
   BDEM_BENCH_PACKING_DIR="$work" BDEM_BENCH_UCS_STEPS="$steps" build/bench/bench_kernels \
     --benchmark_filter='BondedUniaxialStep/1/' --benchmark_out="$work/bdem-r$r.json" --benchmark_out_format=json > /dev/null
   python3 bench/bonded_report.py --bench-line "$work/bdem-r$r.json" "$idle" | tee -a "$results"
+  echo "== repetition $r: bdem with the bond kernel capped at SSE2 (the AVX2 kernel's baseline)"
+  idle=$(idle_percent)
+  BDEM_SIMD=sse2 BDEM_BENCH_PACKING_DIR="$work" BDEM_BENCH_UCS_STEPS="$steps" build/bench/bench_kernels \
+    --benchmark_filter='BondedUniaxialStep/1/' --benchmark_out="$work/bdem-sse2-r$r.json" --benchmark_out_format=json > /dev/null
+  python3 bench/bonded_report.py --bench-line "$work/bdem-sse2-r$r.json" "$idle" bdem-sse2 | tee -a "$results"
   if [[ "${PERF_SKIP_PEERS:-0}" != 1 ]]; then
     echo "== repetition $r: ESyS-Particle"
     PEERS_LOG_DIR="$work/peers" bash bench/peers/run_esys.sh "$work/specimen.txt" "$steps" | tee -a "$results" || true
