@@ -25,6 +25,12 @@
 // continues the run to the end of its original command, in the checkpoint's folder unless --out
 // is given; its loading.csv, fragments.csv, stones.csv, VTK output and summary (timings aside)
 // equal those of the uninterrupted run.
+//   build/examples/oedometer --restart out/oedometer/checkpoint-900000.bin --out half --stress-rate 1e8
+// branches a run before its loading starts (a checkpoint of a generation phase or of the
+// relaxation at the compaction stress) into one with other loading parameters (--stress-rate,
+// --max-stress, --hold-time-ratio): the same aggregate and relaxation, another loading; the
+// branch's saved command line carries the new values. Refused for a checkpoint taken during
+// the loading.
 #include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
@@ -296,6 +302,36 @@ struct Resumed {
   OutputState output;
 };
 
+/// Options that a restart may change while the loading has not started (used only when the
+/// ramp begins, see OedometerLoadRun).
+const std::vector<std::string> loading_options{"--stress-rate", "--max-stress", "--hold-time-ratio"};
+
+/// The text of option `flag` as last given on the command line ("--flag=value" or "--flag value").
+std::optional<std::string> raw_option(int argc, char** argv, const std::string& flag) {
+  std::optional<std::string> v;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == flag && k + 1 < argc) v = argv[++k];
+    else if (a.rfind(flag + "=", 0) == 0) v = a.substr(flag.size() + 1);
+  }
+  return v;
+}
+
+/// `args` with every occurrence of option `flag` (and its value) replaced by "--flag=value" at the end.
+void replace_option(std::vector<std::string>& args, const std::string& flag, const std::string& value) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    if (args[k] == flag) {
+      ++k;  // its value
+      continue;
+    }
+    if (args[k].rfind(flag + "=", 0) == 0) continue;
+    out.push_back(args[k]);
+  }
+  out.push_back(flag + "=" + value);
+  args = std::move(out);
+}
+
 /// Parses a saved command line into `o` (as the original run did) and checks it.
 void parse_saved(const std::vector<std::string>& args, Options& o) {
   bdem::app::Cli cli("oedometer", description);
@@ -393,15 +429,34 @@ int run(int argc, char** argv) {
   const bool restarting = o.ck.restarting();
   if (restarting) {
     // Everything comes from the checkpoint; nothing is written before it was read successfully.
-    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every", "--stress-rate", "--max-stress",
+                                         "--hold-time-ratio"});
     Options saved;
     saved.common.out = "out/oedometer";
     try {
       resumed.emplace(read_checkpoint(o.ck.restart, rs));
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    std::string changed;
+    for (const std::string& flag : loading_options) {
+      if (!cli.was_set(flag)) continue;
+      changed += (changed.empty() ? "" : ", ") + flag;
+      if (const auto v = raw_option(argc, argv, flag)) replace_option(rs.args, flag, *v);
+    }
+    if (!changed.empty() && resumed->bonded && resumed->state.phase != bdem::scenes::OedometerLoadState::Phase::relaxing)
+      throw bdem::app::CliError(changed + " with --restart: " + o.ck.restart +
+                                " was written during the loading (step " + std::to_string(resumed->sim.steps()) +
+                                " of the bonded phase); the loading parameters can change only in a checkpoint taken before the "
+                                "loading starts (generation phases or the relaxation at the compaction stress)");
+    try {
       parse_saved(rs.args, saved);
     } catch (const bdem::Error& e) {
       throw bdem::app::CliError(std::string("--restart: ") + e.what());
     }
+    if (!changed.empty() && !o.common.quiet)
+      std::fprintf(stderr, "oedometer: branching %s with %s changed; the loading starts after this checkpoint\n", o.ck.restart.c_str(),
+                   changed.c_str());
     // the output folder: --out, else the folder holding the checkpoint (the original OUT)
     saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
     if (saved.common.out.empty()) saved.common.out = ".";

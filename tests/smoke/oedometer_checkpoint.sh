@@ -13,6 +13,8 @@
 #                  (timings and threads aside) and VTK output;
 #                - SIGTERM during a longer hold: exit 143, a final checkpoint named in the message,
 #                  no summary; the restart from it ends like the uninterrupted run;
+#                - a branch from the hold with --stress-rate equals the run from the saved aggregate
+#                  at that rate; the same flag with a checkpoint of the loading is refused
 #                - --restart of the --assembly-out file is refused, saying what it is
 #                - SIGTERM during the compaction (started from the sedimented aggregate): exit
 #                  143, a checkpoint of the sedimented aggregate named in the message, no summary;
@@ -82,6 +84,16 @@ case "$mode" in
     cmp full/vtk/aggregate_converted.vtu resumed_hold/vtk/aggregate_converted.vtu || fail "converted snapshots differ"
     "$bin" --restart "full/checkpoint-$last.bin" --out resumed_load --threads 1 --quiet || fail "restart from the loading"
     compare_runs full resumed_load
+    # a branch from the hold with another stress rate is the run from the saved aggregate at that
+    # rate; its summary reports the new rate; the loading parameters of a checkpoint taken in the
+    # loading cannot change
+    "$bin" --restart full/checkpoint-5000.bin --out branch --stress-rate 5e8 --threads 1 --quiet || fail "branch from the hold"
+    "$bin" --assembly-in full/agg-compacted.bin --max-stress 2e6 --stress-rate 5e8 --relax-time 2e-3 --out fromagg_slow \
+      --threads 1 --quiet || fail "run from the aggregate at 5e8 Pa/s"
+    compare_csv fromagg_slow branch
+    cmp -s full/loading.csv branch/loading.csv && fail "the branch loaded at the original rate"
+    grep -qE '"param_stress_rate_pa_per_s": (500000000(\.0*)?|5e\+0?8),?$' branch/summary.json || fail "the branch's summary does not report 5e8 Pa/s"
+    expect_refused "was written during the loading" --restart "full/checkpoint-$last.bin" --stress-rate 5e8
     # the checkpoint written (with --checkpoint-every) when the sedimentation started: the restart
     # does sedimentation, compaction and bonded phase and ends like the uninterrupted run
     for st in assembled sedimented compacted; do test -s "full/checkpoint-$st.bin" || fail "no full/checkpoint-$st.bin"; done
@@ -144,7 +156,7 @@ case "$mode" in
     ;;
   bad_combined)
     expect_refused "--stones cannot be combined with --restart" --restart whatever.bin --stones 3
-    expect_refused "--max-stress cannot be combined with --restart" --restart whatever.bin --max-stress 5e6
+    expect_refused "--particles cannot be combined with --restart" --restart whatever.bin --particles 50
     ;;
   bad_foreign)
     crush="$3"
