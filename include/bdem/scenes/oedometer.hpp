@@ -231,7 +231,10 @@ struct OedometerParams {
   double relax_time = 0.15;           ///< s, longest reload + hold at sigma_c after the conversion (ends earlier at rest)
   double relax_damping_rate = 2000;   ///< 1/s
   double max_stress = 10e6;           ///< Pa (the seed: 10 MPa)
-  double stress_rate = 200e6;         ///< Pa/s
+  /// Pa/s. 100 MPa/s since 2026-12-22 (200 before): on the full 90-stone aggregate 200 MPa/s put
+  /// the collapse onset 13-18 % above the 50 and 100 MPa/s runs, which agree within 5 %, at no
+  /// saving of wall time (docs/oedometer.md, "Seed 3 on 2 idle cores").
+  double stress_rate = 100e6;
   double hold_time_ratio = 0.05;      ///< hold at max_stress for this x the ramp duration
   double max_strain = 0.3;            ///< stop at this strain
   double loading_damping_rate = 0;    ///< 1/s
