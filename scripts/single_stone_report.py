@@ -187,7 +187,7 @@ def main(argv):
             rows, fits = failed_fits(series[n])
             dst = os.path.join(figdir, f"single_stone_weibull_N{n}.png")
             plot_weibull(series[n], fits, s["stones"], len(rows), s["mean_particles"], dst)
-            L.append(f"![Weibull plot N = {n}](figures/{os.path.basename(dst)})")
+            L.append(f"![Weibull plot N = {n}]({os.path.relpath(dst, os.path.dirname(os.path.abspath(md)))})")
             L.append("")
     if speeds:
         ref = min(speeds)
