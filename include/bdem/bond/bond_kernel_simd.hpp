@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && defined(__SSE2__)
@@ -48,7 +49,9 @@ inline SimdLevel env_simd_cap() {
   if (!s) return SimdLevel::avx2;
   if (std::strcmp(s, "scalar") == 0) return SimdLevel::scalar;
   if (std::strcmp(s, "sse2") == 0) return SimdLevel::sse2;
-  return SimdLevel::avx2;  // "avx2" or anything else: no cap
+  if (std::strcmp(s, "avx2") != 0 && s[0] != '\0')
+    std::fprintf(stderr, "bdem: warning: BDEM_SIMD='%s' is not one of scalar, sse2, avx2; ignored (no cap)\n", s);
+  return SimdLevel::avx2;  // "avx2", empty or unknown: no cap
 }
 
 inline SimdLevel& simd_cap() {
