@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -323,4 +324,104 @@ TEST_CASE("The break log of a small uniaxial test is identical at 1 and 2 thread
   }
   CHECK(res1.peak_stress == res2.peak_stress);
   CHECK(res1.loading_steps == res2.loading_steps);
+}
+
+namespace {
+
+/// Every pair of `sim` that touches and is not joined by an intact bond, as (i < j).
+template <class Sim>
+std::vector<std::pair<bdem::Index, bdem::Index>> touching_unbonded(const Sim& sim) {
+  std::vector<std::pair<bdem::Index, bdem::Index>> out;
+  const auto& s = sim.system();
+  for (bdem::Index i = 0; i < s.size(); ++i)
+    for (bdem::Index j = i + 1; j < s.size(); ++j) {
+      const double rs = s.radius[i] + s.radius[j];
+      if ((s.x[i] - s.x[j]).squaredNorm() < rs * rs && !sim.bonds().excluded(i, j)) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+template <class N>
+std::vector<std::pair<bdem::Index, bdem::Index>> listed_pairs(const N& nl, std::size_t n) {
+  std::vector<std::pair<bdem::Index, bdem::Index>> out;
+  for (bdem::Index i = 0; i < n; ++i)
+    nl.for_each_candidate(i, [&](bdem::Index j) {
+      if (i < j) out.emplace_back(i, j);
+    });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+template <bool Half>
+void check_unbonded_insertion() {
+  // a row of touching particles (plus one far away), bonded along the row; pair (2, 3) has two
+  // bonds, pair (5, 6) is bonded across a gap wider than the skin
+  const double r = 1e-3, skin = 0.2e-3;
+  bdem::System<double> s;
+  for (int k = 0; k < 5; ++k) s.add(Vec(2 * r * k, 0, 0), r, kRho);
+  s.add(Vec(8 * r + 0.5 * r, 0, 0), r, kRho);   // 5: gap 0.5 r to particle 4
+  s.add(Vec(10 * r + 1.0 * r, 0, 0), r, kRho);  // 6: gap 0.5 r to particle 5
+  bdem::BondStore<double> b;
+  for (bdem::Index k = 0; k + 1 < 7; ++k) b.add(k, k + 1, 1e8, 0, 10, 100);
+  b.add(2, 3, 1e8, 0, 10, 100);  // bond 6: a second bond on (2, 3)
+  b.finalize(s.size());
+  bdem::VerletList<double, Half> nl(skin);
+  REQUIRE(nl.update(s, b));
+  CHECK(listed_pairs(nl, s.size()).empty());  // every neighbor is bonded
+  const std::size_t rebuilds = nl.rebuilds();
+  // kill (0, 1), (3, 4) and one of the two bonds of (2, 3), and (5, 6), whose gap exceeds the skin
+  std::vector<std::pair<bdem::Index, bdem::Index>> pairs;
+  for (std::size_t bond : {0u, 3u, 2u, 5u}) {
+    b.kill(bond);
+    pairs.emplace_back(b.i[bond], b.j[bond]);
+  }
+  REQUIRE(nl.pairs_unbonded(s, b, pairs));
+  using P = std::pair<bdem::Index, bdem::Index>;
+  CHECK(listed_pairs(nl, s.size()) == std::vector<P>{{0, 1}, {3, 4}});
+  CHECK_FALSE(nl.update(s, b));  // current: no rebuild
+  CHECK(nl.rebuilds() == rebuilds);
+  // the same lists as a rebuild from scratch at these positions
+  bdem::VerletList<double, Half> fresh(skin);
+  fresh.update(s, b);
+  CHECK(listed_pairs(fresh, s.size()) == listed_pairs(nl, s.size()));
+  // a break the lists were not told about (or told incompletely): they rebuild at the next update
+  b.kill(6);
+  b.kill(1);
+  CHECK_FALSE(nl.pairs_unbonded(s, b, {{1, 2}}));
+  CHECK(nl.update(s, b));
+  CHECK(listed_pairs(nl, s.size()) == std::vector<P>{{0, 1}, {1, 2}, {2, 3}, {3, 4}});
+}
+
+}  // namespace
+
+TEST_CASE("Verlet lists take the pairs of broken bonds without a rebuild (full and half layout)", "[bonds][neighbor]") {
+  check_unbonded_insertion<false>();
+  check_unbonded_insertion<true>();
+}
+
+TEST_CASE("The neighbor lists stay complete while a specimen breaks (every touching unbonded pair listed)",
+          "[bonds][neighbor]") {
+  auto p = smoke_params();
+  p.strain_rate = 80;
+  p.relax_steps = 500;
+  std::mt19937_64 rng(7);
+  const auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+  std::size_t seen = 0, checks = 0, missing = 0, steps_with_breaks = 0, insertions = 0;
+  bdem::scenes::RockCallbacks cb;
+  cb.on_step = [&](const bdem::scenes::RockSim& sim, bool) {
+    insertions = sim.neighbor().insertions();
+    if (sim.break_log().size() == seen) return;
+    seen = sim.break_log().size();
+    ++steps_with_breaks;
+    if (steps_with_breaks % 4 != 0) return;  // a brute-force check every 4th step with breaks
+    ++checks;
+    const auto listed = listed_pairs(sim.neighbor(), sim.system().size());
+    for (const auto& pr : touching_unbonded(sim))
+      if (!std::binary_search(listed.begin(), listed.end(), pr)) ++missing;
+  };
+  const auto res = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp, cb);
+  INFO("steps with breaks " << steps_with_breaks << ", checks " << checks << ", loading steps " << res.loading_steps);
+  REQUIRE(checks >= 10);
+  CHECK(insertions > 0);  // the breaks went through pairs_unbonded, not only through rebuilds
+  CHECK(missing == 0);
 }

@@ -7,7 +7,10 @@
 // exceeds skin / 2. Lists are full (each pair appears under both particles): every particle then sums
 // its own force in a fixed order, which makes results independent of the thread count without
 // atomics (see core/parallel.hpp). Pairs joined by an intact bond are left out of the lists
-// (the bond acts instead); when a bond breaks, the lists are rebuilt at the next update.
+// (the bond acts instead). When bonds break, the Simulator hands their pairs to pairs_unbonded(),
+// which appends them to the lists without a rebuild (a crushing specimen breaks bonds in most
+// steps; a rebuild per break dominated the step). Bonds killed any other way change the
+// exclusion's version() unannounced, and the lists are rebuilt at the next update.
 //
 // Half = true (alias HalfVerletList) lists each pair once, under its smaller index, plus for
 // every particle the pairs in which it is the larger index (in increasing pair order). The
@@ -22,6 +25,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace bdem {
 
@@ -41,6 +46,48 @@ class VerletList {
   bool update(const Sys& s, const Excl& excl = {}) {
     if (excl.version() == excl_version_ && !needs_rebuild(s)) return false;
     rebuild(s, excl);
+    excl_version_ = excl.version();
+    return true;
+  }
+
+  /// Appends the pairs of bonds that just broke, instead of a rebuild at the next update.
+  /// `pairs` must hold every pair whose bond was killed since the lists were last made current
+  /// (its size equal to the growth of excl.version()); otherwise nothing is done and the next
+  /// update() rebuilds. A pair is listed when it would have been listed at the last rebuild
+  /// (reference positions and radii, so the guarantee of the header comment holds for it) and no
+  /// other intact bond still joins it. The new partners follow the existing ones of their
+  /// particle, in increasing index: the lists stay a function of the particle data and of the
+  /// break order, never of the thread count. Returns whether the lists are current.
+  template <class Sys, class Excl>
+  bool pairs_unbonded(const Sys& s, const Excl& excl, const std::vector<std::pair<Index, Index>>& pairs) {
+    if (!valid_ || s.size() != x0_.size() || excl_version_ + pairs.size() != excl.version()) return false;
+    std::vector<std::pair<Index, Index>> add;  // (particle, new partner)
+    add.reserve(Half ? pairs.size() : 2 * pairs.size());
+    for (auto [a, b] : pairs) {
+      const Index p = std::min(a, b), q = std::max(a, b);
+      if (p == q || q >= s.size() || (s.flags[p] & flag::removed) || (s.flags[q] & flag::removed) || excl.excluded(p, q)) continue;
+      const S cut = r0_[p] + r0_[q] + skin_;
+      if (!((x0_[p] - x0_[q]).squaredNorm() < cut * cut)) continue;
+      add.emplace_back(p, q);
+      if constexpr (!Half) add.emplace_back(q, p);
+    }
+    std::sort(add.begin(), add.end());
+    add.erase(std::unique(add.begin(), add.end()), add.end());
+    if (!add.empty()) {
+      const std::size_t n = s.size();
+      std::vector<Index> offset(n + 1, 0), list(list_.size() + add.size());
+      std::size_t a = 0;
+      Index k = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (Index m = offset_[i]; m < offset_[i + 1]; ++m) list[k++] = list_[m];
+        for (; a < add.size() && add[a].first == i; ++a) list[k++] = add[a].second;
+        offset[i + 1] = k;
+      }
+      offset_ = std::move(offset);
+      list_ = std::move(list);
+      if constexpr (Half) build_reverse();
+      ++insertions_;
+    }
     excl_version_ = excl.version();
     return true;
   }
@@ -73,6 +120,8 @@ class VerletList {
   [[nodiscard]] const std::vector<Vec3<S>>& reference_positions() const { return x0_; }
   [[nodiscard]] const std::vector<S>& reference_radii() const { return r0_; }
   [[nodiscard]] std::size_t rebuilds() const { return rebuilds_; }
+  /// Calls of pairs_unbonded() that added pairs (not saved in checkpoints).
+  [[nodiscard]] std::size_t insertions() const { return insertions_; }
   /// Mean number of partners listed per particle (full-list meaning for both layouts).
   [[nodiscard]] double mean_list_length() const {
     return offset_.size() > 1 ? double(Half ? 2 : 1) * static_cast<double>(list_.size()) / static_cast<double>(offset_.size() - 1) : 0.0;
@@ -165,28 +214,33 @@ class VerletList {
       Index k = offset_[static_cast<std::size_t>(i)];
       visit(static_cast<Index>(i), [&](Index j) { list_[k++] = j; });
     });
-    if constexpr (Half) {
-      // owner of each pair, and per particle the pairs where it is the larger index
-      first_.resize(list_.size());
-      rev_offset_.assign(n + 1, 0);
-      for (std::size_t i = 0; i < n; ++i)
-        for (Index k = offset_[i]; k < offset_[i + 1]; ++k) {
-          first_[k] = static_cast<Index>(i);
-          ++rev_offset_[list_[k] + 1];
-        }
-      for (std::size_t i = 0; i < n; ++i) rev_offset_[i + 1] += rev_offset_[i];
-      rev_.resize(list_.size());
-      std::vector<Index> fill(rev_offset_.begin(), rev_offset_.end() - 1);
-      for (Index k = 0; k < Index(list_.size()); ++k) rev_[fill[list_[k]]++] = k;
-    }
+    if constexpr (Half) build_reverse();
     valid_ = true;
     ++rebuilds_;
   }
+
+  // Half layout: the owner of each pair, and per particle the pairs where it is the larger index.
+  void build_reverse() {
+    const std::size_t n = offset_.size() - 1;
+    first_.resize(list_.size());
+    rev_offset_.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (Index k = offset_[i]; k < offset_[i + 1]; ++k) {
+        first_[k] = static_cast<Index>(i);
+        ++rev_offset_[list_[k] + 1];
+      }
+    for (std::size_t i = 0; i < n; ++i) rev_offset_[i + 1] += rev_offset_[i];
+    rev_.resize(list_.size());
+    std::vector<Index> fill(rev_offset_.begin(), rev_offset_.end() - 1);
+    for (Index k = 0; k < Index(list_.size()); ++k) rev_[fill[list_[k]]++] = k;
+  }
+
 
   S skin_;
   bool valid_ = false;
   std::size_t excl_version_ = 0;
   std::size_t rebuilds_ = 0;
+  std::size_t insertions_ = 0;
   std::vector<Vec3<S>> x0_;
   std::vector<S> r0_;
   std::vector<Index> offset_{0}, list_;

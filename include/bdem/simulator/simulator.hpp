@@ -1015,6 +1015,12 @@ class Simulator {
     for (std::size_t k = first; k < break_log_.size(); ++k)
       for (Index p : {break_log_[k].i, break_log_[k].j})
         B.for_each_bond_of(p, [&](Index bnd, Index) { factor_[bnd] = strength_factor(bnd); });
+    // Neighbor lists that leave bonded pairs out take the new contact pairs without a rebuild.
+    if constexpr (requires { p_.neighbor.pairs_unbonded(sys_, B, unbonded_); }) {
+      unbonded_.clear();
+      for (std::size_t k = first; k < break_log_.size(); ++k) unbonded_.emplace_back(break_log_[k].i, break_log_[k].j);
+      p_.neighbor.pairs_unbonded(sys_, B, unbonded_);
+    }
   }
 
   system_type sys_;
@@ -1025,6 +1031,7 @@ class Simulator {
   std::vector<std::uint8_t> broken_now_;
   std::size_t flagged_ = 0;  // bonds flagged in broken_now_ by the last bond_phase()
   std::vector<BreakEvent> break_log_;
+  std::vector<std::pair<Index, Index>> unbonded_;  // scratch of apply_breaks
   S dt_ = 0;
   double time_ = 0;
   std::size_t steps_ = 0;
