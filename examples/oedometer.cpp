@@ -155,7 +155,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--sediment-damping-rate", o.p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
   cli.option("--sediment-overlap", o.p.sediment_overlap, "", "sedimentation contact stiffness k_s = M g / (this x r_mean), M the mass of all stones",
              std::pair{1e-6, 0.5});
-  cli.option("--sediment-max-time", o.p.sediment_max_time, "s", "longest sedimentation", std::pair{1e-6, 1e3});
+  cli.option("--sediment-max-time", o.p.sediment_max_time, "s",
+             "longest sedimentation; 0 = auto, max(5 s, sediment-time-factor x sediment-damping-rate x H_box / g), the box height "
+             "H_box fallen at the damped terminal speed",
+             std::pair{0.0, 1e3});
+  cli.option("--sediment-time-factor", o.p.sediment_time_factor, "", "auto sediment-max-time in units of sediment-damping-rate x H_box / g",
+             std::pair{1e-6, 1e3});
   cli.option("--compaction-damping-rate", o.p.compaction_damping_rate, "1/s", "absolute damping of the compaction", std::pair{0.0, 1e9});
   cli.option("--compaction-max-time", o.p.compaction_max_time, "s", "longest soft compaction and unloading; 0 = auto, "
              "max(0.05 s, ramp + compaction-time-factor x eta M H_0 / (sigma_c W^2))", std::pair{0.0, 1e3});
@@ -212,11 +217,14 @@ struct RunState {
   std::string version = bdem::version_string;  ///< of the build that wrote the checkpoint
   std::uint32_t sections_version = oedometer_sections_version;
   std::vector<std::string> args;   ///< argv[1..] of the original command
+  /// "--flag=value" of every option the original command left at its default (Cli::unset_values),
+  /// so a build with other defaults restarts the same run; empty in older checkpoints
+  std::vector<std::string> resolved;
   long long checkpoint_every = 0;
   double wall_before = 0;          ///< s of wall-clock time spent before this process (generation included)
 
   void write(bdem::io::StateWriter& w) const {
-    w.put(version); w.put(sections_version); w.put(args); w.put(checkpoint_every); w.put(wall_before);
+    w.put(version); w.put(sections_version); w.put(args); w.put(checkpoint_every); w.put(wall_before); w.put(resolved);
   }
   void read(bdem::io::StateReader& r) {
     r.get(version); r.get(sections_version);
@@ -226,6 +234,8 @@ struct RunState {
                                       " (sections version " + std::to_string(oedometer_sections_version) +
                                       "): a checkpoint is only read by the build that wrote it");
     r.get(args); r.get(checkpoint_every); r.get(wall_before);
+    resolved.clear();
+    if (r.remaining() > 0) r.get(resolved);  // absent in checkpoints written before 2026-12-22
     r.expect_end();
   }
 };
@@ -333,11 +343,15 @@ void replace_option(std::vector<std::string>& args, const std::string& flag, con
 }
 
 /// Parses a saved command line into `o` (as the original run did) and checks it.
-void parse_saved(const std::vector<std::string>& args, Options& o) {
+void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
   bdem::app::Cli cli("oedometer", description);
   define_options(cli, o);
   std::vector<const char*> av{"oedometer"};
   for (const auto& x : args) av.push_back(x.c_str());
+  if (resolved.empty())
+    std::fprintf(stderr, "%s: warning: the checkpoint does not record the defaults of its run (written before 2026-12-22); "
+                 "options its command did not give take the defaults of this build\n", cli.program().c_str());
+  cli.apply_values(resolved);
   std::ostringstream ignored;
   cli.parse(int(av.size()), av.data(), ignored);
   o.strength_scale_given = cli.was_set("--strength-scale");
@@ -450,7 +464,7 @@ int run(int argc, char** argv) {
                                 " of the bonded phase); the loading parameters can change only in a checkpoint taken before the "
                                 "loading starts (generation phases or the relaxation at the compaction stress)");
     try {
-      parse_saved(rs.args, saved);
+      parse_saved(rs.args, rs.resolved, saved);
     } catch (const bdem::Error& e) {
       throw bdem::app::CliError(std::string("--restart: ") + e.what());
     }
@@ -468,6 +482,7 @@ int run(int argc, char** argv) {
   } else {
     o.p.validate();
     rs.args.assign(argv + 1, argv + argc);
+    rs.resolved = cli.unset_values();
     rs.checkpoint_every = o.ck.every;
   }
   OedometerParams& p = o.p;
@@ -772,6 +787,7 @@ int run(int argc, char** argv) {
   }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   add_rigid(js, "sediment_", sed);
+  js.set("sediment_time_limit_s", bdem::scenes::sediment_time_limit(p, a));
   add_rigid(js, "compaction_soft_", comps.soft);
   add_rigid(js, "compaction_unload_", comps.unload);
   js.set("compaction_soft_height_m", comps.soft_height);
@@ -834,7 +850,9 @@ int run(int argc, char** argv) {
   js.set("stable_time_step_s", res.stable_time_step);
   js.set("spectral_time_step_s", res.spectral_time_step);
   js.set("stopped_by", res.stopped_by);
-  js.set("loading_wall_seconds", res.wall_seconds);
+  // wall time of the whole bonded phase (relaxation, hold and loading; across restarts), not of the
+  // loading alone (this key was named loading_wall_seconds until 2026-12-22)
+  js.set("bonded_wall_seconds", res.wall_seconds);
   js.set("param_strength_scale", p.strength_scale);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);

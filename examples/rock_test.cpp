@@ -209,14 +209,19 @@ struct TestOutput {
 /// parameters are parsed from it again), the checkpoint interval in force and the wall time.
 struct RunState {
   std::vector<std::string> args;   ///< argv[1..] of the original command
+  /// "--flag=value" of every option the original command left at its default (Cli::unset_values),
+  /// so a build with other defaults restarts the same run; empty in older checkpoints
+  std::vector<std::string> resolved;
   long long checkpoint_every = 0;
   double wall_before = 0;          ///< s of wall-clock time spent before this process (packing included)
 
   void write(bdem::io::StateWriter& w) const {
-    w.put(args); w.put(checkpoint_every); w.put(wall_before);
+    w.put(args); w.put(checkpoint_every); w.put(wall_before); w.put(resolved);
   }
   void read(bdem::io::StateReader& r) {
     r.get(args); r.get(checkpoint_every); r.get(wall_before);
+    resolved.clear();
+    if (r.remaining() > 0) r.get(resolved);  // absent in checkpoints written before 2026-12-22
     r.expect_end();
   }
 };
@@ -298,11 +303,15 @@ std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32
 }
 
 /// Parses a saved command line into `o` (as the original run did) and checks it.
-void parse_saved(const std::vector<std::string>& args, Options& o) {
+void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
   bdem::app::Cli cli("rock_test", description);
   define_options(cli, o);
   std::vector<const char*> av{"rock_test"};
   for (const auto& a : args) av.push_back(a.c_str());
+  if (resolved.empty())
+    std::fprintf(stderr, "%s: warning: the checkpoint does not record the defaults of its run (written before 2026-12-22); "
+                 "options its command did not give take the defaults of this build\n", cli.program().c_str());
+  cli.apply_values(resolved);
   std::ostringstream ignored;
   cli.parse(int(av.size()), av.data(), ignored);
   check_options(cli, o);
@@ -337,7 +346,7 @@ int run(int argc, char** argv) {
       st.read(rt);
       auto ro = extra.reader("rock_test/output");
       to.read(ro);
-      parse_saved(rs.args, saved);
+      parse_saved(rs.args, rs.resolved, saved);
     } catch (const bdem::Error& e) {
       throw bdem::app::CliError(std::string("--restart: ") + e.what());
     }
@@ -353,6 +362,7 @@ int run(int argc, char** argv) {
   } else {
     check_options(cli, o);
     rs.args.assign(argv + 1, argv + argc);
+    rs.resolved = cli.unset_values();
     rs.checkpoint_every = o.ck.every;
   }
   const RockParams& p = o.p;

@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -670,6 +672,33 @@ TEST_CASE("Command-line values are accepted as --flag=value and as --flag value"
     t.parse({"--layers=2", "--layers=4", "--offset", "-0.5"});
     CHECK(t.layers == 4);
     CHECK(offset == -0.5);
+}
+
+TEST_CASE("The values of the options left at their defaults are saved and restored without counting as given") {
+    Scene a;
+    a.parse({"--radius=0.01", "--dry-run"});
+    const auto saved = a.cli.unset_values();  // everything but --radius and --dry-run
+    CHECK(std::find(saved.begin(), saved.end(), "--friction=0.6") != saved.end());
+    CHECK(std::find(saved.begin(), saved.end(), "--label=") != saved.end());
+    for (const auto& e : saved) {
+        CHECK(e.rfind("--radius=", 0) != 0);
+        CHECK(e.rfind("--dry-run=", 0) != 0);
+    }
+    // a build whose defaults differ restores the saved ones; the given flags still come from the command line
+    Scene b;
+    b.friction = 0.3;
+    b.layers = 9;
+    b.cli.apply_values(saved);
+    b.parse({"--radius=0.01", "--dry-run"});
+    CHECK(b.friction == 0.6);
+    CHECK(b.layers == 3);
+    CHECK(b.radius == 0.01);
+    CHECK(b.dry);
+    CHECK_FALSE(b.cli.was_set("--friction"));
+    CHECK(b.cli.was_set("--radius"));
+    Scene c;
+    CHECK_THROWS_WITH(c.cli.apply_values({"--no-such-flag=1"}), Catch::Contains("--no-such-flag"));
+    CHECK_THROWS_WITH(c.cli.apply_values({"--layers=99"}), Catch::Contains("--layers"));
 }
 
 TEST_CASE("Malformed numbers are rejected with a message naming flag and value") {

@@ -289,6 +289,30 @@ public:
         return r;
     }
 
+    /// "--flag=value" for every option that was not given on the command line (its default),
+    /// except --restart: saved with a command line, they let a later build with other defaults
+    /// rebuild the same configuration (apply_values).
+    std::vector<std::string> unset_values() const {
+        std::vector<std::string> r;
+        for (const auto& o : opts_)
+            if (o.name != "restart" && !given_.count(o.name)) r.push_back("--" + o.name + "=" + o.current());
+        return r;
+    }
+
+    /// Sets options from "--flag=value" entries (as unset_values writes them) without counting
+    /// them as given: was_set() stays false for them. Throws CliError naming an unknown flag or a
+    /// value out of range.
+    void apply_values(const std::vector<std::string>& entries) {
+        for (const std::string& e : entries) {
+            const std::string_view body = std::string_view(e).substr(e.rfind("--", 0) == 0 ? 2 : 0);
+            const auto eq = body.find('=');
+            if (eq == std::string_view::npos) throw CliError("saved option '" + e + "' has no value");
+            Opt* o = find(body.substr(0, eq));
+            if (!o) throw CliError("saved option '" + e + "' is not an option of " + program_ + " (any more)");
+            o->apply(body.substr(eq + 1), true);
+        }
+    }
+
     const std::string& program() const { return program_; }
 
 private:

@@ -29,7 +29,9 @@
 //      contact overlaps it by at most sediment_overlap x r_mean), walls 2 k_s, damping rate
 //      sediment_damping_rate, until at rest: for rest_checks consecutive checks rest_check_every
 //      steps apart the exact kinetic energy of the bodies < rest_kinetic_ratio x M g W and the
-//      floor force equals the weight within 1e-3 (or sediment_max_time).
+//      floor force equals the weight within 1e-3, or at its time limit (sediment_time_limit: by
+//      default max(5 s, sediment_time_factor x eta H_box / g), eta H_box / g the time a stone takes
+//      to fall the box height at its damped terminal speed g / eta).
 //   2. Compaction (compact_oedometer): the lid is put on the highest particle; it is a piston
 //      (Piston, below). A soft stage (k_1 = sigma_c d^2 / (compaction_overlap r_mean), walls 2 k_1,
 //      damping compaction_damping_rate) ramps the lid stress from 0 to compaction_stress (0.25
@@ -188,7 +190,9 @@ struct OedometerParams {
   double grid_gap = 0.1;              ///< grid pitch = (1 + this) x the largest stone diameter
   double sediment_overlap = 0.01;     ///< k_s = M g / (this x r_mean)
   double sediment_damping_rate = 10;  ///< 1/s
-  double sediment_max_time = 5;       ///< s
+  /// s; 0 = auto (sediment_time_limit): max(5 s, sediment_time_factor x eta H_box / g)
+  double sediment_max_time = 0;
+  double sediment_time_factor = 3;    ///< auto sediment_max_time in units of eta H_box / g (seed 3 of the default case came to rest at 1.4)
   double rest_kinetic_ratio = 1e-8;   ///< at rest: body kinetic energy < this x M g W
   int rest_checks = 10;               ///< consecutive checks that must find rest
   std::size_t rest_check_every = 100; ///< steps between checks
@@ -292,7 +296,8 @@ struct OedometerParams {
     require_range("grid_gap", grid_gap, 0.0, 10.0);
     require_range("sediment_overlap", sediment_overlap, 1e-6, 0.5);
     require_range("sediment_damping_rate", sediment_damping_rate, 0.0, 1e6, false, true, "1/s");
-    require_positive("sediment_max_time", sediment_max_time, "s");
+    require_range("sediment_max_time", sediment_max_time, 0.0, 1e3, true, true, "s");
+    require_range("sediment_time_factor", sediment_time_factor, 0.0, 1e3, false, true);
     require_positive("rest_kinetic_ratio", rest_kinetic_ratio);
     require_range("rest_checks", rest_checks, 1, 1000000);
     if (rest_check_every < 1) throw_invalid("rest_check_every", 0.0, ">= 1", "steps");
@@ -905,6 +910,16 @@ inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, Rig
 
 }  // namespace detail
 
+/// The time limit of the sedimentation, s: sediment_max_time, or if 0 max(5 s,
+/// sediment_time_factor x eta H_box / g), eta = sediment_damping_rate: with the absolute damping
+/// a falling stone's speed stays below g / eta, so the top layer needs at least eta H_box / g to
+/// reach the floor (seed 3 of the default case came to rest after 1.4 of that; the 5 s floor is
+/// the fixed limit used before 2026-12-22, kept for small boxes).
+inline double sediment_time_limit(const OedometerParams& p, const OedometerAssembly& a) {
+  if (p.sediment_max_time > 0) return p.sediment_max_time;
+  return std::max(5.0, p.sediment_time_factor * p.sediment_damping_rate * a.box_height / p.gravity);
+}
+
 /// Sedimentation of the rigid stones under gravity (header comment, step 1). Updates
 /// a.system (positions; inverse masses restored) and leaves the lid where it was.
 inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAssembly& a, const RigidCheckCallback& cb = {}) {
@@ -928,7 +943,8 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
   detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound);
   const std::size_t floor = sim.walls().find("zmin");
   int quiet = 0;
-  while (sim.time() < p.sediment_max_time && quiet < p.rest_checks) {
+  const double time_limit = sediment_time_limit(p, a);
+  while (sim.time() < time_limit && quiet < p.rest_checks) {
     sim.run(p.rest_check_every);
     r.kinetic_energy = sim.integrator().kinetic_energy(sim.system());
     if (!std::isfinite(r.kinetic_energy))
