@@ -568,3 +568,19 @@ TEST_CASE("oedometer: a saved aggregate carries the parameters its stones were m
   CHECK(bdem::scenes::apply_oedometer_recipe(old, r).empty());
   CHECK(r.stone.particles == small_params().stone.particles);
 }
+
+TEST_CASE("oedometer: the sedimentation time limit scales with the box height, at least 5 s, unless set", "[oedometer]") {
+  bdem::scenes::OedometerParams p;
+  bdem::scenes::OedometerAssembly a;
+  a.box_height = 2.937;  // m, the default full case of seed 3 (24 grid pitches of 0.1224 m)
+  // eta H_box / g = 10 x 2.937 / 9.81 = 2.994 s; x 3
+  CHECK(bdem::scenes::sediment_time_limit(p, a) == Approx(3 * 10 * 2.937 / 9.81).epsilon(1e-12));
+  a.box_height = 0.3;  // a small box: the 5 s floor
+  CHECK(bdem::scenes::sediment_time_limit(p, a) == 5.0);
+  p.sediment_damping_rate = 100;  // heavier damping: slower fall, longer limit
+  CHECK(bdem::scenes::sediment_time_limit(p, a) == Approx(3 * 100 * 0.3 / 9.81).epsilon(1e-12));
+  p.sediment_max_time = 2.5;  // a fixed limit wins
+  CHECK(bdem::scenes::sediment_time_limit(p, a) == 2.5);
+  p.sediment_max_time = -1;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("sediment_max_time"));
+}
