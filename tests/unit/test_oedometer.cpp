@@ -170,6 +170,7 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   p.compaction_max_time = 0.05;
   p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
   p.stone.rock.dt_fraction = 0.5;
+  p.relax_damping_rate = 2000;  // the hold's damping of then (the default is 500/s since 2026-12-22)
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);

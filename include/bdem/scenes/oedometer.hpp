@@ -233,7 +233,7 @@ struct OedometerParams {
   double unload_fraction = 0.02;      ///< the rigid aggregate is unloaded to this x sigma_c before stiffening and conversion
   // ---- conversion and loading (bonded) ----
   double relax_time = 0.15;           ///< s, longest reload + hold at sigma_c after the conversion (ends earlier at rest)
-  double relax_damping_rate = 2000;   ///< 1/s
+  double relax_damping_rate = 500;    ///< 1/s (2000 until 2026-12-22: the hold at sigma_c then needed 1.7x the steps, docs/oedometer.md "Damping of the hold")
   double max_stress = 10e6;           ///< Pa (the seed: 10 MPa)
   /// Pa/s. 100 MPa/s since 2026-12-22 (200 before): on the full 90-stone aggregate 200 MPa/s put
   /// the collapse onset 13-18 % above the 50 and 100 MPa/s runs, which agree within 5 %, at no
