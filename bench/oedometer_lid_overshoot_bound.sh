@@ -21,7 +21,8 @@ for seed in 1 2; do
   [ -s "$agg/agg$seed-compacted.bin" ] || { echo "no $agg/agg$seed-compacted.bin (bench/oedometer_speed_vs_error.sh makes it)" >&2; exit 2; }
   for f in "${fractions[@]}"; do
     d="$out/s${seed}_f$f"
-    [ -s "$d/summary.json" ] || "$bin" --assembly-in "$agg/agg$seed-compacted.bin" --threads 1 --max-stress 1e7 --stress-rate 2e8 \
+    # pinned: the stress rate and hold damping of the committed results (the defaults are 1e8 Pa/s and 500/s since 2026-12-22)
+    [ -s "$d/summary.json" ] || "$bin" --assembly-in "$agg/agg$seed-compacted.bin" --threads 1 --max-stress 1e7 --stress-rate 2e8 --relax-damping-rate 2000 \
       --sample-every 20 --lid-overshoot-fraction "$f" --out "$d" --quiet
   done
 done

@@ -22,7 +22,8 @@ for seed in 1 2; do
   for c in "${cases[@]}"; do
     v="${c%%:*}" w="${c##*:}"
     d="$out/s${seed}_v${v}_w$w"
-    [ -s "$d/summary.json" ] || "$bin" --assembly-in "$agg/agg$seed-compacted.bin" --threads 1 --max-stress 1e7 --stress-rate 2e8 \
+    # pinned: the stress rate and hold damping of the committed results (the defaults are 1e8 Pa/s and 500/s since 2026-12-22)
+    [ -s "$d/summary.json" ] || "$bin" --assembly-in "$agg/agg$seed-compacted.bin" --threads 1 --max-stress 1e7 --stress-rate 2e8 --relax-damping-rate 2000 \
       --sample-every 100 --max-wall-speed "$v" --wait-lag-fraction "$w" --out "$d" --quiet
   done
 done
