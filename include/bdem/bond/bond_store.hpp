@@ -139,7 +139,8 @@ class BondStore {
     }
     return false;
   }
-  /// Changes whenever a bond breaks, so neighbor lists that filter bonded pairs rebuild.
+  /// Changes whenever a bond breaks: neighbor lists that filter bonded pairs rebuild unless they
+  /// were handed the broken pairs (VerletList::pairs_unbonded, called by the Simulator).
   [[nodiscard]] std::size_t version() const { return breaks_; }
 
   /// Intact bonds of particle p now and at bonding.
