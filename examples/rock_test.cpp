@@ -308,10 +308,7 @@ void parse_saved(const std::vector<std::string>& args, const std::vector<std::st
   define_options(cli, o);
   std::vector<const char*> av{"rock_test"};
   for (const auto& a : args) av.push_back(a.c_str());
-  if (resolved.empty())
-    std::fprintf(stderr, "%s: warning: the checkpoint does not record the defaults of its run (written before 2026-12-22); "
-                 "options its command did not give take the defaults of this build\n", cli.program().c_str());
-  cli.apply_values(resolved);
+  bdem::app::apply_saved_defaults(cli, resolved);
   std::ostringstream ignored;
   cli.parse(int(av.size()), av.data(), ignored);
   check_options(cli, o);

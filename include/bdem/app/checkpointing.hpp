@@ -26,12 +26,14 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace bdem::app {
 
@@ -118,6 +120,16 @@ inline void add_checkpoint_options(Cli& cli, CheckpointOptions& c) {
              std::pair{0LL, std::numeric_limits<long long>::max()});
   cli.option("--restart", c.restart, "file",
              "continue the run saved in this checkpoint to the end of the original command (parameters come from the checkpoint)");
+}
+
+/// With --restart: sets the options the original command left at their defaults to the values
+/// its checkpoint saved (Cli::unset_values), before the saved command line is parsed; a
+/// checkpoint without them (written before 2026-12-22) gets a warning on stderr.
+inline void apply_saved_defaults(Cli& cli, const std::vector<std::string>& resolved) {
+  if (resolved.empty())
+    std::fprintf(stderr, "%s: warning: the checkpoint does not record the defaults of its run (written before 2026-12-22); "
+                 "options its command did not give take the defaults of this build\n", cli.program().c_str());
+  cli.apply_values(resolved);
 }
 
 /// With --restart, the run's parameters come from the checkpoint: throws CliError naming the
