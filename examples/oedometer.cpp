@@ -850,6 +850,12 @@ int run(int argc, char** argv) {
   // wall time of the whole bonded phase (relaxation, hold and loading; across restarts), not of the
   // loading alone (this key was named loading_wall_seconds until 2026-12-22)
   js.set("bonded_wall_seconds", res.wall_seconds);
+  // the same split at the first loading step: conversion, reload and hold / the loading ramp
+  // (left out when a restart from an older checkpoint of the loading cannot know it)
+  if (res.relax_wall_seconds >= 0) {
+    js.set("relax_wall_seconds", res.relax_wall_seconds);
+    js.set("loading_ramp_wall_seconds", res.wall_seconds - res.relax_wall_seconds);
+  }
   js.set("param_strength_scale", p.strength_scale);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);

@@ -98,12 +98,15 @@ def main():
                  f"{100 * r['strain']:.3f} | {100 * r['comp']:.0f} % | {r['class_ii']} | {r['s0'] / 1e6:.1f} | "
                  f"{r['wall']:.0f} ({r['pack_wall']:.0f}; {r['threads']}) |")
     L.append("")
-    L.append("Least-squares lines against r_mean / W over all runs (intercept = an infinitely fine packing "
-             "if the trend is the surface layer's share; +- one standard error):")
-    L.append("")
-    L.append(f"- UCS = {a_ucs / 1e6:.0f} +- {se_ucs / 1e6:.0f} MPa {b_ucs / 1e6:+.0f} MPa x (W / r_mean)^-1")
-    L.append(f"- E = {a_e / 1e9:.1f} +- {se_e / 1e9:.1f} GPa {b_e / 1e9:+.1f} GPa x (W / r_mean)^-1")
-    L.append(f"- bond coordination = {a_z:.2f} +- {se_z:.2f} {b_z:+.2f} x (W / r_mean)^-1")
+    if len(set(round(v, 12) for v in x)) >= 3:
+        L.append("Least-squares lines against r_mean / W over all runs (intercept = an infinitely fine packing "
+                 "if the trend is the surface layer's share; +- one standard error):")
+        L.append("")
+        L.append(f"- UCS = {a_ucs / 1e6:.0f} +- {se_ucs / 1e6:.0f} MPa {b_ucs / 1e6:+.0f} MPa x (W / r_mean)^-1")
+        L.append(f"- E = {a_e / 1e9:.1f} +- {se_e / 1e9:.1f} GPa {b_e / 1e9:+.1f} GPa x (W / r_mean)^-1")
+        L.append(f"- bond coordination = {a_z:.2f} +- {se_z:.2f} {b_z:+.2f} x (W / r_mean)^-1")
+    else:
+        L.append("No least-squares lines: fewer than three resolutions in this set.")
     L.append("")
     for d in sorted(glob.glob(os.path.join(run, "recalibrated_*_seed_*"))):
         f = os.path.join(d, "summary.json")

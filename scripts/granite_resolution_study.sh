@@ -11,6 +11,8 @@
 #        BDEM_RESOLUTION_ARGS="--packing-rate-radius 0" adds arguments to every run (here: the
 #        packing rates as given at every size, the rule before 2026-12-13; docs/granite.md)
 #        BDEM_RESOLUTION_DOC=NAME writes docs/NAME.md and docs/figures/NAME.png instead
+#        BDEM_RESOLUTION_RECALIBRATE=0 skips the recalibrated run at the finest scale
+#        BDEM_RESOLUTION_SEEDS="1" the seeds of every scale (default: 1 and 2 at 1.25-0.64, 1 finer)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 out="${1:-build/granite_resolution}"
@@ -29,6 +31,7 @@ for s in $scales; do
   rmin=$(python3 -c "print(0.75e-3*$s)"); rmax=$(python3 -c "print(1.25e-3*$s)")
   seeds="1"
   case "$s" in 1.25|1.0|0.8|0.64) seeds="1 2" ;; esac
+  seeds="${BDEM_RESOLUTION_SEEDS:-$seeds}"
   for seed in $seeds; do
     dir="$out/scale_${s}_seed_${seed}"
     if [[ -f "$dir/summary.json" ]]; then echo "== radii x $s, seed $seed: kept"; continue; fi
@@ -43,7 +46,7 @@ done
 # on the bond parameters, and the clusters are drawn alike).
 fine="${scales##* }"
 ref="$out/scale_${fine}_seed_1/summary.json"
-if [[ -f "$ref" && ! -f "$out/recalibrated_${fine}_seed_1/summary.json" ]]; then
+if [[ "${BDEM_RESOLUTION_RECALIBRATE:-1}" != 0 && -f "$ref" && ! -f "$out/recalibrated_${fine}_seed_1/summary.json" ]]; then
   read -r eb ts cs < <(python3 scripts/recalibrate_bonds.py "$ref" 65e9 200e6)
   rmin=$(python3 -c "print(0.75e-3*$fine)"); rmax=$(python3 -c "print(1.25e-3*$fine)")
   echo "== radii x $fine, seed 1, recalibrated: bond modulus $eb Pa, strengths $ts / $cs Pa"

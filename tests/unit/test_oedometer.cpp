@@ -287,6 +287,9 @@ TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends 
   REQUIRE(full.relax_steps > 100);
   REQUIRE(full.loading_steps > 100);
   REQUIRE(full.broken_total > 0);  // the saved state includes a break log and damaged bonds
+  // the hold's wall time is measured at the first loading step and lies inside the bonded phase's
+  CHECK(full.relax_wall_seconds > 0);
+  CHECK(full.relax_wall_seconds < full.wall_seconds);
   const auto file = std::filesystem::temp_directory_path() / ("bdem_test_oedometer_ckpt_" + std::to_string(::getpid()) + ".bin");
   for (const std::size_t at : {full.relax_steps / 2, full.relax_steps + full.loading_steps / 2}) {
     INFO("checkpoint after step " << at);
@@ -323,6 +326,9 @@ TEST_CASE("oedometer: a bonded phase saved between two steps and continued ends 
     CHECK(res.max_measured_stress == full.max_measured_stress);
     CHECK(res.final_strain == full.final_strain);
     CHECK(res.fragments == full.fragments);
+    // the wall times carry across the restart (a checkpoint of the loading keeps the hold's)
+    CHECK(res.relax_wall_seconds > 0);
+    CHECK(res.relax_wall_seconds < res.wall_seconds);
     REQUIRE(res.samples.size() == full.samples.size());
     bool same = true;
     for (std::size_t k = 0; k < res.samples.size(); ++k) {

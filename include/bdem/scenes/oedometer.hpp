@@ -1240,7 +1240,11 @@ struct OedometerResult {
   double max_wall_speed = 0;            ///< largest lid speed during loading, m/s
   std::string stopped_by;
   std::vector<OedometerSample> samples;
-  double wall_seconds = 0;
+  double wall_seconds = 0;              ///< wall-clock s of the bonded phase: conversion, reload, hold and loading (across restarts)
+  /// wall-clock s of the conversion, reload and hold (up to the first loading step; across
+  /// restarts); wall_seconds - relax_wall_seconds is the loading's. -1 = not known (a run
+  /// restarted from a checkpoint of the loading written before this field existed).
+  double relax_wall_seconds = -1;
 };
 
 /// Hooks of the bonded phase.
@@ -1375,6 +1379,8 @@ struct OedometerLoadState {
     w.put(stress_filtered);
     if (piston) piston->write_overshoot_state(w);
     for (const OedometerSample& s : res.samples) w.put(s.stress_filtered);
+    // appended with the wall time of the hold (read only if present)
+    w.put(res.relax_wall_seconds);
   }
   template <class R>
   void read(R& r) {
@@ -1410,6 +1416,9 @@ struct OedometerLoadState {
       stress_filtered = res.samples.empty() ? 0.0 : res.samples.back().stress;
       for (OedometerSample& s : res.samples) s.stress_filtered = s.stress;
     }
+    // the wall time of the hold (absent from older checkpoints: unknown, unless the run is still
+    // relaxing and measures it at the first loading step)
+    if (r.remaining() > 0) r.get(res.relax_wall_seconds);
     r.expect_end();
     if (phase != Phase::relaxing && phase != Phase::loading && phase != Phase::finished)
       throw io::CheckpointError("oedometer state: unknown phase " + std::to_string(int(phase)));
@@ -1661,6 +1670,7 @@ class OedometerLoadRun {
     }
     res.stress_after_relaxation = double(W[lid].normal_force()) / A;
     res.lid_velocity_after_relaxation = st_.piston->velocity();
+    res.relax_wall_seconds = wall_seconds();
     sim_.integrator().eta = S(p.loading_damping_rate);
     if (cb.on_converted) cb.on_converted(sim_);
 
