@@ -23,6 +23,8 @@ mkdir -p "$out"
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 etas=(${ETAS:-2000 1000 500 250 100})
 jobs="${JOBS:-1}"
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "JOBS = '$jobs': valid: a positive integer (runs at a time)" >&2; exit 2; }
+[ "${#etas[@]}" -gt 0 ] || { echo "ETAS is empty: valid: one or more damping rates in 1/s" >&2; exit 2; }
 idle=$(idle_percent)
 running=0
 for eta in "${etas[@]}"; do
