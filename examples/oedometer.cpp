@@ -152,6 +152,8 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--rigid-skip-internal-pairs", o.p.rigid_skip_internal_pairs, "rigid phases: leave the sphere pairs inside one stone out of the "
              "neighbor lists (their forces cancel); false: plain half lists");
   cli.option("--grid-gap", o.p.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
+  cli.option("--grid-layer-pitch", o.p.grid_layer_pitch, "dilute start: each layer's pitch from the largest of its own stones "
+             "(false: one pitch from the largest stone of all, the layout of the runs before 2026-12-22, fifth session)");
   cli.option("--sediment-damping-rate", o.p.sediment_damping_rate, "1/s", "absolute damping of the sedimentation", std::pair{1e-6, 1e6});
   cli.option("--sediment-overlap", o.p.sediment_overlap, "", "sedimentation contact stiffness k_s = M g / (this x r_mean), M the mass of all stones",
              std::pair{1e-6, 0.5});
@@ -765,6 +767,7 @@ int run(int argc, char** argv) {
   js.set("box_width_m", a.width);
   js.set("grid_per_row", static_cast<long long>(a.grid_per_row));
   js.set("grid_layers", static_cast<long long>(a.grid_layers));
+  js.set("grid_box_height_m", a.box_height);
   js.set("mean_radius_m", a.mean_radius);
   js.set("mean_bond_stiffness_n_per_m", a.mean_bond_stiffness);
   js.set("particles", static_cast<long long>(a.system.size()));
@@ -859,6 +862,7 @@ int run(int argc, char** argv) {
   js.set("param_strength_scale", p.strength_scale);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);
+  js.set("param_grid_layer_pitch", p.grid_layer_pitch);
   js.set("param_rigid_body_bound", p.rigid_body_bound);
   js.set("param_rigid_body_bound_compaction", p.rigid_body_bound_compaction);
   js.set("param_compaction_piston_implicit", p.compaction_piston_implicit);

@@ -171,6 +171,7 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
   p.stone.rock.dt_fraction = 0.5;
   p.relax_damping_rate = 2000;  // the hold's damping of then (the default is 500/s since 2026-12-22)
+  p.grid_layer_pitch = false;    // the start grid of then (one pitch from the largest stone; the per-layer pitch slips at 0.50 MPa here)
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
@@ -590,4 +591,117 @@ TEST_CASE("oedometer: the sedimentation time limit scales with the box height, a
   CHECK(bdem::scenes::sediment_time_limit(p, a) == 2.5);
   p.sediment_max_time = -1;
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("sediment_max_time"));
+}
+
+namespace {
+
+/// (1 + gap) x twice the largest reach of a member surface from the stone's centre of mass, m
+double stone_pitch(const bdem::scenes::CrushStone& s, double gap) {
+  const auto& X = s.body.system;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double m = 0;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    c += X.mass[i] * X.x[i];
+    m += X.mass[i];
+  }
+  c /= m;
+  double reach = 0;
+  for (std::size_t i = 0; i < X.size(); ++i) reach = std::max(reach, (X.x[i] - c).norm() + X.radius[i]);
+  return (1 + gap) * 2 * reach;
+}
+
+/// smallest gap between spheres of two different stones over (r_i + r_j); every particle inside
+/// [0, W]^2 x [0, H]
+double assembly_min_gap(const bdem::scenes::OedometerAssembly& a, bool& inside) {
+  const auto& X = a.system;
+  double worst = std::numeric_limits<double>::infinity();
+  inside = true;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const auto& x = X.x[i];
+    const double r = X.radius[i];
+    inside = inside && x.x() - r >= 0 && x.y() - r >= 0 && x.z() - r >= 0 && x.x() + r <= a.width && x.y() + r <= a.width &&
+             x.z() + r <= a.box_height;
+    for (std::size_t j = i + 1; j < X.size(); ++j)
+      if (a.stone_of[i] != a.stone_of[j])
+        worst = std::min(worst, (X.x[i] - X.x[j]).norm() / (r + X.radius[j]) - 1);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("oedometer: one large stone leaves the other layers of the start grid their own pitch", "[oedometer]") {
+  auto p = small_params();
+  p.stones = 12;
+  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  REQUIRE(made.size() == 12);
+  // twelve copies of one stone (one pitch), stone 3 made twice as large (positions and radii about its centre)
+  std::vector<bdem::scenes::CrushStone> stones(12, made[0]);
+  const double small = stone_pitch(made[0], p.grid_gap);
+  {
+    auto& X = stones[3].body.system;
+    const double f = 2 * small / stone_pitch(stones[3], p.grid_gap);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < X.size(); ++i) c += X.x[i] / double(X.size());
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      X.x[i] = c + f * (X.x[i] - c);
+      X.radius[i] *= f;
+      X.mass[i] *= f * f * f;
+      X.inv_mass[i] = 1 / X.mass[i];
+    }
+  }
+  const double large = stone_pitch(stones[3], p.grid_gap);
+  REQUIRE(large == Approx(2 * small).epsilon(1e-9));
+  p.box_width = 2.5 * small;  // one large stone per row (2.5 / 2), at least two small ones
+  bool inside = false;
+
+  p.grid_layer_pitch = false;  // one pitch from the largest stone: one stone per layer
+  std::mt19937_64 rng_u(5);
+  const auto u = bdem::scenes::assemble_oedometer(p, stones, rng_u);
+  CHECK(u.grid_per_row == 1);
+  CHECK(u.grid_layers == 12);
+  CHECK(u.grid_pitch == Approx(large).epsilon(1e-12));
+  CHECK(u.box_height == Approx(13 * large).epsilon(1e-12));
+  CHECK(assembly_min_gap(u, inside) > 0);
+  CHECK(inside);
+
+  p.grid_layer_pitch = true;  // the default: stones 0-2 (2 x 2 cells), stone 3 alone, 4-7, 8-11
+  std::mt19937_64 rng_l(5);
+  const auto l = bdem::scenes::assemble_oedometer(p, stones, rng_l);
+  CHECK(l.grid_per_row == 2);
+  CHECK(l.grid_layers == 4);
+  CHECK(l.grid_pitch == Approx(large).epsilon(1e-12));
+  CHECK(l.box_height < 0.5 * u.box_height);
+  CHECK(assembly_min_gap(l, inside) > 0);
+  CHECK(inside);
+  // stone 3 has a layer of its own: its particles above every particle of stones 0-2, below 4-11
+  double lo3 = 1e9, hi3 = -1e9, hi_below = -1e9, lo_above = 1e9;
+  for (std::size_t i = 0; i < l.system.size(); ++i) {
+    const auto k = l.stone_of[i];
+    const double z = l.system.x[i].z(), r = l.system.radius[i];
+    if (k == 3) {
+      lo3 = std::min(lo3, z - r);
+      hi3 = std::max(hi3, z + r);
+    } else if (k < 3) {
+      hi_below = std::max(hi_below, z + r);
+    } else {
+      lo_above = std::min(lo_above, z - r);
+    }
+  }
+  CHECK(hi_below < lo3);
+  CHECK(hi3 < lo_above);
+
+  // stones of equal pitch: both layouts give the same grid
+  std::vector<bdem::scenes::CrushStone> same(9, made[0]);
+  p.stones = 9;
+  std::mt19937_64 r1(5), r2(5);
+  const auto e1 = bdem::scenes::assemble_oedometer(p, same, r1);
+  p.grid_layer_pitch = false;
+  const auto e2 = bdem::scenes::assemble_oedometer(p, same, r2);
+  CHECK(e1.grid_per_row == 2);
+  CHECK(e2.grid_per_row == 2);
+  CHECK(e1.grid_layers == 3);
+  CHECK(e2.grid_layers == 3);
+  CHECK(e1.box_height == Approx(e2.box_height).epsilon(1e-12));
+  for (std::size_t i = 0; i < e1.system.size(); ++i) CHECK((e1.system.x[i] - e2.system.x[i]).norm() < 1e-12);
 }

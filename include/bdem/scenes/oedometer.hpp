@@ -18,9 +18,16 @@
 // planes (PlaneWalls::add_box). W = box_width, or by default W = cbrt(stones x mean stone volume
 // / fill_solid_fraction) (a cubic cell filled to that stone-volume fraction; the seed: 4.5
 // stones per side). The stones (centred on their centres of mass) sit in a loose square grid of
-// pitch D = (1 + grid_gap) x the largest stone diameter (2 x the largest distance of a member
-// surface from its stone's centre of mass), n = floor(W / D) per row, layers stacked upwards
-// from the floor, each stone moved by a random offset within its cell's slack.
+// layers stacked upwards from the floor, the stones in their order, each stone moved by a random
+// offset within its cell's slack. With grid_layer_pitch (the default) every layer has its own
+// pitch D_l = (1 + grid_gap) x the largest diameter (2 x the largest distance of a member surface
+// from the stone's centre of mass) of its stones and n_l = floor(W / D_l) per row; a layer takes
+// the next stones while they fit, n_l^2 >= its stones with n_l of the layer including the next
+// one, and is D_l high; the box is sum D_l + max D_l high. Without (the layout of the runs before
+// 2026-12-22, fifth session) one pitch D = (1 + grid_gap) x the largest diameter of all stones and
+// n = floor(W / D) for every layer, box (layers + 1) D: a single stone larger than W / (2 (1 +
+// grid_gap)) then leaves one stone per layer (seed 4 of the default case: 90 layers instead of
+// 23 of seeds 2 and 3, a 4x taller box, sedimentation 813 s against their 281 and 196 s).
 //
 // Generation, with every stone a rigid body (integrator/rigid_clusters.hpp, absolute damping of
 // body velocity and angular momentum, contact dashpots with the sphere masses):
@@ -187,7 +194,8 @@ struct OedometerParams {
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
   double gravity = 9.81;              ///< m/s^2, along -z
   // ---- sedimentation (rigid stones) ----
-  double grid_gap = 0.1;              ///< grid pitch = (1 + this) x the largest stone diameter
+  double grid_gap = 0.1;              ///< grid pitch = (1 + this) x the largest stone diameter (of the layer, or of all stones)
+  bool grid_layer_pitch = true;       ///< a pitch per layer from its own stones (false: one pitch from the largest stone)
   double sediment_overlap = 0.01;     ///< k_s = M g / (this x r_mean)
   double sediment_damping_rate = 10;  ///< 1/s
   /// s; 0 = auto (sediment_time_limit): max(5 s, sediment_time_factor x eta H_box / g)
@@ -465,8 +473,8 @@ struct OedometerAssembly {
   double mean_radius = 0;                  ///< m
   double mean_bond_stiffness = 0;          ///< mean breakable bond stiffness over all stones, N/m
   double max_stone_diameter = 0;           ///< 2 x the largest member reach from a stone's centre of mass, m
-  double grid_pitch = 0;                   ///< m
-  std::size_t grid_per_row = 0, grid_layers = 0;
+  double grid_pitch = 0;                   ///< largest layer pitch, m
+  std::size_t grid_per_row = 0, grid_layers = 0;  ///< largest stones per row of a layer; layers
   std::size_t stone_particles_min = 0, stone_particles_max = 0;
   double stone_particles_mean = 0;
   double mean_stone_diameter = 0;          ///< mean equivalent diameter of the polytopes, m
@@ -492,6 +500,7 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   const double W = a.width;
   // centres of mass and reach
   std::vector<Eigen::Vector3d> com(stones.size());
+  std::vector<double> pitch(stones.size());  // (1 + grid_gap) x the stone's diameter
   double reach = 0;
   for (std::size_t k = 0; k < stones.size(); ++k) {
     const auto& X = stones[k].body.system;
@@ -502,19 +511,52 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
       m += X.mass[i];
     }
     com[k] = c / m;
-    for (std::size_t i = 0; i < X.size(); ++i) reach = std::max(reach, (X.x[i] - com[k]).norm() + X.radius[i]);
+    double rk = 0;
+    for (std::size_t i = 0; i < X.size(); ++i) rk = std::max(rk, (X.x[i] - com[k]).norm() + X.radius[i]);
+    pitch[k] = (1 + p.grid_gap) * 2 * rk;
+    reach = std::max(reach, rk);
   }
   a.max_stone_diameter = 2 * reach;
   const double D = (1 + p.grid_gap) * 2 * reach;
-  a.grid_pitch = D;
-  const auto n = std::size_t(std::floor(W / D));
-  if (n < 1)
+  if (std::floor(W / D) < 1)
     throw_invalid("box_width", W, "at least the grid pitch (1 + grid_gap) x the largest stone diameter = " + std::to_string(D) + " m", "m");
-  a.grid_per_row = n;
-  a.grid_layers = (stones.size() + n * n - 1) / (n * n);
-  a.box_height = (double(a.grid_layers) + 1.0) * D;
+  // the layers: first stone, stones, per row, pitch, height of the centres
+  struct GridLayer {
+    std::size_t first = 0, count = 0, n = 0;
+    double pitch = 0, z = 0;
+  };
+  std::vector<GridLayer> layers;
+  const auto per_row = [W](double d) { return std::size_t(std::floor(W / d)); };
+  if (!p.grid_layer_pitch) {
+    const std::size_t n = per_row(D);
+    const std::size_t nl = (stones.size() + n * n - 1) / (n * n);
+    for (std::size_t l = 0; l < nl; ++l)
+      layers.push_back({l * n * n, std::min(n * n, stones.size() - l * n * n), n, D, (double(l) + 0.5) * D});
+    a.box_height = (double(nl) + 1.0) * D;
+  } else {
+    double z0 = 0;
+    for (std::size_t k = 0; k < stones.size();) {
+      GridLayer g{k, 1, 0, pitch[k], 0};
+      while (k + g.count < stones.size()) {
+        const double d = std::max(g.pitch, pitch[k + g.count]);
+        const std::size_t n = per_row(d);
+        if (n * n < g.count + 1) break;
+        g.pitch = d;
+        ++g.count;
+      }
+      g.n = per_row(g.pitch);
+      g.z = z0 + 0.5 * g.pitch;
+      z0 += g.pitch;
+      k += g.count;
+      layers.push_back(g);
+    }
+    a.box_height = z0 + D;
+  }
+  a.grid_pitch = D;
+  a.grid_per_row = 0;
+  for (const auto& g : layers) a.grid_per_row = std::max(a.grid_per_row, g.n);
+  a.grid_layers = layers.size();
   a.lid = a.box_height;
-  const double cell = W / double(n), slack = 0.5 * (cell - D);
   std::uniform_real_distribution<double> jitter(-1.0, 1.0);
 
   std::size_t total = 0;
@@ -526,12 +568,15 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   double ksum = 0, rsum = 0, dsum = 0;
   std::size_t kn = 0;
   a.stone_particles_min = std::numeric_limits<std::size_t>::max();
+  std::size_t layer = 0;
   for (std::size_t k = 0; k < stones.size(); ++k) {
     const auto& body = stones[k].body;
     const auto& X = body.system;
-    const std::size_t layer = k / (n * n), ix = (k % (n * n)) % n, iy = (k % (n * n)) / n;
-    const Eigen::Vector3d c((double(ix) + 0.5) * cell + slack * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng),
-                            (double(layer) + 0.5) * D);
+    while (layer + 1 < layers.size() && k >= layers[layer + 1].first) ++layer;
+    const GridLayer& g = layers[layer];
+    const std::size_t ix = (k - g.first) % g.n, iy = (k - g.first) / g.n;
+    const double cell = W / double(g.n), slack = 0.5 * (cell - g.pitch);
+    const Eigen::Vector3d c((double(ix) + 0.5) * cell + slack * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng), g.z);
     const auto offset = Index(a.system.size());
     for (std::size_t i = 0; i < X.size(); ++i) {
       a.system.add(c + (X.x[i] - com[k]), X.radius[i], X.mass[i] / sphere_volume(X.radius[i]));
