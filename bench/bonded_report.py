@@ -5,9 +5,10 @@
     bench/bonded_report.py --bench-line BENCH_JSON IDLE [CODE]   (one result line from a bench_kernels run;
                                                                   CODE bdem (default) or bdem-sse2)
 
-RESULTS holds key=value lines (code=bdem ... / code=bdem-sse2 ... / code=esys-particle ...) written by
-the script (bdem-sse2: the same build with the bond kernel capped at SSE2, BDEM_SIMD=sse2, the baseline
-of the AVX2 kernel),
+RESULTS holds key=value lines (code=bdem ... / code=bdem-sse2 ... / code=esys-particle ... / code=yade ...)
+written by the script (bdem-sse2: the same build with the bond kernel capped at SSE2, BDEM_SIMD=sse2, the
+baseline of the AVX2 kernel; yade: YADE's JCFpm model, bench/peers/run_yade.sh; its rows, lines and tables
+appear only when RESULTS holds code=yade lines, so a report without them is the same as before),
 KERNELS_JSON the Google Benchmark output of the bond benchmarks.
 """
 import json
@@ -66,6 +67,7 @@ def report(results, kernels, cpu, compiler, flags):
     bdem = [r for r in rows if r["code"] == "bdem"]
     sse2 = [r for r in rows if r["code"] == "bdem-sse2"]
     esys = [r for r in rows if r["code"] == "esys-particle" and "loop_seconds" in r]
+    yade = [r for r in rows if r["code"] == "yade" and "loop_seconds" in r]
     out = []
     w = out.append
     w("# Bonded specimen: measured results")
@@ -78,6 +80,9 @@ def report(results, kernels, cpu, compiler, flags):
     w("- bdem: %s, `%s`, OpenMP threads 1 (`OMP_WAIT_POLICY=PASSIVE`)" % (compiler, flags))
     if esys:
         w("- ESyS-Particle: Debian package %s, 1 worker process (+ the master process)" % esys[0].get("version", "?"))
+    if yade:
+        w("- YADE: Debian package %s, JCFpm model, %s OpenMP thread (`yade -n -x -j1`)"
+          % (yade[0].get("version", "?"), yade[0].get("threads", "?")))
     if bdem:
         b0 = bdem[0]
         w("- specimen: cylinder D = 20 mm, H = 40 mm, %s spheres, %s bonds, time step from the specimen file, %s timed steps"
@@ -87,7 +92,11 @@ def report(results, kernels, cpu, compiler, flags):
     w("")
     w("Rates are particle-steps per second: *loop* = N x steps / wall time of the timed loop; *median step* =")
     w("N / median wall time of one step (bdem: timed around each `advance()`; ESyS-Particle: `RunOneStep` of the")
-    w("master's own timing file), which does not count the steps in which a process was descheduled.")
+    if yade:
+        w("master's own timing file; YADE: timed around each `O.step()`), which does not count the steps in which a")
+        w("process was descheduled.")
+    else:
+        w("master's own timing file), which does not count the steps in which a process was descheduled.")
     w("")
     w("| run | code | loop s | rate, loop | median step ms | rate, median step | CPU share of the computing process | machine idle before | notes |")
     w("|---|---|---|---|---|---|---|---|---|")
@@ -107,6 +116,13 @@ def report(results, kernels, cpu, compiler, flags):
                  float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
                  r["cpu_share_percent"], r["idle_before_percent"], fmt(float(r["particle_steps_per_cpu_second"])),
                  r.get("breaks", "na")))
+        elif r["code"] == "yade":
+            w("| %d | YADE JCFpm | %.3f | %s | %s | %s | %s %% | %s %% | platen forces top / bottom %s / %s N; intact breakable bonds %s of %s; interactions listed %s (real %s); collider runs in the loop %s |"
+              % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
+                 r.get("cpu_share_percent", "na"), r.get("idle_before_percent", "na"),
+                 num(r.get("top_force_z", "na")), num(r.get("bottom_force_z", "na")),
+                 r.get("intact_breakable_bonds_at_end", "na"), r.get("breakable_bonds", "na"),
+                 r.get("interactions_listed", "na"), r.get("interactions_real", "na"), r.get("collider_runs_in_loop", "na")))
         else:
             w("| %d | ESyS-Particle NRotShortBond | %.3f | %s | %s | %s | %s %% (worker) | %s %% | worker median compute %s ms/step; master CPU %s s; platen forces top / bottom %s / %s N; intact breakable bonds %s of %s |"
               % (k, float(r["loop_seconds"]), fmt(float(r["particle_steps_per_second"])), medms, medrate,
@@ -140,6 +156,30 @@ def report(results, kernels, cpu, compiler, flags):
         w("|---|---|---|---|")
         w("| particle-steps/s, loop | %s | %s | **%.2fx** |" % (fmt(bl), fmt(el), bl / el))
         w("| particle-steps/s, median step | %s | %s | **%.2fx** |" % (fmt(bb), fmt(eb), bb / eb))
+        w("")
+    if bdem and yade:
+        def median_step_rates(rs):
+            v = [float(r["particles"]) / float(r["median_step_seconds"]) for r in rs
+                 if r.get("median_step_seconds", "na") not in ("na", "")]
+            return v
+        bmr, ymr = median_step_rates(bdem), median_step_rates(yade)
+        bw = statistics.median(float(r["particle_steps_per_second"]) for r in bdem)
+        yw = statistics.median(float(r["particle_steps_per_second"]) for r in yade)
+        bm = statistics.median(bmr) if bmr else float("nan")
+        ym = statistics.median(ymr) if ymr else float("nan")
+        w("| median over the runs | bdem | YADE JCFpm | bdem / YADE |")
+        w("|---|---|---|---|")
+        w("| particle-steps/s, loop | %s | %s | **%.2fx** |" % (fmt(bw), fmt(yw), bw / yw))
+        w("| particle-steps/s, median step | %s | %s | **%.2fx** |" % (fmt(bm), fmt(ym), bm / ym))
+        w("")
+        bl = max(float(r["particle_steps_per_second"]) for r in bdem)
+        yl = max(float(r["particle_steps_per_second"]) for r in yade)
+        bb = max(bmr) if bmr else float("nan")
+        yb = max(ymr) if ymr else float("nan")
+        w("| best run (least disturbed) | bdem | YADE JCFpm | bdem / YADE |")
+        w("|---|---|---|---|")
+        w("| particle-steps/s, loop | %s | %s | **%.2fx** |" % (fmt(bl), fmt(yl), bl / yl))
+        w("| particle-steps/s, median step | %s | %s | **%.2fx** |" % (fmt(bb), fmt(yb), bb / yb))
         w("")
     if bdem and sse2:
         def meds(rs):

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates docs/performance-bonded-results.md: the bonded uniaxial test (issue 3) in bdem and in
-# ESyS-Particle (NRotShortBond) on the same specimen, one computing core each, in one session:
+# Regenerates docs/performance-bonded-results.md: the bonded uniaxial test (issue 3) in bdem, in
+# ESyS-Particle (NRotShortBond) and in YADE (JCFpm) on the same specimen, one computing core each, in one
+# session:
 #   1. builds bdem (Release) with rock_test and the benchmarks;
 #   2. makes the packing of the specimen once (rock_test --shape cylinder --particles 5730:
 #      radius expansion in a 20 x 20 x 40 mm box, about 4,500 spheres inside the cylinder);
@@ -8,12 +9,14 @@
 #      threads), which also write the specimen at the start of loading for the peer;
 #   4. PERF_REPEAT times, interleaved: bdem's timed loop (BM_BondedUniaxialStep/1, STEPS loading
 #      steps), the same with the bond kernel capped at SSE2 (BDEM_SIMD=sse2: the baseline of the
-#      AVX2 kernel, same build) and ESyS-Particle's (bench/peers/run_esys.sh, STEPS steps after 100 untimed ones);
+#      AVX2 kernel, same build), ESyS-Particle's (bench/peers/run_esys.sh, STEPS steps after 100 untimed ones)
+#      and YADE JCFpm's (bench/peers/run_yade.sh, STEPS steps after 100 untimed ones, one thread);
 #   5. writes docs/performance-bonded-results.md (bench/bonded_report.py).
 #
 # Usage: bench/run_bonded_performance.sh [STEPS]      (default 2000)
 # Environment: PERF_DIR (work folder, default build/perf-bonded), PERF_REPEAT (default 3),
-#              PERF_SKIP_PEERS=1 to leave ESyS-Particle out.
+#              PERF_SKIP_PEERS=1 to leave the peers (ESyS-Particle and YADE) out, PERF_SKIP_YADE=1 to leave
+#              YADE out.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 steps="${1:-2000}"
@@ -54,6 +57,10 @@ for r in $(seq 1 "$repeat"); do
   if [[ "${PERF_SKIP_PEERS:-0}" != 1 ]]; then
     echo "== repetition $r: ESyS-Particle"
     PEERS_LOG_DIR="$work/peers" bash bench/peers/run_esys.sh "$work/specimen.txt" "$steps" | tee -a "$results" || true
+    if [[ "${PERF_SKIP_YADE:-0}" != 1 ]]; then
+      echo "== repetition $r: YADE JCFpm"
+      PEERS_LOG_DIR="$work/peers" bash bench/peers/run_yade.sh "$work/specimen.txt" "$steps" | tee -a "$results" || true
+    fi
   fi
 done
 
