@@ -863,6 +863,8 @@ int run(int argc, char** argv) {
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);
   js.set("param_grid_layer_pitch", p.grid_layer_pitch);
+  js.set("param_relax_damping_rate_per_s", p.relax_damping_rate);
+  js.set("param_relax_time_s", p.relax_time);
   js.set("param_rigid_body_bound", p.rigid_body_bound);
   js.set("param_rigid_body_bound_compaction", p.rigid_body_bound_compaction);
   js.set("param_compaction_piston_implicit", p.compaction_piston_implicit);

@@ -171,7 +171,6 @@ TEST_CASE("oedometer: the lid stress tracks the target ramp of a small aggregate
   p.stone.rock.time_step_method = bdem::scenes::TimeStepMethod::guard;
   p.stone.rock.dt_fraction = 0.5;
   p.relax_damping_rate = 2000;  // the hold's damping of then (the default is 500/s since 2026-12-22)
-  p.grid_layer_pitch = false;    // the start grid of then (one pitch from the largest stone; the per-layer pitch slips at 0.50 MPa here)
   p.sample_every = 200;
   REQUIRE(p.stone.rigidify);  // the default: stones without zero-stiffness modes
   const auto stones = bdem::scenes::make_oedometer_stones(p, 1, 2);
@@ -671,7 +670,7 @@ TEST_CASE("oedometer: one large stone leaves the other layers of the start grid 
   CHECK(l.grid_per_row == 2);
   CHECK(l.grid_layers == 4);
   CHECK(l.grid_pitch == Approx(large).epsilon(1e-12));
-  CHECK(l.box_height < 0.5 * u.box_height);
+  CHECK(l.box_height == Approx(5 * large).epsilon(1e-12));  // four layers a pitch D apart
   CHECK(assembly_min_gap(l, inside) > 0);
   CHECK(inside);
   // stone 3 has a layer of its own: its particles above every particle of stones 0-2, below 4-11
@@ -702,6 +701,6 @@ TEST_CASE("oedometer: one large stone leaves the other layers of the start grid 
   CHECK(e2.grid_per_row == 2);
   CHECK(e1.grid_layers == 3);
   CHECK(e2.grid_layers == 3);
-  CHECK(e1.box_height == Approx(e2.box_height).epsilon(1e-12));
-  for (std::size_t i = 0; i < e1.system.size(); ++i) CHECK((e1.system.x[i] - e2.system.x[i]).norm() < 1e-12);
+  CHECK(e1.box_height == e2.box_height);
+  for (std::size_t i = 0; i < e1.system.size(); ++i) CHECK(e1.system.x[i] == e2.system.x[i]);  // bit for bit
 }

@@ -19,15 +19,17 @@
 // / fill_solid_fraction) (a cubic cell filled to that stone-volume fraction; the seed: 4.5
 // stones per side). The stones (centred on their centres of mass) sit in a loose square grid of
 // layers stacked upwards from the floor, the stones in their order, each stone moved by a random
-// offset within its cell's slack. With grid_layer_pitch (the default) every layer has its own
-// pitch D_l = (1 + grid_gap) x the largest diameter (2 x the largest distance of a member surface
-// from the stone's centre of mass) of its stones and n_l = floor(W / D_l) per row; a layer takes
-// the next stones while they fit, n_l^2 >= its stones with n_l of the layer including the next
-// one, and is D_l high; the box is sum D_l + max D_l high. Without (the layout of the runs before
-// 2026-12-22, fifth session) one pitch D = (1 + grid_gap) x the largest diameter of all stones and
-// n = floor(W / D) for every layer, box (layers + 1) D: a single stone larger than W / (2 (1 +
-// grid_gap)) then leaves one stone per layer (seed 4 of the default case: 90 layers instead of
-// 23 of seeds 2 and 3, a 4x taller box, sedimentation 813 s against their 281 and 196 s).
+// offset within its cell's slack; the layers are D = (1 + grid_gap) x the largest stone diameter
+// (2 x the largest distance of a member surface from its stone's centre of mass) apart and the box
+// is (layers + 1) D high. A layer takes the next stones while they fit: n_l^2 of them, n_l =
+// floor(W / D_l) per row with D_l = (1 + grid_gap) x the largest diameter of the layer's stones
+// including the next one, and its cells have the pitch D_l, or D where n_l = floor(W / D) (then
+// the layer is that of the common grid of pitch D, cell for cell). Without grid_layer_pitch (the
+// layout of the runs before 2026-12-22, fifth session) every layer has n = floor(W / D) per row:
+// a single stone larger than W / (2 (1 + grid_gap)) then leaves one stone per layer (seed 4 of
+// the default case: 90 layers instead of 24 and a 4x taller box; docs/oedometer.md, "The start
+// grid"). Aggregates whose layers all have n_l = n (seeds 2 and 3 of the default case) are the
+// same either way.
 //
 // Generation, with every stone a rigid body (integrator/rigid_clusters.hpp, absolute damping of
 // body velocity and angular momentum, contact dashpots with the sphere masses):
@@ -534,7 +536,7 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
       layers.push_back({l * n * n, std::min(n * n, stones.size() - l * n * n), n, D, (double(l) + 0.5) * D});
     a.box_height = (double(nl) + 1.0) * D;
   } else {
-    double z0 = 0;
+    const std::size_t n_all = per_row(D);
     for (std::size_t k = 0; k < stones.size();) {
       GridLayer g{k, 1, 0, pitch[k], 0};
       while (k + g.count < stones.size()) {
@@ -545,12 +547,12 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
         ++g.count;
       }
       g.n = per_row(g.pitch);
-      g.z = z0 + 0.5 * g.pitch;
-      z0 += g.pitch;
+      if (g.n == n_all) g.pitch = D;  // no more per row than the common grid: that grid, cell for cell
+      g.z = (double(layers.size()) + 0.5) * D;
       k += g.count;
       layers.push_back(g);
     }
-    a.box_height = z0 + D;
+    a.box_height = (double(layers.size()) + 1.0) * D;
   }
   a.grid_pitch = D;
   a.grid_per_row = 0;
