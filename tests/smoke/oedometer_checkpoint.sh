@@ -105,12 +105,14 @@ case "$mode" in
     cat err.txt
     grep -qF "written by --assembly-out" err.txt || fail "the message does not say what the file is"
     [ ! -e notck ] || fail "output folder was created"
-    # SIGTERM during a longer hold (about 61,000 steps at the default spectral step)
-    long="--max-stress 2e6 --stress-rate 1e9 --relax-time 0.02"
+    # SIGTERM during a longer hold: limit 0.5 s, at rest after 1,145,300 steps, 2 s of run (the hold of
+    # 0.02 s used before, 61,264 steps, took 0.1 s: on a busy machine the run could end within one
+    # 0.1 s poll of the loop below, and the signal found a finished process; CI, 2026-12-22)
+    long="--max-stress 2e6 --stress-rate 1e9 --relax-time 0.5"
     "$bin" --assembly-in full/agg-compacted.bin $long --out sig --checkpoint-every 2000 --threads 1 --quiet 2> err.txt &
     pid=$!
     waited=0
-    while [ ! -e sig/checkpoint-2000.bin ] && [ "$waited" -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
+    while [ ! -e sig/checkpoint-2000.bin ] && [ "$waited" -lt 3000 ]; do sleep 0.02; waited=$((waited + 1)); done
     kill -TERM "$pid" 2> /dev/null || fail "the run ended before the signal (make it longer)"
     wait "$pid"
     rc=$?
