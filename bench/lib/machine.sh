@@ -7,13 +7,5 @@ flags=$(grep -E '^CMAKE_CXX_FLAGS_RELEASE:' build/CMakeCache.txt | cut -d= -f2-)
 compiler=$("$(grep -E '^CMAKE_CXX_COMPILER:' build/CMakeCache.txt | cut -d= -f2-)" --version | head -1)
 cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 
-# Idle share of the machine (%) over one second, to flag runs that competed with other work.
-idle_percent() {
-  local a b
-  read -r -a a < <(grep '^cpu ' /proc/stat)
-  sleep 1
-  read -r -a b < <(grep '^cpu ' /proc/stat)
-  local total=0 i
-  for i in 1 2 3 4 5 6 7 8; do total=$((total + b[i] - a[i])); done
-  echo $(( total > 0 ? 100 * (b[4] - a[4]) / total : 0 ))
-}
+# idle_percent: the idle share of the machine over one second (bench/lib/idle.sh)
+source "$(dirname "${BASH_SOURCE[0]}")/idle.sh"

@@ -81,14 +81,7 @@ cpu_ticks() {
 }
 
 # CPU idle share (percent) of the whole machine over ~1 s, from /proc/stat.
-idle_percent() {
-  local a b
-  a=($(head -n1 /proc/stat)); sleep 1; b=($(head -n1 /proc/stat))
-  local tot=0 i
-  for i in 1 2 3 4 5 6 7 8; do tot=$(( tot + b[i] - a[i] )); done
-  local idle=$(( b[4] - a[4] + b[5] - a[5] ))
-  (( tot > 0 )) && echo $(( 100 * idle / tot )) || echo 0
-}
+source "$here/../lib/idle.sh"  # idle_percent
 
 wait_for_idle() {
   local deadline=$(( SECONDS + wait_idle )) idle
