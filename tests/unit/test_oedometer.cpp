@@ -631,9 +631,10 @@ double assembly_min_gap(const bdem::scenes::OedometerAssembly& a, bool& inside) 
 
 TEST_CASE("oedometer: one large stone leaves the other layers of the start grid their own pitch", "[oedometer]") {
   auto p = small_params();
-  p.stones = 12;
+  p.stones = 1;  // one stone made (the slow part, minutes under the sanitizers for twelve), copied
   const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
-  REQUIRE(made.size() == 12);
+  REQUIRE(made.size() == 1);
+  p.stones = 12;
   // twelve copies of one stone (one pitch), stone 3 made twice as large (positions and radii about its centre)
   std::vector<bdem::scenes::CrushStone> stones(12, made[0]);
   const double small = stone_pitch(made[0], p.grid_gap);
