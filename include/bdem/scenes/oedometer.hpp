@@ -529,13 +529,9 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   };
   std::vector<GridLayer> layers;
   const auto per_row = [W](double d) { return std::size_t(std::floor(W / d)); };
-  if (!p.grid_layer_pitch) {
-    const std::size_t n = per_row(D);
-    const std::size_t nl = (stones.size() + n * n - 1) / (n * n);
-    for (std::size_t l = 0; l < nl; ++l)
-      layers.push_back({l * n * n, std::min(n * n, stones.size() - l * n * n), n, D, (double(l) + 0.5) * D});
-    a.box_height = (double(nl) + 1.0) * D;
-  } else {
+  // without grid_layer_pitch every stone counts as the largest: n_all per row in every layer
+  if (!p.grid_layer_pitch) std::fill(pitch.begin(), pitch.end(), D);
+  {
     const std::size_t n_all = per_row(D);
     for (std::size_t k = 0; k < stones.size();) {
       GridLayer g{k, 1, 0, pitch[k], 0};
