@@ -12,7 +12,10 @@
 # recalibrated to the shipped UCS and E, clusters_0_recal: rock_test --cluster-fraction 0 gives
 # UCS 187.4 MPa, E 53.7 GPa; x 66.88 / 53.71 and x 203.4 / 187.4 give 205.8 MPa, 66.7 GPa; the same
 # with a fifth of the particles in clusters, clusters_0.2_recal: scripts/granite_cluster_fraction.sh
-# OUT 0.2); then bench/stone_shape_sensitivity_report.py writes
+# OUT 0.2); the same half of the particles in clusters of at most 2 or 4 particles instead of a seed
+# and all its free bonded neighbours (about 7), recalibrated, clusters_size2_recal and
+# clusters_size4_recal: scripts/granite_cluster_fraction.sh OUT 0.5 2 and OUT 0.5 4); then
+# bench/stone_shape_sensitivity_report.py writes
 # OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
 # reference, the machine and build).
 #
@@ -54,9 +57,12 @@ declare -A variant_flags=(
   [clusters_0]="--cluster-fraction 0"
   [clusters_0_recal]="--cluster-fraction 0 --bond-modulus 2.366e11 --tensile-strength 5.535e8 --compressive-strength 5.535e9"
   [clusters_0.2_recal]="--cluster-fraction 0.2 --bond-modulus 2.143e11 --tensile-strength 5.252e8 --compressive-strength 5.252e9"
+  [clusters_size2_recal]="--max-cluster-size 2 --bond-modulus 2.224e11 --tensile-strength 5.385e8 --compressive-strength 5.385e9"
+  [clusters_size4_recal]="--max-cluster-size 4 --bond-modulus 2.117e11 --tensile-strength 5.497e8 --compressive-strength 5.497e9"
 )
 order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat
-       compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal clusters_0.2_recal)
+       compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal clusters_0.2_recal clusters_size2_recal
+       clusters_size4_recal)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do

@@ -302,6 +302,9 @@ void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const
   js.set("param_alpha", p.rock.alpha);
   js.set("param_b", p.rock.b);
   js.set("param_cluster_fraction", p.rock.cluster_fraction);
+  js.set("param_cluster_stiffness_factor", p.rock.cluster_stiffness_factor);
+  js.set("param_cluster_shells", static_cast<long long>(p.rock.cluster_shells));
+  js.set("param_max_cluster_size", static_cast<long long>(p.rock.max_cluster_size));
   js.set("param_bond_gap", p.rock.bond_gap);
   js.set("param_rigidify", p.rigidify);
   js.set("param_rigidity_max_gap", p.rigidity_max_gap);
@@ -383,6 +386,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--alpha", p.rock.alpha, "", "progressive failure weight alpha (seed Eq. 3)", std::pair{0.0, 1e3});
   cli.option("--b", p.rock.b, "", "progressive failure maximal exponent b (seed Eq. 3)", std::pair{0.0, 1e3});
   cli.option("--cluster-fraction", p.rock.cluster_fraction, "", "share of particles in unbreakable clusters", std::pair{0.0, 1.0});
+  cli.option("--cluster-stiffness-factor", p.rock.cluster_stiffness_factor, "", "intracluster / ordinary bond stiffness",
+             std::pair{1.0, 1e3});
+  cli.option("--max-cluster-size", p.rock.max_cluster_size, "", "particles per cluster, 0 = no limit but --cluster-shells",
+             std::pair{0, 1000000});
+  cli.option("--cluster-shells", p.rock.cluster_shells, "", "a cluster takes the free particles up to this many bonds from its seed",
+             std::pair{1, 1000});
   cli.option("--damping-ratio", p.rock.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
   cli.option("--bond-gap", p.rock.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
   cli.option("--platen-stiffness-factor", p.rock.platen_stiffness_factor, "", "platen / mean bond stiffness",
