@@ -233,3 +233,66 @@ TEST_CASE("A wall out of reach is skipped only while no particle can touch it", 
     CHECK(sim.system().f[1].y() < 0);
   }
 }
+
+TEST_CASE("The per-particle wall masks give the forces of testing every wall, bit for bit", "[spatial_order][walls]") {
+  // A dilute gas of 64 spheres (no two touch within the run) in a closed box with gravity: six
+  // still walls, the lid moving down, and a side wall moved by the scene between two rebuilds.
+  // With a Verlet list each particle tests only the walls of its mask (simulator.hpp, "walls
+  // out of reach"); the brute-force search has no reference positions, so every wall is tested
+  // for every particle. Forces on the particles and wall reactions must agree exactly.
+  struct VerletGas : bdem::DefaultConfig<double> {
+    using neighbor = bdem::HalfVerletList<double>;
+  };
+  struct BruteGas : bdem::DefaultConfig<double> {
+    using neighbor = bdem::BruteForce<double>;
+  };
+  const double r = 1e-3, skin = 0.2e-3, dt = 1e-6, L = 21e-3;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> vel(-0.3, 0.3);
+  bdem::System<double> s;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c)
+        s.add(Vec(1.6e-3 + 5.9e-3 * a, 1.6e-3 + 5.9e-3 * b, 1.6e-3 + 5.9e-3 * c), r, kRho, Vec(vel(rng), vel(rng), vel(rng)));
+  bdem::PlaneWalls<double> walls;
+  walls.add_plane("floor", Vec(0, 0, 0), Vec(0, 0, 1), 1e6, 0.8);
+  walls.add_plane("x-", Vec(0, 0, 0), Vec(1, 0, 0), 1e6, 0.8);
+  walls.add_plane("x+", Vec(L, 0, 0), Vec(-1, 0, 0), 1e6, 0.8);
+  walls.add_plane("y-", Vec(0, 0, 0), Vec(0, 1, 0), 1e6, 0.8);
+  walls.add_plane("y+", Vec(0, L, 0), Vec(0, -1, 0), 1e6, 0.8);
+  walls.add_plane("lid", Vec(0, 0, L), Vec(0, 0, -1), 1e6, 0.8, Vec(0, 0, -0.3));
+  walls.add_plane("far", Vec(0, 0, 1.0), Vec(0, 0, -1), 1e6, 0.8);  // out of everyone's reach
+  bdem::Simulator<VerletGas> a(s, {.neighbor = bdem::HalfVerletList<double>(skin), .contact = {1e6, 0.8}, .walls = walls});
+  bdem::Simulator<BruteGas> b(s, {.neighbor = bdem::BruteForce<double>(), .contact = {1e6, 0.8}, .walls = walls});
+  a.set_time_step(dt);
+  b.set_time_step(dt);
+  std::vector<int> wall_hits(walls.size(), 0);
+  for (int k = 1; k <= 4000; ++k) {
+    if (k == 300) {  // the scene pushes x+ inwards by 0.5 mm at once (to 0.1-0.2 mm of the nearest spheres)
+      a.walls()[2].point.x() -= 0.5e-3;
+      b.walls()[2].point.x() -= 0.5e-3;
+    }
+    a.step();
+    b.step();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      INFO("step " << k << ", particle " << i);
+      REQUIRE(a.system().f[i] == b.system().f[i]);
+      REQUIRE(a.system().x[i] == b.system().x[i]);
+    }
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      INFO("step " << k << ", wall " << a.walls()[w].name);
+      REQUIRE(a.walls()[w].force == b.walls()[w].force);
+      if (a.walls()[w].force != Vec::Zero()) ++wall_hits[w];
+    }
+  }
+  // the test means something: the floor (gravity), the lid, the pushed wall and some side
+  // walls were touched, the far wall never, and the Verlet list was rebuilt many times
+  CHECK(wall_hits[0] > 0);
+  CHECK(wall_hits[2] > 0);
+  CHECK(wall_hits[5] > 0);
+  CHECK(wall_hits[6] == 0);
+  CHECK(a.neighbor().rebuilds() > 5);
+  // no two particles touched (otherwise the two searches would sum pairs in different orders)
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = i + 1; j < s.size(); ++j) REQUIRE((a.system().x[i] - a.system().x[j]).norm() > 2 * r);
+}

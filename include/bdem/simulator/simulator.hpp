@@ -29,7 +29,9 @@
 #include <bdem/simulator/config.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -602,6 +604,8 @@ class Simulator {
     wall_seen_.clear();  // every wall is tested again at the next force computation
     wall_far_.clear();
     active_walls_.clear();
+    wall_near_.clear();
+    wall_masks_ = false;
   }
 
  private:
@@ -695,11 +699,24 @@ class Simulator {
         if constexpr (has_walls) {
           if (imi > S(0)) {
             vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
-            for (const std::size_t w : active_walls_) {  // the walls in reach, see update_far_walls
-              if (!p_.walls.touches(w, xi, ri)) continue;
-              const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
-              fi += fw;
-              part[w] -= fw;
+            if (wall_masks_) {
+              // the walls in reach of this particle, in increasing order (see update_far_walls)
+              std::uint64_t m = wall_near_[i] | wall_all_;
+              while (m != 0) {
+                const auto w = static_cast<std::size_t>(std::countr_zero(m));
+                m &= m - 1;
+                if (!p_.walls.touches(w, xi, ri)) continue;
+                const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
+                fi += fw;
+                part[w] -= fw;
+              }
+            } else {
+              for (const std::size_t w : active_walls_) {  // the walls in reach, see update_far_walls
+                if (!p_.walls.touches(w, xi, ri)) continue;
+                const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
+                fi += fw;
+                part[w] -= fw;
+              }
             }
           }
         }
@@ -745,6 +762,15 @@ class Simulator {
   // point, normal or velocity differ from those at its last test (a scene moved it), or every
   // wall when the wall count changed, at once. Neighbor searches without that guarantee skip no
   // wall.
+  //
+  // With at most 64 walls the same test is made per particle: at every rebuild (or when the
+  // wall count or the particle count changed) each particle gets a bit mask of the still walls
+  // it had a clearance of at most 2 skins from (wall_near_), and the walls that move, or that a
+  // scene moved since the rebuild, are tested for every particle (wall_all_) until the next
+  // rebuild. The force loop tests only the walls of (its mask | wall_all_), in increasing order,
+  // so it adds the same forces in the same order as the loop over all walls in reach: a closed
+  // box (a floor and four sides in reach) costs one mask load per particle instead of five
+  // plane tests. A wall left out of a particle's mask cannot touch it before the next rebuild.
   static constexpr bool can_skip_walls =
       has_walls && requires(const neighbor_type& nb) {
         nb.skin();
@@ -761,6 +787,31 @@ class Simulator {
       }
       return;
     } else {
+      if (nw <= 64) {
+        const bool full = rebuilt || wall_seen_.size() != nw || wall_near_.size() != sys_.size() || !wall_masks_;
+        if (full) {
+          wall_seen_.resize(nw);
+          for (std::size_t w = 0; w < nw; ++w) {
+            const auto& pl = p_.walls[w];
+            wall_seen_[w] = {pl.point, pl.normal, pl.velocity};
+          }
+          compute_wall_masks();
+        } else {
+          for (std::size_t w = 0; w < nw; ++w) {
+            const auto& pl = p_.walls[w];
+            WallSeen& ws = wall_seen_[w];
+            if (ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity) continue;
+            ws = {pl.point, pl.normal, pl.velocity};
+            wall_all_ |= std::uint64_t(1) << w;  // moved by the scene: every particle until the next rebuild
+          }
+        }
+        wall_masks_ = true;
+        return;
+      }
+      if (wall_masks_) {  // more than 64 walls now: the loop over the walls in reach, tested anew
+        wall_masks_ = false;
+        wall_seen_.clear();
+      }
       bool changed = false;
       if (wall_seen_.size() != nw) {
         wall_seen_.resize(nw);
@@ -784,6 +835,51 @@ class Simulator {
         for (std::size_t w = 0; w < nw; ++w)
           if (!wall_far_[w]) active_walls_.push_back(w);
       }
+    }
+  }
+
+  /// The per-particle wall masks of update_far_walls: bit w of wall_near_[i] is set when wall w is
+  /// still and particle i had a clearance of at most 2 skins from it at the last rebuild (or the
+  /// clearance is not a number); moving walls go to wall_all_, and so does every wall when the
+  /// neighbor search has no reference positions for the current particles.
+  void compute_wall_masks() {
+    const std::size_t nw = p_.walls.size(), n = sys_.size();
+    wall_all_ = 0;
+    std::uint64_t still = 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      const std::uint64_t bit = std::uint64_t(1) << w;
+      if ((p_.walls[w].velocity.array() == S(0)).all()) still |= bit;
+      else wall_all_ |= bit;
+    }
+    const auto& x0 = p_.neighbor.reference_positions();
+    const auto& r0 = p_.neighbor.reference_radii();
+    if (x0.size() != n || r0.size() != n) {
+      wall_all_ |= still;
+      still = 0;
+    }
+    wall_near_.assign(n, 0);
+    if (still == 0) return;
+    const S margin = S(2) * p_.neighbor.skin();
+    std::uint64_t* near = wall_near_.data();
+    const auto* fl = sys_.flags.data();
+    auto mask_of = [&](std::ptrdiff_t i) {
+      if (fl[i] & flag::removed) return;
+      std::uint64_t m = 0, left = still;
+      while (left != 0) {
+        const auto w = static_cast<std::size_t>(std::countr_zero(left));
+        left &= left - 1;
+        const auto& pl = p_.walls[w];
+        const S clearance = pl.normal.dot(x0[i] - pl.point) - r0[i];
+        if (!(clearance > margin)) m |= std::uint64_t(1) << w;  // a NaN keeps the wall in
+      }
+      near[i] = m;
+    };
+    const auto ni = static_cast<std::ptrdiff_t>(n);
+    if (bdem::parallel_worth(ni, bdem::parallel_min_light)) {
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < ni; ++i) mask_of(i);
+    } else {
+      for (std::ptrdiff_t i = 0; i < ni; ++i) mask_of(i);
     }
   }
 
@@ -1048,7 +1144,10 @@ class Simulator {
   };
   std::vector<WallSeen> wall_seen_;       // each wall as last tested by update_far_walls
   std::vector<std::uint8_t> wall_far_;    // 1: out of reach until the next rebuild or change
-  std::vector<std::size_t> active_walls_; // the walls the force loop tests, increasing
+  std::vector<std::size_t> active_walls_; // the walls the force loop tests, increasing (more than 64 walls)
+  std::vector<std::uint64_t> wall_near_;  // per particle: the still walls in its reach (at most 64 walls)
+  std::uint64_t wall_all_ = 0;            // walls tested for every particle until the next rebuild
+  bool wall_masks_ = false;               // the force loop uses wall_near_ | wall_all_
 };
 
 }  // namespace bdem
