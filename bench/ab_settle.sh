@@ -61,7 +61,7 @@ print("|---|---|---|---|---|---|")
 for t in sorted({r[1] for r in rows}, key=int):
     b = [float(r[2]) for r in rows if r[0] == "base" and r[1] == t]
     n = [float(r[2]) for r in rows if r[0] == "new" and r[1] == t]
-    idle = [r[3] for r in rows if r[1] == t]
+    idle = [int(r[3]) for r in rows if r[1] == t]
     print(f"| {t} | {statistics.median(b):.3g} | {statistics.median(n):.3g} | {statistics.median(n) / statistics.median(b):.3f} | "
           f"{len(b)} + {len(n)}, interleaved | {min(idle)}-{max(idle)} % |")
 print()

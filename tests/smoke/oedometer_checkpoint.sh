@@ -132,14 +132,16 @@ case "$mode" in
     "$bin" --assembly-in full/agg-compacted.bin $long --out ref --threads 1 --quiet || fail "uninterrupted reference run"
     compare_runs ref sig
     # a signal during the compaction: the checkpoint of the sedimented aggregate; the restart does
-    # the compaction again and ends like the uninterrupted run
-    comp="--assembly-in full/agg-sedimented.bin $load --compaction-max-time 0.4 --compaction-damping-rate 1"
+    # the compaction again and ends like the uninterrupted run. The rigid step at 0.02 of its bound
+    # (default 0.5) makes the compaction about 1-2 s of run: at the default it took 0.09 s, and once
+    # the force loop got faster (2026-12-23) it ended within one 0.1 s poll of the loop below.
+    comp="--assembly-in full/agg-sedimented.bin $load --compaction-max-time 0.4 --compaction-damping-rate 1 --rigid-dt-fraction 0.02"
     "$bin" $comp --out gref --threads 1 --quiet || fail "uninterrupted run from the sedimented aggregate"
     # --checkpoint-every also writes OUT/checkpoint-sedimented.bin when the compaction starts
     "$bin" $comp --out gsig --checkpoint-every 5000 --threads 1 --quiet 2> err.txt &
     pid=$!
     waited=0
-    while [ ! -e gsig/checkpoint-sedimented.bin ] && [ "$waited" -lt 600 ]; do sleep 0.1; waited=$((waited + 1)); done
+    while [ ! -e gsig/checkpoint-sedimented.bin ] && [ "$waited" -lt 3000 ]; do sleep 0.02; waited=$((waited + 1)); done
     kill -TERM "$pid" 2> /dev/null || fail "the run ended before the signal (make it longer)"
     wait "$pid"
     rc=$?

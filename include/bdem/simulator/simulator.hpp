@@ -612,6 +612,8 @@ class Simulator {
   /// Particles per block of the force loop; also the granularity of the wall-reaction sums, so it
   /// must not depend on the thread count.
   static constexpr std::size_t force_block = 256;
+  /// Listed pairs per chunk of the contact loops' branch-free overlap test (force_phase).
+  static constexpr Index contact_chunk = 32;
   static constexpr bool half_pairs = requires { requires neighbor_type::half; };
 
   void force_phase() {
@@ -658,8 +660,28 @@ class Simulator {
           const vec3 xi = x[i], vi = v[i];
           const S ri = r[i], imi = im[i];
           const Index e = p_.neighbor.pair_end(ii);
-          for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k)
-            pf[k] = pair_force(ii, p_.neighbor.partner(k), xi, vi, ri, imi);
+          for (Index k = p_.neighbor.pair_begin(ii); k < e;) {
+            // A chunk of i's list: the overlap test without a branch, the touching pairs
+            // compacted into `touch`, then their forces. In a settled packing about half of the
+            // listed pairs touch, and a branch per pair on the overlap was mispredicted about half
+            // the time; the loop over the touching pairs has no such branch. Same numbers as
+            // pair_force on every listed pair (it returns zero for the others).
+            const Index ce = std::min(e, Index(k + contact_chunk));
+            Index touch[contact_chunk];
+            Index nt = 0;
+            for (Index q = k; q < ce; ++q) {
+              const Index j = p_.neighbor.partner(q);
+              const S rs = ri + r[j];
+              pf[q] = vec3::Zero();
+              touch[nt] = q;
+              nt += !((xi - x[j]).squaredNorm() >= rs * rs) ? 1 : 0;  // NaN counts as touching, as in pair_force
+            }
+            for (Index t = 0; t < nt; ++t) {
+              const Index q = touch[t];
+              pf[q] = pair_force(ii, p_.neighbor.partner(q), xi, vi, ri, imi);
+            }
+            k = ce;
+          }
         }
       });
     }
@@ -685,8 +707,21 @@ class Simulator {
           const Index e = p_.neighbor.pair_end(Index(i));
           for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
         } else {
-          p_.neighbor.for_each_candidate(static_cast<Index>(i),
-                                         [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
+          // the candidates that touch, compacted without a branch per candidate (see pass 1),
+          // their forces added in the candidate order; the others would add exact zeros
+          Index touch[contact_chunk];
+          Index nt = 0;
+          auto flush = [&] {
+            for (Index t = 0; t < nt; ++t) fi += pair_force(Index(i), touch[t], xi, vi, ri, imi);
+            nt = 0;
+          };
+          p_.neighbor.for_each_candidate(static_cast<Index>(i), [&](Index j) {
+            const S rs = ri + r[j];
+            touch[nt] = j;
+            nt += !((xi - x[j]).squaredNorm() >= rs * rs) ? 1 : 0;
+            if (nt == contact_chunk) flush();
+          });
+          flush();
         }
         if constexpr (has_bonds) {
           // the bond forces on i in increasing bond index, as stored by bond_phase (fi + (-F) is
