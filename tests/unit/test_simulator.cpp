@@ -241,6 +241,7 @@ struct Snapshot {
   std::vector<Vec> x, v, f;
   std::vector<Vec> wall_force;
   double energy = 0;
+  double coordination = 0;
   std::size_t rebuilds = 0;
   int threads = 0;
 };
@@ -248,7 +249,7 @@ struct Snapshot {
 /// A few thousand spheres (radii 1-2 mm) on a jittered lattice with random velocities, settling
 /// in a box under gravity with a Verlet list, for `steps` steps at `threads` threads.
 template <class Config>
-Snapshot settle(int threads, int steps) {
+Snapshot settle(int threads, int steps, bdem::ContactLoop loop = bdem::ContactLoop::automatic) {
   const ScopedThreads t(threads);
   std::mt19937_64 rng(2718);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -274,6 +275,7 @@ Snapshot settle(int threads, int steps) {
   Sim sim(std::move(s), {.neighbor = typename Sim::neighbor_type(0.2e-3),
                                                       .contact = {1e3, 0.5}, .walls = walls});
   sim.set_time_step(2e-5);
+  sim.set_contact_loop(loop);
   sim.run(std::size_t(steps));
   Snapshot snap;
   snap.threads = bdem::max_threads();
@@ -282,6 +284,7 @@ Snapshot settle(int threads, int steps) {
   snap.f = sim.system().f;
   for (const auto& w : sim.walls()) snap.wall_force.push_back(w.force);
   snap.energy = sim.energies().total();
+  snap.coordination = sim.mean_coordination();
   snap.rebuilds = sim.neighbor().rebuilds();
   return snap;
 }
@@ -318,6 +321,30 @@ TEST_CASE("A run at 1 and at 2 threads is bitwise identical with full and with h
           "[simulator][threads]") {
   SECTION("full lists") { check_threads_bitwise<FullListConfig>(); }
   SECTION("half lists") { check_threads_bitwise<HalfListConfig>(); }
+}
+
+template <class Config>
+void check_contact_loops_bitwise() {
+  using bdem::ContactLoop;
+  const Snapshot pairwise = settle<Config>(1, 1500, ContactLoop::pairwise);
+  INFO("mean coordination " << pairwise.coordination);
+  // the loops really computed contact forces: 0.11 here, i.e. about 180 touching pairs among the
+  // listed ones at the end, more during the first impacts
+  CHECK(pairwise.coordination > 0.05);
+  for (const auto& [loop, threads] : {std::pair{ContactLoop::compacted, 1}, std::pair{ContactLoop::automatic, 1},
+                                      std::pair{ContactLoop::automatic, 2}}) {
+    const Snapshot other = settle<Config>(threads, 1500, loop);
+    INFO("loop " << int(loop) << ", threads " << threads);
+    CHECK(bitwise_equal(pairwise.x, other.x));
+    CHECK(bitwise_equal(pairwise.v, other.v));
+    CHECK(bitwise_equal(pairwise.f, other.f));
+    CHECK(bitwise_equal(pairwise.wall_force, other.wall_force));
+  }
+}
+
+TEST_CASE("The pairwise, compacted and automatic contact loops give the same run bit for bit", "[simulator][threads]") {
+  SECTION("full lists") { check_contact_loops_bitwise<FullListConfig>(); }
+  SECTION("half lists") { check_contact_loops_bitwise<HalfListConfig>(); }
 }
 
 // ---------------------------------------------------------------------------------------------

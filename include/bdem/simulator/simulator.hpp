@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -77,6 +78,16 @@ class UnstableTimeStep : public InvalidParameter {
 
 /// What happens to a particle that leaves the escape bounds.
 enum class EscapeAction { stop, remove };
+
+/// How the contact loop of the force phase walks a particle's listed pairs. Both loops compute
+/// the same forces bit for bit; they differ in speed only. pairwise: one overlap test (a branch)
+/// per listed pair, then the force of a touching pair; fast when the branch is predictable (a
+/// crystal, or nearly all or no pairs touching). compacted: the overlap test of a chunk of 32
+/// listed pairs without a branch, the touching ones collected, then their forces; fast in a
+/// disordered packing, where about half of the listed pairs touch in no regular pattern.
+/// automatic (the default): with half lists the Simulator times both loops (the other one for 4
+/// steps in every 64) and keeps the faster; with full lists, compacted.
+enum class ContactLoop { automatic, pairwise, compacted };
 
 /// Raised when a particle leaves the escape bounds and the action is EscapeAction::stop.
 class ParticleEscaped : public Error {
@@ -322,6 +333,10 @@ class Simulator {
   /// Steps between checks that every position, velocity and force is finite (default 100;
   /// 0 = never). A failed check throws NumericalError before a NaN spreads further.
   void set_finite_check_every(std::size_t n) { check_every_ = n; }
+
+  /// The loop the contact forces are computed with (ContactLoop; the same results with each).
+  void set_contact_loop(ContactLoop m) { contact_loop_ = m; }
+  [[nodiscard]] ContactLoop contact_loop() const { return contact_loop_; }
 
   /// Throws NumericalError naming the first particle (lowest index) with a non-finite
   /// position, velocity or force, with its neighbors and their force contributions.
@@ -614,6 +629,24 @@ class Simulator {
   static constexpr std::size_t force_block = 256;
   /// Listed pairs per chunk of the contact loops' branch-free overlap test (force_phase).
   static constexpr Index contact_chunk = 32;
+  /// ContactLoop::automatic: the first `probe` steps of every `epoch` steps run the other loop;
+  /// at the end of an epoch the loop with the smaller least time over its last `probe` steps is
+  /// kept (least times: a step slowed by another job on the machine does not decide). Only the
+  /// speed depends on the choice, never a result.
+  struct LoopTuner {
+    static constexpr unsigned epoch = 64, probe = 4;
+    unsigned step = 0;
+    bool compacted = true;              // the loop in use
+    float last[2][probe] = {};          // the last pass-1 times (s) of each loop, ring buffers
+    unsigned count[2] = {0, 0};
+    [[nodiscard]] bool choose() const { return step % epoch < probe ? !compacted : compacted; }
+    void record(bool c, float sec) {
+      last[c][count[c]++ % probe] = sec;
+      if (step % epoch == epoch - 1 && count[0] >= probe && count[1] >= probe)
+        compacted = *std::min_element(last[1], last[1] + probe) <= *std::min_element(last[0], last[0] + probe);
+      ++step;
+    }
+  };
   static constexpr bool half_pairs = requires { requires neighbor_type::half; };
 
   void force_phase() {
@@ -652,9 +685,23 @@ class Simulator {
       // Pass 1: each listed pair once, into pair_force_ (force on the pair's smaller index).
       pair_force_.resize(p_.neighbor.pair_count());
       vec3* pf = pair_force_.data();
+      // which of the two loops (see ContactLoop); both give the same forces bit for bit
+      const bool timed = contact_loop_ == ContactLoop::automatic;
+      bool compacted = contact_loop_ == ContactLoop::compacted;
+      if (timed) compacted = tuner_.choose();
+      const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
+        if (!compacted) {
+          for (std::size_t i = lo; i < hi; ++i) {
+            const Index ii = static_cast<Index>(i);
+            const vec3 xi = x[i], vi = v[i];
+            const S ri = r[i], imi = im[i];
+            const Index e = p_.neighbor.pair_end(ii);
+            for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k) pf[k] = pair_force(ii, p_.neighbor.partner(k), xi, vi, ri, imi);
+          }
+        } else {
         for (std::size_t i = lo; i < hi; ++i) {
           const Index ii = static_cast<Index>(i);
           const vec3 xi = x[i], vi = v[i];
@@ -683,7 +730,9 @@ class Simulator {
             k = ce;
           }
         }
+        }
       });
+      if (timed) tuner_.record(compacted, std::chrono::duration<float>(std::chrono::steady_clock::now() - t0).count());
     }
 
     bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
@@ -706,6 +755,9 @@ class Simulator {
           p_.neighbor.for_each_reverse(Index(i), [&](Index k) { fi -= pf[k]; });
           const Index e = p_.neighbor.pair_end(Index(i));
           for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
+        } else if (contact_loop_ == ContactLoop::pairwise) {
+          p_.neighbor.for_each_candidate(static_cast<Index>(i),
+                                         [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
         } else {
           // the candidates that touch, compacted without a branch per candidate (see pass 1),
           // their forces added in the candidate order; the others would add exact zeros
@@ -1183,6 +1235,8 @@ class Simulator {
   std::vector<std::uint64_t> wall_near_;  // per particle: the still walls in its reach (at most 64 walls)
   std::uint64_t wall_all_ = 0;            // walls tested for every particle until the next rebuild
   bool wall_masks_ = false;               // the force loop uses wall_near_ | wall_all_
+  ContactLoop contact_loop_ = ContactLoop::automatic;
+  LoopTuner tuner_;                       // ContactLoop::automatic with half lists
 };
 
 }  // namespace bdem
