@@ -693,6 +693,8 @@ class Simulator {
       bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
+        // two particle loops rather than one with the choice inside: the choice per particle made
+        // the pairwise loop 5 % slower on the FCC crystal (bench/ab_settle.sh, 2026-12-23)
         if (!compacted) {
           for (std::size_t i = lo; i < hi; ++i) {
             const Index ii = static_cast<Index>(i);
