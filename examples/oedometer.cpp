@@ -765,6 +765,7 @@ int run(int argc, char** argv) {
   js.set("mean_stone_equivalent_diameter_m", a.mean_stone_diameter);
   js.set("max_stone_diameter_m", a.max_stone_diameter);
   js.set("box_width_m", a.width);
+  js.set("box_length_m", a.box_length());
   js.set("grid_per_row", static_cast<long long>(a.grid_per_row));
   js.set("grid_layers", static_cast<long long>(a.grid_layers));
   js.set("grid_box_height_m", a.box_height);

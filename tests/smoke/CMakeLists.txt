@@ -143,6 +143,30 @@ foreach(_case
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
 
+# sleeper: 6 stones of ~30 particles in a 1.5 W x W box, sedimented, compacted, converted, the lid
+# taken away and the sleeper pressed in to 3 % strain; the summary must hold the sleeper keys and the
+# CSV and VTK files must be written. Bad input: a clear message naming the parameter, exit status 2,
+# no summary.
+bdem_add_example_smoke_test(NAME sleeper_small
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --threads 1 --quiet && for k in max_stress_pa strain_at_max_stress first_peak_stress_pa first_peak_strain final_stress_pa broken_bonds_total breaks_under_sleeper_fraction stones_intact_fraction kinetic_to_work_max max_sleeper_overlap_over_radius sleeper_length_m box_length_m bed_height_m loading_steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/loading.csv && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+foreach(_case
+    "zero_sleeper|--sleeper-length-ratio 0|--sleeper-length-ratio"
+    "full_sleeper|--sleeper-length-ratio 1|--sleeper-length-ratio"
+    "negative_rate|--strain-rate -0.5|--strain-rate"
+    "bad_ratio|--box-length-ratio 0|--box-length-ratio"
+    "bad_wall_stiffness|--wall-stiffness-factor 0|--wall-stiffness-factor"
+    "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin")
+  string(REPLACE "|" ";" _parts "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _args)
+  list(GET _parts 2 _expect)
+  bdem_add_example_smoke_test(NAME sleeper_bad_${_name}
+    COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 2 --particles 20 ${_args} --quiet 2> err.txt; rc=$?; cat err.txt; [ $rc -eq 2 ] && grep -qF -e \"${_expect}\" err.txt && ! test -e out/summary.json && echo bad-input-ok"
+    PASS_REGULAR_EXPRESSION "bad-input-ok")
+endforeach()
+
 # oedometer checkpoints (docs/checkpoint.md): a tiny aggregate (2 stones of ~20 particles, ~8 s
 # in all, most of it making the stones) loaded with checkpoints; the loading from its saved
 # aggregate without checkpoints, restarts from the hold (2 threads) and from late in the loading,

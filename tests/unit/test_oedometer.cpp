@@ -3,8 +3,11 @@
 // with bounded overlaps and every particle inside the box; the stones keep their bonds (group id =
 // stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve; the
 // bonded phase saved between two steps and continued ends bit for bit like the uninterrupted one.
+// The sleeper box (scenes/sleeper.hpp): a start grid in an L x W box, the first-peak analysis
+// on synthetic curves, and a tiny bed pressed by the sleeper in vertical force balance.
 #include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/oedometer.hpp>
+#include <bdem/scenes/sleeper.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -610,7 +613,7 @@ double stone_pitch(const bdem::scenes::CrushStone& s, double gap) {
 }
 
 /// smallest gap between spheres of two different stones over (r_i + r_j); every particle inside
-/// [0, W]^2 x [0, H]
+/// [0, L] x [0, W] x [0, H]
 double assembly_min_gap(const bdem::scenes::OedometerAssembly& a, bool& inside) {
   const auto& X = a.system;
   double worst = std::numeric_limits<double>::infinity();
@@ -618,7 +621,7 @@ double assembly_min_gap(const bdem::scenes::OedometerAssembly& a, bool& inside) 
   for (std::size_t i = 0; i < X.size(); ++i) {
     const auto& x = X.x[i];
     const double r = X.radius[i];
-    inside = inside && x.x() - r >= 0 && x.y() - r >= 0 && x.z() - r >= 0 && x.x() + r <= a.width && x.y() + r <= a.width &&
+    inside = inside && x.x() - r >= 0 && x.y() - r >= 0 && x.z() - r >= 0 && x.x() + r <= a.box_length() && x.y() + r <= a.width &&
              x.z() + r <= a.box_height;
     for (std::size_t j = i + 1; j < X.size(); ++j)
       if (a.stone_of[i] != a.stone_of[j])
@@ -704,4 +707,116 @@ TEST_CASE("oedometer: one large stone leaves the other layers of the start grid 
   CHECK(e2.grid_layers == 3);
   CHECK(e1.box_height == e2.box_height);
   for (std::size_t i = 0; i < e1.system.size(); ++i) CHECK(e1.system.x[i] == e2.system.x[i]);  // bit for bit
+}
+
+TEST_CASE("oedometer: a box of length 1.5 W holds 1.5x the stones per layer, all inside and apart", "[oedometer][sleeper]") {
+  auto p = small_params();
+  p.stones = 1;
+  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  const double d = stone_pitch(made[0], p.grid_gap);
+  p.stones = 12;
+  const std::vector<bdem::scenes::CrushStone> stones(12, made[0]);
+  p.box_width = 2.2 * d;  // 2 per row along y
+  p.box_length_ratio = 1.5;  // L = 3.3 d: 3 per row along x, 6 per layer
+  std::mt19937_64 rng(5);
+  const auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  CHECK(a.box_length() == Approx(1.5 * a.width).epsilon(1e-15));
+  CHECK(a.area() == Approx(1.5 * a.width * a.width).epsilon(1e-15));
+  CHECK(a.grid_layers == 2);
+  bool inside = false;
+  CHECK(assembly_min_gap(a, inside) > 0);
+  CHECK(inside);
+  // stones spread over the whole length: some particle beyond 2 W (a square cell would stop at W)
+  double xmax = 0;
+  for (const auto& x : a.system.x) xmax = std::max(xmax, x.x());
+  CHECK(xmax > 2 * d);
+  // the default box keeps its volume: L W^2 = stones x V / fill fraction
+  auto q = small_params();
+  q.box_length_ratio = 1.5;
+  CHECK(q.length() * q.width() * q.width() == Approx(q.stones * bdem::mean_stone_volume(q.stone.stone) / q.fill_solid_fraction));
+}
+
+TEST_CASE("sleeper: the first peak of a curve with a plateau and a later rise, through the noise", "[sleeper]") {
+  // the seed's Fig. 10 in outline: linear to 4.7 MPa at 0.6 %, down to 3 MPa, a plateau, up to
+  // 6.5 MPa at 15 %; one sample of a particle hitting the sleeper at 0.1 % strain (8 MPa) and
+  // sample noise of +-0.3 MPa
+  std::vector<bdem::scenes::SleeperSample> s;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> noise(-0.3e6, 0.3e6);
+  for (int k = 0; k <= 1500; ++k) {
+    bdem::scenes::SleeperSample x;
+    x.strain = 1e-4 * k;
+    const double e = x.strain;
+    double sig = e < 0.006 ? 4.7e6 * e / 0.006 : e < 0.01 ? 4.7e6 - 1.7e6 * (e - 0.006) / 0.004 : e < 0.07 ? 3e6 : 3e6 + 3.5e6 * (e - 0.07) / 0.08;
+    if (k == 10) sig = 8e6;
+    x.stress = sig + noise(rng);
+    s.push_back(x);
+  }
+  const auto sm = bdem::scenes::detail::smoothed_stress(s, 0.002);
+  const std::size_t k = bdem::scenes::detail::first_peak(sm, 0.25, 0.25);
+  REQUIRE(k < s.size());
+  CHECK(s[k].strain == Approx(0.006).margin(0.0008));
+  CHECK(sm[k] == Approx(4.7e6 * 0.95).epsilon(0.06));  // the running mean over 0.2 % rounds the tip off
+  // without the smoothing the single hit at 0.1 % is taken for the peak
+  std::vector<double> raw;
+  for (const auto& x : s) raw.push_back(x.stress);
+  CHECK(bdem::scenes::detail::first_peak(raw, 0.25, 0.25) == 10);
+  // a curve that only rises has no first peak
+  std::vector<double> rising(100);
+  for (int i = 0; i < 100; ++i) rising[i] = 1e5 * i;
+  CHECK(bdem::scenes::detail::first_peak(rising, 0.25, 0.25) == rising.size());
+}
+
+TEST_CASE("sleeper: a tiny bed pressed by the sleeper carries its load to the floor", "[sleeper]") {
+  // 5 stones of ~25 particles sedimented to rest (the compaction is left out to keep the test
+  // short: h0 = the top of the sediment); the box walls are frictionless planes, so only the
+  // floor carries vertical load: averaged over the loading, floor force = sleeper force + weight
+  // (up to the mean inertial force, small at this rate). The sleeper starts clear of every
+  // particle and must meet the bed.
+  bdem::set_threads(1);
+  bdem::scenes::SleeperParams p;
+  p.bed.stones = 5;
+  p.bed.stone.particles = 25;
+  p.bed.grid_gap = 0.02;
+  p.max_strain = 0.08;
+  p.strain_rate = 0.5;
+  p.settle_time = 0.01;
+  p.sample_every = 20;
+  const auto stones = bdem::scenes::make_oedometer_stones(p.bed, 4, 1);
+  std::mt19937_64 rng(4);
+  auto a = bdem::scenes::assemble_oedometer(p.bed, stones, rng);
+  const auto sed = bdem::scenes::sediment_oedometer(p.bed, a);
+  REQUIRE(sed.at_rest);
+  a.lid = sed.packing.top;
+  bool overlap_at_start = true;
+  bdem::scenes::SleeperCallbacks cb;
+  cb.on_settled = [&](const bdem::scenes::OedometerSim& sim) {
+    const std::size_t w = sim.walls().find("sleeper");
+    double worst = -1;
+    for (std::size_t i = 0; i < sim.system().size(); ++i)
+      worst = std::max(worst, double(sim.walls().overlap(w, sim.system().x[i], sim.system().radius[i])));
+    overlap_at_start = worst > 0;
+  };
+  const auto r = bdem::scenes::run_sleeper(p, a, cb);
+  CHECK_FALSE(overlap_at_start);
+  CHECK(r.stopped_by == "max_strain");
+  CHECK(r.samples.back().strain >= p.max_strain);
+  CHECK(r.max_stress > 0);
+  const double weight = a.total_mass * p.bed.gravity;
+  const double As = r.sleeper_length * r.sleeper_width, Af = a.area();
+  double sleeper = 0, floor = 0;
+  std::size_t n = 0;
+  for (const auto& s : r.samples)
+    if (s.strain > 0.01) {
+      sleeper += s.stress * As;
+      floor += s.floor_stress * Af;
+      ++n;
+    }
+  REQUIRE(n > 100);
+  sleeper /= double(n);
+  floor /= double(n);
+  std::cout << "[sleeper] tiny bed: " << a.system.size() << " particles, mean sleeper force " << sleeper << " N, floor " << floor
+            << " N, weight " << weight << " N, max stress " << r.max_stress << " Pa, " << r.broken_total << " bonds broken\n";
+  CHECK(sleeper > 0.2 * weight);  // the sleeper pushed on the bed
+  CHECK(floor == Approx(sleeper + weight).epsilon(0.03));
 }

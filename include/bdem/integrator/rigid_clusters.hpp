@@ -525,9 +525,11 @@ class RigidClusters {
       });
       if constexpr (Sim::has_walls)
         for (std::size_t w = 0; w < sim.walls().size(); ++w) {
-          const auto& pl = sim.walls()[w];
-          const double gap = double(pl.normal.dot(s.x[i] - pl.point)) - ri;
-          if (gap < margin) wall(pl.normal.template cast<double>(), double(pl.law.stiffness()), double(pl.law.damping_ratio()));
+          const auto& walls = sim.walls();
+          const double gap = double(walls.clearance(w, s.x[i], s.radius[i]));
+          if (gap < margin)
+            wall(walls.contact_normal(w, s.x[i]).template cast<double>(), double(walls[w].law.stiffness()),
+                 double(walls[w].law.damping_ratio()));
         }
     };
     bdem::parallel_for(std::ptrdiff_t(nb), 1, [&](std::ptrdiff_t bb) {

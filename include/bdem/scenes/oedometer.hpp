@@ -15,7 +15,9 @@
 // remapped into the aggregate system and group id = stone id.
 //
 // Assembly (assemble_oedometer): a box [0, W] x [0, W] x [0, H_box] of rigid frictionless
-// planes (PlaneWalls::add_box). W = box_width, or by default W = cbrt(stones x mean stone volume
+// planes (PlaneWalls::add_box). With box_length_ratio = L / W != 1 (the sleeper box of
+// scenes/sleeper.hpp) the box is [0, L] x [0, W] x [0, H_box], a layer has floor(L / D_l)
+// stones along x and floor(W / D_l) along y, and every W^2 below stands for the area L W. W = box_width, or by default W = cbrt(stones x mean stone volume
 // / fill_solid_fraction) (a cubic cell filled to that stone-volume fraction; the seed: 4.5
 // stones per side). The stones (centred on their centres of mass) sit in a loose square grid of
 // layers stacked upwards from the floor, the stones in their order, each stone moved by a random
@@ -191,7 +193,10 @@ struct OedometerParams {
   std::size_t stones = 90;            ///< the seed: 90
   std::size_t stones_per_packing = 1; ///< stones cut from disjoint regions of one packing, [1, 1000]; 1 = a packing per stone
                                       ///< (the default: more per packing did not make the stones faster, docs/oedometer.md)
-  double box_width = 0;               ///< W, m; 0 = cbrt(stones x mean stone volume / fill_solid_fraction)
+  double box_width = 0;               ///< W, m (y extent); 0 = cbrt(stones x mean stone volume / (fill_solid_fraction x box_length_ratio))
+  /// L / W, the box's x extent over its y extent (1: the oedometer's square cell; the sleeper
+  /// box of the seed's section 5.2: 0.495 / 0.33 = 1.5)
+  double box_length_ratio = 1;
   double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
   double gravity = 9.81;              ///< m/s^2, along -z
@@ -300,6 +305,7 @@ struct OedometerParams {
     if (stones_per_packing < 1 || stones_per_packing > 1000)
       throw_invalid("stones_per_packing", double(stones_per_packing), "in [1, 1000]");
     require_range("box_width", box_width, 0.0, 1e3, true, true, "m");
+    require_range("box_length_ratio", box_length_ratio, 0.1, 100.0);
     require_range("fill_solid_fraction", fill_solid_fraction, 0.05, 0.9);
     require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
     require_range("gravity", gravity, 0.0, 1e4, false, true, "m/s^2");
@@ -369,11 +375,14 @@ struct OedometerParams {
     return s;
   }
 
-  /// Box width W (m): box_width, or the default cubic cell of the header comment.
+  /// Box width W (m, the y extent): box_width, or the default cell of the header comment (a
+  /// cube for box_length_ratio 1).
   [[nodiscard]] double width() const {
     if (box_width > 0) return box_width;
-    return std::cbrt(double(stones) * mean_stone_volume(stone.stone) / fill_solid_fraction);
+    return std::cbrt(double(stones) * mean_stone_volume(stone.stone) / (fill_solid_fraction * box_length_ratio));
   }
+  /// Box length L = box_length_ratio x W (m, the x extent).
+  [[nodiscard]] double length() const { return box_length_ratio * width(); }
 };
 
 /// Makes the stones (see the header comment); `threads` workers (0 = all cores), one packing
@@ -469,7 +478,8 @@ struct OedometerAssembly {
   std::vector<std::int32_t> cluster;       ///< cluster id per particle (unique over the aggregate), -1 if none
   std::vector<double> stone_volume;        ///< polytope volume per stone, m^3
   std::vector<std::size_t> stone_particles;///< particles per stone
-  double width = 0;                        ///< W, m
+  double width = 0;                        ///< W, m (y extent)
+  double length = 0;                       ///< L, m (x extent); 0 = W (aggregates saved before 2026-12-23: square cells)
   double box_height = 0;                   ///< H_box of the sedimentation box, m
   double lid = 0;                          ///< current height of the lid plane, m
   double mean_radius = 0;                  ///< m
@@ -488,6 +498,9 @@ struct OedometerAssembly {
   double strength_scale = 1;               ///< OedometerParams::strength_scale its bond strengths were made with (rescale_oedometer_strengths)
   bool has_recipe = false;                 ///< recipe is known (false for aggregates saved before 2026-12-13)
   OedometerStoneRecipe recipe;             ///< what the stones were made with
+
+  [[nodiscard]] double box_length() const { return length > 0 ? length : width; }
+  [[nodiscard]] double area() const { return box_length() * width; }  ///< L W, the floor and lid area, m^2
 };
 
 /// Places the stones in the loose grid of the header comment and merges their bonds.
@@ -496,10 +509,11 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   if (stones.empty()) throw InvalidParameter("invalid parameter 'stones': no stones to assemble");
   OedometerAssembly a;
   a.width = p.width();
+  a.length = p.length();
   a.strength_scale = p.strength_scale;  // the stones are those of make_oedometer_stones(p, ...)
   a.has_recipe = true;
   a.recipe = OedometerStoneRecipe::of(p);
-  const double W = a.width;
+  const double W = a.width, L = a.box_length();
   // centres of mass and reach
   std::vector<Eigen::Vector3d> com(stones.size());
   std::vector<double> pitch(stones.size());  // (1 + grid_gap) x the stone's diameter
@@ -520,30 +534,33 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   }
   a.max_stone_diameter = 2 * reach;
   const double D = (1 + p.grid_gap) * 2 * reach;
-  if (std::floor(W / D) < 1)
-    throw_invalid("box_width", W, "at least the grid pitch (1 + grid_gap) x the largest stone diameter = " + std::to_string(D) + " m", "m");
-  // the layers: first stone, stones, per row, pitch, height of the centres
+  if (std::floor(std::min(W, L) / D) < 1)
+    throw_invalid(L < W ? "box_length_ratio x box_width" : "box_width", std::min(W, L),
+                  "at least the grid pitch (1 + grid_gap) x the largest stone diameter = " + std::to_string(D) + " m", "m");
+  // the layers: first stone, stones, per row along y (n) and along x (nx), pitch, height of the centres
   struct GridLayer {
-    std::size_t first = 0, count = 0, n = 0;
+    std::size_t first = 0, count = 0, n = 0, nx = 0;
     double pitch = 0, z = 0;
   };
   std::vector<GridLayer> layers;
   const auto per_row = [W](double d) { return std::size_t(std::floor(W / d)); };
+  const auto per_row_x = [L](double d) { return std::size_t(std::floor(L / d)); };
   // without grid_layer_pitch every stone counts as the largest: n_all per row in every layer
   if (!p.grid_layer_pitch) std::fill(pitch.begin(), pitch.end(), D);
   {
-    const std::size_t n_all = per_row(D);
+    const std::size_t n_all = per_row(D), nx_all = per_row_x(D);
     for (std::size_t k = 0; k < stones.size();) {
-      GridLayer g{k, 1, 0, pitch[k], 0};
+      GridLayer g{k, 1, 0, 0, pitch[k], 0};
       while (k + g.count < stones.size()) {
         const double d = std::max(g.pitch, pitch[k + g.count]);
-        const std::size_t n = per_row(d);
-        if (n * n < g.count + 1) break;
+        const std::size_t n = per_row(d), nx = per_row_x(d);
+        if (nx * n < g.count + 1) break;
         g.pitch = d;
         ++g.count;
       }
       g.n = per_row(g.pitch);
-      if (g.n == n_all) g.pitch = D;  // no more per row than the common grid: that grid, cell for cell
+      g.nx = per_row_x(g.pitch);
+      if (g.n == n_all && g.nx == nx_all) g.pitch = D;  // no more per row than the common grid: that grid, cell for cell
       g.z = (double(layers.size()) + 0.5) * D;
       k += g.count;
       layers.push_back(g);
@@ -572,9 +589,10 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
     const auto& X = body.system;
     while (layer + 1 < layers.size() && k >= layers[layer + 1].first) ++layer;
     const GridLayer& g = layers[layer];
-    const std::size_t ix = (k - g.first) % g.n, iy = (k - g.first) / g.n;
+    const std::size_t ix = (k - g.first) % g.nx, iy = (k - g.first) / g.nx;
     const double cell = W / double(g.n), slack = 0.5 * (cell - g.pitch);
-    const Eigen::Vector3d c((double(ix) + 0.5) * cell + slack * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng), g.z);
+    const double cell_x = L / double(g.nx), slack_x = 0.5 * (cell_x - g.pitch);  // = cell, slack in a square cell
+    const Eigen::Vector3d c((double(ix) + 0.5) * cell_x + slack_x * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng), g.z);
     const auto offset = Index(a.system.size());
     for (std::size_t i = 0; i < X.size(); ++i) {
       a.system.add(c + (X.x[i] - com[k]), X.radius[i], X.mass[i] / sphere_volume(X.radius[i]));
@@ -724,6 +742,7 @@ inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly
                      c.cluster_fraction, c.bond_damping_ratio, c.density, c.rigidity_max_gap})
       w.put(v);
     w.put(std::uint64_t(c.rigidify ? 1 : 0));
+    w.put(a.length);  // appended 2026-12-23 (box length; written with the recipe, read only when present)
   }
 }
 
@@ -754,6 +773,7 @@ inline void read_oedometer_assembly(io::StateReader& r, OedometerAssembly& a, st
       r.get(*v);
     c.rigidify = r.get<std::uint64_t>() != 0;
     a.has_recipe = true;
+    if (r.remaining() > 0) r.get(a.length);  // absent before 2026-12-23: a square cell, length = width
   }
   r.expect_end();
   if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
@@ -848,7 +868,7 @@ PackingState measure_rigid_packing(Sim& sim, const OedometerAssembly& a, double 
         }
       }
       ps.top = std::max(ps.top, double(s.x[i].z() + s.radius[i]));
-      ps.inside = ps.inside && s.x[i].x() > 0 && s.x[i].x() < a.width && s.x[i].y() > 0 && s.x[i].y() < a.width &&
+      ps.inside = ps.inside && s.x[i].x() > 0 && s.x[i].x() < a.box_length() && s.x[i].y() > 0 && s.x[i].y() < a.width &&
                   s.x[i].z() > 0 && s.x[i].z() < a.lid;
     }
     ps.stones_on_walls += on_wall;
@@ -857,10 +877,10 @@ PackingState measure_rigid_packing(Sim& sim, const OedometerAssembly& a, double 
   const double nb = double(rc.body_count());
   ps.stone_contacts = pairs.size();
   ps.coordination = nb > 0 ? 2.0 * double(pairs.size()) / nb : 0.0;
-  const double V = a.width * a.width * ps.height;
+  const double V = a.area() * ps.height;
   ps.solid_fraction = a.stones_volume / V;
   ps.sphere_solid_fraction = a.spheres_volume / V;
-  ps.stones_per_side = std::cbrt(nb * a.width / ps.height);
+  ps.stones_per_side = std::cbrt(nb * a.width / ps.height * (a.width / a.box_length()));  // stones in a cube of side W
   return ps;
 }
 
@@ -878,7 +898,7 @@ inline void max_counts(BodyContactCounts& acc, const BodyContactCounts& c) {
 /// not depend on the time step.
 inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAssembly& a, double k_wall, double dt, double vmax,
                                      bool implicit = false) {
-  const double A = a.width * a.width;
+  const double A = a.area();
   const double n_layer = A / (2 * std::sqrt(3.0) * a.mean_radius * a.mean_radius);
   const double m_mean = a.total_mass / double(std::max<std::size_t>(a.system.size(), 1));
   double M = p.piston_mass_ratio * n_layer * m_mean;
@@ -888,7 +908,7 @@ inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAs
 
 inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wall, double e) {
   PlaneWalls<double> w;
-  w.add_box(Vec3<double>::Zero(), Vec3<double>(a.width, a.width, a.lid), k_wall, e);
+  w.add_box(Vec3<double>::Zero(), Vec3<double>(a.box_length(), a.width, a.lid), k_wall, e);
   return w;
 }
 
@@ -1068,7 +1088,7 @@ inline RigidPhaseResult compact_stage(const OedometerParams& p, OedometerAssembl
                                    .integrator = std::move(rc)});
   int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
   detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound_compaction);
-  const double A = a.width * a.width;
+  const double A = a.area();
   const std::size_t lid = sim.walls().find("zmax"), floor = sim.walls().find("zmin");
   const StressPistonParams pp =
       detail::lid_piston(p, a, 2 * k, double(sim.time_step()), p.compaction_max_speed, p.compaction_piston_implicit);
@@ -1158,7 +1178,7 @@ struct CompactionResult {
 /// to rest was 4-7 t_c from 8 to 27 stones (docs/oedometer.md), and t_c grows like H_0^2 (like
 /// stones^(2/3) in the default box).
 inline double compaction_time_scale(const OedometerParams& p, const OedometerAssembly& a, double h0) {
-  return p.compaction_damping_rate * a.total_mass * h0 / (p.compaction_stress * a.width * a.width);
+  return p.compaction_damping_rate * a.total_mass * h0 / (p.compaction_stress * a.box_length() * a.width);
 }
 
 /// The time limit of the soft stage and the unloading: compaction_max_time, or if 0 max(0.05 s,
@@ -1469,6 +1489,38 @@ struct OedometerLoadState {
   }
 };
 
+namespace detail {
+
+/// The time step of a bonded phase on the converted aggregate (the oedometer's and the
+/// sleeper's): rp.dt_fraction x the stable step of rp.time_step_method, at most `cap` (s), set on
+/// `sim`. With the spectral method one step for the whole phase, taken on the converted
+/// aggregate at rest: its allowance covers the contacts that form later (up to max_contacts per
+/// particle and three walls), and broken bonds only soften the network (spectral_time_step.hpp).
+struct BondedTimeStep {
+  double critical = 0;  ///< Simulator::critical_time_step(), s
+  double stable = 0;    ///< the step dt_fraction applies to (the guard's, or the spectral step with its allowance), s
+  double spectral = 0;  ///< spectral: the step without allowance, s (0: guard)
+  double dt = 0;        ///< the step set, s
+};
+template <class Sim>
+BondedTimeStep set_bonded_time_step(Sim& sim, const RockParams& rp, double cap) {
+  BondedTimeStep t;
+  t.critical = double(sim.critical_time_step());
+  if (rp.time_step_method == TimeStepMethod::spectral) {
+    const SpectralTimeStep sts = set_spectral_time_step(sim, rp.dt_fraction, cap);
+    t.stable = sts.time_step_with_allowance;
+    t.spectral = sts.time_step;
+    t.dt = double(sim.time_step());
+  } else {
+    t.stable = t.critical;
+    t.dt = std::min(rp.dt_fraction * t.critical, cap);
+    sim.set_time_step(typename Sim::scalar(t.dt));
+  }
+  return t;
+}
+
+}  // namespace detail
+
 /// The conversion to the bonded solid, the relaxation and the stress-controlled loading
 /// (header comment, steps 3-4), advanced one step at a time, saved between two steps and
 /// continued:
@@ -1526,7 +1578,7 @@ class OedometerLoadRun {
     if (!finished()) throw Error("OedometerLoadRun::finish: the run has not finished");
     OedometerResult res = st_.res;
     const OedometerAssembly& a = *a_;
-    const double A = a.width * a.width, h0 = st_.h0;
+    const double A = a.area(), h0 = st_.h0;
     std::size_t kmax = 0;
     for (std::size_t k = 0; k < res.samples.size(); ++k)
       if (res.samples[k].stress > res.samples[kmax].stress) kmax = k;
@@ -1632,25 +1684,15 @@ class OedometerLoadRun {
                                       .bonds = a.bonds,
                                       .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
     sim.set_max_contacts(rp.max_contacts);
-    res.critical_time_step = double(sim.critical_time_step());
     double cap = std::numeric_limits<double>::infinity();
     if (p.relax_damping_rate > 0) cap = std::min(cap, 0.1 / p.relax_damping_rate);
     if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
     res.time_step_method = to_string(rp.time_step_method);
-    double dt = 0;
-    if (rp.time_step_method == TimeStepMethod::spectral) {
-      // one spectral step for the whole bonded phase, taken on the converted aggregate at rest:
-      // its allowance covers the contacts that form later (up to max_contacts per particle and
-      // three walls), and broken bonds only soften the network (spectral_time_step.hpp)
-      const SpectralTimeStep sts = set_spectral_time_step(sim, rp.dt_fraction, cap);
-      res.stable_time_step = sts.time_step_with_allowance;
-      res.spectral_time_step = sts.time_step;
-      dt = double(sim.time_step());
-    } else {
-      res.stable_time_step = res.critical_time_step;
-      dt = std::min(rp.dt_fraction * res.critical_time_step, cap);
-      sim.set_time_step(S(dt));
-    }
+    const detail::BondedTimeStep ts = detail::set_bonded_time_step(sim, rp, cap);
+    res.critical_time_step = ts.critical;
+    res.stable_time_step = ts.stable;
+    res.spectral_time_step = ts.spectral;
+    const double dt = ts.dt;
     res.time_step = dt;
     auto& W = sim.walls();
     st_.lid = W.find("zmax");
@@ -1684,7 +1726,7 @@ class OedometerLoadRun {
     if (cb.on_step) cb.on_step(sim_, false);
     if (k % p.rest_check_every == p.rest_check_every - 1) {
       check("relaxing");
-      const double A = a_->width * a_->width;
+      const double A = a_->area();
       const double sig = double(sim_.walls()[st_.lid].normal_force()) / A;
       const bool still = sim_.time() >= st_.t_reloaded && std::abs(hold.velocity()) < p.rest_speed &&
                          std::abs(sig / p.compaction_stress - 1) < p.compaction_tolerance;
@@ -1699,7 +1741,7 @@ class OedometerLoadRun {
     OedometerResult& res = st_.res;
     auto& W = sim_.walls();
     const std::size_t lid = st_.lid, floor = st_.floor;
-    const double A = a_->width * a_->width;
+    const double A = a_->area();
     res.relax_steps = st_.relax_done;
     res.relax_at_rest = st_.quiet >= p.rest_checks;
     check("relaxing");
@@ -1746,7 +1788,7 @@ class OedometerLoadRun {
   OedometerSample sample_now(std::size_t step) const {
     const auto& W = sim_.walls();
     const StressPiston& piston = *st_.piston;
-    const double A = a_->width * a_->width, h0 = st_.h0;
+    const double A = a_->area(), h0 = st_.h0;
     OedometerSample s;
     s.step = step;
     s.time = sim_.time() - st_.t0;  // (the ramp's clock: target_clock())
@@ -1774,7 +1816,7 @@ class OedometerLoadRun {
     if (p.wait_lag_fraction > 0) {
       // hold the target's clock for this step while the lid stress lags by more than the fraction
       const double target = piston.path().at(sim_.time());
-      const double stress = double(sim_.walls()[st_.lid].normal_force()) / (a_->width * a_->width);
+      const double stress = double(sim_.walls()[st_.lid].normal_force()) / a_->area();
       if (target > 0 && stress < (1 - p.wait_lag_fraction) * target) {
         StressPath path = piston.path();
         path.start_time += double(sim_.time_step());
@@ -1783,7 +1825,7 @@ class OedometerLoadRun {
     }
     piston.update(sim_);
     {
-      const double stress = double(sim_.walls()[st_.lid].normal_force()) / (a_->width * a_->width);
+      const double stress = double(sim_.walls()[st_.lid].normal_force()) / a_->area();
       st_.stress_filtered = p.stress_filter_time > 0
                                 ? st_.stress_filtered - std::expm1(-double(sim_.time_step()) / p.stress_filter_time) * (stress - st_.stress_filtered)
                                 : stress;

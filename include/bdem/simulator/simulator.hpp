@@ -468,9 +468,8 @@ class Simulator {
       e.wall = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
         double acc = 0;
         for (std::size_t w = 0; w < p_.walls.size(); ++w) {
-          const auto& pl = p_.walls[w];
-          const double d = double(sys_.radius[i]) - double(pl.normal.dot(sys_.x[i] - pl.point));
-          if (d > 0) acc += 0.5 * double(pl.law.stiffness()) * d * d;
+          const double d = double(p_.walls.overlap(w, sys_.x[i], sys_.radius[i]));
+          if (d > 0) acc += 0.5 * double(p_.walls[w].law.stiffness()) * d * d;
         }
         return acc;
       });
@@ -846,7 +845,8 @@ class Simulator {
   // skin / 2 of its position at the last rebuild, its radius growth included (see VerletList,
   // whose reference positions and radii are used here). A wall is out of reach when it does not
   // move (velocity zero) and every particle that is not removed had a clearance
-  // n . (x0 - p) - r0 > 2 skin from it at the last rebuild (skin / 2 would do; the margin is far
+  // n . (x0 - p) - r0 > 2 skin from it at the last rebuild (PlaneWalls::clearance; for a box wall
+  // the distance from x0 to the box less r0) (skin / 2 would do; the margin is far
   // above the rounding of the clearance). Walls are tested at every rebuild, and a wall whose
   // point, normal or velocity differ from those at its last test (a scene moved it), or every
   // wall when the wall count changed, at once. Neighbor searches without that guarantee skip no
@@ -882,15 +882,15 @@ class Simulator {
           wall_seen_.resize(nw);
           for (std::size_t w = 0; w < nw; ++w) {
             const auto& pl = p_.walls[w];
-            wall_seen_[w] = {pl.point, pl.normal, pl.velocity};
+            wall_seen_[w] = {pl.point, pl.normal, pl.velocity, pl.half_extent};
           }
           compute_wall_masks();
         } else {
           for (std::size_t w = 0; w < nw; ++w) {
             const auto& pl = p_.walls[w];
             WallSeen& ws = wall_seen_[w];
-            if (ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity) continue;
-            ws = {pl.point, pl.normal, pl.velocity};
+            if (ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity && ws.half == pl.half_extent) continue;
+            ws = {pl.point, pl.normal, pl.velocity, pl.half_extent};
             wall_all_ |= std::uint64_t(1) << w;  // moved by the scene: every particle until the next rebuild
           }
         }
@@ -911,9 +911,9 @@ class Simulator {
       for (std::size_t w = 0; w < nw; ++w) {
         const auto& pl = p_.walls[w];
         WallSeen& ws = wall_seen_[w];
-        const bool same = ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity;
+        const bool same = ws.point == pl.point && ws.normal == pl.normal && ws.velocity == pl.velocity && ws.half == pl.half_extent;
         if (rebuilt || !same) {
-          ws = {pl.point, pl.normal, pl.velocity};
+          ws = {pl.point, pl.normal, pl.velocity, pl.half_extent};
           const std::uint8_t far = wall_out_of_reach(w) ? 1 : 0;
           changed = changed || far != wall_far_[w];
           wall_far_[w] = far;
@@ -957,8 +957,7 @@ class Simulator {
       while (left != 0) {
         const auto w = static_cast<std::size_t>(std::countr_zero(left));
         left &= left - 1;
-        const auto& pl = p_.walls[w];
-        const S clearance = pl.normal.dot(x0[i] - pl.point) - r0[i];
+        const S clearance = p_.walls.clearance(w, x0[i], r0[i]);
         if (!(clearance > margin)) m |= std::uint64_t(1) << w;  // a NaN keeps the wall in
       }
       near[i] = m;
@@ -986,7 +985,7 @@ class Simulator {
       const S margin = S(2) * p_.neighbor.skin();
       for (std::size_t i = 0; i < sys_.size(); ++i) {
         if (sys_.flags[i] & flag::removed) continue;
-        const S clearance = pl.normal.dot(x0[i] - pl.point) - r0[i];
+        const S clearance = p_.walls.clearance(w, x0[i], r0[i]);
         if (!(clearance > margin)) return false;  // a NaN keeps the wall in
       }
       return true;
@@ -1229,7 +1228,7 @@ class Simulator {
   bool forces_valid_ = false;
   std::vector<vec3> wall_partial_;
   struct WallSeen {
-    vec3 point, normal, velocity;
+    vec3 point, normal, velocity, half;  // half: the half extent of a box wall (zero for a plane)
   };
   std::vector<WallSeen> wall_seen_;       // each wall as last tested by update_far_walls
   std::vector<std::uint8_t> wall_far_;    // 1: out of reach until the next rebuild or change

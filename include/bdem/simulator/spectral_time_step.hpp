@@ -119,7 +119,7 @@ template <class Sim>
         if (w_inv[i] == 0) continue;
         for (std::size_t w = 0; w < W.size(); ++w) {
           if (!W.touches(w, sys.x[i], sys.radius[i])) continue;
-          const Eigen::Vector3d e = W[w].normal.template cast<double>();
+          const Eigen::Vector3d e = W.contact_normal(w, sys.x[i]).template cast<double>();  // a plane's normal, or a box's contact direction
           const double s = double(W[w].law.stiffness()) * w_inv[i] * w_inv[i] *
                            (e[0] * x[3 * i] + e[1] * x[3 * i + 1] + e[2] * x[3 * i + 2]);
           for (int d = 0; d < 3; ++d) y[3 * i + d] += s * e[d];

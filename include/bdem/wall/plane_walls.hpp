@@ -1,5 +1,5 @@
 #pragma once
-// Walls made of infinite planes.
+// Walls made of infinite planes and of solid axis-aligned boxes.
 //
 // A plane is given by a point p (m) and a unit normal n pointing into the region where the
 // particles live. Particle i touches it when its overlap delta = r_i - n . (x_i - p) > 0. The
@@ -7,10 +7,24 @@
 // independently of the particle law: the seed uses 2x and 0.01x the bond stiffness), with the
 // particle's mass as effective mass. A plane may move at a constant velocity (a platen); every
 // plane accumulates the reaction force the particles exert on it in the current step.
+//
+// A box wall (add_solid_box; the sleeper of the seed's section 5.2) is a rigid axis-aligned
+// cuboid with centre c = point and half extents h (m) that the particles stay outside of. With
+// d = x_i - c and q the point of the box nearest to x_i (d clamped to [-h, h] per axis), the
+// contact normal is e = (d - q) / |d - q| and the overlap delta = r_i - |d - q|: a sphere
+// against a face, an edge or a corner. A centre inside the box (|d - q| = 0) is pushed out
+// through the nearest face, with delta = r_i + its depth below that face, so the force stays
+// continuous and repulsive. `normal` of a box is only the direction normal_force() reports
+// along (for a sleeper pressed down: -z, its bottom face). The neighbor-skin skipping of the
+// Simulator uses clearance(), the exact distance to the box less the radius, so a box is left
+// out of the force loop only when no particle can reach any of its faces.
+// The wall controllers (StressServo, StressPiston) and the radius expansion's wall counts
+// treat their walls as planes: give them plane walls only.
 #include <bdem/contact/linear_spring_dashpot.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +40,8 @@ struct PlaneWall {
   LinearSpringDashpot<S> law;///< wall-particle contact law
   Vec3<S> force = Vec3<S>::Zero();  ///< force exerted by the particles on the wall in the last step, N
   Vec3<S> start_point;       ///< point at construction, to report the displacement
+  bool solid_box = false;    ///< a solid axis-aligned box (add_solid_box) instead of a plane
+  Vec3<S> half_extent = Vec3<S>::Zero();  ///< box: half side lengths, m (fixed once added)
 
   [[nodiscard]] Vec3<S> displacement() const { return point - start_point; }
   [[nodiscard]] S normal_force() const { return -force.dot(normal); }  ///< compressive push, N (>= 0)
@@ -56,6 +72,21 @@ class PlaneWalls {
     walls_.push_back({std::move(name), point, normal / len, velocity, LinearSpringDashpot<S>(stiffness, restitution),
                       Vec3<S>::Zero(), point});
     return walls_.size() - 1;
+  }
+
+  /// Adds a solid axis-aligned box with centre `centre` (m) and half side lengths `half_extent`
+  /// (m, each > 0) that the particles stay outside of, moving at `velocity` (m/s); contact
+  /// stiffness (N/m) and restitution in (0, 1]; normal_force() reports the push along
+  /// `report_normal` (normalised; e.g. (0, 0, -1) for a sleeper whose bottom face presses down).
+  std::size_t add_solid_box(std::string name, const Vec3<S>& centre, const Vec3<S>& half_extent, const Vec3<S>& report_normal,
+                            S stiffness, S restitution, const Vec3<S>& velocity = Vec3<S>::Zero()) {
+    for (int d = 0; d < 3; ++d)
+      if (!(half_extent[d] > S(0)) || !std::isfinite(double(half_extent[d])))
+        throw_invalid("wall '" + name + "': half extent", static_cast<double>(half_extent[d]), "> 0 and finite on every axis", "m");
+    const std::size_t w = add_plane(std::move(name), centre, report_normal, stiffness, restitution, velocity);
+    walls_[w].solid_box = true;
+    walls_[w].half_extent = half_extent;
+    return w;
   }
 
   /// Adds the six planes of the axis-aligned box [lo, hi] (m), normals pointing inside. Names:
@@ -92,9 +123,58 @@ class PlaneWalls {
     for (auto& w : walls_) w.point += w.velocity * dt;
   }
 
+  /// Overlap (m, positive when touching) and unit contact normal (towards the particle) of a
+  /// particle at x with radius r against a box wall (header comment).
+  [[nodiscard]] static std::pair<S, Vec3<S>> box_contact(const wall_type& p, const Vec3<S>& x, S r) {
+    const Vec3<S> d = x - p.point;
+    const Vec3<S> q = d.cwiseMax(-p.half_extent).cwiseMin(p.half_extent);
+    const Vec3<S> e = d - q;
+    const S dist = e.norm();
+    if (dist > S(0)) return {r - dist, e / dist};
+    int k = 0;  // inside: out through the nearest face
+    S depth = p.half_extent[0] - std::abs(d[0]);
+    for (int a = 1; a < 3; ++a) {
+      const S da = p.half_extent[a] - std::abs(d[a]);
+      if (da < depth) {
+        depth = da;
+        k = a;
+      }
+    }
+    Vec3<S> n = Vec3<S>::Zero();
+    n[k] = d[k] < S(0) ? S(-1) : S(1);
+    return {r + depth, n};
+  }
+
+  /// Overlap of a particle at x (m) with radius r (m) and wall w, m (positive when touching).
+  [[nodiscard]] S overlap(std::size_t w, const Vec3<S>& x, S r) const {
+    const wall_type& p = walls_[w];
+    if (p.solid_box) [[unlikely]]
+      return box_contact(p, x, r).first;
+    return r - p.normal.dot(x - p.point);
+  }
+
+  /// Clearance of a particle at x with radius r from wall w, m: its distance from the plane, or
+  /// from the nearest point of the box, less r (negative when touching; the Simulator's skin test).
+  [[nodiscard]] S clearance(std::size_t w, const Vec3<S>& x, S r) const {
+    const wall_type& p = walls_[w];
+    if (p.solid_box) [[unlikely]]
+      return -box_contact(p, x, r).first;
+    return p.normal.dot(x - p.point) - r;
+  }
+
+  /// Unit normal of the contact of a particle at x with wall w, towards the particle.
+  [[nodiscard]] Vec3<S> contact_normal(std::size_t w, const Vec3<S>& x) const {
+    const wall_type& p = walls_[w];
+    if (p.solid_box) [[unlikely]]
+      return box_contact(p, x, S(0)).second;
+    return p.normal;
+  }
+
   /// True when a particle at x (m) with radius r (m) overlaps wall w.
   [[nodiscard]] bool touches(std::size_t w, const Vec3<S>& x, S r) const {
     const wall_type& p = walls_[w];
+    if (p.solid_box) [[unlikely]]
+      return box_contact(p, x, r).first > S(0);
     return r - p.normal.dot(x - p.point) > S(0);
   }
 
@@ -102,6 +182,12 @@ class PlaneWalls {
   /// zero when not touching.
   [[nodiscard]] Vec3<S> force_on(std::size_t w, const Vec3<S>& x, S r, const Vec3<S>& v, S im) const {
     const wall_type& p = walls_[w];
+    if (p.solid_box) [[unlikely]] {
+      const auto [delta, n] = box_contact(p, x, r);
+      if (!(delta > S(0))) return Vec3<S>::Zero();
+      const S rate = -n.dot(v - p.velocity);
+      return p.law.force(delta, rate, im) * n;
+    }
     const S delta = r - p.normal.dot(x - p.point);
     if (!(delta > S(0))) return Vec3<S>::Zero();
     const S rate = -p.normal.dot(v - p.velocity);
@@ -129,6 +215,11 @@ class PlaneWalls {
       p.law.write_state(w);
       w.put(p.force); w.put(p.start_point);
     }
+    // appended with the box walls (a checkpoint written before has none: read only if present)
+    for (const auto& p : walls_) {
+      w.put(p.solid_box);
+      w.put(p.half_extent);
+    }
   }
   template <class R>
   void read_state(R& r) {
@@ -144,6 +235,11 @@ class PlaneWalls {
       r.get(p.force); r.get(p.start_point);
       walls.push_back(std::move(p));
     }
+    if (r.remaining() > 0)
+      for (auto& p : walls) {
+        r.get(p.solid_box);
+        r.get(p.half_extent);
+      }
     walls_ = std::move(walls);
   }
 

@@ -1,0 +1,402 @@
+#pragma once
+// Scene: a sleeper pressed into a bed of breakable ballast stones at a constant speed (seed
+// section 5.2, Figs. 9-10; model.md §10). docs/sleeper.md describes the method and the runs.
+//
+// The bed (the oedometer's generation, scenes/oedometer.hpp, with box_length_ratio = L / W):
+// stones cut from the bonded granite are sedimented as rigid bodies into a box [0, L] x [0, W] x
+// [0, H] of frictionless planes, compacted under a piston lid at compaction_stress and unloaded
+// to unload_fraction x compaction_stress (0.001 x 0.25 MPa = 250 Pa here, about a tenth of the
+// bed's weight per area; the oedometer: 0.02); h0 = the lid height then, "the initial height of the
+// aggregate". The seed fills its box (0.495 x 0.33 x 0.33 m, 324 stones of about 1000
+// particles) by inflating rigid stones instead; both are its methods (section 5.1 uses the
+// sedimentation), and the inflation is not implemented here yet (docs/sleeper.md, "Not done").
+//
+// The bonded phase (run_sleeper), the bonded granular solid of the oedometer (StoneCrushConfig:
+// the stones' bonds with ProgressiveFailure, unbonded pairs repulsive with the mean breakable
+// bond stiffness k_c, gravity, no friction):
+//   1. Conversion and settling: the lid is taken away (the top surface of the bed is free, as
+//      beside a sleeper in a track), the walls get wall_stiffness_factor x k_c (the seed: 0.01
+//      in this test, to save time; 2 in its oedometer), and the bed settles under gravity with
+//      the absolute damping settle_damping_rate until at rest (rest_checks consecutive checks
+//      rest_check_every steps apart with the kinetic energy below settle_kinetic_ratio x M g h0)
+//      or settle_time.
+//   2. The sleeper: a solid axis-aligned box wall (PlaneWalls::add_solid_box) of length
+//      sleeper_length_ratio x L along x, centred in x, spanning the full width W (its y extent
+//      reaches past both side walls), sleeper_thickness_ratio x h0 high, placed with its bottom
+//      face on the highest particle that lies within one radius of its footprint, 1e-6 mean
+//      radii above it (no particle overlaps it at the start). It moves down at the constant speed strain_rate x h0 (strain
+//      controlled; the seed: "slowly pressed into the ballast at a constant rate"); its
+//      rotation is prevented by construction (prescribed motion). Damping loading_damping_rate
+//      (default 0: only the bond and contact dashpots).
+//   3. Stop at max_strain (the seed: 15 %), strain = sleeper displacement / h0.
+// Stress = the sleeper's normal force / (sleeper length x W) (the seed: "calculated using the
+// area of the sleeper"). Time step: as in the oedometer's bonded phase (dt_fraction of the
+// stable step of stone.rock.time_step_method, taken once on the converted bed).
+//
+// Results (SleeperResult): the largest stress and its strain; the first peak (the seed's 4.7
+// MPa at 0.6 %): on the stress smoothed by a running mean over peak_smooth_strain of strain
+// (single particles hitting the sleeper make the raw stress jump), the running maximum at the
+// first sample where the smoothed stress falls below (1 - peak_drop_fraction) x that maximum,
+// counting only maxima of at least peak_min_fraction x the largest smoothed stress of the run
+// (so the first touch of one particle is no peak); its smoothed stress and strain; the mean stress over the last
+// final_window of strain (the seed: 6.5 MPa at 15 %); bonds broken in the settling and the
+// loading, their compressive share, the share of the loading's breaks under the sleeper's
+// footprint (|x - L/2| < half its length; the seed: breakage "most prominent in the area below
+// the sleeper"), stones with every bond intact, fragments; the largest kinetic energy over the
+// sleeper's work after 1 % strain (quasi-static check) and the largest sleeper overlap over
+// the mean radius (the soft sleeper contact).
+#include <bdem/scenes/oedometer.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace bdem::scenes {
+
+/// Parameters of the sleeper test, SI units (see the header comment).
+struct SleeperParams {
+  /// the stones and the bed's generation (the oedometer's); box_length_ratio = L / W
+  OedometerParams bed = [] {
+    OedometerParams o;
+    o.box_length_ratio = 0.495 / 0.33;  // the seed's box
+    o.stones = 135;  // the oedometer's 90 stones per cube of side W (4.5 per side), in a 1.5 W x W box
+    // the rigid bed is unloaded to 250 Pa (the oedometer: 5 kPa, twice the weight of this bed per
+    // area) before the conversion: the lid goes away after it, and a frictionless bed whose
+    // confinement is taken away rearranges (stones slide into the room the lid held them from);
+    // it should do so as rigid stones, cheaply and damped, not in the bonded phase (docs/sleeper.md)
+    o.unload_fraction = 0.001;
+    return o;
+  }();
+  double sleeper_length_ratio = 0.2 / 0.495;  ///< sleeper length along x / L (the seed: 0.2 m of 0.495 m)
+  double sleeper_thickness_ratio = 0.5;       ///< sleeper height / h0
+  double wall_stiffness_factor = 0.01;        ///< box walls and sleeper: contact stiffness / k_c (the seed's sleeper test: 0.01)
+  double settle_time = 0.05;                  ///< s, longest settling after the conversion
+  double settle_damping_rate = 500;           ///< 1/s
+  double settle_kinetic_ratio = 1e-7;         ///< at rest: kinetic energy < this x M g h0
+  double strain_rate = 0.5;                   ///< 1/s; sleeper speed = this x h0
+  double max_strain = 0.15;                   ///< the seed: 15 %
+  double loading_damping_rate = 0;            ///< 1/s
+  double peak_drop_fraction = 0.25;           ///< first peak: the smoothed stress falls below (1 - this) x the running maximum
+  double peak_smooth_strain = 0.002;          ///< first peak: running mean of the stress over this of strain
+  double peak_min_fraction = 0.25;            ///< first peak: only maxima of at least this x the largest smoothed stress
+  double final_window = 0.01;                 ///< the final stress is the mean over the last this of strain (at most the whole run)
+  std::size_t sample_every = 50;              ///< steps between samples (CSV rows)
+  std::size_t max_steps = 200'000'000;        ///< hard limit of bonded steps
+
+  void validate() const {
+    bed.validate();
+    require_range("sleeper_length_ratio", sleeper_length_ratio, 0.0, 1.0, false, false);
+    require_range("sleeper_thickness_ratio", sleeper_thickness_ratio, 1e-3, 10.0);
+    require_range("wall_stiffness_factor", wall_stiffness_factor, 1e-6, 1e6);
+    require_range("settle_time", settle_time, 0.0, 1e3, true, true, "s");
+    require_range("settle_damping_rate", settle_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_positive("settle_kinetic_ratio", settle_kinetic_ratio);
+    require_range("strain_rate", strain_rate, 0.0, 1e4, false, true, "1/s");
+    require_range("max_strain", max_strain, 0.0, 0.9, false, true);
+    require_range("loading_damping_rate", loading_damping_rate, 0.0, 1e9, true, true, "1/s");
+    require_range("peak_drop_fraction", peak_drop_fraction, 0.0, 1.0, false, false);
+    require_range("peak_smooth_strain", peak_smooth_strain, 0.0, 0.9, true, true);
+    require_range("peak_min_fraction", peak_min_fraction, 0.0, 1.0, true, true);
+    require_range("final_window", final_window, 0.0, 0.9, false, true);
+    if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
+    if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
+  }
+};
+
+/// One sample of the loading.
+struct SleeperSample {
+  double time = 0;             ///< since the start of loading, s
+  double displacement = 0;     ///< sleeper displacement, m
+  double strain = 0;           ///< displacement / h0
+  double stress = 0;           ///< sleeper normal force / (sleeper length x W), Pa
+  double floor_stress = 0;     ///< floor normal force / (L W), Pa (includes the weight)
+  std::size_t broken = 0;      ///< bonds broken since the start of loading
+  std::size_t broken_total = 0;///< since the conversion
+  double kinetic_energy = 0;   ///< J
+  double work = 0;             ///< work of the sleeper on the bed since the start of loading, J
+  std::size_t touching = 0;    ///< particles touching the sleeper
+  double max_overlap = 0;      ///< largest sleeper overlap / mean radius
+  std::size_t step = 0;        ///< loading steps
+};
+
+/// Result of the bonded phase.
+struct SleeperResult {
+  double h0 = 0;                        ///< m, the bed's height (lid height after compaction)
+  double top_after_settling = 0;        ///< m, top of the highest particle after the settling
+  double sleeper_start = 0;             ///< m, height of the sleeper's bottom face at the start
+  double sleeper_length = 0, sleeper_width = 0;  ///< m (the loaded area is their product)
+  double sleeper_speed = 0;             ///< m/s
+  double wall_stiffness = 0, contact_stiffness = 0;  ///< N/m
+  std::size_t settle_steps = 0;
+  bool settled = false;                 ///< the settling ended at rest (not at settle_time)
+  std::size_t broken_in_settling = 0;
+  double max_stress = 0, strain_at_max_stress = 0;  ///< Pa
+  bool first_peak_found = false;
+  double first_peak_stress = 0, first_peak_strain = 0;  ///< Pa
+  double final_stress = 0;              ///< mean over the last final_window of strain, Pa
+  std::size_t broken_loading = 0, broken_total = 0, compressive_total = 0, breakable_bonds = 0;
+  double breaks_under_sleeper_fraction = 0;  ///< of the loading's breaks
+  double footprint_fraction = 0;        ///< sleeper length / L: the share of the breaks under it if they were spread evenly in x
+  std::size_t stones_intact = 0;
+  double stones_intact_fraction = 0;
+  std::size_t fragments = 0, fragments_over_10 = 0;
+  double largest_fragment_fraction = 0;
+  double kinetic_to_work_max = 0;       ///< largest kinetic energy / sleeper work after 1 % strain
+  double max_sleeper_overlap = 0;       ///< largest sleeper overlap / mean radius
+  std::size_t loading_steps = 0;
+  double time_step = 0, critical_time_step = 0, stable_time_step = 0;
+  std::string time_step_method;
+  std::string stopped_by;
+  std::vector<SleeperSample> samples;
+  double settle_wall_seconds = 0, wall_seconds = 0;  ///< wall-clock s of the settling, and of the whole bonded phase
+};
+
+/// Hooks of the bonded phase.
+struct SleeperCallbacks {
+  std::function<void(const SleeperSample&)> on_sample;
+  std::function<void(const OedometerSim&)> on_settled;  ///< after the settling, the sleeper in place
+  std::function<void(const OedometerSim&)> on_end;
+  std::function<void(const OedometerSim&, bool loading)> on_step;
+};
+
+namespace detail {
+
+/// The stress of the samples smoothed by a running mean over `window` of strain (the samples
+/// within [strain - window / 2, strain + window / 2]); window 0: the stress itself.
+inline std::vector<double> smoothed_stress(const std::vector<SleeperSample>& s, double window) {
+  std::vector<double> out(s.size());
+  std::size_t lo = 0, hi = 0;
+  double sum = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    while (hi < s.size() && s[hi].strain <= s[k].strain + 0.5 * window) sum += s[hi++].stress;
+    while (lo < hi && s[lo].strain < s[k].strain - 0.5 * window) sum -= s[lo++].stress;
+    out[k] = hi > lo ? sum / double(hi - lo) : s[k].stress;
+  }
+  return out;
+}
+
+/// The first peak of a (smoothed) stress curve (header comment): the index of the running
+/// maximum at the first sample where the stress falls below (1 - drop) x that maximum, among
+/// maxima of at least min_fraction x the largest stress; the sample count when there is none.
+inline std::size_t first_peak(const std::vector<double>& s, double drop, double min_fraction) {
+  double top = 0;
+  for (double v : s) top = std::max(top, v);
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (s[k] > s[best]) best = k;
+    if (s[best] > 0 && s[best] >= min_fraction * top && s[k] < (1 - drop) * s[best]) return best;
+  }
+  return s.size();
+}
+
+}  // namespace detail
+
+/// The bonded phase on the compacted bed `a` (header comment, steps 1-3).
+inline SleeperResult run_sleeper(const SleeperParams& p, const OedometerAssembly& a, const SleeperCallbacks& cb = {}) {
+  using S = double;
+  p.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  const RockParams& rp = p.bed.stone.rock;
+  SleeperResult res;
+  const double L = a.box_length(), W = a.width, h0 = a.lid;
+  if (!(h0 > 0)) throw InvalidParameter("run_sleeper: the bed has no lid height (not compacted?)");
+  res.h0 = h0;
+  const double e = restitution_from_damping_ratio(rp.damping_ratio);
+  const double kc = a.mean_bond_stiffness, kw = p.wall_stiffness_factor * kc;
+  res.contact_stiffness = kc;
+  res.wall_stiffness = kw;
+  for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+
+  // ---- the bonded bed in the open box, the sleeper parked above it ----
+  PlaneWalls<S> walls;
+  const Vec3<S> ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+  walls.add_plane("xmin", Vec3<S>::Zero(), ex, S(kw), S(e));
+  walls.add_plane("xmax", Vec3<S>(L, 0, 0), -ex, S(kw), S(e));
+  walls.add_plane("ymin", Vec3<S>::Zero(), ey, S(kw), S(e));
+  walls.add_plane("ymax", Vec3<S>(0, W, 0), -ey, S(kw), S(e));
+  const std::size_t floor = walls.add_plane("zmin", Vec3<S>::Zero(), ez, S(kw), S(e));
+  double r_max = 0;
+  for (auto r : a.system.radius) r_max = std::max(r_max, double(r));
+  res.sleeper_length = p.sleeper_length_ratio * L;
+  res.sleeper_width = W;
+  const Vec3<S> half(0.5 * res.sleeper_length, 0.5 * W + 2 * r_max, 0.5 * p.sleeper_thickness_ratio * h0);
+  const Vec3<S> parked(0.5 * L, 0.5 * W, 3 * h0 + half.z());
+  const std::size_t sleeper = walls.add_solid_box("sleeper", parked, half, -ez, S(kw), S(e));
+  typename StoneCrushConfig<S>::integrator integ{};
+  integ.eta = S(p.settle_damping_rate);
+  Gravity<S> g;
+  g.g = Vec3<S>(0, 0, -p.bed.gravity);
+  System<S> sys = a.system;
+  for (auto& v : sys.v) v.setZero();
+  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
+                                    .contact = {S(kc), S(e)},
+                                    .walls = std::move(walls),
+                                    .body_force = g,
+                                    .integrator = integ,
+                                    .bonds = a.bonds,
+                                    .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
+  sim.set_max_contacts(rp.max_contacts);
+  double cap = std::numeric_limits<double>::infinity();
+  if (p.settle_damping_rate > 0) cap = std::min(cap, 0.1 / p.settle_damping_rate);
+  if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
+  res.time_step_method = to_string(rp.time_step_method);
+  const detail::BondedTimeStep ts = detail::set_bonded_time_step(sim, rp, cap);
+  res.critical_time_step = ts.critical;
+  res.stable_time_step = ts.stable;
+  const double dt = ts.dt;
+  res.time_step = dt;
+  const auto check = [&](const char* phase) {
+    const double ke = sim.kinetic_energy();
+    if (!std::isfinite(ke))
+      throw Error(std::string("sleeper: the kinetic energy became non-finite while ") + phase + " at step " + std::to_string(sim.steps()) +
+                  " (time step too large?)");
+    return ke;
+  };
+
+  // ---- 1. settling with a free top surface ----
+  {
+    const double ref = p.settle_kinetic_ratio * a.total_mass * p.bed.gravity * h0;
+    const auto max_settle = std::size_t(std::ceil(p.settle_time / dt));
+    int quiet = 0;
+    std::size_t k = 0;
+    for (; k < max_settle && quiet < p.bed.rest_checks; ++k) {
+      sim.step();
+      if (cb.on_step) cb.on_step(sim, false);
+      if (k % p.bed.rest_check_every == p.bed.rest_check_every - 1) quiet = check("settling") < ref ? quiet + 1 : 0;
+    }
+    res.settle_steps = k;
+    res.settled = quiet >= p.bed.rest_checks;
+    check("settling");
+    res.broken_in_settling = sim.break_log().size();
+  }
+
+  // ---- 2. the sleeper on the highest particle within one radius of its footprint ----
+  const auto& X = sim.system();
+  double top = 0, bottom = 0;
+  const double x0 = 0.5 * L - 0.5 * res.sleeper_length, x1 = 0.5 * L + 0.5 * res.sleeper_length;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
+    top = std::max(top, zi + ri);
+    if (xi + ri > x0 && xi - ri < x1) bottom = std::max(bottom, zi + ri);
+  }
+  res.top_after_settling = top;
+  bottom += 1e-6 * a.mean_radius;  // clear of the highest particle also after the rounding of the box's centre
+  res.sleeper_start = bottom;
+  res.sleeper_speed = p.strain_rate * h0;
+  auto& SW = sim.walls();
+  SW[sleeper].point = Vec3<S>(0.5 * L, 0.5 * W, bottom + half.z());
+  SW[sleeper].start_point = SW[sleeper].point;
+  SW[sleeper].velocity = Vec3<S>(0, 0, -res.sleeper_speed);
+  sim.integrator().eta = S(p.loading_damping_rate);
+  res.settle_wall_seconds = seconds();
+  if (cb.on_settled) cb.on_settled(sim);
+
+  // ---- 3. loading ----
+  const double area = res.sleeper_length * W, floor_area = L * W;
+  const double r_mean = a.mean_radius;
+  const std::size_t log0 = sim.break_log().size();
+  const double t0 = sim.time();
+  double work = 0;
+  const auto sample = [&](std::size_t step) {
+    SleeperSample s;
+    s.time = sim.time() - t0;
+    s.displacement = -double(SW[sleeper].displacement().z());
+    s.strain = s.displacement / h0;
+    s.stress = double(SW[sleeper].normal_force()) / area;
+    s.floor_stress = double(SW[floor].normal_force()) / floor_area;
+    s.broken_total = sim.break_log().size();
+    s.broken = s.broken_total - log0;
+    s.kinetic_energy = check("loading");
+    s.work = work;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      const double ov = double(SW.overlap(sleeper, X.x[i], X.radius[i]));
+      if (ov > 0) {
+        ++s.touching;
+        s.max_overlap = std::max(s.max_overlap, ov / r_mean);
+      }
+    }
+    s.step = step;
+    res.samples.push_back(s);
+    if (cb.on_sample) cb.on_sample(s);
+  };
+  sample(0);
+  std::size_t step = 0;
+  res.stopped_by = "max_steps";
+  while (step < p.max_steps) {
+    const double f_before = double(SW[sleeper].normal_force());
+    sim.step();
+    ++step;
+    // work of the sleeper over the step: the trapezoid of its force over the displacement
+    work += 0.5 * (f_before + double(SW[sleeper].normal_force())) * res.sleeper_speed * dt;
+    if (cb.on_step) cb.on_step(sim, true);
+    const double strain = -double(SW[sleeper].displacement().z()) / h0;
+    const bool done = strain >= p.max_strain;
+    if (step % p.sample_every == 0 || done) sample(step);
+    if (done) {
+      res.stopped_by = "max_strain";
+      break;
+    }
+  }
+  res.loading_steps = step;
+
+  // ---- evaluation ----
+  const auto& smp = res.samples;
+  std::size_t kmax = 0;
+  for (std::size_t k = 0; k < smp.size(); ++k)
+    if (smp[k].stress > smp[kmax].stress) kmax = k;
+  res.max_stress = smp[kmax].stress;
+  res.strain_at_max_stress = smp[kmax].strain;
+  const std::vector<double> smooth = detail::smoothed_stress(smp, p.peak_smooth_strain);
+  const std::size_t kp = detail::first_peak(smooth, p.peak_drop_fraction, p.peak_min_fraction);
+  res.first_peak_found = kp < smp.size();
+  if (res.first_peak_found) {
+    res.first_peak_stress = smooth[kp];
+    res.first_peak_strain = smp[kp].strain;
+  }
+  {
+    const double from = smp.back().strain - p.final_window;
+    double sum = 0;
+    std::size_t n = 0;
+    for (const auto& s : smp)
+      if (s.strain >= from) {
+        sum += s.stress;
+        ++n;
+      }
+    res.final_stress = n ? sum / double(n) : 0.0;
+  }
+  for (const auto& s : smp) {
+    res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
+    if (s.strain > 0.01 && s.work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
+  }
+  const auto& log = sim.break_log();
+  res.broken_total = log.size();
+  res.broken_loading = log.size() - log0;
+  res.footprint_fraction = p.sleeper_length_ratio;
+  std::size_t under = 0;
+  std::vector<char> damaged(a.stone_volume.size(), 0);
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const auto& ev = log[k];
+    if (ev.mode == BreakMode::compression) ++res.compressive_total;
+    if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
+    if (k >= log0 && std::abs(ev.position.x() - 0.5 * L) < 0.5 * res.sleeper_length) ++under;
+  }
+  res.breaks_under_sleeper_fraction = res.broken_loading ? double(under) / double(res.broken_loading) : 0.0;
+  for (char d : damaged) res.stones_intact += d == 0;
+  res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
+  {
+    const Fragments fr = fragments_of(X.size(), sim.bonds());
+    res.largest_fragment_fraction = fr.largest_fraction();
+    res.fragments = fr.sizes.size();
+    res.fragments_over_10 = fr.count_at_least(10);
+  }
+  if (cb.on_end) cb.on_end(sim);
+  res.wall_seconds = seconds();
+  return res;
+}
+
+}  // namespace bdem::scenes
