@@ -1502,6 +1502,23 @@ struct BondedTimeStep {
   double spectral = 0;  ///< spectral: the step without allowance, s (0: guard)
   double dt = 0;        ///< the step set, s
 };
+/// The bonded Simulator of a converted aggregate (the oedometer's and the sleeper's): the
+/// stones' bonds with ProgressiveFailure, unbonded pairs repulsive with stiffness kc (N/m) and
+/// restitution e, half Verlet lists of skin 0.4 r_mean, the given walls, gravity and integrator.
+template <class Integrator>
+OedometerSim bonded_aggregate_sim(System<double> sys, const OedometerAssembly& a, const RockParams& rp, double kc, double e,
+                                  PlaneWalls<double> walls, const Gravity<double>& g, const Integrator& integ) {
+  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+                                    .contact = {kc, e},
+                                    .walls = std::move(walls),
+                                    .body_force = g,
+                                    .integrator = integ,
+                                    .bonds = a.bonds,
+                                    .failure = ProgressiveFailure<double>(rp.alpha, rp.b)});
+  sim.set_max_contacts(rp.max_contacts);
+  return sim;
+}
+
 template <class Sim>
 BondedTimeStep set_bonded_time_step(Sim& sim, const RockParams& rp, double cap) {
   BondedTimeStep t;
@@ -1676,14 +1693,7 @@ class OedometerLoadRun {
     g.g = Vec3<S>(0, 0, -p.gravity);
     System<S> sys = a.system;
     for (auto& v : sys.v) v.setZero();
-    OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
-                                      .contact = {S(kc), S(e)},
-                                      .walls = detail::oedometer_box(a, kw, e),
-                                      .body_force = g,
-                                      .integrator = integ,
-                                      .bonds = a.bonds,
-                                      .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
-    sim.set_max_contacts(rp.max_contacts);
+    OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, detail::oedometer_box(a, kw, e), g, integ);
     double cap = std::numeric_limits<double>::infinity();
     if (p.relax_damping_rate > 0) cap = std::min(cap, 0.1 / p.relax_damping_rate);
     if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);

@@ -233,14 +233,7 @@ inline SleeperResult run_sleeper(const SleeperParams& p, const OedometerAssembly
   g.g = Vec3<S>(0, 0, -p.bed.gravity);
   System<S> sys = a.system;
   for (auto& v : sys.v) v.setZero();
-  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<S>(S(0.4 * a.mean_radius)),
-                                    .contact = {S(kc), S(e)},
-                                    .walls = std::move(walls),
-                                    .body_force = g,
-                                    .integrator = integ,
-                                    .bonds = a.bonds,
-                                    .failure = ProgressiveFailure<S>(S(rp.alpha), S(rp.b))});
-  sim.set_max_contacts(rp.max_contacts);
+  OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, std::move(walls), g, integ);
   double cap = std::numeric_limits<double>::infinity();
   if (p.settle_damping_rate > 0) cap = std::min(cap, 0.1 / p.settle_damping_rate);
   if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
