@@ -31,6 +31,7 @@
 // --max-stress, --hold-time-ratio): the same aggregate and relaxation, another loading; the
 // branch's saved command line carries the new values. Refused for a checkpoint taken during
 // the loading.
+#include <bdem/app/aggregate_options.hpp>
 #include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
@@ -102,6 +103,7 @@ struct Options {
   bdem::app::CommonOptions common;
   std::string assembly_in, assembly_out;
   std::string time_step_method = bdem::scenes::to_string(OedometerParams{}.stone.rock.time_step_method);  ///< of the bonded phase
+  std::string generation = bdem::scenes::to_string(OedometerParams{}.generation);  ///< --generation
   bdem::app::CheckpointOptions ck;
   bool strength_scale_given = false;  ///< --strength-scale was on the command line (with --assembly-in: rescale the file's bonds)
 };
@@ -125,6 +127,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{0.0, 1e3});
   cli.option("--fill-solid-fraction", o.p.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
              std::pair{0.05, 0.9});
+  bdem::app::add_inflation_options(cli, o.p, o.generation);
   cli.option("--bond-gap", o.p.stone.rock.bond_gap, "", "stones: also bond pairs with centre distance < (1 + this) (r_i + r_j)",
              std::pair{0.0, 1.0});
   cli.option("--rigidify", o.p.stone.rigidify, "stones: add stress-free bonds across the smallest gaps until no stone has a zero-stiffness "
@@ -203,8 +206,8 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{0.0, 1e9});
   cli.option("--sample-every", o.p.sample_every, "steps", "steps between samples (CSV rows)",
              std::pair<std::size_t, std::size_t>{1, 1000000000});
-  cli.option("--assembly-out", o.assembly_out, "", "write the aggregate after sedimentation and after compaction to PREFIX-sedimented.bin "
-             "and PREFIX-compacted.bin");
+  cli.option("--assembly-out", o.assembly_out, "", "write the aggregate after sedimentation (or inflation) and after compaction to "
+             "PREFIX-sedimented.bin (PREFIX-inflated.bin) and PREFIX-compacted.bin");
   cli.option("--assembly-in", o.assembly_in, "", "start from an aggregate written by --assembly-out (skips the phases it has done; "
              "the stone and box parameters are those of the file; --strength-scale, if given, rescales its bond strengths)");
   bdem::app::add_checkpoint_options(cli, o.ck);
@@ -246,6 +249,7 @@ struct RunState {
 struct Generation {
   std::uint64_t floppy_modes = 0;  ///< of the stones before the sedimentation (stone_floppy_modes)
   bdem::scenes::RigidPhaseResult sed;
+  bdem::scenes::InflationResult infl;  ///< generation = inflation (sed is then not run)
   bdem::scenes::CompactionResult comps;
 
   static void put_packing(bdem::io::StateWriter& w, const bdem::scenes::PackingState& s) {
@@ -272,11 +276,22 @@ struct Generation {
     w.put(floppy_modes);
     put_rigid(w, sed); put_rigid(w, comps.soft); put_rigid(w, comps.unload); put_rigid(w, comps.stiff);
     w.put(comps.soft_height); put_packing(w, comps.soft_packing); w.put(comps.stiff_stages);
+    // appended 2026-12-23 (the inflation); read only when present
+    put_rigid(w, infl.phase); w.put(infl.jammed); w.put(infl.growth_time); w.put(std::uint64_t(infl.growth_steps));
+    w.put(infl.growth_factor); w.put(infl.start_solid_fraction); w.put(infl.stop_wall_stress); w.put(infl.wall_stress);
+    w.put(infl.wall_stress_min); w.put(infl.wall_stress_max); w.put(infl.floor_stress); w.put(infl.start_speed_mean);
+    w.put(std::uint64_t(infl.probes));
   }
   void read(bdem::io::StateReader& r) {
     r.get(floppy_modes);
     get_rigid(r, sed); get_rigid(r, comps.soft); get_rigid(r, comps.unload); get_rigid(r, comps.stiff);
     r.get(comps.soft_height); get_packing(r, comps.soft_packing); r.get(comps.stiff_stages);
+    if (r.remaining() > 0) {
+      get_rigid(r, infl.phase); r.get(infl.jammed); r.get(infl.growth_time); infl.growth_steps = std::size_t(r.get<std::uint64_t>());
+      r.get(infl.growth_factor); r.get(infl.start_solid_fraction); r.get(infl.stop_wall_stress); r.get(infl.wall_stress);
+      r.get(infl.wall_stress_min); r.get(infl.wall_stress_max); r.get(infl.floor_stress); r.get(infl.start_speed_mean);
+      infl.probes = std::size_t(r.get<std::uint64_t>());
+    }
     r.expect_end();
   }
 };
@@ -376,7 +391,7 @@ Resumed read_checkpoint(const std::string& file, RunState& rs) {
       bdem::scenes::read_oedometer_assembly(ra, rd.assembly, rd.stage, "checkpoint '" + file + "'");
       auto rg = f->sections.reader("oedometer/generation");
       rd.generation.read(rg);
-      if (rd.stage != "assembled" && rd.stage != "sedimented" && rd.stage != "compacted")
+      if (rd.stage != "assembled" && rd.stage != "sedimented" && rd.stage != "inflated" && rd.stage != "compacted")
         throw bdem::io::CheckpointError("checkpoint '" + file + "' holds an aggregate of unknown stage '" + rd.stage + "'");
       rd.bonded = false;
       return rd;
@@ -479,6 +494,7 @@ int run(int argc, char** argv) {
     saved.ck.restart = o.ck.restart;
     o = saved;
   } else {
+    o.p.generation = bdem::app::aggregate_method_from_string(o.generation);
     o.p.validate();
     rs.args.assign(argv + 1, argv + argc);
     rs.resolved = cli.unset_values();
@@ -486,6 +502,7 @@ int run(int argc, char** argv) {
   }
   OedometerParams& p = o.p;
   p.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
+  p.generation = bdem::app::aggregate_method_from_string(o.generation);
   const auto& common = o.common;
   const std::string& assembly_in = o.assembly_in;
   const std::string& assembly_out = o.assembly_out;
@@ -539,8 +556,8 @@ int run(int argc, char** argv) {
       auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
       a = std::move(loaded.first);
       stage = loaded.second;
-      if (stage != "sedimented" && stage != "compacted")
-        throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + stage + "' (expected sedimented or compacted)");
+      if (stage != "sedimented" && stage != "inflated" && stage != "compacted")
+        throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + stage + "' (expected sedimented, inflated or compacted)");
       p.stones = a.stone_volume.size();
       say("oedometer: %s aggregate from %s: %zu stones, %zu particles, %zu bonds, box width %.4g m\n", stage.c_str(),
           assembly_in.c_str(), p.stones, a.system.size(), a.bonds.size(), a.width);
@@ -589,6 +606,23 @@ int run(int argc, char** argv) {
       if (bdem::app::interrupt_requested()) throw GenerationInterrupted{phase};
     };
     try {
+      // the aggregate says how its start grid was made (a restart from an assembled checkpoint)
+      if (stage == "assembled" && a.generation == bdem::scenes::AggregateMethod::inflation) {
+        begin_phase("inflation");
+        gen.infl = bdem::scenes::inflate_oedometer(p, a, common.seed, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+          stop_if_interrupted();
+          if (r.steps % (50 * p.rest_check_every) == 0) say("  inflation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+        });
+        const auto& in = gen.infl;
+        say("inflation: %s after %zu steps (t = %.4g s, growth x %.4g, %zu pause(s)), held %s (t = %.4g s, dt %.3g s), box %.4g x %.4g x "
+            "%.4g m, solid fraction %.4f -> %.4f, wall stress %.4g kPa [%.4g, %.4g], %.1f s\n",
+            in.jammed ? "jammed" : "NOT jammed", in.growth_steps, in.growth_time, in.growth_factor, in.probes,
+            in.phase.at_rest ? "to rest" : "NOT to rest", in.phase.time, in.phase.time_step, a.box_length(), a.width, a.lid,
+            in.start_solid_fraction, in.phase.packing.solid_fraction, in.wall_stress / 1e3, in.wall_stress_min / 1e3,
+            in.wall_stress_max / 1e3, in.phase.wall_seconds);
+        stage = "inflated";
+        if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-inflated.bin", a, stage);
+      }
       if (stage == "assembled") {
         begin_phase("sedimentation");
         gen.sed = bdem::scenes::sediment_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
@@ -601,7 +635,7 @@ int run(int argc, char** argv) {
         stage = "sedimented";
         if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-sedimented.bin", a, stage);
       }
-      if (stage == "sedimented") {
+      if (stage == "sedimented" || stage == "inflated") {
         begin_phase("compaction");
         gen.comps = bdem::scenes::compact_oedometer(p, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
           stop_if_interrupted();
@@ -787,8 +821,26 @@ int run(int argc, char** argv) {
     js.set("stone_floppy_modes", static_cast<long long>(floppy_modes));
   }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
+  js.set("generation_method", std::string(bdem::scenes::to_string(a.generation)));
   add_rigid(js, "sediment_", sed);
   js.set("sediment_time_limit_s", bdem::scenes::sediment_time_limit(p, a));
+  {
+    // the inflation (zeros when the aggregate was sedimented)
+    const auto& in = gen.infl;
+    add_rigid(js, "inflation_", in.phase);
+    js.set("inflation_jammed", in.jammed);
+    js.set("inflation_growth_time_s", in.growth_time);
+    js.set("inflation_growth_steps", static_cast<long long>(in.growth_steps));
+    js.set("inflation_growth_factor", in.growth_factor);
+    js.set("inflation_start_solid_fraction", in.start_solid_fraction);
+    js.set("inflation_stop_wall_stress_pa", in.stop_wall_stress);
+    js.set("inflation_wall_stress_pa", in.wall_stress);
+    js.set("inflation_wall_stress_min_pa", in.wall_stress_min);
+    js.set("inflation_wall_stress_max_pa", in.wall_stress_max);
+    js.set("inflation_floor_stress_pa", in.floor_stress);
+    js.set("inflation_start_speed_mean_m_per_s", in.start_speed_mean);
+    js.set("inflation_probes", static_cast<long long>(in.probes));
+  }
   add_rigid(js, "compaction_soft_", comps.soft);
   add_rigid(js, "compaction_unload_", comps.unload);
   js.set("compaction_soft_height_m", comps.soft_height);

@@ -17,6 +17,7 @@
 // reads (the same bed loaded at another rate or sleeper size). Definitions:
 // include/bdem/scenes/sleeper.hpp; method and measurements: docs/sleeper.md. No checkpoints yet
 // (the oedometer has them): an interrupted run starts again.
+#include <bdem/app/aggregate_options.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
@@ -54,6 +55,7 @@ int run(int argc, char** argv) {
   bdem::app::CommonOptions common;
   common.out = "out/sleeper";
   std::string assembly_in, assembly_out, time_step_method = bdem::scenes::to_string(p.bed.stone.rock.time_step_method);
+  std::string generation = bdem::scenes::to_string(p.bed.generation);
   bdem::app::Cli cli("sleeper",
                      "A sleeper pressed into a bed of breakable ballast stones at a constant speed (Ergenzinger et al. 2012, "
                      "section 5.2): the oedometer's rigid-stone sedimentation and compaction in a box of length L = ratio x W, "
@@ -68,6 +70,7 @@ int run(int argc, char** argv) {
   cli.option("--box-length-ratio", p.bed.box_length_ratio, "", "box length L (x) / W (the seed: 0.495 / 0.33 = 1.5)", std::pair{0.1, 100.0});
   cli.option("--fill-solid-fraction", p.bed.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
              std::pair{0.05, 0.9});
+  bdem::app::add_inflation_options(cli, p.bed, generation);
   cli.option("--grid-gap", p.bed.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
   cli.option("--strength-scale", p.bed.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
@@ -95,6 +98,7 @@ int run(int argc, char** argv) {
              "box parameters are those of the file)");
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   p.bed.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(time_step_method);
+  p.bed.generation = bdem::app::aggregate_method_from_string(generation);
   p.validate();
   if (!assembly_in.empty() && !std::filesystem::is_regular_file(assembly_in))
     throw bdem::InvalidParameter("invalid parameter '--assembly-in': no file '" + assembly_in + "' (write one with --assembly-out PREFIX)");
@@ -112,6 +116,7 @@ int run(int argc, char** argv) {
   // ---- the bed ----
   bdem::scenes::OedometerAssembly a;
   bdem::scenes::RigidPhaseResult sed;
+  bdem::scenes::InflationResult infl;
   bdem::scenes::CompactionResult comps;
   if (!assembly_in.empty()) {
     auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
@@ -132,11 +137,21 @@ int run(int argc, char** argv) {
     say("sleeper: %zu stones of %zu-%zu particles (mean %.1f), %zu particles, %zu bonds, box %.4g x %.4g m, %.1f s\n", p.bed.stones,
         a.stone_particles_min, a.stone_particles_max, a.stone_particles_mean, a.system.size(), a.bonds.size(), a.box_length(), a.width,
         t_stones);
-    sed = bdem::scenes::sediment_oedometer(p.bed, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-      if (r.steps % (50 * p.bed.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
-    });
-    say("sedimentation: %s after %zu steps (t = %.4g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest", sed.steps,
-        sed.time, sed.packing.height, sed.wall_seconds);
+    if (p.bed.generation == bdem::scenes::AggregateMethod::inflation) {
+      infl = bdem::scenes::inflate_oedometer(p.bed, a, common.seed, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+        if (r.steps % (50 * p.bed.rest_check_every) == 0) say("  inflation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+      });
+      say("inflation: %s after %zu steps (t = %.4g s, growth x %.4g), box %.4g x %.4g x %.4g m, solid fraction %.4f -> %.4f, wall "
+          "stress %.4g kPa, %.1f s\n", infl.jammed ? "jammed" : "NOT jammed", infl.growth_steps, infl.growth_time, infl.growth_factor,
+          a.box_length(), a.width, a.lid, infl.start_solid_fraction, infl.phase.packing.solid_fraction, infl.wall_stress / 1e3,
+          infl.phase.wall_seconds);
+    } else {
+      sed = bdem::scenes::sediment_oedometer(p.bed, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+        if (r.steps % (50 * p.bed.rest_check_every) == 0) say("  sedimentation: t %.4g s, KE %.3g J\n", r.time, r.kinetic_energy);
+      });
+      say("sedimentation: %s after %zu steps (t = %.4g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest", sed.steps,
+          sed.time, sed.packing.height, sed.wall_seconds);
+    }
     comps = bdem::scenes::compact_oedometer(p.bed, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
       if (r.steps % (50 * p.bed.rest_check_every) == 0)
         say("  compaction: t %.4g s, lid stress %.4g MPa, KE %.3g J\n", r.time, r.lid_stress / 1e6, r.kinetic_energy);
@@ -194,11 +209,17 @@ int run(int argc, char** argv) {
   js.set("box_length_m", a.box_length());
   js.set("box_width_m", a.width);
   js.set("mean_radius_m", a.mean_radius);
+  js.set("generation_method", std::string(bdem::scenes::to_string(a.generation)));
   js.set("bed_height_m", res.h0);
   js.set("top_after_settling_m", res.top_after_settling);
   if (assembly_in.empty()) {
     js.set("sediment_at_rest", sed.at_rest);
     js.set("sediment_steps", static_cast<long long>(sed.steps));
+    js.set("inflation_jammed", infl.jammed);
+    js.set("inflation_steps", static_cast<long long>(infl.phase.steps));
+    js.set("inflation_growth_factor", infl.growth_factor);
+    js.set("inflation_solid_fraction", infl.phase.packing.solid_fraction);
+    js.set("inflation_wall_stress_pa", infl.wall_stress);
     js.set("compaction_at_rest", comps.stiff.at_rest);
     js.set("solid_fraction", comps.soft_packing.solid_fraction);
     js.set("stones_per_side", comps.soft_packing.stones_per_side);

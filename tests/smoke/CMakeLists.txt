@@ -120,6 +120,12 @@ bdem_add_example_smoke_test(NAME oedometer_small
   COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in yield_stress_pa yielded strain_at_max_stress broken_bonds_total stones_intact_fraction solid_fraction stones_per_side coordination sediment_at_rest stones_per_packing relax_wall_seconds loading_ramp_wall_seconds bonded_wall_seconds particles bonds steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && test -s out/stones.csv && test -s out/vtk/final.vtu && test -s out/vtk/aggregate_converted.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# the same by inflation (scenes/oedometer.hpp, step 1'): the stones grow from a dilute cubic grid
+# without gravity until the wall stress rises, then the compaction and loading as above
+bdem_add_example_smoke_test(NAME oedometer_inflation_small
+  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in inflation_growth_factor inflation_start_solid_fraction inflation_wall_stress_pa inflation_probes inflation_steps solid_fraction coordination yield_stress_pa; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"generation_method\": \"inflation\"' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && test -s out/loading.csv && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
     "zero_stones|--stones 0|--stones"
     "too_few_particles|--particles 3|--particles"
@@ -132,6 +138,9 @@ foreach(_case
     "zero_stones_per_packing|--stones-per-packing 0|--stones-per-packing"
     "negative_wall_speed|--max-wall-speed -1|--max-wall-speed"
     "wait_lag_fraction_one|--wait-lag-fraction 1|--wait-lag-fraction"
+    "unknown_generation|--generation shaking|--generation"
+    "inflation_with_box_width|--generation inflation --box-width 0.3|box_width"
+    "negative_inflation_rate|--generation inflation --inflation-rate -1|--inflation-rate"
     "unknown_flag|--stonse 8|did you mean '--stones'"
     "unwritable_out|--out /proc/version/sub|cannot be written")
   string(REPLACE "|" ";" _parts "${_case}")
@@ -149,6 +158,11 @@ endforeach()
 # no summary.
 bdem_add_example_smoke_test(NAME sleeper_small
   COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --threads 1 --quiet && for k in max_stress_pa strain_at_max_stress first_peak_stress_pa first_peak_strain final_stress_pa broken_bonds_total breaks_under_sleeper_fraction stones_intact_fraction kinetic_to_work_max max_sleeper_overlap_over_radius sleeper_length_m box_length_m bed_height_m loading_steps time_step_s wall_seconds threads version; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/loading.csv && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
+# the sleeper's bed by inflation (the seed's method for this test)
+bdem_add_example_smoke_test(NAME sleeper_inflation_small
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && grep -q '\"generation_method\": \"inflation\"' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/loading.csv && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 foreach(_case

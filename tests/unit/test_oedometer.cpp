@@ -736,6 +736,95 @@ TEST_CASE("oedometer: a box of length 1.5 W holds 1.5x the stones per layer, all
   CHECK(q.length() * q.width() * q.width() == Approx(q.stones * bdem::mean_stone_volume(q.stone.stone) / q.fill_solid_fraction));
 }
 
+TEST_CASE("oedometer: the inflation's start grid is a dilute cube of cells, stones apart, cells drawn at random", "[oedometer]") {
+  auto p = small_params();
+  p.stones = 1;
+  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  const double d = stone_pitch(made[0], p.grid_gap);
+  p.stones = 10;  // 3 x 3 x 3 cells (2 x 2 x 2 hold 8)
+  p.generation = bdem::scenes::AggregateMethod::inflation;
+  const std::vector<bdem::scenes::CrushStone> stones(10, made[0]);
+  std::mt19937_64 rng(3);
+  const auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  CHECK(a.grid_per_row == 3);
+  CHECK(a.grid_layers == 3);
+  CHECK(a.width == Approx(3 * d).epsilon(1e-12));
+  CHECK(a.box_length() == Approx(a.width).epsilon(1e-15));
+  CHECK(a.lid == Approx(a.width).epsilon(1e-15));
+  CHECK(a.box_height == a.lid);
+  bool inside = false;
+  CHECK(assembly_min_gap(a, inside) > 0);
+  CHECK(inside);
+  // the cells are drawn at random: the top layer is not the empty one
+  double top = 0;
+  for (std::size_t i = 0; i < a.system.size(); ++i) top = std::max(top, a.system.x[i].z());
+  CHECK(top > 2 * d);
+  // a sleeper box: L = 1.5 W, H = W; 10 stones need n = 2 (3 x 2 x 2 = 12 cells)
+  p.box_length_ratio = 1.5;
+  std::mt19937_64 rng2(3);
+  const auto b = bdem::scenes::assemble_oedometer(p, stones, rng2);
+  CHECK(b.grid_per_row == 2);
+  CHECK(b.box_length() == Approx(3 * d).epsilon(1e-12));
+  CHECK(assembly_min_gap(b, inside) > 0);
+  CHECK(inside);
+  // the box is what the inflation makes of it: a set width is refused
+  p.box_width = 0.5;
+  CHECK_THROWS_WITH(p.validate(), Catch::Matchers::Contains("box_width") && Catch::Matchers::Contains("inflation"));
+}
+
+TEST_CASE("oedometer: 8 small stones inflated in a box jam with the walls loaded, bounded overlaps, rigid stones",
+          "[oedometer]") {
+  bdem::set_threads(1);
+  auto p = small_params();
+  p.stones = 8;
+  p.generation = bdem::scenes::AggregateMethod::inflation;
+  p.inflation_rate = 2;
+  const auto stones = bdem::scenes::make_oedometer_stones(p, 5, 2);
+  std::mt19937_64 rng(5);
+  auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
+  const double w0 = a.width;
+  const auto r = bdem::scenes::inflate_oedometer(p, a, 5);
+  const auto& ph = r.phase;
+  std::cout << "[oedometer] inflation: " << a.system.size() << " particles, " << ph.steps << " steps (" << r.growth_steps
+            << " growing), t = " << ph.time << " s, dt " << ph.time_step << " s, growth " << r.growth_factor << ", solid fraction "
+            << r.start_solid_fraction << " -> " << ph.packing.solid_fraction << ", wall stress stop " << r.stop_wall_stress
+            << " Pa, end " << r.wall_stress << " Pa [" << r.wall_stress_min << ", " << r.wall_stress_max << "], max overlap/r "
+            << ph.packing.max_overlap << ", coordination " << ph.packing.coordination << ", KE " << ph.kinetic_energy << " J, at rest "
+            << ph.at_rest << ", probes " << r.probes << ", wall " << ph.wall_seconds << " s\n";
+  CHECK(r.jammed);
+  CHECK(r.stop_wall_stress >= p.inflation_stress);
+  CHECK(r.stop_wall_stress < 2 * p.inflation_stress);  // stopped as the stress rose, not long after
+  CHECK(r.growth_factor > 1.3);                        // it did grow (from a dilute grid)
+  CHECK(a.width == Approx(w0 / r.growth_factor).epsilon(1e-12));
+  CHECK(a.box_length() == Approx(a.width).epsilon(1e-9));  // the box stays a cube
+  CHECK(a.lid == Approx(a.width).epsilon(1e-9));
+  CHECK(ph.packing.solid_fraction > 2 * r.start_solid_fraction);
+  CHECK(ph.packing.solid_fraction < 0.75);
+  CHECK(ph.packing.inside);
+  CHECK(ph.packing.stone_contacts >= 4);
+  // no gravity: every wall is pushed, the floor not more than the others on average
+  CHECK(r.wall_stress_min > 0);
+  CHECK(r.floor_stress < r.wall_stress_max * (1 + 1e-12));
+  // a stone's share of the stress on one contact overlaps it by compaction_overlap x r x
+  // inflation_stress / compaction_stress (the soft stiffness k_1): 1e-3 r, allow 10x
+  CHECK(ph.packing.max_overlap < 10 * p.compaction_overlap * p.inflation_stress / p.compaction_stress);
+  // rigid motion: every bond keeps its length
+  double worst = 0;
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    const auto i = a.bonds.i[b], j = a.bonds.j[b];
+    const double rs = a.system.radius[i] + a.system.radius[j];
+    worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
+  }
+  CHECK(worst < 1e-9);
+  for (std::size_t i = 0; i < a.system.size(); ++i) CHECK(a.system.inv_mass[i] == Approx(1.0 / a.system.mass[i]).epsilon(1e-12));
+  // the compaction goes on from the inflated box
+  const auto c = bdem::scenes::compact_oedometer(p, a);
+  std::cout << "[oedometer] inflated, then compacted: solid fraction " << c.soft_packing.solid_fraction << ", soft stage at rest "
+            << c.soft.at_rest << "\n";
+  CHECK(c.soft_packing.inside);
+  CHECK(c.soft_packing.solid_fraction >= ph.packing.solid_fraction * 0.98);
+}
+
 TEST_CASE("sleeper: the first peak of a curve with a plateau and a later rise, through the noise", "[sleeper]") {
   // the seed's Fig. 10 in outline: linear to 4.7 MPa at 0.6 %, down to 3 MPa, a plateau, up to
   // 6.5 MPa at 15 %; one sample of a particle hitting the sleeper at 0.1 % strain (8 MPa) and

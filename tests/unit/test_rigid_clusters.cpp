@@ -215,6 +215,55 @@ TEST_CASE("RigidClusters: free particles follow velocity Verlet bitwise", "[rigi
   CHECK(a.walls()[4].force.norm() > 0);  // the particles did reach the floor
 }
 
+TEST_CASE("RigidClusters: the affine contraction maps body centres and free particles, leaves velocities and shapes",
+          "[rigid_clusters]") {
+  // Two bodies of three spheres and two free spheres, far apart (no contacts, no walls, no
+  // gravity): after n steps with the contraction at rate c about C, a position moving at the
+  // constant velocity v follows x_{n+1} = C + f (x_n + v dt - C), f = 1 - c dt.
+  bdem::System<double> s;
+  const double r = 0.002;
+  const std::vector<V3> at{{0.1, 0, 0}, {0.104, 0.001, 0}, {0.102, 0.004, 0.001},   // body 0
+                           {0, 0.2, 0.05}, {0.004, 0.2, 0.05}, {0, 0.204, 0.052},  // body 1
+                           {-0.3, 0.1, 0.1}, {0.2, -0.25, 0.3}};                   // free
+  for (const V3& x : at) s.add(x, r, kDensity, V3(0.01, -0.02, 0.005));
+  const std::vector<std::int32_t> body_of{0, 0, 0, 1, 1, 1, -1, -1};
+  bdem::RigidClusters<double> rc(s, body_of);
+  const V3 C(0.05, 0.05, -0.1);
+  const double rate = 3.0, dt = 1e-4;
+  CHECK_THROWS_WITH(rc.set_affine_contraction(std::nan(""), C), Contains("affine contraction rate"));
+  rc.set_affine_contraction(rate, C);
+  CHECK(rc.affine_contraction_rate() == rate);
+  const V3 c0 = rc.body(0).position(), c1 = rc.body(1).position();
+  const auto d0 = rc.body(0).body_positions();
+  bdem::Simulator<FreeSpaceConfig> sim(std::move(s), {.neighbor = bdem::VerletList<double>(5e-4), .contact = {1e4, 0.5}, .integrator = rc});
+  sim.set_time_step(dt, bdem::TimeStepCheck::allow_unstable);
+  const int n = 2000;
+  sim.run(n);
+  const double f = 1 - rate * dt;
+  auto expect = [&](V3 x, const V3& v) {
+    for (int k = 0; k < n; ++k) x = C + f * (x + dt * v - C);
+    return x;
+  };
+  const V3 v(0.01, -0.02, 0.005);
+  CHECK((sim.integrator().body(0).position() - expect(c0, v)).norm() < 1e-12);
+  CHECK((sim.integrator().body(1).position() - expect(c1, v)).norm() < 1e-12);
+  CHECK((sim.system().x[6] - expect(at[6], v)).norm() < 1e-12);
+  CHECK((sim.system().x[7] - expect(at[7], v)).norm() < 1e-12);
+  // the distance between the bodies shrank by about f^n = exp(-rate n dt) (0.55)
+  CHECK((sim.integrator().body(0).position() - sim.integrator().body(1).position()).norm() / (c0 - c1).norm() ==
+        Approx(std::pow(f, n)).epsilon(1e-9));
+  CHECK((sim.integrator().body(0).velocity() - v).norm() < 1e-15);
+  CHECK((sim.system().v[7] - v).norm() < 1e-15);
+  // the shape is unchanged: members at their body offsets
+  for (std::size_t k = 0; k < 3; ++k)
+    CHECK((sim.system().x[k] - sim.integrator().body(0).position()).norm() == Approx(d0[k].norm()).epsilon(1e-12));
+  // rate 0 switches it off: plain motion again
+  sim.integrator().set_affine_contraction(0, C);
+  const V3 before = sim.integrator().body(1).position();
+  sim.run(10);
+  CHECK((sim.integrator().body(1).position() - (before + 10 * dt * v)).norm() < 1e-14);
+}
+
 TEST_CASE("RigidClusters: bad membership throws InvalidParameter naming the parameter", "[rigid_clusters]") {
   bdem::System<double> s;
   s.add(V3::Zero(), 0.001, kDensity);

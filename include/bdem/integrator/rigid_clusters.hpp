@@ -323,6 +323,24 @@ class RigidClusters {
     for (auto& b : bodies_) b.set_damping_rate(eta);
   }
 
+  /// Homogeneous contraction of the positions about `centre` (m) at `rate` (1/s; > 0 contracts,
+  /// < 0 expands, 0 switches it off, the default): in every step, after the drift, each body's
+  /// centre of mass and each free particle's position x becomes centre + (1 - rate dt)(x -
+  /// centre); velocities, orientations and the bodies' shapes are left alone (the map moves the
+  /// bodies, the velocities are those relative to it). Stones of a fixed size in a box whose
+  /// walls move with velocity -rate (p - centre) (p the wall's point) then see the same geometry,
+  /// scaled by the box size, as stones growing at the rate `rate` in a fixed box: the inflation
+  /// of the oedometer scene (scenes/oedometer.hpp). Throws InvalidParameter for a non-finite rate
+  /// or centre.
+  void set_affine_contraction(double rate, const Vec& centre) {
+    if (!std::isfinite(rate)) throw_invalid("affine contraction rate", rate, "finite", "1/s");
+    if (!centre.allFinite()) throw InvalidParameter("invalid parameter 'affine contraction centre': not finite");
+    affine_rate_ = rate;
+    affine_centre_ = centre;
+  }
+  [[nodiscard]] double affine_contraction_rate() const { return affine_rate_; }
+  [[nodiscard]] const Vec& affine_contraction_centre() const { return affine_centre_; }
+
   /// Writes the pose and velocities of every body into its members (after mutable_body()).
   template <class Sys>
   void sync(Sys& s) const {
@@ -358,6 +376,7 @@ class RigidClusters {
       wrench_[b] = sum_wrench(s, b);
       bodies_[b].kick(wrench_[b], h);
       bodies_[b].drift(double(dt));
+      if (affine_rate_ != 0) bodies_[b].set_position(affine_centre_ + (1 - affine_rate_ * double(dt)) * (bodies_[b].position() - affine_centre_));
       write_members(s, b, true);
     });
     const S hs = S(0.5) * dt;
@@ -384,6 +403,16 @@ class RigidClusters {
       bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
+      });
+    }
+    if (affine_rate_ != 0) {
+      const S f = S(1 - affine_rate_ * double(dt));
+      const Vec3<S> c = affine_centre_.template cast<S>();
+      const bool all = free_.empty() && bodies_.empty();
+      const auto n = static_cast<std::ptrdiff_t>(all ? s.size() : free_.size());
+      bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
+        const Index i = all ? Index(k) : free_[std::size_t(k)];
+        if (s.inv_mass[i] > S(0)) s.x[i] = c + f * (s.x[i] - c);
       });
     }
   }
@@ -678,6 +707,8 @@ class RigidClusters {
   std::vector<S> particle_inv_mass_;
   std::vector<Index> free_;
   double eta_ = 0;
+  double affine_rate_ = 0;
+  Vec affine_centre_ = Vec::Zero();
   ContactMass contact_mass_ = ContactMass::body;
   mutable S free_h_ = 0, free_a_ = 1, free_b_ = 0;
   mutable double free_eta_ = 0;

@@ -43,6 +43,27 @@
 //      floor force equals the weight within 1e-3, or at its time limit (sediment_time_limit: by
 //      default max(5 s, sediment_time_factor x eta H_box / g), eta H_box / g the time a stone takes
 //      to fall the box height at its damped terminal speed g / eta).
+//   1'. Or inflation (generation = inflation; inflate_oedometer), the seed's method for the
+//      sleeper bed: assemble_oedometer puts the stones into a dilute cubic grid (n x n_x x n_z
+//      cells of the pitch D, n_x = floor(box_length_ratio n), n_z = floor(inflation_height_ratio
+//      n), n the smallest that holds the stones; cells drawn at random, a random offset within
+//      each cell), every stone gets a start velocity (speed uniform in [0, inflation_speed], the
+//      seed's 0.1 sqrt(3) m/s, direction uniform) and all grow at the same rate inflation_rate
+//      relative to the box, without gravity, with absolute damping inflation_damping_rate and the
+//      soft compaction stiffness k_1 (below). Computed in the stones' frame: the stones keep
+//      their size, and the box and the stone centres contract about the origin at that rate
+//      (RigidClusters::set_affine_contraction), which is the geometry of stones growing in a fixed
+//      box scaled by the box size, so the stones and their bonds need no rescaling. The growth
+//      pauses when the mean stress on the six walls, averaged over inflation_window steps,
+//      reaches inflation_stress ("until the pressure on the surrounding walls starts to rise")
+//      and the box is held: the stones are jammed when they come to rest (rest_checks checks
+//      with the kinetic energy below compaction_kinetic_ratio x inflation_stress x the box volume
+//      and every stone slower than rest_speed) or inflation_hold_time passes; if the averaged
+//      stress falls below inflation_probe_fraction x inflation_stress before (the stress of
+//      impacts, or of a packing that gave way) the growth goes on. The growth ends at
+//      inflation_max_time in any case (jammed = false). The box W x L x H the stones jammed in is the aggregate's box from
+//      then on (box_width must be 0). The compaction follows as after the sedimentation
+//      (gravity from then on).
 //   2. Compaction (compact_oedometer): the lid is put on the highest particle; it is a piston
 //      (Piston, below). A soft stage (k_1 = sigma_c d^2 / (compaction_overlap r_mean), walls 2 k_1,
 //      damping compaction_damping_rate) ramps the lid stress from 0 to compaction_stress (0.25
@@ -147,6 +168,7 @@
 #include <bdem/wall/stress_piston.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -174,6 +196,14 @@ using OedometerRigidSim = Simulator<OedometerRigidConfig<double>>;
 /// The bonded aggregate (conversion and loading): the crushing test's configuration.
 using OedometerSim = Simulator<StoneCrushConfig<double>>;
 
+/// How the rigid stones are packed before the compaction (header comment, "Generation").
+enum class AggregateMethod {
+  sedimentation,  ///< fall under gravity into the box from the loose grid (the seed's oedometer)
+  inflation,      ///< grow from a dilute cubic grid until the wall stress rises (the seed's sleeper bed)
+};
+
+inline const char* to_string(AggregateMethod m) { return m == AggregateMethod::inflation ? "inflation" : "sedimentation"; }
+
 /// Parameters of the oedometer test, SI units (see the header comment).
 struct OedometerParams {
   StoneCrushParams stone = [] {
@@ -200,6 +230,30 @@ struct OedometerParams {
   double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
   double gravity = 9.81;              ///< m/s^2, along -z
+  /// how the stones are packed before the compaction (header comment, "Generation")
+  AggregateMethod generation = AggregateMethod::sedimentation;
+  // ---- inflation (rigid stones; generation = inflation) ----
+  /// growth rate of the stones relative to the box, 1/s (header comment, step 1'): the box and
+  /// the stone centres contract at this rate
+  double inflation_rate = 1;
+  /// largest start speed of a stone, m/s: speeds uniform in [0, this], directions uniform
+  /// (the seed: 0.1 sqrt(3) m/s)
+  double inflation_speed = 0.1 * 1.7320508075688772;
+  /// the growth stops when the mean stress on the six walls, averaged over the last
+  /// inflation_window steps, reaches this, Pa
+  double inflation_stress = 25e3;
+  /// steps of that average: a stone's impact on a wall lasts a step or two and must not stop the
+  /// growth of a packing that is not yet jammed, a jammed packing's stress lasts
+  std::size_t inflation_window = 20;
+  /// then the growth pauses and the box is held (at most inflation_hold_time): the stones are
+  /// jammed when they come to rest with the stress kept; if the inflation_window average falls
+  /// below this x inflation_stress (the stress of impacts, or of a packing that gave way) the
+  /// growth goes on
+  double inflation_probe_fraction = 0.5;
+  double inflation_damping_rate = 10;  ///< absolute damping of the growth and the hold, 1/s (the sedimentation's 10/s)
+  double inflation_height_ratio = 1;   ///< H / W of the start grid and so of the inflated box (1: the seed's 0.33 x 0.33 cross-section)
+  double inflation_max_time = 30;      ///< s, longest growth
+  double inflation_hold_time = 0.5;    ///< s, longest hold at a fixed box after the growth stopped (ends earlier at rest)
   // ---- sedimentation (rigid stones) ----
   double grid_gap = 0.1;              ///< grid pitch = (1 + this) x the largest stone diameter (of the layer, or of all stones)
   bool grid_layer_pitch = true;       ///< a pitch per layer from its own stones (false: one pitch from the largest stone)
@@ -310,6 +364,19 @@ struct OedometerParams {
     require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
     require_range("gravity", gravity, 0.0, 1e4, false, true, "m/s^2");
     require_range("grid_gap", grid_gap, 0.0, 10.0);
+    if (generation == AggregateMethod::inflation) {
+      if (box_width > 0)
+        throw_invalid("box_width", box_width, "0 with generation = inflation (the box is the one the stones jam in)", "m");
+      require_range("inflation_rate", inflation_rate, 0.0, 1e4, false, true, "1/s");
+      require_range("inflation_speed", inflation_speed, 0.0, 1e3, true, true, "m/s");
+      require_range("inflation_stress", inflation_stress, 0.0, 1e9, false, true, "Pa");
+      require_range("inflation_probe_fraction", inflation_probe_fraction, 0.0, 1.0, false, true);
+      if (inflation_window < 1 || inflation_window > 100000) throw_invalid("inflation_window", double(inflation_window), "in [1, 100000]", "steps");
+      require_range("inflation_damping_rate", inflation_damping_rate, 0.0, 1e6, true, true, "1/s");
+      require_range("inflation_height_ratio", inflation_height_ratio, 0.1, 100.0);
+      require_range("inflation_max_time", inflation_max_time, 0.0, 1e4, false, true, "s");
+      require_range("inflation_hold_time", inflation_hold_time, 0.0, 1e4, true, true, "s");
+    }
     require_range("sediment_overlap", sediment_overlap, 1e-6, 0.5);
     require_range("sediment_damping_rate", sediment_damping_rate, 0.0, 1e6, false, true, "1/s");
     require_range("sediment_max_time", sediment_max_time, 0.0, 1e3, true, true, "s");
@@ -496,12 +563,110 @@ struct OedometerAssembly {
   double stone_wall_seconds = 0;           ///< making the stones
   double converted_at_stress = 0;          ///< lid stress the rigid aggregate was left at (unload_stress()), Pa; 0 = compaction_stress
   double strength_scale = 1;               ///< OedometerParams::strength_scale its bond strengths were made with (rescale_oedometer_strengths)
+  AggregateMethod generation = AggregateMethod::sedimentation;  ///< the start grid it was assembled in (OedometerParams::generation)
   bool has_recipe = false;                 ///< recipe is known (false for aggregates saved before 2026-12-13)
   OedometerStoneRecipe recipe;             ///< what the stones were made with
 
   [[nodiscard]] double box_length() const { return length > 0 ? length : width; }
   [[nodiscard]] double area() const { return box_length() * width; }  ///< L W, the floor and lid area, m^2
 };
+
+namespace detail {
+
+/// Puts stone k's particles into a.system with its centre of mass at centre[k] and merges the
+/// stones' bonds (group id = stone id), clusters and totals (assemble_oedometer).
+inline void merge_stones(const std::vector<CrushStone>& stones, const std::vector<Eigen::Vector3d>& com,
+                         const std::vector<Eigen::Vector3d>& centre, OedometerAssembly& a) {
+  std::size_t total = 0;
+  for (const auto& s : stones) total += s.body.system.size();
+  a.system.reserve(total);
+  a.stone_of.reserve(total);
+  const bool rest = !stones.front().body.bonds.rest_length.empty();
+  std::int32_t cluster_offset = 0;
+  double ksum = 0, rsum = 0, dsum = 0;
+  std::size_t kn = 0;
+  a.stone_particles_min = std::numeric_limits<std::size_t>::max();
+  for (std::size_t k = 0; k < stones.size(); ++k) {
+    const auto& body = stones[k].body;
+    const auto& X = body.system;
+    const Eigen::Vector3d& c = centre[k];
+    const auto offset = Index(a.system.size());
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      a.system.add(c + (X.x[i] - com[k]), X.radius[i], X.mass[i] / sphere_volume(X.radius[i]));
+      a.stone_of.push_back(std::int32_t(k));
+      a.cluster.push_back(body.cluster.empty() || body.cluster[i] < 0 ? -1 : body.cluster[i] + cluster_offset);
+      rsum += X.radius[i];
+      a.spheres_volume += sphere_volume(X.radius[i]);
+      a.total_mass += X.mass[i];
+    }
+    std::int32_t cmax = -1;
+    for (auto cl : body.cluster) cmax = std::max(cmax, cl);
+    cluster_offset += cmax + 1;
+    const auto& B = body.bonds;
+    if (rest != !B.rest_length.empty() || (rest && B.rest_length.size() != B.size()))
+      throw Error("assemble_oedometer: stones with and without bond rest lengths");
+    for (std::size_t b = 0; b < B.size(); ++b) {
+      a.bonds.add(B.i[b] + offset, B.j[b] + offset, B.stiffness[b], B.damping[b], B.tensile_strength[b], B.compressive_strength[b],
+                  B.breakable[b] != 0, std::int32_t(k));
+      if (rest) a.bonds.rest_length.push_back(B.rest_length[b]);
+      if (B.breakable[b]) {
+        ksum += B.stiffness[b];
+        ++kn;
+      }
+    }
+    a.stone_volume.push_back(stones[k].descriptors.polytope_volume);
+    a.stones_volume += stones[k].descriptors.polytope_volume;
+    dsum += stones[k].descriptors.equivalent_diameter;
+    a.stone_particles.push_back(X.size());
+    a.stone_particles_min = std::min(a.stone_particles_min, X.size());
+    a.stone_particles_max = std::max(a.stone_particles_max, X.size());
+  }
+  a.stone_particles_mean = double(total) / double(stones.size());
+  a.mean_radius = rsum / double(total);
+  a.mean_bond_stiffness = kn ? ksum / double(kn) : stones.front().body.mean_bond_stiffness;
+  a.mean_stone_diameter = dsum / double(stones.size());
+}
+
+/// The start of the inflation (header comment, step 1'): the dilute cubic grid. n = the
+/// smallest count per row along y such that n x n_x x n_z cells hold the stones, n_x =
+/// floor(box_length_ratio n), n_z = floor(inflation_height_ratio n) (both at least 1); the box
+/// is W_0 = n D, L_0 = box_length_ratio W_0, H_0 = inflation_height_ratio W_0 (D the grid
+/// pitch), cells of L_0 / n_x x D x H_0 / n_z. The stones go to cells drawn at random (the
+/// empty cells spread over the box, not left at its top) and each is moved within its cell's
+/// slack by a uniform random offset on each axis.
+inline OedometerAssembly assemble_inflation(const OedometerParams& p, const std::vector<CrushStone>& stones,
+                                            const std::vector<Eigen::Vector3d>& com, const std::vector<double>& pitch, double D,
+                                            std::mt19937_64& rng, OedometerAssembly a) {
+  const std::size_t m = stones.size();
+  const auto nx_of = [&](std::size_t n) { return std::max<std::size_t>(1, std::size_t(std::floor(p.box_length_ratio * double(n) + 1e-9))); };
+  const auto nz_of = [&](std::size_t n) { return std::max<std::size_t>(1, std::size_t(std::floor(p.inflation_height_ratio * double(n) + 1e-9))); };
+  std::size_t n = 1;
+  while (n * nx_of(n) * nz_of(n) < m) ++n;
+  const std::size_t nx = nx_of(n), nz = nz_of(n);
+  a.width = double(n) * D;
+  a.length = p.box_length_ratio * a.width;
+  a.box_height = p.inflation_height_ratio * a.width;
+  a.lid = a.box_height;
+  a.grid_pitch = D;
+  a.grid_per_row = n;
+  a.grid_layers = nz;
+  const double cx = a.length / double(nx), cy = D, cz = a.box_height / double(nz);
+  std::vector<std::size_t> cells(n * nx * nz);
+  for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
+  std::shuffle(cells.begin(), cells.end(), rng);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> centre(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t c = cells[k], ix = c % nx, iy = (c / nx) % n, iz = c / (nx * n);
+    const double jx = jitter(rng), jy = jitter(rng), jz = jitter(rng);
+    centre[k] = Eigen::Vector3d((double(ix) + 0.5) * cx + 0.5 * (cx - pitch[k]) * jx, (double(iy) + 0.5) * cy + 0.5 * (cy - pitch[k]) * jy,
+                                (double(iz) + 0.5) * cz + 0.5 * (cz - pitch[k]) * jz);
+  }
+  merge_stones(stones, com, centre, a);
+  return a;
+}
+
+}  // namespace detail
 
 /// Places the stones in the loose grid of the header comment and merges their bonds.
 inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std::vector<CrushStone>& stones, std::mt19937_64& rng) {
@@ -513,6 +678,7 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   a.strength_scale = p.strength_scale;  // the stones are those of make_oedometer_stones(p, ...)
   a.has_recipe = true;
   a.recipe = OedometerStoneRecipe::of(p);
+  a.generation = p.generation;
   const double W = a.width, L = a.box_length();
   // centres of mass and reach
   std::vector<Eigen::Vector3d> com(stones.size());
@@ -534,6 +700,7 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   }
   a.max_stone_diameter = 2 * reach;
   const double D = (1 + p.grid_gap) * 2 * reach;
+  if (p.generation == AggregateMethod::inflation) return detail::assemble_inflation(p, stones, com, pitch, D, rng, std::move(a));
   if (std::floor(std::min(W, L) / D) < 1)
     throw_invalid(L < W ? "box_length_ratio x box_width" : "box_width", std::min(W, L),
                   "at least the grid pitch (1 + grid_gap) x the largest stone diameter = " + std::to_string(D) + " m", "m");
@@ -574,62 +741,23 @@ inline OedometerAssembly assemble_oedometer(const OedometerParams& p, const std:
   a.lid = a.box_height;
   std::uniform_real_distribution<double> jitter(-1.0, 1.0);
 
-  std::size_t total = 0;
-  for (const auto& s : stones) total += s.body.system.size();
-  a.system.reserve(total);
-  a.stone_of.reserve(total);
-  const bool rest = !stones.front().body.bonds.rest_length.empty();
-  std::int32_t cluster_offset = 0;
-  double ksum = 0, rsum = 0, dsum = 0;
-  std::size_t kn = 0;
-  a.stone_particles_min = std::numeric_limits<std::size_t>::max();
-  std::size_t layer = 0;
-  for (std::size_t k = 0; k < stones.size(); ++k) {
-    const auto& body = stones[k].body;
-    const auto& X = body.system;
-    while (layer + 1 < layers.size() && k >= layers[layer + 1].first) ++layer;
-    const GridLayer& g = layers[layer];
-    const std::size_t ix = (k - g.first) % g.nx, iy = (k - g.first) / g.nx;
-    const double cell = W / double(g.n), slack = 0.5 * (cell - g.pitch);
-    const double cell_x = L / double(g.nx), slack_x = 0.5 * (cell_x - g.pitch);  // = cell, slack in a square cell
-    const Eigen::Vector3d c((double(ix) + 0.5) * cell_x + slack_x * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng), g.z);
-    const auto offset = Index(a.system.size());
-    for (std::size_t i = 0; i < X.size(); ++i) {
-      a.system.add(c + (X.x[i] - com[k]), X.radius[i], X.mass[i] / sphere_volume(X.radius[i]));
-      a.stone_of.push_back(std::int32_t(k));
-      a.cluster.push_back(body.cluster.empty() || body.cluster[i] < 0 ? -1 : body.cluster[i] + cluster_offset);
-      rsum += X.radius[i];
-      a.spheres_volume += sphere_volume(X.radius[i]);
-      a.total_mass += X.mass[i];
+  std::vector<Eigen::Vector3d> centre(stones.size());
+  {
+    std::size_t layer = 0;
+    for (std::size_t k = 0; k < stones.size(); ++k) {
+      while (layer + 1 < layers.size() && k >= layers[layer + 1].first) ++layer;
+      const GridLayer& g = layers[layer];
+      const std::size_t ix = (k - g.first) % g.nx, iy = (k - g.first) / g.nx;
+      const double cell = W / double(g.n), slack = 0.5 * (cell - g.pitch);
+      const double cell_x = L / double(g.nx), slack_x = 0.5 * (cell_x - g.pitch);  // = cell, slack in a square cell
+      const Eigen::Vector3d c((double(ix) + 0.5) * cell_x + slack_x * jitter(rng), (double(iy) + 0.5) * cell + slack * jitter(rng), g.z);
+      centre[k] = c;
     }
-    std::int32_t cmax = -1;
-    for (auto cl : body.cluster) cmax = std::max(cmax, cl);
-    cluster_offset += cmax + 1;
-    const auto& B = body.bonds;
-    if (rest != !B.rest_length.empty() || (rest && B.rest_length.size() != B.size()))
-      throw Error("assemble_oedometer: stones with and without bond rest lengths");
-    for (std::size_t b = 0; b < B.size(); ++b) {
-      a.bonds.add(B.i[b] + offset, B.j[b] + offset, B.stiffness[b], B.damping[b], B.tensile_strength[b], B.compressive_strength[b],
-                  B.breakable[b] != 0, std::int32_t(k));
-      if (rest) a.bonds.rest_length.push_back(B.rest_length[b]);
-      if (B.breakable[b]) {
-        ksum += B.stiffness[b];
-        ++kn;
-      }
-    }
-    a.stone_volume.push_back(stones[k].descriptors.polytope_volume);
-    a.stones_volume += stones[k].descriptors.polytope_volume;
-    dsum += stones[k].descriptors.equivalent_diameter;
-    a.stone_particles.push_back(X.size());
-    a.stone_particles_min = std::min(a.stone_particles_min, X.size());
-    a.stone_particles_max = std::max(a.stone_particles_max, X.size());
   }
-  a.stone_particles_mean = double(total) / double(stones.size());
-  a.mean_radius = rsum / double(total);
-  a.mean_bond_stiffness = kn ? ksum / double(kn) : stones.front().body.mean_bond_stiffness;
-  a.mean_stone_diameter = dsum / double(stones.size());
+  detail::merge_stones(stones, com, centre, a);
   return a;
 }
+
 
 /// Floppy modes of the stones of an aggregate (generate/rigidity.hpp): each stone's particles
 /// and its intact bonds (group id = stone) at their current positions, summed over the stones.
@@ -743,6 +871,7 @@ inline void write_oedometer_assembly(io::StateWriter& w, const OedometerAssembly
       w.put(v);
     w.put(std::uint64_t(c.rigidify ? 1 : 0));
     w.put(a.length);  // appended 2026-12-23 (box length; written with the recipe, read only when present)
+    w.put(std::uint64_t(a.generation == AggregateMethod::inflation ? 1 : 0));  // appended 2026-12-23 (seventh session), likewise
   }
 }
 
@@ -774,6 +903,7 @@ inline void read_oedometer_assembly(io::StateReader& r, OedometerAssembly& a, st
     c.rigidify = r.get<std::uint64_t>() != 0;
     a.has_recipe = true;
     if (r.remaining() > 0) r.get(a.length);  // absent before 2026-12-23: a square cell, length = width
+    if (r.remaining() > 0) a.generation = r.get<std::uint64_t>() == 1 ? AggregateMethod::inflation : AggregateMethod::sedimentation;
   }
   r.expect_end();
   if (a.stone_of.size() != a.system.size() || a.cluster.size() != a.system.size())
@@ -926,13 +1056,15 @@ namespace detail {
 /// raised within a phase (with the explicit lid the piston's mass was sized with the first step;
 /// the implicit lid of the compaction does not depend on the step). Otherwise the
 /// Gershgorin bound with at least the assumed contact counts, raised to 1.5 x the counts seen
-/// when these exceed them (z, zw updated).
-inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw, bool body_bound) {
+/// when these exceed them (z, zw updated). extra_speed (m/s) is added to v_max (the inflation:
+/// the approach speed of neighbours under the affine contraction).
+inline void set_rigid_step(OedometerRigidSim& sim, const OedometerParams& p, RigidPhaseResult& r, int& z, int& zw, bool body_bound,
+                           double extra_speed = 0) {
   const BodyContactCounts c = max_contacts_per_body(sim);
   max_counts(r.contacts, c);
   if (body_bound) {
     const auto& rc = sim.integrator();
-    const double skin = double(sim.neighbor().skin()), v = rc.max_point_speed(sim.system());
+    const double skin = double(sim.neighbor().skin()), v = rc.max_point_speed(sim.system()) + extra_speed;
     auto reach = [&](double dt) {
       const double T = double(p.rest_check_every) * dt;
       return skin + 2 * (v * T + 0.5 * p.gravity * T * T);
@@ -1027,6 +1159,187 @@ inline RigidPhaseResult sediment_oedometer(const OedometerParams& p, OedometerAs
   a.system = to_system_bodies(sim.system(), sim.integrator()).system;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+/// Result of the inflation (header comment, step 1').
+struct InflationResult {
+  RigidPhaseResult phase;          ///< growth and holds together (steps, time, wall_seconds); at_rest: the last hold ended at rest; packing at the end (height = the box's)
+  bool jammed = false;             ///< the wall stress reached inflation_stress within inflation_max_time
+  double growth_time = 0;          ///< s, from the start to the stop of the growth
+  std::size_t growth_steps = 0;
+  double growth_factor = 0;        ///< W_0 / W, the stones' growth relative to the box
+  double start_solid_fraction = 0; ///< stone polytope volumes / the start box's volume
+  double stop_wall_stress = 0;     ///< mean stress on the six walls (inflation_window average) when the growth stopped the last time, Pa
+  double wall_stress = 0;          ///< mean stress on the six walls at the end of the hold, Pa
+  double wall_stress_min = 0, wall_stress_max = 0;  ///< the least and the most loaded wall at the end, Pa
+  double floor_stress = 0;         ///< zmin wall at the end, Pa
+  double start_speed_mean = 0;     ///< mean start speed of the stones, m/s
+  std::size_t probes = 0;          ///< pauses of the growth (the stress reached inflation_stress); all but the last ended with the stress gone
+};
+
+namespace detail {
+
+/// Stresses on the six walls of the rigid box (xmin, xmax, ymin, ymax, zmin, zmax order of
+/// PlaneWalls::add_box): normal force / face area, Pa.
+inline std::array<double, 6> box_wall_stresses(const OedometerRigidSim& sim) {
+  const auto& w = sim.walls();
+  const double L = double(w[1].point.x() - w[0].point.x()), W = double(w[3].point.y() - w[2].point.y()),
+               H = double(w[5].point.z() - w[4].point.z());
+  const double area[6] = {W * H, W * H, L * H, L * H, L * W, L * W};
+  std::array<double, 6> out{};
+  for (std::size_t k = 0; k < 6; ++k) out[k] = double(w[k].normal_force()) / area[k];
+  return out;
+}
+
+}  // namespace detail
+
+/// Inflation of the rigid stones (header comment, step 1'): the stones of an aggregate made with
+/// generation = inflation (the dilute cubic grid of assemble_oedometer) get start velocities
+/// (speeds uniform in [0, inflation_speed], directions uniform, drawn from seed_seq{seed, 7} in
+/// stone order) and grow relative to the box at inflation_rate, without gravity, with absolute
+/// damping inflation_damping_rate, until the mean stress on the six walls reaches
+/// inflation_stress (or inflation_max_time); then the box is held until at rest (rest_checks
+/// consecutive checks with the kinetic energy of the bodies < compaction_kinetic_ratio x
+/// inflation_stress x the box volume and every stone slower than rest_speed) or
+/// inflation_hold_time, the growth going on if the stress falls below inflation_probe_fraction x
+/// inflation_stress in the meantime (header comment). Contacts: the soft compaction stage's k_1 (walls 2 k_1), so that the
+/// compaction goes on with the same stiffness. The growth is computed in the stones' frame:
+/// stones of a fixed size, the box [0, L] x [0, W] x [0, H] and the stone centres contracted
+/// about the origin at the rate inflation_rate (RigidClusters::set_affine_contraction; the
+/// walls at x = L, y = W, z = H moved with it before every step, their velocity left 0 for the
+/// dashpots, as the walls of a box the stones grow in do not move), which is the geometry of
+/// stones growing in a fixed box, scaled by the box size. Updates a.system (positions; inverse
+/// masses restored), a.length, a.width, a.box_height and a.lid (the box the stones jammed in).
+inline InflationResult inflate_oedometer(const OedometerParams& p, OedometerAssembly& a, unsigned long long seed,
+                                         const RigidCheckCallback& cb = {}) {
+  p.validate();
+  if (a.generation != AggregateMethod::inflation)
+    throw InvalidParameter("invalid parameter 'generation': inflate_oedometer needs an aggregate assembled with generation = inflation "
+                           "(the dilute cubic grid)");
+  const auto t0 = std::chrono::steady_clock::now();
+  InflationResult out;
+  RigidPhaseResult& r = out.phase;
+  const double e = restitution_from_damping_ratio(p.stone.rock.damping_ratio);
+  const double d = a.mean_stone_diameter, kc = a.mean_bond_stiffness;
+  const double k = std::min(kc, p.compaction_stress * d * d / (p.compaction_overlap * a.mean_radius));
+  r.contact_stiffness = k;
+  r.wall_stiffness = 2 * k;
+  const double L0 = a.box_length(), W0 = a.width, H0 = a.lid;
+  out.start_solid_fraction = a.stones_volume / (L0 * W0 * H0);
+  RigidClusters<double> rc(a.system, a.stone_of, {.damping_rate = p.inflation_damping_rate, .contact_mass = ContactMass::particle});
+  {
+    std::seed_seq sq{seed, 7ULL};
+    std::mt19937_64 rng(sq);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    double sum = 0;
+    for (std::size_t b = 0; b < rc.body_count(); ++b) {
+      const double speed = p.inflation_speed * u01(rng);
+      Eigen::Vector3d dir;
+      do {
+        dir = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+      } while (!(dir.norm() > 1e-12));
+      rc.mutable_body(b).set_velocity(speed * dir.normalized());
+      sum += speed;
+    }
+    out.start_speed_mean = rc.body_count() ? sum / double(rc.body_count()) : 0.0;
+    rc.sync(a.system);
+  }
+  Gravity<double> g;
+  g.g = Vec3<double>::Zero();
+  OedometerRigidSim sim(a.system, {.neighbor = BodyVerletList<double>(0.4 * a.mean_radius, a.stone_of, p.rigid_skip_internal_pairs),
+                                   .contact = {k, e},
+                                   .walls = detail::oedometer_box(a, 2 * k, e),
+                                   .body_force = g,
+                                   .integrator = std::move(rc)});
+  const std::size_t far[3] = {sim.walls().find("xmax"), sim.walls().find("ymax"), sim.walls().find("zmax")};
+  const std::size_t floor = sim.walls().find("zmin");
+  int z = p.rigid_max_contacts, zw = p.rigid_max_wall_contacts;
+  // neighbours approach at up to the rate x their distance (< 2 x the largest stone diameter)
+  const double approach = p.inflation_rate * 2 * a.max_stone_diameter;
+  detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound, approach);
+  sim.integrator().set_affine_contraction(p.inflation_rate, Eigen::Vector3d::Zero());
+  // growing: the box contracts; holding: paused after the stress rose, until at rest with the
+  // stress kept (jammed: the end) or the stress gone (impacts, or a packing that gave way: the
+  // growth goes on)
+  bool growing = true;
+  int quiet = 0;
+  double hold_start = 0;
+  std::size_t hold_steps = 0;
+  auto mean_stress = [&] {
+    const auto st = detail::box_wall_stresses(sim);
+    double m = 0;
+    for (double x : st) m += x;
+    return m / 6;
+  };
+  std::vector<double> window(p.inflation_window, 0.0);  // the last mean wall stresses, a ring
+  std::size_t wi = 0;
+  double window_sum = 0;
+  bool done = false;
+  while (!done) {
+    for (std::size_t n = 0; n < p.rest_check_every; ++n) {
+      if (growing) {
+        const double f = 1 - p.inflation_rate * double(sim.time_step());  // the factor the integrator applies to the bodies
+        for (std::size_t w : far) sim.walls()[w].point *= f;
+      }
+      sim.step();
+      const double m = mean_stress();
+      window_sum += m - window[wi];
+      window[wi] = m;
+      wi = (wi + 1) % window.size();
+      const double avg = window_sum / double(window.size());
+      if (growing && (avg >= p.inflation_stress || sim.time() >= p.inflation_max_time)) {
+        growing = false;
+        ++out.probes;
+        sim.integrator().set_affine_contraction(0, Eigen::Vector3d::Zero());
+        out.growth_time = hold_start = sim.time();
+        out.growth_steps = sim.steps();
+        out.stop_wall_stress = avg;
+        out.jammed = avg >= p.inflation_stress;
+        hold_steps = 0;
+        quiet = 0;
+      } else if (!growing && out.jammed && ++hold_steps >= window.size() && avg < p.inflation_probe_fraction * p.inflation_stress &&
+                 sim.time() < p.inflation_max_time) {
+        growing = true;  // the stress did not last: grow on
+        sim.integrator().set_affine_contraction(p.inflation_rate, Eigen::Vector3d::Zero());
+      }
+    }
+    r.kinetic_energy = sim.integrator().kinetic_energy(sim.system());
+    if (!std::isfinite(r.kinetic_energy))
+      throw Error("oedometer inflation: the kinetic energy became non-finite at step " + std::to_string(sim.steps()));
+    r.floor_force = sim.walls()[floor].normal_force();
+    if (!growing) {
+      const double V = double(sim.walls()[far[0]].point.x() * sim.walls()[far[1]].point.y() * sim.walls()[far[2]].point.z());
+      double vmax = 0;
+      for (std::size_t b = 0; b < sim.integrator().body_count(); ++b)
+        vmax = std::max(vmax, double(sim.integrator().body(b).velocity().norm()));
+      r.max_body_speed = vmax;
+      const bool still = r.kinetic_energy < p.compaction_kinetic_ratio * p.inflation_stress * V && vmax < p.rest_speed;
+      quiet = still ? quiet + 1 : 0;
+      done = quiet >= p.rest_checks || sim.time() - hold_start >= p.inflation_hold_time;
+    }
+    detail::set_rigid_step(sim, p, r, z, zw, p.rigid_body_bound, growing ? approach : 0.0);
+    r.steps = sim.steps();
+    r.time = sim.time();
+    if (cb) cb(sim, r);
+  }
+  r.at_rest = quiet >= p.rest_checks;
+  r.steps = sim.steps();
+  r.time = sim.time();
+  const auto st = detail::box_wall_stresses(sim);
+  out.wall_stress = mean_stress();
+  out.wall_stress_min = *std::min_element(st.begin(), st.end());
+  out.wall_stress_max = *std::max_element(st.begin(), st.end());
+  out.floor_stress = st[4];
+  a.length = double(sim.walls()[far[0]].point.x());
+  a.width = double(sim.walls()[far[1]].point.y());
+  a.box_height = a.lid = double(sim.walls()[far[2]].point.z());
+  out.growth_factor = W0 / a.width;
+  r.lid_stress = st[5];
+  r.packing = detail::measure_rigid_packing(sim, a, a.lid);
+  a.system = to_system_bodies(sim.system(), sim.integrator()).system;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
 }
 
 namespace detail {
