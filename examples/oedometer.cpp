@@ -39,6 +39,7 @@
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/scenes/aggregate_vtk.hpp>
 #include <bdem/scenes/oedometer.hpp>
 
 #include <chrono>
@@ -52,21 +53,6 @@ namespace {
 using bdem::scenes::OedometerParams;
 using bdem::scenes::OedometerSim;
 
-bdem::io::VtkPointData aggregate_vtk(const OedometerSim& sim, const bdem::scenes::OedometerAssembly& a) {
-  auto d = bdem::io::snapshot(sim.system());
-  const std::vector<double> lost = bdem::scenes::lost_bonds(sim);
-  std::vector<double> two(lost.size()), stone(lost.size()), cluster(lost.size());
-  for (std::size_t i = 0; i < lost.size(); ++i) {
-    two[i] = lost[i] >= 2 ? 1.0 : 0.0;
-    stone[i] = a.stone_of[i];
-    cluster[i] = a.cluster[i];
-  }
-  d.add_scalar("lost_bonds", lost);
-  d.add_scalar("lost_two_or_more", two);
-  d.add_scalar("stone", stone);
-  d.add_scalar("cluster", cluster);
-  return d;
-}
 
 void add_rigid(bdem::io::JsonSummary& js, const std::string& pre, const bdem::scenes::RigidPhaseResult& r) {
   js.set(pre + "at_rest", r.at_rest);
@@ -699,13 +685,13 @@ int run(int argc, char** argv) {
   if (bonded_restart)
     for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
   cb.on_converted = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", aggregate_vtk(sim, a));
+    bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", bdem::scenes::aggregate_vtk(sim, a));
     say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
         sim.system().size(), sim.bonds().size(), sim.break_log().size(), double(sim.time_step()), p.max_stress / 1e6,
         p.stress_rate / 1e6);
   };
   cb.on_collapse = [&](const OedometerSim& sim, const bdem::scenes::OedometerSample& s) {
-    bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", aggregate_vtk(sim, a));
+    bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", bdem::scenes::aggregate_vtk(sim, a));
     so.collapse_written = true;
     say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
   };
@@ -718,13 +704,13 @@ int run(int argc, char** argv) {
       progress->update(so.step, sim.time());
     }
     if (vtk && so.step % common.vtk_every == 0) {
-      vtk->write(sim.time(), aggregate_vtk(sim, a));
+      vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
       so.vtk_times.push_back(sim.time());
     }
     ++so.step;
   };
   cb.on_end = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "final.vtu", aggregate_vtk(sim, a));
+    bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a));
     const auto& B = sim.bonds();
     for (std::size_t b = 0; b < B.size(); ++b) {
       if (!B.breakable[b] || B.group[b] < 0) continue;

@@ -24,6 +24,7 @@
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/scenes/aggregate_vtk.hpp>
 #include <bdem/scenes/sleeper.hpp>
 
 #include <chrono>
@@ -36,19 +37,6 @@ namespace {
 using bdem::scenes::OedometerSim;
 using bdem::scenes::SleeperParams;
 
-bdem::io::VtkPointData bed_vtk(const OedometerSim& sim, const bdem::scenes::OedometerAssembly& a) {
-  auto d = bdem::io::snapshot(sim.system());
-  const std::vector<double> lost = bdem::scenes::lost_bonds(sim);
-  std::vector<double> two(lost.size()), stone(lost.size());
-  for (std::size_t i = 0; i < lost.size(); ++i) {
-    two[i] = lost[i] >= 2 ? 1.0 : 0.0;
-    stone[i] = a.stone_of[i];
-  }
-  d.add_scalar("lost_bonds", lost);
-  d.add_scalar("lost_two_or_more", two);
-  d.add_scalar("stone", stone);
-  return d;
-}
 
 int run(int argc, char** argv) {
   SleeperParams p;
@@ -177,19 +165,19 @@ int run(int argc, char** argv) {
             double(s.touching), s.max_overlap);
   };
   cb.on_settled = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bed_vtk(sim, a));
+    bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bdem::scenes::aggregate_vtk(sim, a));
     say("settled: %zu bonds broken, dt %.3g s; sleeper at %.4g m, pressed in at %.4g m/s to %.3g %% strain\n", sim.break_log().size(),
         double(sim.time_step()), double(sim.walls()[sim.walls().find("sleeper")].point.z()) - 0.5 * p.sleeper_thickness_ratio * a.lid,
         p.strain_rate * a.lid, 100 * p.max_strain);
   };
   cb.on_step = [&](const OedometerSim& sim, bool loading) {
-    if (vtk && calls % common.vtk_every == 0) vtk->write(sim.time(), bed_vtk(sim, a));
+    if (vtk && calls % common.vtk_every == 0) vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
     ++calls;
     if (!loading || common.quiet) return;
     if (!progress) progress.emplace(static_cast<long long>(p.max_strain / p.strain_rate / double(sim.time_step())) + 1, common.quiet);
     progress->update(loading_calls++, sim.time());
   };
-  cb.on_end = [&](const OedometerSim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bed_vtk(sim, a)); };
+  cb.on_end = [&](const OedometerSim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a)); };
   const bdem::scenes::SleeperResult res = bdem::scenes::run_sleeper(p, a, cb);
   if (progress) progress->finish();
   csv.close();
