@@ -187,8 +187,9 @@ endforeach()
 # and the restarts after SIGTERM in the loading and in the compaction end exactly like the
 # uninterrupted runs (CSV, summary, VTK); bad restarts (missing file, parameter flags,
 # checkpoints of stone_crushing and settle, the --assembly-out file) are refused with exit 2
-# before anything is written.
-foreach(_mode restart bad_missing bad_combined bad_foreign)
+# before anything is written; an aggregate by inflation restarts from its start grid and from
+# the inflated aggregate exactly.
+foreach(_mode restart inflation bad_missing bad_combined bad_foreign)
   bdem_add_example_smoke_test(NAME oedometer_checkpoint_${_mode}
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/oedometer_checkpoint.sh" "$<TARGET_FILE:oedometer>" ${_mode}
             "$<TARGET_FILE:stone_crushing>" "$<TARGET_FILE:settle>"

@@ -20,6 +20,8 @@
 #                  143, a checkpoint of the sedimented aggregate named in the message, no summary;
 #                  the restart from it does the compaction again and ends like the uninterrupted
 #                  run
+#   inflation    the aggregate by inflation: restarts from the checkpoints of the start grid and
+#                of the inflated aggregate end like the uninterrupted run
 #   bad_missing  --restart of a missing file: exit 2, "no such file", no output folder
 #   bad_combined --restart with a parameter flag: exit 2, a message naming that flag
 #   bad_foreign  --restart of a checkpoint of stone_crushing (the same Simulator type) and of
@@ -153,6 +155,22 @@ case "$mode" in
     "$bin" --restart gsig/checkpoint-sedimented.bin --threads 2 --quiet || fail "restart from the sedimented aggregate"
     test -s gsig/checkpoint-compacted.bin || fail "no checkpoint at the start of the bonded phase"
     compare_runs gref gsig
+    ;;
+  inflation)
+    # the aggregate by inflation: restarts from the checkpoint written when the inflation started
+    # (the start grid; the inflation is done again from the seed) and from the one of the inflated
+    # aggregate (the compaction starts again) end exactly like the uninterrupted run
+    infl="--stones 3 --particles 20 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.02 --compaction-max-time 0.02"
+    rm -rf full r_assembled r_inflated
+    "$bin" $infl $load --checkpoint-every 100000000 --out full --threads 1 --quiet || fail "inflation run"
+    test -s full/checkpoint-assembled.bin || fail "no checkpoint of the assembled aggregate"
+    test -s full/checkpoint-inflated.bin || fail "no checkpoint of the inflated aggregate"
+    grep -q '"generation_method": "inflation"' full/summary.json || fail "summary does not say inflation"
+    "$bin" --restart full/checkpoint-assembled.bin --out r_assembled --quiet || fail "restart from the assembled aggregate"
+    compare_runs full r_assembled
+    "$bin" --restart full/checkpoint-inflated.bin --out r_inflated --threads 2 --quiet || fail "restart from the inflated aggregate"
+    compare_runs full r_inflated
+    echo checkpoint-ok
     ;;
   bad_missing)
     expect_refused "--restart" --restart /nonexistent/checkpoint-1.bin
