@@ -31,6 +31,18 @@ bdem::scenes::OedometerParams small_params() {
   return p;
 }
 
+/// Largest change of a bond's length from its reference, over r_i + r_j: zero (to rounding)
+/// after a rigid-stone phase, which moves every stone as a rigid body.
+double worst_bond_length_change(const bdem::scenes::OedometerAssembly& a) {
+  double worst = 0;
+  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
+    const auto i = a.bonds.i[b], j = a.bonds.j[b];
+    const double rs = a.system.radius[i] + a.system.radius[j];
+    worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("oedometer: sedimentation of 6 small stones reaches rest, overlaps bounded, all inside the box", "[oedometer]") {
@@ -67,13 +79,7 @@ TEST_CASE("oedometer: sedimentation of 6 small stones reaches rest, overlaps bou
   CHECK(r.contacts.max_particle_contacts <= std::size_t(r.assumed_contacts));
   CHECK(r.contacts.max_wall_contacts <= std::size_t(r.assumed_wall_contacts));
   // rigid motion: every bond keeps its length (the stones become the bonded solid unstressed)
-  double worst = 0;
-  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
-    const auto i = a.bonds.i[b], j = a.bonds.j[b];
-    const double rs = a.system.radius[i] + a.system.radius[j];
-    worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
-  }
-  CHECK(worst < 1e-9);
+  CHECK(worst_bond_length_change(a) < 1e-9);
   for (std::size_t i = 0; i < a.system.size(); ++i) CHECK(a.system.inv_mass[i] == Approx(1.0 / a.system.mass[i]).epsilon(1e-12));
 }
 
@@ -809,13 +815,7 @@ TEST_CASE("oedometer: 8 small stones inflated in a box jam with the walls loaded
   // inflation_stress / compaction_stress (the soft stiffness k_1): 1e-3 r, allow 10x
   CHECK(ph.packing.max_overlap < 10 * p.compaction_overlap * p.inflation_stress / p.compaction_stress);
   // rigid motion: every bond keeps its length
-  double worst = 0;
-  for (std::size_t b = 0; b < a.bonds.size(); ++b) {
-    const auto i = a.bonds.i[b], j = a.bonds.j[b];
-    const double rs = a.system.radius[i] + a.system.radius[j];
-    worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
-  }
-  CHECK(worst < 1e-9);
+  CHECK(worst_bond_length_change(a) < 1e-9);
   for (std::size_t i = 0; i < a.system.size(); ++i) CHECK(a.system.inv_mass[i] == Approx(1.0 / a.system.mass[i]).epsilon(1e-12));
   // the compaction goes on from the inflated box
   const auto c = bdem::scenes::compact_oedometer(p, a);
