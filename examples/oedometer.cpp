@@ -1,6 +1,7 @@
 // oedometer: oedometric compression of a small aggregate of breakable ballast stones (seed
 // section 5.1, Figs. 7-8). Stones of the bonded granite are sedimented as rigid bodies into a box
-// of frictionless planes, compacted at 0.25 MPa, turned into the bonded solid again and loaded by
+// of frictionless planes (or, with --generation inflation, grown from a dilute cubic grid until
+// they jam), compacted at 0.25 MPa, turned into the bonded solid again and loaded by
 // a stress-controlled lid up to 10 MPa.
 //
 //   build/examples/oedometer                                   the seed's size: 90 stones x ~175 particles
@@ -18,7 +19,7 @@
 // phase (STEP counts its steps), SIGINT or SIGTERM writes one and stops (exit status 128 +
 // signal). Rigid phases (sedimentation, compaction): a signal stops the program at the next
 // rest check with OUT/checkpoint-STAGE.bin, the aggregate as the phase found it (STAGE =
-// assembled or sedimented; the phase is done again on restart); with --checkpoint-every these
+// assembled, sedimented or inflated; the phase is done again on restart); with --checkpoint-every these
 // are also written when each phase starts (and checkpoint-compacted.bin when the bonded phase
 // starts). While the stones are made a signal stops the program at once, without a checkpoint.
 //   build/examples/oedometer --restart out/oedometer/checkpoint-20000.bin
@@ -303,7 +304,7 @@ struct OutputState {
 constexpr const char* generation_fingerprint = "bdem/oedometer_generation";
 
 /// A run read back from a checkpoint: of the bonded phase (a Simulator and the run's state), or
-/// written between two generation phases (`stage`: the aggregate is "assembled", "sedimented"
+/// written between two generation phases (`stage`: the aggregate is "assembled", "sedimented", "inflated"
 /// or "compacted"; the next phase starts from its beginning).
 struct Resumed {
   bool bonded = true;
