@@ -166,6 +166,10 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--collapse-break-rate", o.p.collapse_break_rate, "1/MPa",
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
   cli.option("--yield-factor", o.p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
+  cli.option("--yield-window", o.p.yield_window, "levels",
+             "yield: a strict majority of this many resampled intervals from the yield level on must exceed the threshold too "
+             "(a slip is not the yield); 1 = the level alone",
+             std::pair{1, 100000});
   cli.option("--linear-auto", o.p.linear_auto, "yield: the linear range is the stiffest window of the curve of the width of "
              "[2 x compaction stress, linear-to-fraction x max stress] (false: that fixed range)");
   cli.option("--linear-to-fraction", o.p.linear_to_fraction, "", "the linear range ends at this x max stress", std::pair{1e-6, 1.0});
@@ -927,6 +931,8 @@ int run(int argc, char** argv) {
   js.set("param_tensile_strength_pa", p.stone.rock.tensile_strength * p.strength_scale);
   js.set("param_compressive_strength_pa", p.stone.rock.compressive_strength * p.strength_scale);
   js.set("param_yield_factor", p.yield_factor);
+  js.set("param_yield_window", p.yield_window);
+  js.set("param_yield_bins", p.yield_bins);
   js.set("param_linear_auto", p.linear_auto);
   js.set("param_linear_range_pa_from", p.linear_low());
   js.set("param_linear_range_pa_to", p.linear_high());

@@ -104,6 +104,70 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
   CHECK_FALSE(bdem::scenes::analyse_yield(p, s, false).yielded);
 }
 
+TEST_CASE("oedometer: a slip is not the yield, the collapse after it is", "[oedometer]") {
+  // linear (C) to 6 MPa, then 5 C, with three slips on the way: at 1.5, 3 and 4.5 MPa the
+  // stress drops to 60 % while the strain jumps by 5 x the strain of one resampled interval,
+  // and the lid lands with a 10 % overshoot before the curve goes on stiff (the sample sequence
+  // of the slips of docs/oedometer.md, seeds 3 and 4). Every window of the automatic linear
+  // range below 6 MPa holds a slip, as on the measured curves.
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 10e6;
+  const double C = 1e-8, delta = 9.75e6 / p.yield_bins, jump = 5 * C * delta;
+  std::vector<bdem::scenes::OedometerSample> s;
+  double offset = 0;
+  auto add = [&](double stress, double strain) {
+    bdem::scenes::OedometerSample x;
+    x.stress = stress;
+    x.strain = strain;
+    s.push_back(x);
+  };
+  auto line = [&](double x) { return offset + (x <= 6e6 ? C * (x - 0.25e6) : C * 5.75e6 + 5 * C * (x - 6e6)); };
+  for (int k = 0; k <= 4000; ++k) {
+    const double x = 0.25e6 + k * (9.75e6 / 4000);
+    for (const double slip : {1.5e6, 3e6, 4.5e6})
+      if (x >= slip && x - 9.75e6 / 4000 < slip) {
+        add(0.6 * x, line(x) + 0.5 * jump);  // the stress drops while the aggregate gives way
+        offset += jump;
+        add(1.1 * x, line(x));  // the lid lands: an overshoot, then the stiff curve again
+      }
+    add(x, line(x));
+  }
+  // the level alone (the criterion before the window): the first slip is the yield
+  p.yield_window = 1;
+  const auto old = bdem::scenes::analyse_yield(p, s, false);
+  INFO("level alone: linear range " << old.linear_from << " - " << old.linear_to << " Pa, yield " << old.stress << " Pa");
+  CHECK(old.yielded);
+  CHECK(old.stress < 4.6e6);
+  // the window of 5 intervals: the kink at 6 MPa
+  p.yield_window = 5;
+  const auto y = bdem::scenes::analyse_yield(p, s, false);
+  INFO("window 5: linear range " << y.linear_from << " - " << y.linear_to << " Pa, yield " << y.stress << " Pa");
+  CHECK(y.yielded);
+  CHECK(std::abs(y.stress - 6e6) <= delta + 1);
+  // a run that stopped at the strain limit on the runaway: the levels never reached count as
+  // soft, so a yield near the end of the curve is found (here the curve ends 2 levels after
+  // the kink)
+  std::vector<bdem::scenes::OedometerSample> cut;
+  for (const auto& x : s)
+    if (x.stress <= 6e6 + 2 * delta) cut.push_back(x);
+  const auto r = bdem::scenes::analyse_yield(p, cut, true);
+  INFO("cut 2 levels past the kink, runaway: yield " << r.stress << " Pa");
+  CHECK(r.yielded);
+  CHECK(std::abs(r.stress - 6e6) <= delta + 1);
+  // without the runaway the intervals past the end of the curve count as stiff: 2 soft of 5 is
+  // no majority, so that cut curve has no yield; nor has a curve cut just past a slip
+  const auto c = bdem::scenes::analyse_yield(p, cut, false);
+  INFO("cut 2 levels past the kink, no runaway: linear range " << c.linear_from << " - " << c.linear_to << " Pa, yield " << c.stress << " Pa");
+  CHECK_FALSE(c.yielded);
+  std::vector<bdem::scenes::OedometerSample> early;
+  for (const auto& x : s)
+    if (x.stress <= 4.5e6 + 0.6 * delta) early.push_back(x);
+  p.yield_window = 5;
+  const auto e = bdem::scenes::analyse_yield(p, early, false);
+  INFO("cut after the second slip: yield " << e.stress << " Pa");
+  CHECK_FALSE(e.yielded);
+}
+
 TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oedometer]") {
   // compliant compaction (5 C) to 2.7 MPa, linear (C) to 6 MPa, then 5 C: the shape of the
   // 27-stone run of docs/oedometer.md, whose fixed range [0.5, 3] MPa lay in the compaction

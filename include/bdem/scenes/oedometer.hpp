@@ -137,8 +137,14 @@
 //     linear range [linear_from, linear_to] (default [2 sigma_c, 0.3 max_stress]; the seed: linear
 //     between 0.5 and 5 MPa) is C_lin = (eps(linear_to) - eps(linear_from)) / (linear_to -
 //     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
-//     C_lin. A level reached but the next one never (the run stopped at max_strain) counts as
-//     C_k = infinity. yielded = false (yield_stress 0) when no level qualifies.
+//     C_lin such that a strict majority of the yield_window (5) intervals C_k ... C_{k+w-1} exceed
+//     that threshold as well (intervals past the end of the curve count as stiff, except after a
+//     runaway, below; so a yield within the last levels is not found). A slip of the aggregate
+//     (the stress drops, the lid lands and the curve goes on stiff) makes one or two intervals
+//     soft and is not the yield; the collapse makes all of them soft. yield_window = 1 is the
+//     level alone. A level reached but the next one never (the run stopped at max_strain) counts
+//     as C_k = infinity, and so does every level above it (the runaway). yielded = false
+//     (yield_stress 0) when no level qualifies.
 //     With linear_auto (the default) the linear range is not fixed but found on the curve: of the
 //     windows [sigma_k, sigma_k + w] with w = linear_to - linear_from, sigma_k >= linear_from and
 //     sigma_k + w <= max_stress, the one of the smallest secant compliance (the stiffest part of
@@ -346,6 +352,10 @@ struct OedometerParams {
   bool linear_auto = true;            ///< the linear range is the window of the same width with the smallest compliance (header comment)
   double yield_factor = 3;            ///< yield: compliance > this x the mean compliance of the linear range
   int yield_bins = 50;                ///< stress levels of the resampled curve
+  /// yield: of the yield_window intervals from the yield level on, a strict majority must exceed
+  /// the threshold too (header comment), so a slip (one soft interval, then the stiff curve
+  /// again) is not the yield; 1 = the level alone (the criterion before 2026-12-23, ninth session)
+  int yield_window = 5;
   double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
 
   [[nodiscard]] double linear_low() const { return linear_from > 0 ? linear_from : 2 * compaction_stress; }
@@ -431,6 +441,7 @@ struct OedometerParams {
                         " Pa)");
     require_range("yield_factor", yield_factor, 1.0, 1e6, false, true);
     require_range("yield_bins", yield_bins, 4, 100000);
+    require_range("yield_window", yield_window, 1, yield_bins);
     require_positive("collapse_break_rate", collapse_break_rate);
   }
 
@@ -1676,18 +1687,31 @@ inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<O
   const double elo = strain_at(lo), ehi = strain_at(hi);
   if (!std::isfinite(elo) || !std::isfinite(ehi)) return y;
   y.linear_compliance = (ehi - elo) / (hi - lo);
+  // interval compliances C_k of the levels the curve has (infinite from the runaway on)
+  std::vector<double> C;
+  C.reserve(std::size_t(nb));
   for (int k = 0; k < nb; ++k) {
-    const double sk = s0 + k * delta;
-    if (sk < lo - 1e-9 * delta) continue;
     const double a = eps[std::size_t(k)], b = eps[std::size_t(k) + 1];
     if (!std::isfinite(a)) break;
-    const bool runaway = !std::isfinite(b) && stopped_by_strain;
-    if (!std::isfinite(b) && !runaway) break;
-    const double C = runaway ? std::numeric_limits<double>::infinity() : (b - a) / delta;
-    if (C > p.yield_factor * y.linear_compliance) {
+    if (!std::isfinite(b)) {
+      if (stopped_by_strain) C.resize(std::size_t(nb), std::numeric_limits<double>::infinity());
+      break;
+    }
+    C.push_back((b - a) / delta);
+  }
+  const double threshold = p.yield_factor * y.linear_compliance;
+  const std::size_t w = std::size_t(std::max(1, p.yield_window));
+  for (std::size_t k = 0; k < C.size(); ++k) {
+    if (!std::isfinite(eps[k])) break;  // the yield level itself must have been reached
+    const double sk = s0 + double(k) * delta;
+    if (sk < lo - 1e-9 * delta || !(C[k] > threshold)) continue;
+    const std::size_t end = std::min(C.size(), k + w);
+    std::size_t soft = 0;
+    for (std::size_t j = k; j < end; ++j) soft += C[j] > threshold ? 1 : 0;
+    if (2 * soft > w) {
       y.yielded = true;
       y.stress = sk;
-      y.strain = a;
+      y.strain = eps[k];
       break;
     }
   }
