@@ -55,34 +55,6 @@ using bdem::scenes::OedometerParams;
 using bdem::scenes::OedometerSim;
 
 
-void add_rigid(bdem::io::JsonSummary& js, const std::string& pre, const bdem::scenes::RigidPhaseResult& r) {
-  js.set(pre + "at_rest", r.at_rest);
-  js.set(pre + "steps", static_cast<long long>(r.steps));
-  js.set(pre + "time_s", r.time);
-  js.set(pre + "time_step_s", r.time_step);
-  js.set(pre + "rigid_time_step_bound_s", r.rigid_bound);
-  js.set(pre + "contact_stiffness_n_per_m", r.contact_stiffness);
-  js.set(pre + "wall_stiffness_n_per_m", r.wall_stiffness);
-  js.set(pre + "kinetic_energy_j", r.kinetic_energy);
-  js.set(pre + "floor_force_n", r.floor_force);
-  js.set(pre + "assumed_particle_contacts_per_stone", static_cast<long long>(r.assumed_contacts));
-  js.set(pre + "assumed_wall_contacts_per_stone", static_cast<long long>(r.assumed_wall_contacts));
-  js.set(pre + "max_particle_contacts_per_stone", static_cast<long long>(r.contacts.max_particle_contacts));
-  js.set(pre + "max_wall_contacts_per_stone", static_cast<long long>(r.contacts.max_wall_contacts));
-  js.set(pre + "height_m", r.packing.height);
-  js.set(pre + "solid_fraction", r.packing.solid_fraction);
-  js.set(pre + "sphere_solid_fraction", r.packing.sphere_solid_fraction);
-  js.set(pre + "stones_per_side", r.packing.stones_per_side);
-  js.set(pre + "coordination", r.packing.coordination);
-  js.set(pre + "stones_on_walls", static_cast<long long>(r.packing.stones_on_walls));
-  js.set(pre + "max_overlap_over_radius", r.packing.max_overlap);
-  js.set(pre + "all_inside_box", r.packing.inside);
-  js.set(pre + "lid_stress_pa", r.lid_stress);
-  js.set(pre + "lid_velocity_m_per_s", r.lid_velocity);
-  js.set(pre + "piston_mass_kg", r.piston_mass);
-  js.set(pre + "max_stone_speed_m_per_s", r.max_body_speed);
-  js.set(pre + "wall_seconds", r.wall_seconds);
-}
 
 /// Every flag of the program.
 struct Options {
@@ -813,31 +785,15 @@ int run(int argc, char** argv) {
   }
   js.set("stones_wall_seconds", a.stone_wall_seconds);
   js.set("generation_method", std::string(bdem::scenes::to_string(a.generation)));
-  add_rigid(js, "sediment_", sed);
+  bdem::app::add_rigid_phase_summary(js, "sediment_", sed);
   js.set("sediment_time_limit_s", bdem::scenes::sediment_time_limit(p, a));
-  {
-    // the inflation (zeros when the aggregate was sedimented)
-    const auto& in = gen.infl;
-    add_rigid(js, "inflation_", in.phase);
-    js.set("inflation_jammed", in.jammed);
-    js.set("inflation_growth_time_s", in.growth_time);
-    js.set("inflation_growth_steps", static_cast<long long>(in.growth_steps));
-    js.set("inflation_growth_factor", in.growth_factor);
-    js.set("inflation_start_solid_fraction", in.start_solid_fraction);
-    js.set("inflation_stop_wall_stress_pa", in.stop_wall_stress);
-    js.set("inflation_wall_stress_pa", in.wall_stress);
-    js.set("inflation_wall_stress_min_pa", in.wall_stress_min);
-    js.set("inflation_wall_stress_max_pa", in.wall_stress_max);
-    js.set("inflation_floor_stress_pa", in.floor_stress);
-    js.set("inflation_start_speed_mean_m_per_s", in.start_speed_mean);
-    js.set("inflation_probes", static_cast<long long>(in.probes));
-  }
-  add_rigid(js, "compaction_soft_", comps.soft);
-  add_rigid(js, "compaction_unload_", comps.unload);
+  bdem::app::add_inflation_summary(js, gen.infl);  // zeros when the aggregate was sedimented
+  bdem::app::add_rigid_phase_summary(js, "compaction_soft_", comps.soft);
+  bdem::app::add_rigid_phase_summary(js, "compaction_unload_", comps.unload);
   js.set("compaction_soft_height_m", comps.soft_height);
   js.set("unload_stress_pa", a.converted_at_stress);
   js.set("relax_at_rest", res.relax_at_rest);
-  add_rigid(js, "compaction_", comp);
+  bdem::app::add_rigid_phase_summary(js, "compaction_", comp);
   // the packing at the compaction stress (end of the soft stage, before the unloading)
   js.set("solid_fraction", comps.soft_packing.solid_fraction);
   js.set("sphere_solid_fraction", comps.soft_packing.sphere_solid_fraction);

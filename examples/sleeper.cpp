@@ -14,7 +14,11 @@
 // sleeper in place: lost bonds per particle, lost_two_or_more, stone id), vtk/final.vtu
 // (--vtk-every N adds vtk/sleeper.pvd, a snapshot every N steps of the bonded phase);
 // --assembly-out PREFIX writes the compacted bed to PREFIX-compacted.bin, which --assembly-in
-// reads (the same bed loaded at another rate or sleeper size). Definitions:
+// reads (the same bed loaded at another rate or sleeper size). --generation inflation
+// --compact-bed=false is the seed's own procedure: the inflated bed is converted at once in the
+// box it jammed in, with the inflation's preload, without the lid compaction and unloading
+// (--assembly-out then writes PREFIX-inflated.bin, which --assembly-in reads with
+// --compact-bed=false). Definitions:
 // include/bdem/scenes/sleeper.hpp; method and measurements: docs/sleeper.md. No checkpoints yet
 // (the oedometer has them): an interrupted run starts again.
 #include <bdem/app/aggregate_options.hpp>
@@ -44,6 +48,7 @@ int run(int argc, char** argv) {
   common.out = "out/sleeper";
   std::string assembly_in, assembly_out, time_step_method = bdem::scenes::to_string(p.bed.stone.rock.time_step_method);
   std::string generation = bdem::scenes::to_string(p.bed.generation);
+  bool compact_bed = true;
   bdem::app::Cli cli("sleeper",
                      "A sleeper pressed into a bed of breakable ballast stones at a constant speed (Ergenzinger et al. 2012, "
                      "section 5.2): the oedometer's rigid-stone sedimentation and compaction in a box of length L = ratio x W, "
@@ -64,6 +69,10 @@ int run(int argc, char** argv) {
              std::pair{1e-6, 1e6});
   cli.option("--compaction-stress", p.bed.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (0.25 MPa)",
              std::pair{1e-3, 1e10});
+  cli.option("--compact-bed", compact_bed,
+             "compact the rigid bed under a lid at --compaction-stress and unload it before the conversion; false (with --generation "
+             "inflation only): the seed's procedure, the inflated bed converted at once in the box it jammed in, with the inflation's "
+             "preload");
   cli.option("--unload-fraction", p.bed.unload_fraction, "", "the rigid bed is unloaded to this x the compaction stress before the "
              "conversion (the lid is taken away after it)", std::pair{1e-9, 1.0});
   cli.option("--compaction-max-time", p.bed.compaction_max_time, "s", "longest soft compaction and unloading; 0 = auto",
@@ -81,13 +90,17 @@ int run(int argc, char** argv) {
              std::pair{1e-6, 1.0});
   cli.choice("--time-step-method", time_step_method, {"guard", "spectral"}, "stable step of the bonded phase");
   cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)", std::pair<std::size_t, std::size_t>{1, 1000000000});
-  cli.option("--assembly-out", assembly_out, "", "write the compacted bed to PREFIX-compacted.bin");
+  cli.option("--assembly-out", assembly_out, "", "write the compacted bed to PREFIX-compacted.bin (with --compact-bed=false the inflated "
+             "bed to PREFIX-inflated.bin)");
   cli.option("--assembly-in", assembly_in, "", "start from a compacted bed written by --assembly-out (sleeper or oedometer; the stone and "
-             "box parameters are those of the file)");
+             "box parameters are those of the file); with --compact-bed=false an inflated bed (PREFIX-inflated.bin)");
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   p.bed.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(time_step_method);
   p.bed.generation = bdem::app::aggregate_method_from_string(generation);
   p.validate();
+  if (!compact_bed && p.bed.generation != bdem::scenes::AggregateMethod::inflation && assembly_in.empty())
+    throw bdem::InvalidParameter("invalid parameter '--compact-bed': false needs --generation inflation (a sedimented bed has no top "
+                                 "wall that held it; it is compacted under the lid)");
   if (!assembly_in.empty() && !std::filesystem::is_regular_file(assembly_in))
     throw bdem::InvalidParameter("invalid parameter '--assembly-in': no file '" + assembly_in + "' (write one with --assembly-out PREFIX)");
 
@@ -108,12 +121,14 @@ int run(int argc, char** argv) {
   bdem::scenes::CompactionResult comps;
   if (!assembly_in.empty()) {
     auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
-    if (loaded.second != "compacted")
-      throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + loaded.second + "' (expected compacted)");
+    const char* expected = compact_bed ? "compacted" : "inflated";
+    if (loaded.second != expected)
+      throw bdem::InvalidParameter("invalid parameter '--assembly-in': stage '" + loaded.second + "' (expected " + expected +
+                                   (compact_bed ? "; an inflated bed needs --compact-bed=false)" : " with --compact-bed=false)"));
     a = std::move(loaded.first);
     p.bed.stones = a.stone_volume.size();
     for (const std::string& d : bdem::scenes::apply_oedometer_recipe(a, p.bed)) say("sleeper: stones of the bed: %s\n", d.c_str());
-    say("sleeper: compacted bed from %s: %zu stones, %zu particles, box %.4g x %.4g m, height %.4g m\n", assembly_in.c_str(), p.bed.stones,
+    say("sleeper: %s bed from %s: %zu stones, %zu particles, box %.4g x %.4g m, height %.4g m\n", expected, assembly_in.c_str(), p.bed.stones,
         a.system.size(), a.box_length(), a.width, a.lid);
   } else {
     const auto stones = bdem::scenes::make_oedometer_stones(p.bed, common.seed, common.threads);
@@ -140,14 +155,20 @@ int run(int argc, char** argv) {
       say("sedimentation: %s after %zu steps (t = %.4g s), height %.4g m, %.1f s\n", sed.at_rest ? "at rest" : "NOT at rest", sed.steps,
           sed.time, sed.packing.height, sed.wall_seconds);
     }
-    comps = bdem::scenes::compact_oedometer(p.bed, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
-      if (r.steps % (50 * p.bed.rest_check_every) == 0)
-        say("  compaction: t %.4g s, lid stress %.4g MPa, KE %.3g J\n", r.time, r.lid_stress / 1e6, r.kinetic_energy);
-    });
-    say("compaction: %s, height %.4g m, solid fraction %.4f, %.2f stones per side, coordination %.2f, %.1f s\n",
-        comps.stiff.at_rest ? "at rest" : "NOT at rest", comps.stiff.packing.height, comps.soft_packing.solid_fraction,
-        comps.soft_packing.stones_per_side, comps.soft_packing.coordination, since());
-    if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, "compacted");
+    if (compact_bed) {
+      comps = bdem::scenes::compact_oedometer(p.bed, a, [&](const bdem::scenes::OedometerRigidSim&, const auto& r) {
+        if (r.steps % (50 * p.bed.rest_check_every) == 0)
+          say("  compaction: t %.4g s, lid stress %.4g MPa, KE %.3g J\n", r.time, r.lid_stress / 1e6, r.kinetic_energy);
+      });
+      say("compaction: %s, height %.4g m, solid fraction %.4f, %.2f stones per side, coordination %.2f, %.1f s\n",
+          comps.stiff.at_rest ? "at rest" : "NOT at rest", comps.stiff.packing.height, comps.soft_packing.solid_fraction,
+          comps.soft_packing.stones_per_side, comps.soft_packing.coordination, since());
+      if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-compacted.bin", a, "compacted");
+    } else {
+      // the seed's procedure: converted at once in the box the stones jammed in (a.lid = its top)
+      say("the inflated bed is converted at once (no compaction), height %.4g m\n", a.lid);
+      if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-inflated.bin", a, "inflated");
+    }
   }
   const double t_bed = since();
 
@@ -201,18 +222,16 @@ int run(int argc, char** argv) {
   js.set("bed_height_m", res.h0);
   js.set("top_after_settling_m", res.top_after_settling);
   if (assembly_in.empty()) {
-    js.set("sediment_at_rest", sed.at_rest);
-    js.set("sediment_steps", static_cast<long long>(sed.steps));
-    js.set("inflation_jammed", infl.jammed);
-    js.set("inflation_steps", static_cast<long long>(infl.phase.steps));
-    js.set("inflation_growth_factor", infl.growth_factor);
-    js.set("inflation_solid_fraction", infl.phase.packing.solid_fraction);
-    js.set("inflation_wall_stress_pa", infl.wall_stress);
+    bdem::app::add_rigid_phase_summary(js, "sediment_", sed);
+    bdem::app::add_inflation_summary(js, infl);  // zeros when the bed was sedimented
     js.set("compaction_at_rest", comps.stiff.at_rest);
-    js.set("solid_fraction", comps.soft_packing.solid_fraction);
-    js.set("stones_per_side", comps.soft_packing.stones_per_side);
-    js.set("coordination", comps.soft_packing.coordination);
+    // the packing the bonded phase starts from: at the compaction stress, or as inflated
+    const auto& packing = compact_bed ? comps.soft_packing : infl.phase.packing;
+    js.set("solid_fraction", packing.solid_fraction);
+    js.set("stones_per_side", packing.stones_per_side);
+    js.set("coordination", packing.coordination);
   }
+  js.set("bed_compacted", compact_bed);
   js.set("bed_wall_seconds", t_bed);
   js.set("sleeper_length_m", res.sleeper_length);
   js.set("sleeper_width_m", res.sleeper_width);

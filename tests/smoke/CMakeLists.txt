@@ -165,7 +165,15 @@ bdem_add_example_smoke_test(NAME sleeper_inflation_small
   COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && grep -q '\"generation_method\": \"inflation\"' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/loading.csv && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# the seed's own procedure: the inflated bed converted at once (--compact-bed=false, no lid
+# compaction); the saved inflated bed loaded again gives the same indentation bit for bit, and it
+# is refused as a compacted bed
+bdem_add_example_smoke_test(NAME sleeper_inflation_direct_small
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --compact-bed=false --assembly-out out/bed --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && grep -q '\"bed_compacted\": false' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/bed-inflated.bin && ! test -e out/bed-compacted.bin && $<TARGET_FILE:sleeper> --out again --assembly-in out/bed-inflated.bin --compact-bed=false --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && cmp out/loading.csv again/loading.csv && { $<TARGET_FILE:sleeper> --out refused --assembly-in out/bed-inflated.bin --quiet 2> err.txt; test $? -eq 2; } && grep -qF 'expected compacted' err.txt && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
+    "direct_sedimented|--compact-bed=false|--compact-bed"
     "zero_sleeper|--sleeper-length-ratio 0|--sleeper-length-ratio"
     "full_sleeper|--sleeper-length-ratio 1|--sleeper-length-ratio"
     "negative_rate|--strain-rate -0.5|--strain-rate"

@@ -1,7 +1,7 @@
 #pragma once
 // Command-line options of the aggregate generation shared by the oedometer and sleeper programs:
 // the method (sedimentation or inflation, scenes/oedometer.hpp "Generation") and the inflation's
-// parameters. SI units.
+// parameters, SI units; and the summary keys of the rigid-stone phases and of the inflation.
 //
 //   std::string method = bdem::scenes::to_string(p.generation);
 //   bdem::app::add_inflation_options(cli, p, method);
@@ -9,6 +9,7 @@
 //   p.generation = bdem::app::aggregate_method_from_string(method);
 
 #include "bdem/app/cli.hpp"
+#include "bdem/io/json.hpp"
 #include "bdem/scenes/oedometer.hpp"
 
 #include <string>
@@ -41,6 +42,54 @@ inline void add_inflation_options(Cli& cli, scenes::OedometerParams& p, std::str
              std::pair{0.0, 1e4});
   cli.option("--inflation-probe-fraction", p.inflation_probe_fraction, "",
              "the growth goes on if, while the box is held, the wall stress falls below this x --inflation-stress", std::pair{1e-9, 1.0});
+}
+
+/// The summary keys of a rigid-stone phase (sedimentation, inflation, compaction stages), each
+/// prefixed by `pre` (e.g. "sediment_").
+inline void add_rigid_phase_summary(io::JsonSummary& js, const std::string& pre, const scenes::RigidPhaseResult& r) {
+  js.set(pre + "at_rest", r.at_rest);
+  js.set(pre + "steps", static_cast<long long>(r.steps));
+  js.set(pre + "time_s", r.time);
+  js.set(pre + "time_step_s", r.time_step);
+  js.set(pre + "rigid_time_step_bound_s", r.rigid_bound);
+  js.set(pre + "contact_stiffness_n_per_m", r.contact_stiffness);
+  js.set(pre + "wall_stiffness_n_per_m", r.wall_stiffness);
+  js.set(pre + "kinetic_energy_j", r.kinetic_energy);
+  js.set(pre + "floor_force_n", r.floor_force);
+  js.set(pre + "assumed_particle_contacts_per_stone", static_cast<long long>(r.assumed_contacts));
+  js.set(pre + "assumed_wall_contacts_per_stone", static_cast<long long>(r.assumed_wall_contacts));
+  js.set(pre + "max_particle_contacts_per_stone", static_cast<long long>(r.contacts.max_particle_contacts));
+  js.set(pre + "max_wall_contacts_per_stone", static_cast<long long>(r.contacts.max_wall_contacts));
+  js.set(pre + "height_m", r.packing.height);
+  js.set(pre + "solid_fraction", r.packing.solid_fraction);
+  js.set(pre + "sphere_solid_fraction", r.packing.sphere_solid_fraction);
+  js.set(pre + "stones_per_side", r.packing.stones_per_side);
+  js.set(pre + "coordination", r.packing.coordination);
+  js.set(pre + "stones_on_walls", static_cast<long long>(r.packing.stones_on_walls));
+  js.set(pre + "max_overlap_over_radius", r.packing.max_overlap);
+  js.set(pre + "all_inside_box", r.packing.inside);
+  js.set(pre + "lid_stress_pa", r.lid_stress);
+  js.set(pre + "lid_velocity_m_per_s", r.lid_velocity);
+  js.set(pre + "piston_mass_kg", r.piston_mass);
+  js.set(pre + "max_stone_speed_m_per_s", r.max_body_speed);
+  js.set(pre + "wall_seconds", r.wall_seconds);
+}
+
+/// The summary keys of the inflation (inflation_*; zeros when the aggregate was sedimented).
+inline void add_inflation_summary(io::JsonSummary& js, const scenes::InflationResult& in) {
+  add_rigid_phase_summary(js, "inflation_", in.phase);
+  js.set("inflation_jammed", in.jammed);
+  js.set("inflation_growth_time_s", in.growth_time);
+  js.set("inflation_growth_steps", static_cast<long long>(in.growth_steps));
+  js.set("inflation_growth_factor", in.growth_factor);
+  js.set("inflation_start_solid_fraction", in.start_solid_fraction);
+  js.set("inflation_stop_wall_stress_pa", in.stop_wall_stress);
+  js.set("inflation_wall_stress_pa", in.wall_stress);
+  js.set("inflation_wall_stress_min_pa", in.wall_stress_min);
+  js.set("inflation_wall_stress_max_pa", in.wall_stress_max);
+  js.set("inflation_floor_stress_pa", in.floor_stress);
+  js.set("inflation_start_speed_mean_m_per_s", in.start_speed_mean);
+  js.set("inflation_probes", static_cast<long long>(in.probes));
 }
 
 }  // namespace bdem::app

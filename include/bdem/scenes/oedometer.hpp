@@ -1190,10 +1190,16 @@ struct InflationResult {
 
 namespace detail {
 
-/// Stresses on the six walls of the rigid box (xmin, xmax, ymin, ymax, zmin, zmax order of
-/// PlaneWalls::add_box): normal force / face area, Pa.
+/// Stresses on the six walls of the rigid box (xmin, xmax, ymin, ymax, zmin, zmax: the first six
+/// walls, in the order of PlaneWalls::add_box; checked by name): normal force / face area, Pa.
 inline std::array<double, 6> box_wall_stresses(const OedometerRigidSim& sim) {
   const auto& w = sim.walls();
+  static constexpr const char* names[6] = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
+  if (w.size() < 6) throw Error("box_wall_stresses: the rigid box has " + std::to_string(w.size()) + " walls, expected 6 first");
+  for (std::size_t k = 0; k < 6; ++k)
+    if (w[k].name != names[k])
+      throw Error("box_wall_stresses: wall " + std::to_string(k) + " is '" + w[k].name + "', expected '" + names[k] +
+                  "' (the walls of PlaneWalls::add_box first)");
   const double L = double(w[1].point.x() - w[0].point.x()), W = double(w[3].point.y() - w[2].point.y()),
                H = double(w[5].point.z() - w[4].point.z());
   const double area[6] = {W * H, W * H, L * H, L * H, L * W, L * W};

@@ -8,8 +8,11 @@
 // to unload_fraction x compaction_stress (0.001 x 0.25 MPa = 250 Pa here, about a tenth of the
 // bed's weight per area; the oedometer: 0.02); h0 = the lid height then, "the initial height of the
 // aggregate". The seed fills its box (0.495 x 0.33 x 0.33 m, 324 stones of about 1000
-// particles) by inflating rigid stones instead; both are its methods (section 5.1 uses the
-// sedimentation), and the inflation is not implemented here yet (docs/sleeper.md, "Not done").
+// particles) by inflating rigid stones instead (section 5.1 uses the sedimentation); generation
+// = inflation (inflate_oedometer) grows the stones in the box until the wall stress rises, and
+// then either the same compaction and unloading follow, or (the seed's procedure; the program's
+// --compact-bed=false) the inflated bed goes to run_sleeper at once, with h0 = the top of the box
+// it jammed in and the inflation's preload in its contacts.
 //
 // The bonded phase (run_sleeper), the bonded granular solid of the oedometer (StoneCrushConfig:
 // the stones' bonds with ProgressiveFailure, unbonded pairs repulsive with the mean breakable
