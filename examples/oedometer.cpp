@@ -47,7 +47,6 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 namespace {
 
@@ -209,55 +208,7 @@ struct RunState {
 };
 
 /// The results of the generation phases (section "oedometer/generation"), for the summary.
-struct Generation {
-  std::uint64_t floppy_modes = 0;  ///< of the stones before the sedimentation (stone_floppy_modes)
-  bdem::scenes::RigidPhaseResult sed;
-  bdem::scenes::InflationResult infl;  ///< generation = inflation (sed is then not run)
-  bdem::scenes::CompactionResult comps;
-
-  static void put_packing(bdem::io::StateWriter& w, const bdem::scenes::PackingState& s) {
-    w.put(s.height); w.put(s.solid_fraction); w.put(s.sphere_solid_fraction); w.put(s.stones_per_side); w.put(s.coordination);
-    w.put(s.stone_contacts); w.put(s.stones_on_walls); w.put(s.max_overlap); w.put(s.top); w.put(s.inside);
-  }
-  static void get_packing(bdem::io::StateReader& r, bdem::scenes::PackingState& s) {
-    r.get(s.height); r.get(s.solid_fraction); r.get(s.sphere_solid_fraction); r.get(s.stones_per_side); r.get(s.coordination);
-    r.get(s.stone_contacts); r.get(s.stones_on_walls); r.get(s.max_overlap); r.get(s.top); r.get(s.inside);
-  }
-  static void put_rigid(bdem::io::StateWriter& w, const bdem::scenes::RigidPhaseResult& r) {
-    w.put(r.at_rest); w.put(r.steps); w.put(r.time); w.put(r.time_step); w.put(r.rigid_bound); w.put(r.contact_stiffness);
-    w.put(r.wall_stiffness); w.put(r.kinetic_energy); w.put(r.floor_force); w.put(r.lid_stress); w.put(r.lid_velocity);
-    w.put(r.max_body_speed); w.put(r.piston_mass); w.put(r.contacts.max_particle_contacts); w.put(r.contacts.max_wall_contacts);
-    w.put(r.assumed_contacts); w.put(r.assumed_wall_contacts); put_packing(w, r.packing); w.put(r.wall_seconds);
-  }
-  static void get_rigid(bdem::io::StateReader& r, bdem::scenes::RigidPhaseResult& x) {
-    r.get(x.at_rest); r.get(x.steps); r.get(x.time); r.get(x.time_step); r.get(x.rigid_bound); r.get(x.contact_stiffness);
-    r.get(x.wall_stiffness); r.get(x.kinetic_energy); r.get(x.floor_force); r.get(x.lid_stress); r.get(x.lid_velocity);
-    r.get(x.max_body_speed); r.get(x.piston_mass); r.get(x.contacts.max_particle_contacts); r.get(x.contacts.max_wall_contacts);
-    r.get(x.assumed_contacts); r.get(x.assumed_wall_contacts); get_packing(r, x.packing); r.get(x.wall_seconds);
-  }
-  void write(bdem::io::StateWriter& w) const {
-    w.put(floppy_modes);
-    put_rigid(w, sed); put_rigid(w, comps.soft); put_rigid(w, comps.unload); put_rigid(w, comps.stiff);
-    w.put(comps.soft_height); put_packing(w, comps.soft_packing); w.put(comps.stiff_stages);
-    // appended 2026-12-23 (the inflation); read only when present
-    put_rigid(w, infl.phase); w.put(infl.jammed); w.put(infl.growth_time); w.put(std::uint64_t(infl.growth_steps));
-    w.put(infl.growth_factor); w.put(infl.start_solid_fraction); w.put(infl.stop_wall_stress); w.put(infl.wall_stress);
-    w.put(infl.wall_stress_min); w.put(infl.wall_stress_max); w.put(infl.floor_stress); w.put(infl.start_speed_mean);
-    w.put(std::uint64_t(infl.probes));
-  }
-  void read(bdem::io::StateReader& r) {
-    r.get(floppy_modes);
-    get_rigid(r, sed); get_rigid(r, comps.soft); get_rigid(r, comps.unload); get_rigid(r, comps.stiff);
-    r.get(comps.soft_height); get_packing(r, comps.soft_packing); r.get(comps.stiff_stages);
-    if (r.remaining() > 0) {
-      get_rigid(r, infl.phase); r.get(infl.jammed); r.get(infl.growth_time); infl.growth_steps = std::size_t(r.get<std::uint64_t>());
-      r.get(infl.growth_factor); r.get(infl.start_solid_fraction); r.get(infl.stop_wall_stress); r.get(infl.wall_stress);
-      r.get(infl.wall_stress_min); r.get(infl.wall_stress_max); r.get(infl.floor_stress); r.get(infl.start_speed_mean);
-      infl.probes = std::size_t(r.get<std::uint64_t>());
-    }
-    r.expect_end();
-  }
-};
+using Generation = bdem::app::AggregateGeneration;
 
 /// The program's own output state (section "oedometer/output"): the step counter of the VTK
 /// series and progress line, the VTK snapshot times so far, whether the collapse snapshot was
@@ -326,11 +277,7 @@ void replace_option(std::vector<std::string>& args, const std::string& flag, con
 void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
   bdem::app::Cli cli("oedometer", description);
   define_options(cli, o);
-  std::vector<const char*> av{"oedometer"};
-  for (const auto& x : args) av.push_back(x.c_str());
-  bdem::app::apply_saved_defaults(cli, resolved);
-  std::ostringstream ignored;
-  cli.parse(int(av.size()), av.data(), ignored);
+  bdem::app::parse_saved_command(cli, args, resolved);
   o.strength_scale_given = cli.was_set("--strength-scale");
   o.p.validate();
 }
@@ -448,13 +395,7 @@ int run(int argc, char** argv) {
     if (!changed.empty() && !o.common.quiet)
       std::fprintf(stderr, "oedometer: branching %s with %s changed; the loading starts after this checkpoint\n", o.ck.restart.c_str(),
                    changed.c_str());
-    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
-    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
-    if (saved.common.out.empty()) saved.common.out = ".";
-    saved.common.threads = o.common.threads;
-    saved.common.quiet = o.common.quiet;
-    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
-    saved.ck.restart = o.ck.restart;
+    bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
     o = saved;
   } else {
     o.p.generation = bdem::app::aggregate_method_from_string(o.generation);
@@ -716,14 +657,11 @@ int run(int argc, char** argv) {
   while (!load->finished()) {
     load->advance(cb);
     if (load->finished()) break;
-    std::optional<std::filesystem::path> written;
     const auto step = static_cast<long long>(load->sim().steps());
-    if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint();
-    if (bdem::app::interrupt_requested()) {
-      const auto file = written ? *written : checkpoint();
+    if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
       if (progress) progress->finish();
       csv.close();
-      std::cerr << bdem::app::interrupt_message("oedometer", step, file);
+      std::cerr << bdem::app::interrupt_message("oedometer", step, *file);
       return bdem::app::interrupted_exit_code();
     }
   }

@@ -38,7 +38,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 namespace {
 
@@ -306,11 +305,7 @@ std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32
 void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
   bdem::app::Cli cli("rock_test", description);
   define_options(cli, o);
-  std::vector<const char*> av{"rock_test"};
-  for (const auto& a : args) av.push_back(a.c_str());
-  bdem::app::apply_saved_defaults(cli, resolved);
-  std::ostringstream ignored;
-  cli.parse(int(av.size()), av.data(), ignored);
+  bdem::app::parse_saved_command(cli, args, resolved);
   check_options(cli, o);
 }
 
@@ -347,13 +342,7 @@ int run(int argc, char** argv) {
     } catch (const bdem::Error& e) {
       throw bdem::app::CliError(std::string("--restart: ") + e.what());
     }
-    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
-    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
-    if (saved.common.out.empty()) saved.common.out = ".";
-    saved.common.threads = o.common.threads;
-    saved.common.quiet = o.common.quiet;
-    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
-    saved.ck.restart = o.ck.restart;
+    bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
     o = saved;
     single.emplace(o.p, std::move(sim), std::move(st));
   } else {
@@ -479,14 +468,8 @@ int run(int argc, char** argv) {
     std::optional<std::filesystem::path> stopped_at;
     const auto after_step = [&]() -> bool {
       if (single->finished()) return true;
-      std::optional<std::filesystem::path> written;
-      const auto step = static_cast<long long>(single->sim().steps());
-      if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint();
-      if (bdem::app::interrupt_requested()) {
-        stopped_at = written ? *written : checkpoint();
-        return false;
-      }
-      return true;
+      stopped_at = bdem::app::checkpoint_after_step(static_cast<long long>(single->sim().steps()), rs.checkpoint_every, checkpoint);
+      return !stopped_at;
     };
     bdem::app::install_interrupt_handlers();
     const auto res = run_one(*single, sp.cluster, out, "stress_strain.csv", "rock_test", to, restarting, after_step);

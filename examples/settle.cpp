@@ -248,13 +248,10 @@ int run(int argc, char** argv) {
         break;
       }
     }
-    std::optional<std::filesystem::path> written;
-    if (st.checkpoint_every > 0 && done % st.checkpoint_every == 0) written = checkpoint();
-    if (bdem::app::interrupt_requested()) {
-      const auto file = written ? *written : checkpoint();
+    if (const auto file = bdem::app::checkpoint_after_step(static_cast<long long>(done), st.checkpoint_every, checkpoint)) {
       progress.finish();
       csv.close();
-      std::cerr << bdem::app::interrupt_message("settle", done, file);
+      std::cerr << bdem::app::interrupt_message("settle", done, *file);
       return bdem::app::interrupted_exit_code();
     }
   }

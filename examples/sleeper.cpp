@@ -19,9 +19,18 @@
 // box it jammed in, with the inflation's preload, without the lid compaction and unloading
 // (--assembly-out then writes PREFIX-inflated.bin, which --assembly-in reads with
 // --compact-bed=false). Definitions:
-// include/bdem/scenes/sleeper.hpp; method and measurements: docs/sleeper.md. No checkpoints yet
-// (the oedometer has them): an interrupted run starts again.
+// include/bdem/scenes/sleeper.hpp; method and measurements: docs/sleeper.md.
+//
+// Checkpoints of the bonded phase (settling and indentation; docs/checkpoint.md):
+// --checkpoint-every N writes OUT/checkpoint-STEP.bin every N of its steps, and SIGINT / SIGTERM
+// write one at the end of the current step and stop the program (exit status 128 + signal);
+//   build/examples/sleeper --restart out/sleeper/checkpoint-200000.bin
+// continues the run to the end of its original command, in the checkpoint's folder unless --out
+// is given; loading.csv, vtk/final.vtu and the summary (but for wall times and threads) equal
+// those of the uninterrupted run. While the bed is made a signal stops the program at once;
+// --assembly-out saves the bed before the bonded phase.
 #include <bdem/app/aggregate_options.hpp>
+#include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
 #include <bdem/app/progress.hpp>
 #include <bdem/bdem.hpp>
@@ -33,6 +42,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iostream>
 #include <optional>
 #include <random>
 
@@ -42,66 +52,216 @@ using bdem::scenes::OedometerSim;
 using bdem::scenes::SleeperParams;
 
 
-int run(int argc, char** argv) {
+/// Every flag of the program.
+struct Options {
   SleeperParams p;
   bdem::app::CommonOptions common;
-  common.out = "out/sleeper";
-  std::string assembly_in, assembly_out, time_step_method = bdem::scenes::to_string(p.bed.stone.rock.time_step_method);
-  std::string generation = bdem::scenes::to_string(p.bed.generation);
+  std::string assembly_in, assembly_out;
+  std::string time_step_method = bdem::scenes::to_string(SleeperParams{}.bed.stone.rock.time_step_method);  ///< of the bonded phase
+  std::string generation = bdem::scenes::to_string(SleeperParams{}.bed.generation);                       ///< --generation
   bool compact_bed = true;
-  bdem::app::Cli cli("sleeper",
-                     "A sleeper pressed into a bed of breakable ballast stones at a constant speed (Ergenzinger et al. 2012, "
-                     "section 5.2): the oedometer's rigid-stone sedimentation and compaction in a box of length L = ratio x W, "
-                     "conversion to the bonded granite, the lid taken away, strain-controlled indentation. All values in SI units.");
-  bdem::app::add_common_options(cli, common);
-  cli.option("--stones", p.bed.stones, "", "stones in the bed (135: the oedometer's 4.5 stones per side of W in a 1.5 W x W box)",
+  bdem::app::CheckpointOptions ck;
+};
+
+const char* const description =
+    "A sleeper pressed into a bed of breakable ballast stones at a constant speed (Ergenzinger et al. 2012, "
+    "section 5.2): the oedometer's rigid-stone sedimentation and compaction in a box of length L = ratio x W, "
+    "conversion to the bonded granite, the lid taken away, strain-controlled indentation. All values in SI units.";
+
+void define_options(bdem::app::Cli& cli, Options& o) {
+  bdem::app::add_common_options(cli, o.common);
+  cli.option("--stones", o.p.bed.stones, "", "stones in the bed (135: the oedometer's 4.5 stones per side of W in a 1.5 W x W box)",
              std::pair<std::size_t, std::size_t>{1, 100000});
-  cli.option("--particles", p.bed.stone.particles, "", "target particles per stone", std::pair<std::size_t, std::size_t>{10, 10000000});
-  cli.option("--stone-size", p.bed.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
-  cli.option("--box-width", p.bed.box_width, "m", "width W of the box (y); 0 = from the stones' volume and --fill-solid-fraction",
+  cli.option("--particles", o.p.bed.stone.particles, "", "target particles per stone", std::pair<std::size_t, std::size_t>{10, 10000000});
+  cli.option("--stone-size", o.p.bed.stone.stone.size, "m", "equivalent diameter of the base ellipsoid of a stone", std::pair{1e-4, 10.0});
+  cli.option("--box-width", o.p.bed.box_width, "m", "width W of the box (y); 0 = from the stones' volume and --fill-solid-fraction",
              std::pair{0.0, 1e3});
-  cli.option("--box-length-ratio", p.bed.box_length_ratio, "", "box length L (x) / W (the seed: 0.495 / 0.33 = 1.5)", std::pair{0.1, 100.0});
-  cli.option("--fill-solid-fraction", p.bed.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
+  cli.option("--box-length-ratio", o.p.bed.box_length_ratio, "", "box length L (x) / W (the seed: 0.495 / 0.33 = 1.5)", std::pair{0.1, 100.0});
+  cli.option("--fill-solid-fraction", o.p.bed.fill_solid_fraction, "", "stone-volume fraction assumed to size the default box",
              std::pair{0.05, 0.9});
-  bdem::app::add_inflation_options(cli, p.bed, generation);
-  cli.option("--grid-gap", p.bed.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
-  cli.option("--strength-scale", p.bed.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
+  bdem::app::add_inflation_options(cli, o.p.bed, o.generation);
+  cli.option("--grid-gap", o.p.bed.grid_gap, "", "grid pitch of the dilute start = (1 + this) x largest stone diameter", std::pair{0.0, 10.0});
+  cli.option("--strength-scale", o.p.bed.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
-  cli.option("--compaction-stress", p.bed.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (0.25 MPa)",
+  cli.option("--compaction-stress", o.p.bed.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (0.25 MPa)",
              std::pair{1e-3, 1e10});
-  cli.option("--compact-bed", compact_bed,
+  cli.option("--compact-bed", o.compact_bed,
              "compact the rigid bed under a lid at --compaction-stress and unload it before the conversion; false (with --generation "
              "inflation only): the seed's procedure, the inflated bed converted at once in the box it jammed in, with the inflation's "
              "preload");
-  cli.option("--unload-fraction", p.bed.unload_fraction, "", "the rigid bed is unloaded to this x the compaction stress before the "
+  cli.option("--unload-fraction", o.p.bed.unload_fraction, "", "the rigid bed is unloaded to this x the compaction stress before the "
              "conversion (the lid is taken away after it)", std::pair{1e-9, 1.0});
-  cli.option("--compaction-max-time", p.bed.compaction_max_time, "s", "longest soft compaction and unloading; 0 = auto",
+  cli.option("--compaction-max-time", o.p.bed.compaction_max_time, "s", "longest soft compaction and unloading; 0 = auto",
              std::pair{0.0, 1e3});
-  cli.option("--sleeper-length-ratio", p.sleeper_length_ratio, "", "sleeper length (x) / L (the seed: 0.2 / 0.495)", std::pair{1e-6, 0.999999});
-  cli.option("--sleeper-thickness-ratio", p.sleeper_thickness_ratio, "", "sleeper height / bed height h0", std::pair{1e-3, 10.0});
-  cli.option("--wall-stiffness-factor", p.wall_stiffness_factor, "", "walls and sleeper: contact stiffness / mean bond stiffness "
+  cli.option("--sleeper-length-ratio", o.p.sleeper_length_ratio, "", "sleeper length (x) / L (the seed: 0.2 / 0.495)", std::pair{1e-6, 0.999999});
+  cli.option("--sleeper-thickness-ratio", o.p.sleeper_thickness_ratio, "", "sleeper height / bed height h0", std::pair{1e-3, 10.0});
+  cli.option("--wall-stiffness-factor", o.p.wall_stiffness_factor, "", "walls and sleeper: contact stiffness / mean bond stiffness "
              "(the seed's sleeper test: 0.01)", std::pair{1e-6, 1e6});
-  cli.option("--strain-rate", p.strain_rate, "1/s", "sleeper speed / h0", std::pair{1e-9, 1e4});
-  cli.option("--max-strain", p.max_strain, "", "stop at this strain = sleeper displacement / h0 (the seed: 0.15)", std::pair{1e-6, 0.9});
-  cli.option("--settle-time", p.settle_time, "s", "longest settling of the converted bed with a free top", std::pair{0.0, 1e3});
-  cli.option("--settle-damping-rate", p.settle_damping_rate, "1/s", "absolute damping of the settling", std::pair{0.0, 1e9});
-  cli.option("--loading-damping-rate", p.loading_damping_rate, "1/s", "absolute damping during the indentation", std::pair{0.0, 1e9});
-  cli.option("--dt-fraction", p.bed.stone.rock.dt_fraction, "", "time step of the bonded phase / the stable step of --time-step-method",
+  cli.option("--strain-rate", o.p.strain_rate, "1/s", "sleeper speed / h0", std::pair{1e-9, 1e4});
+  cli.option("--max-strain", o.p.max_strain, "", "stop at this strain = sleeper displacement / h0 (the seed: 0.15)", std::pair{1e-6, 0.9});
+  cli.option("--settle-time", o.p.settle_time, "s", "longest settling of the converted bed with a free top", std::pair{0.0, 1e3});
+  cli.option("--settle-damping-rate", o.p.settle_damping_rate, "1/s", "absolute damping of the settling", std::pair{0.0, 1e9});
+  cli.option("--loading-damping-rate", o.p.loading_damping_rate, "1/s", "absolute damping during the indentation", std::pair{0.0, 1e9});
+  cli.option("--dt-fraction", o.p.bed.stone.rock.dt_fraction, "", "time step of the bonded phase / the stable step of --time-step-method",
              std::pair{1e-6, 1.0});
-  cli.choice("--time-step-method", time_step_method, {"guard", "spectral"}, "stable step of the bonded phase");
-  cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)", std::pair<std::size_t, std::size_t>{1, 1000000000});
-  cli.option("--assembly-out", assembly_out, "", "write the compacted bed to PREFIX-compacted.bin (with --compact-bed=false the inflated "
+  cli.choice("--time-step-method", o.time_step_method, {"guard", "spectral"}, "stable step of the bonded phase");
+  cli.option("--sample-every", o.p.sample_every, "steps", "steps between samples (CSV rows)", std::pair<std::size_t, std::size_t>{1, 1000000000});
+  cli.option("--assembly-out", o.assembly_out, "", "write the compacted bed to PREFIX-compacted.bin (with --compact-bed=false the inflated "
              "bed to PREFIX-inflated.bin)");
-  cli.option("--assembly-in", assembly_in, "", "start from a compacted bed written by --assembly-out (sleeper or oedometer; the stone and "
+  cli.option("--assembly-in", o.assembly_in, "", "start from a compacted bed written by --assembly-out (sleeper or oedometer; the stone and "
              "box parameters are those of the file); with --compact-bed=false an inflated bed (PREFIX-inflated.bin)");
+  bdem::app::add_checkpoint_options(cli, o.ck);
+}
+
+/// Layout version of the program's own checkpoint sections (raise it when one changes).
+constexpr std::uint32_t sleeper_sections_version = 1;
+
+/// Everything else a restart needs (section "sleeper/run"): the original command line (the
+/// parameters are parsed from it again) and the values of the options it did not give, the
+/// checkpoint interval in force, the wall time so far and that of the bed.
+struct RunState {
+  std::string version = bdem::version_string;  ///< of the build that wrote the checkpoint
+  std::uint32_t sections_version = sleeper_sections_version;
+  std::vector<std::string> args;      ///< argv[1..] of the original command
+  std::vector<std::string> resolved;  ///< "--flag=value" of every option the original command left at its default
+  long long checkpoint_every = 0;
+  double wall_before = 0;             ///< s of wall-clock time spent before this process (the bed included)
+  double bed_wall_seconds = 0;        ///< s, making the bed (or reading it)
+
+  void write(bdem::io::StateWriter& w) const {
+    w.put(version); w.put(sections_version); w.put(args); w.put(resolved); w.put(checkpoint_every); w.put(wall_before);
+    w.put(bed_wall_seconds);
+  }
+  void read(bdem::io::StateReader& r) {
+    r.get(version); r.get(sections_version);
+    if (version != bdem::version_string || sections_version != sleeper_sections_version)
+      throw bdem::io::CheckpointError("written by sleeper of bdem " + version + " (sections version " + std::to_string(sections_version) +
+                                      "); this is bdem " + bdem::version_string + " (sections version " +
+                                      std::to_string(sleeper_sections_version) + "): a checkpoint is only read by the build that wrote it");
+    r.get(args); r.get(resolved); r.get(checkpoint_every); r.get(wall_before); r.get(bed_wall_seconds);
+    r.expect_end();
+  }
+};
+
+/// The program's own output state (section "sleeper/output"): the on_step calls so far (the VTK
+/// series and the progress line count them) and the VTK snapshot times. The rows of loading.csv
+/// are the run's samples.
+struct OutputState {
+  long long calls = 0, loading_calls = 0;
+  std::vector<double> vtk_times;  ///< s
+
+  void write(bdem::io::StateWriter& w) const { w.put(calls); w.put(loading_calls); w.put(vtk_times); }
+  void read(bdem::io::StateReader& r) {
+    r.get(calls); r.get(loading_calls); r.get(vtk_times);
+    r.expect_end();
+  }
+};
+
+/// A run read back from a checkpoint of the bonded phase.
+struct Resumed {
+  OedometerSim sim;
+  bdem::scenes::SleeperState state;
+  bdem::scenes::OedometerAssembly bed;  ///< the bed the bonded phase started from
+  std::string stage;                    ///< of the bed: compacted or inflated
+  bdem::app::AggregateGeneration generation;
+  OutputState output;
+};
+
+/// Parses a saved command line into `o` (as the original run did) and checks it.
+void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
+  bdem::app::Cli cli("sleeper", description);
+  define_options(cli, o);
+  bdem::app::parse_saved_command(cli, args, resolved);
+  o.p.validate();
+}
+
+/// Reads a checkpoint of this program; throws bdem::Error (CheckpointError) with the reason.
+Resumed read_checkpoint(const std::string& file, RunState& rs) {
+  Resumed rd{OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}), {}, {}, {}, {}, {}};
+  bdem::io::CheckpointSections extra;
+  try {
+    extra = bdem::io::load_checkpoint(file, rd.sim);
+  } catch (const bdem::io::CheckpointError&) {
+    // a bed of --assembly-out, or a generation checkpoint of the oedometer, are the likely mistakes: say so
+    std::optional<std::string> fingerprint;
+    try {
+      fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
+    } catch (const bdem::Error&) {
+    }
+    if (fingerprint && *fingerprint == "bdem/oedometer_assembly")
+      throw bdem::io::CheckpointError("'" + file + "' is a bed written by --assembly-out, not a checkpoint; start a new run from it with "
+                                      "--assembly-in " + file);
+    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>())
+      throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of sleeper: it holds " +
+                                      (*fingerprint == "bdem/oedometer_generation" ? std::string("an aggregate of oedometer's generation")
+                                                                                    : "a simulation of another configuration (file: '" +
+                                                                                          *fingerprint + "')"));
+    throw;
+  }
+  if (!extra.has("sleeper/run")) {
+    // the oedometer and stone_crushing have the same Simulator: name the program that wrote it
+    std::string other;
+    for (const auto& [name, bytes] : extra.all())
+      if (name.size() > 4 && name.substr(name.size() - 4) == "/run") other = name.substr(0, name.size() - 4);
+    throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of sleeper" +
+                                    (other.empty() ? std::string(" (it has no section 'sleeper/run')") : " but of " + other));
+  }
+  auto r = extra.reader("sleeper/run");
+  rs.read(r);
+  auto ra = extra.reader("sleeper/assembly");
+  bdem::scenes::read_oedometer_assembly(ra, rd.bed, rd.stage, "checkpoint '" + file + "'");
+  if (rd.stage != "compacted" && rd.stage != "inflated")
+    throw bdem::io::CheckpointError("checkpoint '" + file + "' holds a bed of stage '" + rd.stage + "' (compacted or inflated expected)");
+  auto rg = extra.reader("sleeper/generation");
+  rd.generation.read(rg);
+  auto rt = extra.reader("sleeper/test");
+  rd.state.read(rt);
+  auto ro = extra.reader("sleeper/output");
+  rd.output.read(ro);
+  if (rd.sim.system().size() != rd.bed.system.size() || rd.state.phase == bdem::scenes::SleeperState::Phase::finished)
+    throw bdem::io::CheckpointError("checkpoint '" + file + "' is inconsistent (particle counts or phase)");
+  return rd;
+}
+
+int run(int argc, char** argv) {
+  Options o;
+  o.common.out = "out/sleeper";
+  bdem::app::Cli cli("sleeper", description);
+  define_options(cli, o);
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
-  p.bed.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(time_step_method);
-  p.bed.generation = bdem::app::aggregate_method_from_string(generation);
+
+  RunState rs;
+  std::optional<Resumed> resumed;
+  if (o.ck.restarting()) {
+    // Everything comes from the checkpoint; nothing is written before it was read successfully.
+    bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
+    Options saved;
+    saved.common.out = "out/sleeper";
+    try {
+      resumed.emplace(read_checkpoint(o.ck.restart, rs));
+      parse_saved(rs.args, rs.resolved, saved);
+    } catch (const bdem::Error& e) {
+      throw bdem::app::CliError(std::string("--restart: ") + e.what());
+    }
+    bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
+    o = saved;
+  } else {
+    rs.args.assign(argv + 1, argv + argc);
+    rs.resolved = cli.unset_values();
+    rs.checkpoint_every = o.ck.every;
+  }
+  SleeperParams& p = o.p;
+  const auto& common = o.common;
+  const std::string& assembly_in = o.assembly_in;
+  const std::string& assembly_out = o.assembly_out;
+  const bool compact_bed = o.compact_bed;
+  p.bed.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
+  p.bed.generation = bdem::app::aggregate_method_from_string(o.generation);
   p.validate();
   if (!compact_bed && p.bed.generation != bdem::scenes::AggregateMethod::inflation && assembly_in.empty())
     throw bdem::InvalidParameter("invalid parameter '--compact-bed': false needs --generation inflation (a sedimented bed has no top "
                                  "wall that held it; it is compacted under the lid)");
-  if (!assembly_in.empty() && !std::filesystem::is_regular_file(assembly_in))
+  if (!resumed && !assembly_in.empty() && !std::filesystem::is_regular_file(assembly_in))
     throw bdem::InvalidParameter("invalid parameter '--assembly-in': no file '" + assembly_in + "' (write one with --assembly-out PREFIX)");
 
   const std::filesystem::path dir = common.out;
@@ -109,17 +269,25 @@ int run(int argc, char** argv) {
   bdem::io::ensure_output_directory(dir / "vtk");
   bdem::set_threads(common.threads);
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto since = [&] { return rs.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   auto say = [&](const char* fmt, auto... args) {
     if (!common.quiet) std::fprintf(stderr, fmt, args...);
   };
 
   // ---- the bed ----
   bdem::scenes::OedometerAssembly a;
-  bdem::scenes::RigidPhaseResult sed;
-  bdem::scenes::InflationResult infl;
-  bdem::scenes::CompactionResult comps;
-  if (!assembly_in.empty()) {
+  bdem::app::AggregateGeneration gen;  // the results of the bed's generation phases, for the summary
+  auto& sed = gen.sed;
+  auto& infl = gen.infl;
+  auto& comps = gen.comps;
+  if (resumed) {
+    a = std::move(resumed->bed);
+    gen = resumed->generation;
+    if (!assembly_in.empty()) p.bed.stones = a.stone_volume.size();
+    (void)bdem::scenes::apply_oedometer_recipe(a, p.bed);
+    say("sleeper: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
+        static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
+  } else if (!assembly_in.empty()) {
     auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
     const char* expected = compact_bed ? "compacted" : "inflated";
     if (loaded.second != expected)
@@ -170,21 +338,32 @@ int run(int argc, char** argv) {
       if (!assembly_out.empty()) bdem::scenes::save_oedometer_assembly(assembly_out + "-inflated.bin", a, "inflated");
     }
   }
-  const double t_bed = since();
+  if (!resumed) rs.bed_wall_seconds = since();
+  const double t_bed = rs.bed_wall_seconds;
 
   // ---- the bonded phase ----
+  std::optional<bdem::scenes::SleeperRun> run;
+  OutputState so;
+  if (resumed) {
+    so = resumed->output;
+    run.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+  } else {
+    run.emplace(p, a);
+  }
   bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "displacement_m", "strain", "stress_pa", "floor_stress_pa", "broken_bonds",
                                                 "broken_bonds_total", "kinetic_energy_j", "sleeper_work_j", "sleeper_touching",
                                                 "max_sleeper_overlap_over_radius"});
   std::optional<bdem::app::Progress> progress;
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
-  long long loading_calls = 0, calls = 0;
+  if (vtk && resumed) vtk->resume(so.vtk_times);
   bdem::scenes::SleeperCallbacks cb;
   cb.on_sample = [&](const bdem::scenes::SleeperSample& s) {
     csv.row(s.time, s.displacement, s.strain, s.stress, s.floor_stress, double(s.broken), double(s.broken_total), s.kinetic_energy, s.work,
             double(s.touching), s.max_overlap);
   };
+  if (resumed)
+    for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
   cb.on_settled = [&](const OedometerSim& sim) {
     bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bdem::scenes::aggregate_vtk(sim, a));
     say("settled: %zu bonds broken, dt %.3g s; sleeper at %.4g m, pressed in at %.4g m/s to %.3g %% strain\n", sim.break_log().size(),
@@ -192,14 +371,49 @@ int run(int argc, char** argv) {
         p.strain_rate * a.lid, 100 * p.max_strain);
   };
   cb.on_step = [&](const OedometerSim& sim, bool loading) {
-    if (vtk && calls % common.vtk_every == 0) vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
-    ++calls;
-    if (!loading || common.quiet) return;
-    if (!progress) progress.emplace(static_cast<long long>(p.max_strain / p.strain_rate / double(sim.time_step())) + 1, common.quiet);
-    progress->update(loading_calls++, sim.time());
+    if (vtk && so.calls % common.vtk_every == 0) {
+      vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
+      so.vtk_times.push_back(sim.time());
+    }
+    ++so.calls;
+    if (!loading) return;
+    if (!common.quiet) {
+      if (!progress) progress.emplace(static_cast<long long>(p.max_strain / p.strain_rate / double(sim.time_step())) + 1, common.quiet);
+      progress->update(so.loading_calls, sim.time());
+    }
+    ++so.loading_calls;
   };
   cb.on_end = [&](const OedometerSim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a)); };
-  const bdem::scenes::SleeperResult res = bdem::scenes::run_sleeper(p, a, cb);
+  // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
+  const auto checkpoint = [&] {
+    bdem::io::CheckpointSections extra;
+    RunState now = rs;
+    now.wall_before = since();
+    auto w = extra.add("sleeper/run");
+    now.write(w);
+    auto wa = extra.add("sleeper/assembly");
+    bdem::scenes::write_oedometer_assembly(wa, a, compact_bed ? "compacted" : "inflated");
+    auto wg = extra.add("sleeper/generation");
+    gen.write(wg);
+    auto wt = extra.add("sleeper/test");
+    run->state_for_checkpoint().write(wt);
+    auto wo = extra.add("sleeper/output");
+    so.write(wo);
+    return bdem::app::write_checkpoint(dir, static_cast<long long>(run->sim().steps()), run->sim(), extra);
+  };
+  bdem::app::install_interrupt_handlers();
+  while (!run->finished()) {
+    run->advance(cb);
+    if (run->finished()) break;
+    const auto step = static_cast<long long>(run->sim().steps());
+    if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
+      if (progress) progress->finish();
+      csv.close();
+      std::cerr << bdem::app::interrupt_message("sleeper", step, *file);
+      return bdem::app::interrupted_exit_code();
+    }
+  }
+  const bdem::scenes::SleeperResult res = run->finish(cb);
   if (progress) progress->finish();
   csv.close();
 

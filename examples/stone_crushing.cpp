@@ -450,11 +450,7 @@ struct RunState {
 void parse_saved(const std::vector<std::string>& args, const std::vector<std::string>& resolved, Options& o) {
   bdem::app::Cli cli("stone_crushing", description);
   define_options(cli, o);
-  std::vector<const char*> av{"stone_crushing"};
-  for (const auto& a : args) av.push_back(a.c_str());
-  bdem::app::apply_saved_defaults(cli, resolved);
-  std::ostringstream ignored;
-  cli.parse(int(av.size()), av.data(), ignored);
+  bdem::app::parse_saved_command(cli, args, resolved);
   check_options(o);
 }
 
@@ -489,13 +485,7 @@ int run(int argc, char** argv) {
     } catch (const bdem::Error& e) {
       throw bdem::app::CliError(std::string("--restart: ") + e.what());
     }
-    // the output folder: --out, else the folder holding the checkpoint (the original OUT)
-    saved.common.out = cli.was_set("--out") ? o.common.out : std::filesystem::path(o.ck.restart).parent_path().string();
-    if (saved.common.out.empty()) saved.common.out = ".";
-    saved.common.threads = o.common.threads;
-    saved.common.quiet = o.common.quiet;
-    if (cli.was_set("--checkpoint-every")) rs.checkpoint_every = o.ck.every;
-    saved.ck.restart = o.ck.restart;
+    bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
     o = saved;
     resumed.emplace(std::move(rd));
   } else {
@@ -538,15 +528,10 @@ int run(int argc, char** argv) {
     long long stopped_step = 0;
     const AfterStep after_step = [&](const StoneCrushRun& crush, const CrushStone& stone, const StoneOutput& so) -> bool {
       if (crush.finished()) return true;
-      std::optional<std::filesystem::path> written;
       const auto step = static_cast<long long>(crush.sim().steps());
-      if (rs.checkpoint_every > 0 && step % rs.checkpoint_every == 0) written = checkpoint(crush, stone, so);
-      if (bdem::app::interrupt_requested()) {
-        stopped_at = written ? *written : checkpoint(crush, stone, so);
-        stopped_step = step;
-        return false;
-      }
-      return true;
+      stopped_at = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, [&] { return checkpoint(crush, stone, so); });
+      stopped_step = step;
+      return !stopped_at;
     };
     bdem::app::install_interrupt_handlers();
     const std::optional<StoneRun> res = run_stone(p, common.seed, out, std::move(resumed), after_step);

@@ -10,6 +10,8 @@
 #     RATES    strain rates in 1/s, space-separated (default "1 0.5 0.25")
 #     THREADS  per run (default 2); the runs go one after the other
 #   SR_EXTRA="--max-strain 0.05"   more flags for every run
+#   SR_BIN=PATH                    the sleeper program (default build/examples/sleeper; a copy
+#                                  keeps a long study safe from rebuilds)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bed="${1:?usage: scripts/sleeper_rates.sh BED OUT [RATES] [THREADS]}"
@@ -17,7 +19,7 @@ out="${2:?usage: scripts/sleeper_rates.sh BED OUT [RATES] [THREADS]}"
 rates="${3:-1 0.5 0.25}"
 threads="${4:-2}"
 [[ -f "$bed" ]] || { echo "sleeper_rates.sh: no bed file '$bed'" >&2; exit 2; }
-bin=build/examples/sleeper
+bin="${SR_BIN:-build/examples/sleeper}"
 [[ -x "$bin" ]] || { echo "sleeper_rates.sh: build $bin first (cmake --build build --target sleeper)" >&2; exit 2; }
 mkdir -p "$out"
 export OMP_WAIT_POLICY=PASSIVE

@@ -189,6 +189,15 @@ foreach(_case
     PASS_REGULAR_EXPRESSION "bad-input-ok")
 endforeach()
 
+# sleeper checkpoints (docs/checkpoint.md): a tiny bed (6 stones of ~30 particles, ~15 s in all,
+# most of it making the stones); restarts from the settling (2 threads), from late in the
+# indentation and after SIGTERM end exactly like the uninterrupted runs (CSV, summary, VTK); bad
+# restarts (a parameter flag, the --assembly-out file, a missing file, an oedometer checkpoint)
+# are refused with exit 2 before anything is written.
+bdem_add_example_smoke_test(NAME sleeper_checkpoint
+  COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/sleeper_checkpoint.sh" "$<TARGET_FILE:sleeper>" "$<TARGET_FILE:oedometer>"
+  PASS_REGULAR_EXPRESSION "checkpoint-ok")
+
 # oedometer checkpoints (docs/checkpoint.md): a tiny aggregate (2 stones of ~20 particles, ~8 s
 # in all, most of it making the stones) loaded with checkpoints; the loading from its saved
 # aggregate without checkpoints, restarts from the hold (2 threads) and from late in the loading,

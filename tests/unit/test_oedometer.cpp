@@ -4,7 +4,8 @@
 // stone id, indices remapped); the yield analysis finds a known kink in a synthetic curve; the
 // bonded phase saved between two steps and continued ends bit for bit like the uninterrupted one.
 // The sleeper box (scenes/sleeper.hpp): a start grid in an L x W box, the first-peak analysis
-// on synthetic curves, and a tiny bed pressed by the sleeper in vertical force balance.
+// on synthetic curves, a tiny bed pressed by the sleeper in vertical force balance, and its
+// bonded phase saved between two steps and continued bit for bit.
 #include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/oedometer.hpp>
 #include <bdem/scenes/sleeper.hpp>
@@ -41,6 +42,34 @@ double worst_bond_length_change(const bdem::scenes::OedometerAssembly& a) {
     worst = std::max(worst, std::abs(double(a.bonds.reference(b, rs)) - (a.system.x[i] - a.system.x[j]).norm()) / rs);
   }
   return worst;
+}
+
+/// The sleeper tests' bed: 5 stones of ~25 particles sedimented to rest (no compaction, h0 = the
+/// top of the sediment), made once.
+bdem::scenes::SleeperParams tiny_sleeper_params() {
+  bdem::scenes::SleeperParams p;
+  p.bed.stones = 5;
+  p.bed.stone.particles = 25;
+  p.bed.grid_gap = 0.02;
+  p.max_strain = 0.08;
+  p.strain_rate = 0.5;
+  p.settle_time = 0.01;
+  p.sample_every = 20;
+  return p;
+}
+
+const bdem::scenes::OedometerAssembly& tiny_sleeper_bed() {
+  static const bdem::scenes::OedometerAssembly bed = [] {
+    const bdem::scenes::SleeperParams p = tiny_sleeper_params();
+    const auto stones = bdem::scenes::make_oedometer_stones(p.bed, 4, 1);
+    std::mt19937_64 rng(4);
+    auto a = bdem::scenes::assemble_oedometer(p.bed, stones, rng);
+    const auto sed = bdem::scenes::sediment_oedometer(p.bed, a);
+    REQUIRE(sed.at_rest);
+    a.lid = sed.packing.top;
+    return a;
+  }();
+  return bed;
 }
 
 }  // namespace
@@ -927,20 +956,8 @@ TEST_CASE("sleeper: a tiny bed pressed by the sleeper carries its load to the fl
   // (up to the mean inertial force, small at this rate). The sleeper starts clear of every
   // particle and must meet the bed.
   bdem::set_threads(1);
-  bdem::scenes::SleeperParams p;
-  p.bed.stones = 5;
-  p.bed.stone.particles = 25;
-  p.bed.grid_gap = 0.02;
-  p.max_strain = 0.08;
-  p.strain_rate = 0.5;
-  p.settle_time = 0.01;
-  p.sample_every = 20;
-  const auto stones = bdem::scenes::make_oedometer_stones(p.bed, 4, 1);
-  std::mt19937_64 rng(4);
-  auto a = bdem::scenes::assemble_oedometer(p.bed, stones, rng);
-  const auto sed = bdem::scenes::sediment_oedometer(p.bed, a);
-  REQUIRE(sed.at_rest);
-  a.lid = sed.packing.top;
+  const bdem::scenes::SleeperParams p = tiny_sleeper_params();
+  const auto& a = tiny_sleeper_bed();
   bool overlap_at_start = true;
   bdem::scenes::SleeperCallbacks cb;
   cb.on_settled = [&](const bdem::scenes::OedometerSim& sim) {
@@ -972,4 +989,80 @@ TEST_CASE("sleeper: a tiny bed pressed by the sleeper carries its load to the fl
             << " N, weight " << weight << " N, max stress " << r.max_stress << " Pa, " << r.broken_total << " bonds broken\n";
   CHECK(sleeper > 0.2 * weight);  // the sleeper pushed on the bed
   CHECK(floor == Approx(sleeper + weight).epsilon(0.03));
+}
+
+TEST_CASE("sleeper: a bonded phase saved between two steps and continued ends exactly like the uninterrupted one",
+          "[sleeper][checkpoint]") {
+  // saved in the settling and in the indentation (SleeperRun, SleeperState::write / read, the
+  // Simulator's checkpoint), continued at 2 threads: the same samples, results and positions
+  bdem::set_threads(1);
+  bdem::scenes::SleeperParams p = tiny_sleeper_params();
+  p.max_strain = 0.03;
+  const auto& a = tiny_sleeper_bed();
+  std::vector<Eigen::Vector3d> x_full;
+  bdem::scenes::SleeperCallbacks cb_full;
+  cb_full.on_end = [&](const bdem::scenes::OedometerSim& sim) { x_full = sim.system().x; };
+  const auto full = bdem::scenes::run_sleeper(p, a, cb_full);
+  std::cout << "[sleeper] checkpoint case: " << full.settle_steps << " + " << full.loading_steps << " steps, max stress "
+            << full.max_stress << " Pa, " << full.broken_total << " bonds broken\n";
+  REQUIRE(full.settle_steps > 100);
+  REQUIRE(full.loading_steps > 100);
+  REQUIRE(full.stopped_by == "max_strain");
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_sleeper_ckpt_" + std::to_string(::getpid()) + ".bin");
+  for (const std::size_t at : {full.settle_steps / 2, full.settle_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    bdem::set_threads(1);
+    {
+      bdem::scenes::SleeperRun run(p, a);
+      while (run.sim().steps() < at) run.advance();
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/sleeper");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::OedometerSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::SleeperState state;
+    auto r = extra.reader("test/sleeper");
+    state.read(r);
+    CHECK(state.phase == (at < full.settle_steps ? bdem::scenes::SleeperState::Phase::settling
+                                                 : bdem::scenes::SleeperState::Phase::loading));
+    bdem::set_threads(2);
+    bdem::scenes::SleeperRun cont(p, a, std::move(sim), std::move(state));
+    while (!cont.finished()) cont.advance();
+    std::vector<Eigen::Vector3d> x;
+    bdem::scenes::SleeperCallbacks cb;
+    cb.on_end = [&](const bdem::scenes::OedometerSim& s) { x = s.system().x; };
+    const auto res = cont.finish(cb);
+    CHECK(res.stopped_by == full.stopped_by);
+    CHECK(res.settle_steps == full.settle_steps);
+    CHECK(res.settled == full.settled);
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.sleeper_start == full.sleeper_start);
+    CHECK(res.max_stress == full.max_stress);
+    CHECK(res.first_peak_stress == full.first_peak_stress);
+    CHECK(res.final_stress == full.final_stress);
+    CHECK(res.broken_total == full.broken_total);
+    CHECK(res.kinetic_to_work_max == full.kinetic_to_work_max);
+    CHECK(res.time_step == full.time_step);
+    CHECK(res.settle_wall_seconds > 0);
+    CHECK(res.settle_wall_seconds <= res.wall_seconds);
+    REQUIRE(res.samples.size() == full.samples.size());
+    bool same = true;
+    for (std::size_t k = 0; k < res.samples.size(); ++k) {
+      const auto &s = res.samples[k], &f = full.samples[k];
+      same = same && s.time == f.time && s.displacement == f.displacement && s.stress == f.stress && s.floor_stress == f.floor_stress &&
+             s.broken_total == f.broken_total && s.kinetic_energy == f.kinetic_energy && s.work == f.work && s.touching == f.touching &&
+             s.max_overlap == f.max_overlap && s.step == f.step;
+    }
+    CHECK(same);
+    CHECK(x == x_full);
+  }
+  bdem::set_threads(1);
+  std::filesystem::remove(file);
+  // a state whose Simulator is not the sleeper test's is refused
+  bdem::scenes::SleeperRun other(p, a);
+  bdem::scenes::SleeperState bad = other.state_for_checkpoint();
+  bad.sleeper = 0;  // the wall "xmin"
+  CHECK_THROWS_AS(bdem::scenes::SleeperRun(p, a, other.sim(), bad), bdem::io::CheckpointError);
 }

@@ -1,7 +1,8 @@
 #pragma once
 // Command-line options of the aggregate generation shared by the oedometer and sleeper programs:
 // the method (sedimentation or inflation, scenes/oedometer.hpp "Generation") and the inflation's
-// parameters, SI units; and the summary keys of the rigid-stone phases and of the inflation.
+// parameters, SI units; the summary keys of the rigid-stone phases and of the inflation; and the
+// checkpoint record of the generation's results (AggregateGeneration).
 //
 //   std::string method = bdem::scenes::to_string(p.generation);
 //   bdem::app::add_inflation_options(cli, p, method);
@@ -9,9 +10,11 @@
 //   p.generation = bdem::app::aggregate_method_from_string(method);
 
 #include "bdem/app/cli.hpp"
+#include "bdem/io/checkpoint.hpp"
 #include "bdem/io/json.hpp"
 #include "bdem/scenes/oedometer.hpp"
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -91,5 +94,57 @@ inline void add_inflation_summary(io::JsonSummary& js, const scenes::InflationRe
   js.set("inflation_start_speed_mean_m_per_s", in.start_speed_mean);
   js.set("inflation_probes", static_cast<long long>(in.probes));
 }
+
+/// The results of the generation phases for the summary, as the oedometer and sleeper programs save
+/// them in their checkpoints (sections "oedometer/generation", "sleeper/generation").
+struct AggregateGeneration {
+  std::uint64_t floppy_modes = 0;  ///< of the stones before the sedimentation (stone_floppy_modes)
+  scenes::RigidPhaseResult sed;
+  scenes::InflationResult infl;  ///< generation = inflation (sed is then not run)
+  scenes::CompactionResult comps;
+
+  static void put_packing(io::StateWriter& w, const scenes::PackingState& s) {
+    w.put(s.height); w.put(s.solid_fraction); w.put(s.sphere_solid_fraction); w.put(s.stones_per_side); w.put(s.coordination);
+    w.put(s.stone_contacts); w.put(s.stones_on_walls); w.put(s.max_overlap); w.put(s.top); w.put(s.inside);
+  }
+  static void get_packing(io::StateReader& r, scenes::PackingState& s) {
+    r.get(s.height); r.get(s.solid_fraction); r.get(s.sphere_solid_fraction); r.get(s.stones_per_side); r.get(s.coordination);
+    r.get(s.stone_contacts); r.get(s.stones_on_walls); r.get(s.max_overlap); r.get(s.top); r.get(s.inside);
+  }
+  static void put_rigid(io::StateWriter& w, const scenes::RigidPhaseResult& r) {
+    w.put(r.at_rest); w.put(r.steps); w.put(r.time); w.put(r.time_step); w.put(r.rigid_bound); w.put(r.contact_stiffness);
+    w.put(r.wall_stiffness); w.put(r.kinetic_energy); w.put(r.floor_force); w.put(r.lid_stress); w.put(r.lid_velocity);
+    w.put(r.max_body_speed); w.put(r.piston_mass); w.put(r.contacts.max_particle_contacts); w.put(r.contacts.max_wall_contacts);
+    w.put(r.assumed_contacts); w.put(r.assumed_wall_contacts); put_packing(w, r.packing); w.put(r.wall_seconds);
+  }
+  static void get_rigid(io::StateReader& r, scenes::RigidPhaseResult& x) {
+    r.get(x.at_rest); r.get(x.steps); r.get(x.time); r.get(x.time_step); r.get(x.rigid_bound); r.get(x.contact_stiffness);
+    r.get(x.wall_stiffness); r.get(x.kinetic_energy); r.get(x.floor_force); r.get(x.lid_stress); r.get(x.lid_velocity);
+    r.get(x.max_body_speed); r.get(x.piston_mass); r.get(x.contacts.max_particle_contacts); r.get(x.contacts.max_wall_contacts);
+    r.get(x.assumed_contacts); r.get(x.assumed_wall_contacts); get_packing(r, x.packing); r.get(x.wall_seconds);
+  }
+  void write(io::StateWriter& w) const {
+    w.put(floppy_modes);
+    put_rigid(w, sed); put_rigid(w, comps.soft); put_rigid(w, comps.unload); put_rigid(w, comps.stiff);
+    w.put(comps.soft_height); put_packing(w, comps.soft_packing); w.put(comps.stiff_stages);
+    // appended 2026-12-23 (the inflation); read only when present
+    put_rigid(w, infl.phase); w.put(infl.jammed); w.put(infl.growth_time); w.put(std::uint64_t(infl.growth_steps));
+    w.put(infl.growth_factor); w.put(infl.start_solid_fraction); w.put(infl.stop_wall_stress); w.put(infl.wall_stress);
+    w.put(infl.wall_stress_min); w.put(infl.wall_stress_max); w.put(infl.floor_stress); w.put(infl.start_speed_mean);
+    w.put(std::uint64_t(infl.probes));
+  }
+  void read(io::StateReader& r) {
+    r.get(floppy_modes);
+    get_rigid(r, sed); get_rigid(r, comps.soft); get_rigid(r, comps.unload); get_rigid(r, comps.stiff);
+    r.get(comps.soft_height); get_packing(r, comps.soft_packing); r.get(comps.stiff_stages);
+    if (r.remaining() > 0) {
+      get_rigid(r, infl.phase); r.get(infl.jammed); r.get(infl.growth_time); infl.growth_steps = std::size_t(r.get<std::uint64_t>());
+      r.get(infl.growth_factor); r.get(infl.start_solid_fraction); r.get(infl.stop_wall_stress); r.get(infl.wall_stress);
+      r.get(infl.wall_stress_min); r.get(infl.wall_stress_max); r.get(infl.floor_stress); r.get(infl.start_speed_mean);
+      infl.probes = std::size_t(r.get<std::uint64_t>());
+    }
+    r.expect_end();
+  }
+};
 
 }  // namespace bdem::app

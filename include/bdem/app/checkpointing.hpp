@@ -31,6 +31,7 @@
 #include <initializer_list>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -143,6 +144,44 @@ inline void refuse_with_restart(const Cli& cli, std::initializer_list<std::strin
     throw CliError(flag + " cannot be combined with --restart: a restarted run takes its parameters from the checkpoint"
                    " (allowed with --restart: " + list + ")");
   }
+}
+
+/// After a step of a checkpointed run: writes a checkpoint (write(): its path) when `step` is a
+/// multiple of `every` > 0; once SIGINT or SIGTERM arrived, returns the final checkpoint (the
+/// periodic one if it was just written, else one written now) so the caller can stop; otherwise
+/// nothing.
+template <class WriteCheckpoint>
+std::optional<std::filesystem::path> checkpoint_after_step(long long step, long long every, WriteCheckpoint&& write) {
+  std::optional<std::filesystem::path> written;
+  if (every > 0 && step % every == 0) written = write();
+  if (!interrupt_requested()) return std::nullopt;
+  return written ? *written : write();
+}
+
+/// With --restart: parses the command line `args` saved in a checkpoint into `cli` (bound to a
+/// fresh set of the program's options), the options it did not give set to the values the
+/// original run resolved (apply_saved_defaults); the parse's help output is discarded.
+inline void parse_saved_command(Cli& cli, const std::vector<std::string>& args, const std::vector<std::string>& resolved) {
+  std::vector<const char*> av{cli.program().c_str()};
+  for (const auto& a : args) av.push_back(a.c_str());
+  apply_saved_defaults(cli, resolved);
+  std::ostringstream ignored;
+  cli.parse(int(av.size()), av.data(), ignored);
+}
+
+/// With --restart: what the restart's own command decides over the saved run's options (both
+/// of the program's Options type, with members common and ck): the output folder (--out, else
+/// the folder holding the checkpoint, the original OUT), threads, quiet, the checkpoint file,
+/// and the checkpoint interval if --checkpoint-every was given (else `checkpoint_every` keeps
+/// the saved one).
+template <class Options>
+void keep_restart_settings(const Cli& cli, const Options& given, Options& saved, long long& checkpoint_every) {
+  saved.common.out = cli.was_set("--out") ? given.common.out : std::filesystem::path(given.ck.restart).parent_path().string();
+  if (saved.common.out.empty()) saved.common.out = ".";
+  saved.common.threads = given.common.threads;
+  saved.common.quiet = given.common.quiet;
+  if (cli.was_set("--checkpoint-every")) checkpoint_every = given.ck.every;
+  saved.ck.restart = given.ck.restart;
 }
 
 }  // namespace bdem::app

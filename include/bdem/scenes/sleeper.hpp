@@ -53,6 +53,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
@@ -198,201 +199,355 @@ inline std::size_t first_peak(const std::vector<double>& s, double drop, double 
 
 }  // namespace detail
 
-/// The bonded phase on the compacted bed `a` (header comment, steps 1-3).
-inline SleeperResult run_sleeper(const SleeperParams& p, const OedometerAssembly& a, const SleeperCallbacks& cb = {}) {
-  using S = double;
-  p.validate();
-  const auto t_start = std::chrono::steady_clock::now();
-  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
-  const RockParams& rp = p.bed.stone.rock;
-  SleeperResult res;
-  const double L = a.box_length(), W = a.width, h0 = a.lid;
-  if (!(h0 > 0)) throw InvalidParameter("run_sleeper: the bed has no lid height (not compacted?)");
-  res.h0 = h0;
-  const double e = restitution_from_damping_ratio(rp.damping_ratio);
-  const double kc = a.mean_bond_stiffness, kw = p.wall_stiffness_factor * kc;
-  res.contact_stiffness = kc;
-  res.wall_stiffness = kw;
-  for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+/// Where the bonded phase (SleeperRun) stands between two steps: everything besides the
+/// Simulator that the settling and loading loops need (phase, counters, the loading constants,
+/// the sleeper's work so far, the result fields set so far and the samples). A checkpoint saves
+/// it (write / read) next to the Simulator. A field added to the loops must be added to write
+/// and read (and the sections version of examples/sleeper.cpp raised).
+struct SleeperState {
+  enum class Phase : std::uint8_t { settling = 0, loading = 1, finished = 2 };
+  Phase phase = Phase::settling;
+  std::size_t sleeper = 0, floor = 0;  ///< wall indices
+  std::size_t settle_done = 0;         ///< settling steps done
+  std::size_t max_settle = 0;          ///< longest settling, steps
+  int quiet = 0;                       ///< consecutive rest checks passed
+  std::size_t log0 = 0;                ///< break log size when the loading starts
+  std::size_t step = 0;                ///< loading steps done
+  double t0 = 0;                       ///< s, time when the loading starts
+  double work = 0;                     ///< J, work of the sleeper so far
+  double wall_before = 0;              ///< s of wall-clock time spent before the current process
+  SleeperResult res;                   ///< what is known so far: set-up values, settling results, samples
 
-  // ---- the bonded bed in the open box, the sleeper parked above it ----
-  PlaneWalls<S> walls;
-  const Vec3<S> ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
-  walls.add_plane("xmin", Vec3<S>::Zero(), ex, S(kw), S(e));
-  walls.add_plane("xmax", Vec3<S>(L, 0, 0), -ex, S(kw), S(e));
-  walls.add_plane("ymin", Vec3<S>::Zero(), ey, S(kw), S(e));
-  walls.add_plane("ymax", Vec3<S>(0, W, 0), -ey, S(kw), S(e));
-  const std::size_t floor = walls.add_plane("zmin", Vec3<S>::Zero(), ez, S(kw), S(e));
-  double r_max = 0;
-  for (auto r : a.system.radius) r_max = std::max(r_max, double(r));
-  res.sleeper_length = p.sleeper_length_ratio * L;
-  res.sleeper_width = W;
-  const Vec3<S> half(0.5 * res.sleeper_length, 0.5 * W + 2 * r_max, 0.5 * p.sleeper_thickness_ratio * h0);
-  const Vec3<S> parked(0.5 * L, 0.5 * W, 3 * h0 + half.z());
-  const std::size_t sleeper = walls.add_solid_box("sleeper", parked, half, -ez, S(kw), S(e));
-  typename StoneCrushConfig<S>::integrator integ{};
-  integ.eta = S(p.settle_damping_rate);
-  Gravity<S> g;
-  g.g = Vec3<S>(0, 0, -p.bed.gravity);
-  System<S> sys = a.system;
-  for (auto& v : sys.v) v.setZero();
-  OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, std::move(walls), g, integ);
-  double cap = std::numeric_limits<double>::infinity();
-  if (p.settle_damping_rate > 0) cap = std::min(cap, 0.1 / p.settle_damping_rate);
-  if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
-  res.time_step_method = to_string(rp.time_step_method);
-  const detail::BondedTimeStep ts = detail::set_bonded_time_step(sim, rp, cap);
-  res.critical_time_step = ts.critical;
-  res.stable_time_step = ts.stable;
-  const double dt = ts.dt;
-  res.time_step = dt;
-  const auto check = [&](const char* phase) {
-    const double ke = sim.kinetic_energy();
+  template <class W>
+  static void put_sample(W& w, const SleeperSample& s) {
+    w.put(s.time); w.put(s.displacement); w.put(s.strain); w.put(s.stress); w.put(s.floor_stress); w.put(s.broken);
+    w.put(s.broken_total); w.put(s.kinetic_energy); w.put(s.work); w.put(s.touching); w.put(s.max_overlap); w.put(s.step);
+  }
+  template <class R>
+  static void get_sample(R& r, SleeperSample& s) {
+    r.get(s.time); r.get(s.displacement); r.get(s.strain); r.get(s.stress); r.get(s.floor_stress); r.get(s.broken);
+    r.get(s.broken_total); r.get(s.kinetic_energy); r.get(s.work); r.get(s.touching); r.get(s.max_overlap); r.get(s.step);
+  }
+  template <class W>
+  void write(W& w) const {
+    w.put(phase); w.put(sleeper); w.put(floor); w.put(settle_done); w.put(max_settle); w.put(quiet); w.put(log0); w.put(step);
+    w.put(t0); w.put(work); w.put(wall_before);
+    w.put(res.h0); w.put(res.top_after_settling); w.put(res.sleeper_start); w.put(res.sleeper_length); w.put(res.sleeper_width);
+    w.put(res.sleeper_speed); w.put(res.wall_stiffness); w.put(res.contact_stiffness); w.put(res.settle_steps); w.put(res.settled);
+    w.put(res.broken_in_settling); w.put(res.breakable_bonds); w.put(res.time_step); w.put(res.critical_time_step);
+    w.put(res.stable_time_step); w.put(res.time_step_method); w.put(res.stopped_by); w.put(res.settle_wall_seconds);
+    w.put(static_cast<std::uint64_t>(res.samples.size()));
+    for (const SleeperSample& s : res.samples) put_sample(w, s);
+  }
+  template <class R>
+  void read(R& r) {
+    r.get(phase); r.get(sleeper); r.get(floor); r.get(settle_done); r.get(max_settle); r.get(quiet); r.get(log0); r.get(step);
+    r.get(t0); r.get(work); r.get(wall_before);
+    res = SleeperResult{};
+    r.get(res.h0); r.get(res.top_after_settling); r.get(res.sleeper_start); r.get(res.sleeper_length); r.get(res.sleeper_width);
+    r.get(res.sleeper_speed); r.get(res.wall_stiffness); r.get(res.contact_stiffness); r.get(res.settle_steps); r.get(res.settled);
+    r.get(res.broken_in_settling); r.get(res.breakable_bonds); r.get(res.time_step); r.get(res.critical_time_step);
+    r.get(res.stable_time_step); r.get(res.time_step_method); r.get(res.stopped_by); r.get(res.settle_wall_seconds);
+    res.samples.resize(static_cast<std::size_t>(r.template get<std::uint64_t>()));
+    for (SleeperSample& s : res.samples) get_sample(r, s);
+    r.expect_end();
+    if (phase != Phase::settling && phase != Phase::loading && phase != Phase::finished)
+      throw io::CheckpointError("sleeper state: unknown phase " + std::to_string(int(phase)));
+    if (phase == Phase::loading && res.samples.empty()) throw io::CheckpointError("sleeper state: loading without a sample");
+  }
+};
+
+/// The bonded phase on the bed `a` (header comment, steps 1-3), advanced one step at a time,
+/// saved between two steps and continued:
+///
+///   SleeperRun run(p, a);                     // the bonded Simulator, the sleeper parked above the bed
+///   while (!run.finished()) run.advance(cb);  // one step each (settling, then loading)
+///   SleeperResult r = run.finish(cb);         // evaluation, then cb.on_end
+///
+/// run_sleeper is exactly this loop. To checkpoint, save run.sim() and run.state_for_checkpoint()
+/// (SleeperState::write); SleeperRun(p, a, restored_sim, restored_state) continues it. The bed
+/// `a` must outlive the run: the evaluation needs its stone count.
+class SleeperRun {
+ public:
+  /// Converts the bed `a` (h0 = a.lid) and parks the sleeper above it.
+  SleeperRun(const SleeperParams& p, const OedometerAssembly& a)
+      : p_(p), a_(&a), t_start_(std::chrono::steady_clock::now()), sim_(setup()) {}
+
+  /// Continues a run from a Simulator and a state saved between two steps (same parameters and bed).
+  SleeperRun(const SleeperParams& p, const OedometerAssembly& a, OedometerSim sim, SleeperState state)
+      : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
+    p_.validate();
+    if (sim_.system().size() != a.system.size())
+      throw io::CheckpointError("sleeper: the saved Simulator has " + std::to_string(sim_.system().size()) + " particles, the bed " +
+                                std::to_string(a.system.size()));
+    if (st_.sleeper >= sim_.walls().size() || sim_.walls()[st_.sleeper].name != "sleeper" || st_.floor >= sim_.walls().size() ||
+        sim_.walls()[st_.floor].name != "zmin")
+      throw io::CheckpointError("sleeper: the saved Simulator's walls are not the sleeper test's");
+  }
+
+  [[nodiscard]] bool finished() const { return st_.phase == SleeperState::Phase::finished; }
+  [[nodiscard]] const OedometerSim& sim() const { return sim_; }
+  [[nodiscard]] const SleeperState& state() const { return st_; }
+  [[nodiscard]] const SleeperParams& params() const { return p_; }
+  /// The state with wall_before including the time spent in this process (what a checkpoint saves).
+  [[nodiscard]] SleeperState state_for_checkpoint() const {
+    SleeperState s = st_;
+    s.wall_before = wall_seconds();
+    return s;
+  }
+
+  /// One step: a settling step, or (the first time after the settling: its results, the sleeper
+  /// placed on the bed, cb.on_settled and the sample at the start of loading) a loading step with
+  /// its sample and the stop tests. Does nothing once finished.
+  void advance(const SleeperCallbacks& cb = {}) {
+    using Phase = SleeperState::Phase;
+    if (st_.phase == Phase::finished) return;
+    if (st_.phase == Phase::settling) {
+      if (st_.settle_done < st_.max_settle && st_.quiet < p_.bed.rest_checks) {
+        settle_step(cb);
+        return;
+      }
+      begin_loading(cb);
+    }
+    load_step(cb);
+  }
+
+  /// The evaluation of a finished run (header comment, "Results"), then cb.on_end.
+  SleeperResult finish(const SleeperCallbacks& cb = {}) const {
+    if (!finished()) throw Error("SleeperRun::finish: the run has not finished");
+    SleeperResult res = st_.res;
+    const OedometerAssembly& a = *a_;
+    const double L = a.box_length();
+    const auto& smp = res.samples;
+    std::size_t kmax = 0;
+    for (std::size_t k = 0; k < smp.size(); ++k)
+      if (smp[k].stress > smp[kmax].stress) kmax = k;
+    res.max_stress = smp[kmax].stress;
+    res.strain_at_max_stress = smp[kmax].strain;
+    const std::vector<double> smooth = detail::smoothed_stress(smp, p_.peak_smooth_strain);
+    const std::size_t kp = detail::first_peak(smooth, p_.peak_drop_fraction, p_.peak_min_fraction);
+    res.first_peak_found = kp < smp.size();
+    if (res.first_peak_found) {
+      res.first_peak_stress = smooth[kp];
+      res.first_peak_strain = smp[kp].strain;
+    }
+    {
+      const double from = smp.back().strain - p_.final_window;
+      double sum = 0;
+      std::size_t n = 0;
+      for (const auto& s : smp)
+        if (s.strain >= from) {
+          sum += s.stress;
+          ++n;
+        }
+      res.final_stress = n ? sum / double(n) : 0.0;
+    }
+    for (const auto& s : smp) {
+      res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
+      if (s.strain > 0.01 && s.work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
+    }
+    const auto& log = sim_.break_log();
+    res.broken_total = log.size();
+    res.broken_loading = log.size() - st_.log0;
+    res.footprint_fraction = p_.sleeper_length_ratio;
+    std::size_t under = 0;
+    std::vector<char> damaged(a.stone_volume.size(), 0);
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      const auto& ev = log[k];
+      if (ev.mode == BreakMode::compression) ++res.compressive_total;
+      if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
+      if (k >= st_.log0 && std::abs(ev.position.x() - 0.5 * L) < 0.5 * res.sleeper_length) ++under;
+    }
+    res.breaks_under_sleeper_fraction = res.broken_loading ? double(under) / double(res.broken_loading) : 0.0;
+    for (char d : damaged) res.stones_intact += d == 0;
+    res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
+    {
+      const Fragments fr = fragments_of(sim_.system().size(), sim_.bonds());
+      res.largest_fragment_fraction = fr.largest_fraction();
+      res.fragments = fr.sizes.size();
+      res.fragments_over_10 = fr.count_at_least(10);
+    }
+    if (cb.on_end) cb.on_end(sim_);
+    res.wall_seconds = wall_seconds();
+    return res;
+  }
+
+ private:
+  using S = double;
+
+  [[nodiscard]] double wall_seconds() const {
+    return st_.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+  }
+
+  [[nodiscard]] double checked_kinetic_energy(const char* phase) const {
+    const double ke = sim_.kinetic_energy();
     if (!std::isfinite(ke))
-      throw Error(std::string("sleeper: the kinetic energy became non-finite while ") + phase + " at step " + std::to_string(sim.steps()) +
+      throw Error(std::string("sleeper: the kinetic energy became non-finite while ") + phase + " at step " + std::to_string(sim_.steps()) +
                   " (time step too large?)");
     return ke;
-  };
+  }
 
-  // ---- 1. settling with a free top surface ----
-  {
-    const double ref = p.settle_kinetic_ratio * a.total_mass * p.bed.gravity * h0;
-    const auto max_settle = std::size_t(std::ceil(p.settle_time / dt));
-    int quiet = 0;
-    std::size_t k = 0;
-    for (; k < max_settle && quiet < p.bed.rest_checks; ++k) {
-      sim.step();
-      if (cb.on_step) cb.on_step(sim, false);
-      if (k % p.bed.rest_check_every == p.bed.rest_check_every - 1) quiet = check("settling") < ref ? quiet + 1 : 0;
+  /// The bonded bed in the open box, the sleeper parked above it; the time step; st_ and the set-up values of st_.res.
+  OedometerSim setup() {
+    p_.validate();
+    const OedometerAssembly& a = *a_;
+    const RockParams& rp = p_.bed.stone.rock;
+    SleeperResult& res = st_.res;
+    const double L = a.box_length(), W = a.width, h0 = a.lid;
+    if (!(h0 > 0)) throw InvalidParameter("run_sleeper: the bed has no lid height (not compacted?)");
+    res.h0 = h0;
+    const double e = restitution_from_damping_ratio(rp.damping_ratio);
+    const double kc = a.mean_bond_stiffness, kw = p_.wall_stiffness_factor * kc;
+    res.contact_stiffness = kc;
+    res.wall_stiffness = kw;
+    for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
+    PlaneWalls<S> walls;
+    const Vec3<S> ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+    walls.add_plane("xmin", Vec3<S>::Zero(), ex, S(kw), S(e));
+    walls.add_plane("xmax", Vec3<S>(L, 0, 0), -ex, S(kw), S(e));
+    walls.add_plane("ymin", Vec3<S>::Zero(), ey, S(kw), S(e));
+    walls.add_plane("ymax", Vec3<S>(0, W, 0), -ey, S(kw), S(e));
+    st_.floor = walls.add_plane("zmin", Vec3<S>::Zero(), ez, S(kw), S(e));
+    res.sleeper_length = p_.sleeper_length_ratio * L;
+    res.sleeper_width = W;
+    const Vec3<S> half = sleeper_half_extent();
+    const Vec3<S> parked(0.5 * L, 0.5 * W, 3 * h0 + half.z());
+    st_.sleeper = walls.add_solid_box("sleeper", parked, half, -ez, S(kw), S(e));
+    typename StoneCrushConfig<S>::integrator integ{};
+    integ.eta = S(p_.settle_damping_rate);
+    Gravity<S> g;
+    g.g = Vec3<S>(0, 0, -p_.bed.gravity);
+    System<S> sys = a.system;
+    for (auto& v : sys.v) v.setZero();
+    OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, std::move(walls), g, integ);
+    double cap = std::numeric_limits<double>::infinity();
+    if (p_.settle_damping_rate > 0) cap = std::min(cap, 0.1 / p_.settle_damping_rate);
+    if (p_.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p_.loading_damping_rate);
+    res.time_step_method = to_string(rp.time_step_method);
+    const detail::BondedTimeStep ts = detail::set_bonded_time_step(sim, rp, cap);
+    res.critical_time_step = ts.critical;
+    res.stable_time_step = ts.stable;
+    res.time_step = ts.dt;
+    st_.max_settle = std::size_t(std::ceil(p_.settle_time / ts.dt));
+    st_.phase = SleeperState::Phase::settling;
+    return sim;
+  }
+
+  /// Half the sleeper's extent: half its length, half the box width plus two largest radii (it
+  /// reaches past both side walls), half its thickness.
+  [[nodiscard]] Vec3<S> sleeper_half_extent() const {
+    double r_max = 0;
+    for (auto r : a_->system.radius) r_max = std::max(r_max, double(r));
+    return Vec3<S>(0.5 * st_.res.sleeper_length, 0.5 * a_->width + 2 * r_max, 0.5 * p_.sleeper_thickness_ratio * a_->lid);
+  }
+
+  /// 1. One settling step with a free top surface (rest checked every rest_check_every steps).
+  void settle_step(const SleeperCallbacks& cb) {
+    const std::size_t k = st_.settle_done;
+    sim_.step();
+    if (cb.on_step) cb.on_step(sim_, false);
+    if (k % p_.bed.rest_check_every == p_.bed.rest_check_every - 1) {
+      const double ref = p_.settle_kinetic_ratio * a_->total_mass * p_.bed.gravity * st_.res.h0;
+      st_.quiet = checked_kinetic_energy("settling") < ref ? st_.quiet + 1 : 0;
     }
-    res.settle_steps = k;
-    res.settled = quiet >= p.bed.rest_checks;
-    check("settling");
-    res.broken_in_settling = sim.break_log().size();
+    ++st_.settle_done;
   }
 
-  // ---- 2. the sleeper on the highest particle within one radius of its footprint ----
-  const auto& X = sim.system();
-  double top = 0, bottom = 0;
-  const double x0 = 0.5 * L - 0.5 * res.sleeper_length, x1 = 0.5 * L + 0.5 * res.sleeper_length;
-  for (std::size_t i = 0; i < X.size(); ++i) {
-    const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
-    top = std::max(top, zi + ri);
-    if (xi + ri > x0 && xi - ri < x1) bottom = std::max(bottom, zi + ri);
-  }
-  res.top_after_settling = top;
-  bottom += 1e-6 * a.mean_radius;  // clear of the highest particle also after the rounding of the box's centre
-  res.sleeper_start = bottom;
-  res.sleeper_speed = p.strain_rate * h0;
-  auto& SW = sim.walls();
-  SW[sleeper].point = Vec3<S>(0.5 * L, 0.5 * W, bottom + half.z());
-  SW[sleeper].start_point = SW[sleeper].point;
-  SW[sleeper].velocity = Vec3<S>(0, 0, -res.sleeper_speed);
-  sim.integrator().eta = S(p.loading_damping_rate);
-  res.settle_wall_seconds = seconds();
-  if (cb.on_settled) cb.on_settled(sim);
-
-  // ---- 3. loading ----
-  const double area = res.sleeper_length * W, floor_area = L * W;
-  const double r_mean = a.mean_radius;
-  const std::size_t log0 = sim.break_log().size();
-  const double t0 = sim.time();
-  double work = 0;
-  const auto sample = [&](std::size_t step) {
-    SleeperSample s;
-    s.time = sim.time() - t0;
-    s.displacement = -double(SW[sleeper].displacement().z());
-    s.strain = s.displacement / h0;
-    s.stress = double(SW[sleeper].normal_force()) / area;
-    s.floor_stress = double(SW[floor].normal_force()) / floor_area;
-    s.broken_total = sim.break_log().size();
-    s.broken = s.broken_total - log0;
-    s.kinetic_energy = check("loading");
-    s.work = work;
+  /// The end of the settling; 2. the sleeper on the highest particle within one radius of its
+  /// footprint, set moving; the sample at the start of loading.
+  void begin_loading(const SleeperCallbacks& cb) {
+    SleeperResult& res = st_.res;
+    res.settle_steps = st_.settle_done;
+    res.settled = st_.quiet >= p_.bed.rest_checks;
+    (void)checked_kinetic_energy("settling");  // throws on a non-finite energy
+    res.broken_in_settling = sim_.break_log().size();
+    const OedometerAssembly& a = *a_;
+    const auto& X = sim_.system();
+    const double L = a.box_length(), W = a.width;
+    double top = 0, bottom = 0;
+    const double x0 = 0.5 * L - 0.5 * res.sleeper_length, x1 = 0.5 * L + 0.5 * res.sleeper_length;
     for (std::size_t i = 0; i < X.size(); ++i) {
-      const double ov = double(SW.overlap(sleeper, X.x[i], X.radius[i]));
+      const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
+      top = std::max(top, zi + ri);
+      if (xi + ri > x0 && xi - ri < x1) bottom = std::max(bottom, zi + ri);
+    }
+    res.top_after_settling = top;
+    bottom += 1e-6 * a.mean_radius;  // clear of the highest particle also after the rounding of the box's centre
+    res.sleeper_start = bottom;
+    res.sleeper_speed = p_.strain_rate * res.h0;
+    auto& SW = sim_.walls();
+    SW[st_.sleeper].point = Vec3<S>(0.5 * L, 0.5 * W, bottom + sleeper_half_extent().z());
+    SW[st_.sleeper].start_point = SW[st_.sleeper].point;
+    SW[st_.sleeper].velocity = Vec3<S>(0, 0, -res.sleeper_speed);
+    sim_.integrator().eta = S(p_.loading_damping_rate);
+    res.settle_wall_seconds = wall_seconds();
+    if (cb.on_settled) cb.on_settled(sim_);
+    st_.log0 = sim_.break_log().size();
+    st_.t0 = sim_.time();
+    st_.work = 0;
+    st_.step = 0;
+    res.stopped_by = "max_steps";
+    st_.phase = SleeperState::Phase::loading;
+    sample(cb);
+  }
+
+  /// 3. One loading step: the sleeper's work (the trapezoid of its force over the displacement),
+  /// the sample every sample_every steps and at the end, the stop at max_strain or max_steps.
+  void load_step(const SleeperCallbacks& cb) {
+    const auto& SW = sim_.walls();
+    const double f_before = double(SW[st_.sleeper].normal_force());
+    sim_.step();
+    ++st_.step;
+    st_.work += 0.5 * (f_before + double(SW[st_.sleeper].normal_force())) * st_.res.sleeper_speed * double(sim_.time_step());
+    if (cb.on_step) cb.on_step(sim_, true);
+    const double strain = -double(SW[st_.sleeper].displacement().z()) / st_.res.h0;
+    const bool done = strain >= p_.max_strain;
+    if (st_.step % p_.sample_every == 0 || done) sample(cb);
+    if (done) st_.res.stopped_by = "max_strain";
+    if (done || st_.step >= p_.max_steps) {
+      st_.res.loading_steps = st_.step;
+      st_.phase = SleeperState::Phase::finished;
+    }
+  }
+
+  void sample(const SleeperCallbacks& cb) {
+    const auto& SW = sim_.walls();
+    const auto& X = sim_.system();
+    const double area = st_.res.sleeper_length * a_->width, floor_area = a_->box_length() * a_->width;
+    SleeperSample s;
+    s.time = sim_.time() - st_.t0;
+    s.displacement = -double(SW[st_.sleeper].displacement().z());
+    s.strain = s.displacement / st_.res.h0;
+    s.stress = double(SW[st_.sleeper].normal_force()) / area;
+    s.floor_stress = double(SW[st_.floor].normal_force()) / floor_area;
+    s.broken_total = sim_.break_log().size();
+    s.broken = s.broken_total - st_.log0;
+    s.kinetic_energy = checked_kinetic_energy("loading");
+    s.work = st_.work;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      const double ov = double(SW.overlap(st_.sleeper, X.x[i], X.radius[i]));
       if (ov > 0) {
         ++s.touching;
-        s.max_overlap = std::max(s.max_overlap, ov / r_mean);
+        s.max_overlap = std::max(s.max_overlap, ov / a_->mean_radius);
       }
     }
-    s.step = step;
-    res.samples.push_back(s);
+    s.step = st_.step;
+    st_.res.samples.push_back(s);
     if (cb.on_sample) cb.on_sample(s);
-  };
-  sample(0);
-  std::size_t step = 0;
-  res.stopped_by = "max_steps";
-  while (step < p.max_steps) {
-    const double f_before = double(SW[sleeper].normal_force());
-    sim.step();
-    ++step;
-    // work of the sleeper over the step: the trapezoid of its force over the displacement
-    work += 0.5 * (f_before + double(SW[sleeper].normal_force())) * res.sleeper_speed * dt;
-    if (cb.on_step) cb.on_step(sim, true);
-    const double strain = -double(SW[sleeper].displacement().z()) / h0;
-    const bool done = strain >= p.max_strain;
-    if (step % p.sample_every == 0 || done) sample(step);
-    if (done) {
-      res.stopped_by = "max_strain";
-      break;
-    }
   }
-  res.loading_steps = step;
 
-  // ---- evaluation ----
-  const auto& smp = res.samples;
-  std::size_t kmax = 0;
-  for (std::size_t k = 0; k < smp.size(); ++k)
-    if (smp[k].stress > smp[kmax].stress) kmax = k;
-  res.max_stress = smp[kmax].stress;
-  res.strain_at_max_stress = smp[kmax].strain;
-  const std::vector<double> smooth = detail::smoothed_stress(smp, p.peak_smooth_strain);
-  const std::size_t kp = detail::first_peak(smooth, p.peak_drop_fraction, p.peak_min_fraction);
-  res.first_peak_found = kp < smp.size();
-  if (res.first_peak_found) {
-    res.first_peak_stress = smooth[kp];
-    res.first_peak_strain = smp[kp].strain;
-  }
-  {
-    const double from = smp.back().strain - p.final_window;
-    double sum = 0;
-    std::size_t n = 0;
-    for (const auto& s : smp)
-      if (s.strain >= from) {
-        sum += s.stress;
-        ++n;
-      }
-    res.final_stress = n ? sum / double(n) : 0.0;
-  }
-  for (const auto& s : smp) {
-    res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
-    if (s.strain > 0.01 && s.work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
-  }
-  const auto& log = sim.break_log();
-  res.broken_total = log.size();
-  res.broken_loading = log.size() - log0;
-  res.footprint_fraction = p.sleeper_length_ratio;
-  std::size_t under = 0;
-  std::vector<char> damaged(a.stone_volume.size(), 0);
-  for (std::size_t k = 0; k < log.size(); ++k) {
-    const auto& ev = log[k];
-    if (ev.mode == BreakMode::compression) ++res.compressive_total;
-    if (ev.group >= 0 && std::size_t(ev.group) < damaged.size()) damaged[std::size_t(ev.group)] = 1;
-    if (k >= log0 && std::abs(ev.position.x() - 0.5 * L) < 0.5 * res.sleeper_length) ++under;
-  }
-  res.breaks_under_sleeper_fraction = res.broken_loading ? double(under) / double(res.broken_loading) : 0.0;
-  for (char d : damaged) res.stones_intact += d == 0;
-  res.stones_intact_fraction = damaged.empty() ? 0.0 : double(res.stones_intact) / double(damaged.size());
-  {
-    const Fragments fr = fragments_of(X.size(), sim.bonds());
-    res.largest_fragment_fraction = fr.largest_fraction();
-    res.fragments = fr.sizes.size();
-    res.fragments_over_10 = fr.count_at_least(10);
-  }
-  if (cb.on_end) cb.on_end(sim);
-  res.wall_seconds = seconds();
-  return res;
+  SleeperParams p_;
+  const OedometerAssembly* a_;
+  SleeperState st_;
+  std::chrono::steady_clock::time_point t_start_;
+  OedometerSim sim_;
+};
+
+/// The bonded phase on the bed `a` (header comment, steps 1-3): the loop of SleeperRun.
+inline SleeperResult run_sleeper(const SleeperParams& p, const OedometerAssembly& a, const SleeperCallbacks& cb = {}) {
+  SleeperRun run(p, a);
+  while (!run.finished()) run.advance(cb);
+  return run.finish(cb);
 }
 
 }  // namespace bdem::scenes
