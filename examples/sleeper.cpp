@@ -10,7 +10,8 @@
 //
 // Output in OUT: summary.json (flat, SI units), loading.csv (one row per sample: time, sleeper
 // displacement, strain, stress, floor stress, broken bonds, kinetic energy, sleeper work,
-// particles touching the sleeper, largest sleeper overlap), vtk/settled.vtu (the bed with the
+// particles touching the sleeper, largest sleeper overlap, kinetic energy of the stones'
+// rigid-body motion), vtk/settled.vtu (the bed with the
 // sleeper in place: lost bonds per particle, lost_two_or_more, stone id), vtk/final.vtu
 // (--vtk-every N adds vtk/sleeper.pvd, a snapshot every N steps of the bonded phase);
 // --assembly-out PREFIX writes the compacted bed to PREFIX-compacted.bin, which --assembly-in
@@ -352,7 +353,7 @@ int run(int argc, char** argv) {
   }
   bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "displacement_m", "strain", "stress_pa", "floor_stress_pa", "broken_bonds",
                                                 "broken_bonds_total", "kinetic_energy_j", "sleeper_work_j", "sleeper_touching",
-                                                "max_sleeper_overlap_over_radius"});
+                                                "max_sleeper_overlap_over_radius", "stone_rigid_kinetic_energy_j"});
   std::optional<bdem::app::Progress> progress;
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
@@ -360,7 +361,7 @@ int run(int argc, char** argv) {
   bdem::scenes::SleeperCallbacks cb;
   cb.on_sample = [&](const bdem::scenes::SleeperSample& s) {
     csv.row(s.time, s.displacement, s.strain, s.stress, s.floor_stress, double(s.broken), double(s.broken_total), s.kinetic_energy, s.work,
-            double(s.touching), s.max_overlap);
+            double(s.touching), s.max_overlap, s.rigid_kinetic_energy);
   };
   if (resumed)
     for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
@@ -473,6 +474,7 @@ int run(int argc, char** argv) {
   js.set("fragments_over_10_particles", static_cast<long long>(res.fragments_over_10));
   js.set("largest_fragment_fraction", res.largest_fragment_fraction);
   js.set("kinetic_to_work_max", res.kinetic_to_work_max);
+  js.set("stone_rigid_kinetic_to_work_max", res.rigid_kinetic_to_work_max);
   js.set("max_sleeper_overlap_over_radius", res.max_sleeper_overlap);
   js.set("loading_steps", static_cast<long long>(res.loading_steps));
   js.set("steps", static_cast<long long>(res.settle_steps + res.loading_steps));  // of the bonded phase

@@ -1066,3 +1066,47 @@ TEST_CASE("sleeper: a bonded phase saved between two steps and continued ends ex
   bad.sleeper = 0;  // the wall "xmin"
   CHECK_THROWS_AS(bdem::scenes::SleeperRun(p, a, other.sim(), bad), bdem::io::CheckpointError);
 }
+
+TEST_CASE("sleeper: the stones' rigid-body kinetic energy is all of a rigid motion and none of a vibration", "[sleeper]") {
+  // stone 0: 5 particles (not coplanar) moving as a rigid body, v = v0 + w x (x - c): the whole
+  // kinetic energy is rigid. Stone 1: 4 particles at rest but for a breathing mode (each moves
+  // along its offset from the centre of mass, no momentum, no angular momentum) on top of a
+  // translation u: only 1/2 M |u|^2 is rigid.
+  bdem::System<double> X;
+  std::vector<std::int32_t> stone;
+  const Eigen::Vector3d v0(0.3, -0.2, 0.1), w(2.0, -1.0, 0.5), u(0.0, 0.05, -0.1);
+  const std::vector<Eigen::Vector3d> p0{{0, 0, 0}, {0.01, 0, 0}, {0, 0.012, 0}, {0, 0, 0.009}, {0.007, 0.004, 0.011}};
+  const std::vector<double> m0{1.0, 2.0, 1.5, 0.7, 1.2};
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double M0 = 0;
+  for (std::size_t i = 0; i < p0.size(); ++i) c += m0[i] * p0[i], M0 += m0[i];
+  c /= M0;
+  double e_rigid0 = 0;
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    const Eigen::Vector3d v = v0 + w.cross(p0[i] - c);
+    X.add(p0[i], 0.001, 1.0);
+    X.mass.back() = m0[i];
+    X.v.back() = v;
+    stone.push_back(0);
+    e_rigid0 += 0.5 * m0[i] * v.squaredNorm();
+  }
+  const std::vector<Eigen::Vector3d> d{{1, 1, 1}, {-1, -1, 1}, {-1, 1, -1}, {1, -1, -1}};  // a tetrahedron about the origin
+  const Eigen::Vector3d c1(0.1, 0.1, 0.1);
+  double e_total1 = 0;
+  for (const auto& di : d) {
+    X.add(c1 + 0.01 * di, 0.001, 1.0);
+    X.mass.back() = 0.5;
+    X.v.back() = u + 0.2 * di;  // breathing: along the offset
+    stone.push_back(1);
+    e_total1 += 0.25 * X.v.back().squaredNorm();
+  }
+  const double e1_rigid = 0.5 * 2.0 * u.squaredNorm();
+  const double got = bdem::scenes::detail::rigid_stone_kinetic_energy(X, stone, 2);
+  std::cout << "[sleeper] rigid kinetic energy " << got << " J of " << e_rigid0 + e_total1 << " J (rigid " << e_rigid0 + e1_rigid
+            << " J)\n";
+  CHECK(got == Approx(e_rigid0 + e1_rigid).epsilon(1e-12));
+  CHECK(e_total1 > 10 * e1_rigid);  // the vibration is most of stone 1's energy
+  // each stone alone
+  CHECK(bdem::scenes::detail::rigid_stone_kinetic_energy(X, std::vector<std::int32_t>{0, 0, 0, 0, 0, -1, -1, -1, -1}, 2) ==
+        Approx(e_rigid0).epsilon(1e-12));
+}

@@ -46,8 +46,9 @@
 // loading, their compressive share, the share of the loading's breaks under the sleeper's
 // footprint (|x - L/2| < half its length; the seed: breakage "most prominent in the area below
 // the sleeper"), stones with every bond intact, fragments; the largest kinetic energy over the
-// sleeper's work after 1 % strain (quasi-static check) and the largest sleeper overlap over
-// the mean radius (the soft sleeper contact).
+// sleeper's work after 1 % strain (quasi-static check), the same for the kinetic energy of the
+// stones' rigid-body motion alone (the rest is their vibration), and the largest sleeper overlap
+// over the mean radius (the soft sleeper contact).
 #include <bdem/scenes/oedometer.hpp>
 
 #include <algorithm>
@@ -121,6 +122,7 @@ struct SleeperSample {
   std::size_t broken = 0;      ///< bonds broken since the start of loading
   std::size_t broken_total = 0;///< since the conversion
   double kinetic_energy = 0;   ///< J
+  double rigid_kinetic_energy = 0;  ///< J, of the stones' rigid-body motion (detail::rigid_stone_kinetic_energy); the rest is their vibration and deformation
   double work = 0;             ///< work of the sleeper on the bed since the start of loading, J
   std::size_t touching = 0;    ///< particles touching the sleeper
   double max_overlap = 0;      ///< largest sleeper overlap / mean radius
@@ -150,6 +152,7 @@ struct SleeperResult {
   std::size_t fragments = 0, fragments_over_10 = 0;
   double largest_fragment_fraction = 0;
   double kinetic_to_work_max = 0;       ///< largest kinetic energy / sleeper work after 1 % strain
+  double rigid_kinetic_to_work_max = 0; ///< the same for the stones' rigid-body kinetic energy
   double max_sleeper_overlap = 0;       ///< largest sleeper overlap / mean radius
   std::size_t loading_steps = 0;
   double time_step = 0, critical_time_step = 0, stable_time_step = 0;
@@ -181,6 +184,50 @@ inline std::vector<double> smoothed_stress(const std::vector<SleeperSample>& s, 
     out[k] = hi > lo ? sum / double(hi - lo) : s[k].stress;
   }
   return out;
+}
+
+/// The kinetic energy of the stones' rigid-body motion: for every stone (the particles with
+/// stone id k), 1/2 M |v_c|^2 + 1/2 L . I^-1 L with M, v_c its mass and centre-of-mass velocity,
+/// L its angular momentum about the centre of mass and I the inertia tensor of its particles as
+/// point masses (the bonded particles carry no rotation). The total kinetic energy minus this is
+/// the energy of the stones' vibration and deformation (and of the relative motion of the pieces
+/// of a broken stone). A stone whose inertia tensor is singular (fewer than three particles not
+/// on a line) counts its translation only.
+inline double rigid_stone_kinetic_energy(const System<double>& X, const std::vector<std::int32_t>& stone_of, std::size_t stones) {
+  struct Acc {
+    double m = 0;
+    Eigen::Vector3d mx = Eigen::Vector3d::Zero(), mv = Eigen::Vector3d::Zero();
+  };
+  std::vector<Acc> acc(stones);
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const auto k = stone_of[i];
+    if (k < 0 || std::size_t(k) >= stones) continue;
+    const double m = double(X.mass[i]);
+    acc[std::size_t(k)].m += m;
+    acc[std::size_t(k)].mx += m * X.x[i].template cast<double>();
+    acc[std::size_t(k)].mv += m * X.v[i].template cast<double>();
+  }
+  std::vector<Eigen::Matrix3d> inertia(stones, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Vector3d> ang(stones, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const auto k = stone_of[i];
+    if (k < 0 || std::size_t(k) >= stones || !(acc[std::size_t(k)].m > 0)) continue;
+    const Acc& c = acc[std::size_t(k)];
+    const double m = double(X.mass[i]);
+    const Eigen::Vector3d r = X.x[i].template cast<double>() - c.mx / c.m;
+    const Eigen::Vector3d u = X.v[i].template cast<double>() - c.mv / c.m;
+    inertia[std::size_t(k)] += m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+    ang[std::size_t(k)] += m * r.cross(u);
+  }
+  double e = 0;
+  for (std::size_t k = 0; k < stones; ++k) {
+    if (!(acc[k].m > 0)) continue;
+    e += 0.5 * acc[k].mv.squaredNorm() / acc[k].m;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(inertia[k]);
+    const double scale = inertia[k].trace();
+    if (scale > 0 && ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 1e-9 * scale) e += 0.5 * ang[k].dot(ldlt.solve(ang[k]));
+  }
+  return e;
 }
 
 /// The first peak of a (smoothed) stress curve (header comment): the index of the running
@@ -221,12 +268,14 @@ struct SleeperState {
   template <class W>
   static void put_sample(W& w, const SleeperSample& s) {
     w.put(s.time); w.put(s.displacement); w.put(s.strain); w.put(s.stress); w.put(s.floor_stress); w.put(s.broken);
-    w.put(s.broken_total); w.put(s.kinetic_energy); w.put(s.work); w.put(s.touching); w.put(s.max_overlap); w.put(s.step);
+    w.put(s.broken_total); w.put(s.kinetic_energy); w.put(s.rigid_kinetic_energy); w.put(s.work); w.put(s.touching); w.put(s.max_overlap);
+    w.put(s.step);
   }
   template <class R>
   static void get_sample(R& r, SleeperSample& s) {
     r.get(s.time); r.get(s.displacement); r.get(s.strain); r.get(s.stress); r.get(s.floor_stress); r.get(s.broken);
-    r.get(s.broken_total); r.get(s.kinetic_energy); r.get(s.work); r.get(s.touching); r.get(s.max_overlap); r.get(s.step);
+    r.get(s.broken_total); r.get(s.kinetic_energy); r.get(s.rigid_kinetic_energy); r.get(s.work); r.get(s.touching); r.get(s.max_overlap);
+    r.get(s.step);
   }
   template <class W>
   void write(W& w) const {
@@ -344,7 +393,10 @@ class SleeperRun {
     }
     for (const auto& s : smp) {
       res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
-      if (s.strain > 0.01 && s.work > 0) res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
+      if (s.strain > 0.01 && s.work > 0) {
+        res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
+        res.rigid_kinetic_to_work_max = std::max(res.rigid_kinetic_to_work_max, s.rigid_kinetic_energy / s.work);
+      }
     }
     const auto& log = sim_.break_log();
     res.broken_total = log.size();
@@ -523,6 +575,7 @@ class SleeperRun {
     s.broken_total = sim_.break_log().size();
     s.broken = s.broken_total - st_.log0;
     s.kinetic_energy = checked_kinetic_energy("loading");
+    s.rigid_kinetic_energy = detail::rigid_stone_kinetic_energy(X, a_->stone_of, a_->stone_volume.size());
     s.work = st_.work;
     for (std::size_t i = 0; i < X.size(); ++i) {
       const double ov = double(SW.overlap(st_.sleeper, X.x[i], X.radius[i]));
