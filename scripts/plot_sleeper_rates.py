@@ -23,18 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def running_mean(x, y, window):
-    out, lo, hi, s = [], 0, 0, 0.0
-    for k in range(len(x)):
-        while hi < len(x) and x[hi] <= x[k] + window / 2:
-            s += y[hi]
-            hi += 1
-        while lo < hi and x[lo] < x[k] - window / 2:
-            s -= y[lo]
-            lo += 1
-        out.append(s / (hi - lo) if hi > lo else y[k])
-    return out
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_sleeper import running_mean  # noqa: E402  (the running mean of the sleeper figure)
 
 
 def main():
