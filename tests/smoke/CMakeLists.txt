@@ -224,3 +224,10 @@ foreach(_case "collision_physics|collision" "collision_bad|collision" "settle_fl
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/speed_error_programs.sh" ${_mode} "$<TARGET_FILE:${_prog}>"
     PASS_REGULAR_EXPRESSION "speed-error-ok")
 endforeach()
+
+# aggregate_triaxial (scenes/aggregate_triaxial.hpp): a tiny aggregate made and compacted by the
+# oedometer (~8 s), sheared to 5 % at 2 1/s (~1 s); summary keys, a positive peak angle, the
+# CSV; bad input refused with exit 2 before anything is written.
+bdem_add_example_smoke_test(NAME aggregate_triaxial_small
+  COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/aggregate_triaxial.sh" "$<TARGET_FILE:aggregate_triaxial>" "$<TARGET_FILE:oedometer>"
+  PASS_REGULAR_EXPRESSION "triaxial-ok")

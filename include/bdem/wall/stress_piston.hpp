@@ -193,6 +193,13 @@ class StressPiston {
   [[nodiscard]] const StressPath& path() const { return path_; }
   void set_path(const StressPath& p) { path_ = p; }
   [[nodiscard]] const StressPistonParams& params() const { return p_; }
+  /// Changes the area A (m^2, > 0) of the applied force sigma* A and of the measured stress
+  /// F_c / A, for a wall whose loaded face changes size (the side walls of a triaxial cell as
+  /// its lid comes down). Takes effect at the next update.
+  void set_area(double area) {
+    require_positive("area", area, "m^2");
+    p_.area = area;
+  }
   /// Values of the last update: measured stress F_c / A (Pa), target (Pa), velocity along the
   /// inward normal (m/s), acceleration (m/s^2), damper (N s/m), particles touching (counted
   /// only with damping_ratio > 0).
