@@ -236,10 +236,12 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
   auto seconds_since = [](auto t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   // time step: dt_fraction x the bodies' bound with the contacts that can form before the next
-  // update (skin + 2 (v_max T + g T^2 / 2), T = rest_check_every steps)
+  // update (skin + 2 (v_max T + g T^2 / 2), T = rest_check_every steps, v_max the fastest sphere's
+  // speed plus, in the shear only, the lid's: the consolidation does not depend on the strain rate)
+  double lid_speed = 0;
   auto set_step = [&] {
     auto& integ = sim.integrator();
-    const double skin = double(sim.neighbor().skin()), v = integ.max_point_speed(sim.system()) + p.strain_rate * H;
+    const double skin = double(sim.neighbor().skin()), v = integ.max_point_speed(sim.system()) + lid_speed;
     double bound = integ.body_time_step(sim, skin);
     const double T = double(p.rest_check_every) * p.dt_fraction * bound;
     bound = std::min(bound, integ.body_time_step(sim, skin + 2 * (v * T + 0.5 * p.gravity * T * T)));
@@ -330,6 +332,8 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
   for (std::size_t q = 0; q < 2; ++q) pistons[q].set_path(StressPath::constant(s3));
   const double v_lid = p.strain_rate * h0;
   walls[wi.zmax].velocity = walls[wi.zmax].normal * v_lid;
+  lid_speed = v_lid;
+  set_step();
   const double t0 = sim.time();
   const std::size_t step0 = sim.steps();
   const double V0 = L0 * W0 * h0;
