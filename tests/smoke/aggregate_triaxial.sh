@@ -4,12 +4,13 @@
 # at a fast rate; the summary must hold the contract keys and a positive peak friction angle, the
 # CSV one row per sample. Bad input (a missing file, the sedimented aggregate instead of the
 # compacted one, a negative confinement, no --assembly-in) is refused with exit 2 and a message
-# naming the parameter, before anything is written.
+# naming the parameter, before anything is written (no output folder).
 # usage: aggregate_triaxial.sh TRIAXIAL OEDOMETER
 set -u
 TX=$1
 OED=$2
-fail() { echo "FAIL: $*"; exit 1; }
+bin="$TX"  # for expect_refused
+. "$(dirname "$0")/lib.sh"  # fail, expect_refused
 "$OED" --out oed --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 \
   --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet --assembly-out oed/agg || fail "oedometer"
 test -s oed/agg-compacted.bin || fail "no compacted aggregate"
@@ -20,24 +21,12 @@ for k in peak_friction_angle_deg peak_stress_ratio axial_strain_at_peak residual
 done
 grep -q '"consolidated": true' tx/summary.json || fail "not consolidated"
 grep -q '"reached_max_strain": true' tx/summary.json || fail "max strain not reached"
-python3 - tx/summary.json <<'PY' || fail "peak friction angle out of (0, 90) deg"
-import json, sys
-d = json.load(open(sys.argv[1]))
-sys.exit(0 if 0 < d["peak_friction_angle_deg"] < 90 else 1)
-PY
+phi=$(sed -n 's/^ *"peak_friction_angle_deg": *\([-+0-9.eE]*\),*$/\1/p' tx/summary.json)
+awk -v p="$phi" 'BEGIN { exit !(p > 0 && p < 90) }' || fail "peak friction angle '$phi' deg out of (0, 90)"
 rows=$(($(wc -l < tx/triaxial.csv) - 1))
 [ "$rows" -gt 10 ] || fail "only $rows CSV rows"
-bad() {  # name, expected message, args...
-  name=$1; expect=$2; shift 2
-  "$TX" --out "bad_$name" --quiet "$@" 2> err.txt; rc=$?
-  cat err.txt
-  [ $rc -eq 2 ] || fail "$name: exit $rc, expected 2"
-  grep -qF -e "$expect" err.txt || fail "$name: message without '$expect'"
-  ! test -e "bad_$name/summary.json" || fail "$name: a summary was written"
-  ! test -e "bad_$name/triaxial.csv" || fail "$name: a CSV was written"
-}
-bad missing_file "--assembly-in" --assembly-in /nonexistent/agg.bin
-bad sedimented "expected compacted" --assembly-in oed/agg-sedimented.bin
-bad negative_confinement "--confinement" --assembly-in oed/agg-compacted.bin --confinement -1
-bad no_assembly "--assembly-in"
+expect_refused "--assembly-in" --assembly-in /nonexistent/agg.bin
+expect_refused "expected compacted" --assembly-in oed/agg-sedimented.bin
+expect_refused "--confinement" --assembly-in oed/agg-compacted.bin --confinement -1
+expect_refused "--assembly-in"
 echo triaxial-ok

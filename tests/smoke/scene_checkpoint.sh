@@ -21,7 +21,7 @@ bin="$2"
 mode="$3"
 export OMP_WAIT_POLICY=PASSIVE
 
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/lib.sh"  # fail, stable_summary, compare_summaries, expect_refused
 
 case "$program" in
   rock_test)
@@ -42,14 +42,9 @@ case "$program" in
   *) fail "unknown program $program" ;;
 esac
 
-# summary.json without the keys that measure the machine rather than the run
-stable_summary() { grep -v -E '"[a-z_]*(wall_seconds|threads)"' "$1"; }
-
 compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   for f in $csvs; do cmp "$1/$f" "$2/$f" || fail "$f differ ($1, $2)"; done
-  stable_summary "$1/summary.json" > full_summary.txt
-  stable_summary "$2/summary.json" > resumed_summary.txt
-  diff full_summary.txt resumed_summary.txt || fail "summaries differ ($1, $2)"
+  compare_summaries "$1" "$2"
 }
 
 compare_vtk() {  # the same, VTK output; a third argument "final": only the end state (a restart
@@ -63,18 +58,6 @@ compare_vtk() {  # the same, VTK output; a third argument "final": only the end 
   if [ "$program" = stone_crushing ]; then
     cmp "$1/vtk/stone_final.vtu" "$2/vtk/stone_final.vtu" || fail "final stone snapshots differ ($1, $2)"
   fi
-}
-
-expect_refused() {  # expected text in the message, then the program's arguments
-  expect="$1"
-  shift
-  rm -rf out err.txt
-  "$bin" "$@" --out out --quiet 2> err.txt
-  rc=$?
-  cat err.txt
-  [ "$rc" -eq 2 ] || fail "exit status $rc, expected 2"
-  grep -qF -e "$expect" err.txt || fail "message does not mention '$expect'"
-  [ ! -e out ] || fail "output folder was created"
 }
 
 restart_test() {

@@ -14,29 +14,13 @@ settle="$1"
 mode="$2"
 export OMP_WAIT_POLICY=PASSIVE
 
-fail() { echo "FAIL: $*"; exit 1; }
-
-# summary.json without the keys that measure the machine rather than the run
-stable_summary() { grep -v -E '"(wall_seconds|particle_steps_per_second|threads)"' "$1"; }
+bin="$settle"  # for expect_refused
+. "$(dirname "$0")/lib.sh"  # fail, stable_summary, compare_summaries, expect_refused
 
 compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   cmp "$1/packing.txt" "$2/packing.txt" || fail "final packings differ"
   cmp "$1/settle.csv" "$2/settle.csv" || fail "settle.csv differ"
-  stable_summary "$1/summary.json" > full_summary.txt
-  stable_summary "$2/summary.json" > resumed_summary.txt
-  diff full_summary.txt resumed_summary.txt || fail "summaries differ"
-}
-
-expect_refused() {  # expected text in the message, then the settle arguments
-  expect="$1"
-  shift
-  rm -rf out err.txt
-  "$settle" "$@" --out out --quiet 2> err.txt
-  rc=$?
-  cat err.txt
-  [ "$rc" -eq 2 ] || fail "exit status $rc, expected 2"
-  grep -qF -e "$expect" err.txt || fail "message does not mention '$expect'"
-  [ ! -e out ] || fail "output folder was created"
+  compare_summaries "$1" "$2"
 }
 
 case "$mode" in

@@ -17,29 +17,12 @@ bin="$1"
 oedometer="$2"
 export OMP_WAIT_POLICY=PASSIVE
 
-fail() { echo "FAIL: $*"; exit 1; }
-
-# summary.json without the keys that measure the machine rather than the run
-stable_summary() { grep -v -E '"[a-z_]*(wall_seconds|threads)"' "$1"; }
+. "$(dirname "$0")/lib.sh"  # fail, stable_summary, compare_summaries, expect_refused
 
 compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   cmp "$1/loading.csv" "$2/loading.csv" || fail "loading.csv differ ($1, $2)"
-  stable_summary "$1/summary.json" > full_summary.txt
-  stable_summary "$2/summary.json" > resumed_summary.txt
-  diff full_summary.txt resumed_summary.txt || fail "summaries differ ($1, $2)"
+  compare_summaries "$1" "$2"
   cmp "$1/vtk/final.vtu" "$2/vtk/final.vtu" || fail "final snapshots differ ($1, $2)"
-}
-
-expect_refused() {  # expected text in the message, then the program's arguments
-  expect="$1"
-  shift
-  rm -rf out err.txt
-  "$bin" "$@" --out out --quiet 2> err.txt
-  rc=$?
-  cat err.txt
-  [ "$rc" -eq 2 ] || fail "exit status $rc, expected 2"
-  grep -qF -e "$expect" err.txt || fail "message does not mention '$expect'"
-  [ ! -e out ] || fail "output folder was created"
 }
 
 rm -rf bed plain full r_settle r_load sig sigref oed
