@@ -73,6 +73,7 @@ def main():
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--density", type=float, default=2650.0, help="kg/m^3 of the stones' material (the granite: 2650)")
     ap.add_argument("--strains", default="0.01,0.02,0.05")
+    ap.add_argument("--phis", default="30,40,50,60", help="friction angles (deg) of the q_ult table at the end")
     ap.add_argument("--solid-fraction", type=float, default=None,
                     help="the bed's solid fraction for every run (default: each summary's solid_fraction; a run from "
                          "--assembly-in has none: give the one of the run that made its bed)")
@@ -108,7 +109,7 @@ def main():
     print()
     print(f"q_ult (Pa) of the first run's bed (gamma {gamma:.0f} N/m^3, B {b:.4f} m) at the surface (D = 0):")
     print("phi deg\t" + "\t".join(rules))
-    for deg in (30, 40, 50, 60):
+    for deg in (float(v) for v in a.phis.split(",")):
         print(f"{deg}\t" + "\t".join(f"{q_ult(math.radians(deg), gamma, b, 0.0, r):.3g}" for r in rules))
 
 
