@@ -16,21 +16,12 @@ set -u
 mode="$1"
 prog="$2"
 export OMP_WAIT_POLICY=PASSIVE
-fail() { echo "FAIL: $*"; exit 1; }
+bin="$prog"  # for expect_refused
+. "$(dirname "$0")/lib.sh"  # fail, expect_refused
 # value of a numeric key of a flat summary.json
 key() { sed -n "s/^ *\"$2\": *\([-+0-9.eE]*\),*$/\1/p" "$1"; }
 # |a| <= b
 within() { awk -v a="$1" -v b="$2" 'BEGIN { if (a < 0) a = -a; exit !(a <= b) }'; }
-refused() {  # expected text, then the arguments
-  expect="$1"
-  shift
-  rm -rf out err.txt
-  "$prog" "$@" --out out --quiet 2> err.txt
-  rc=$?
-  cat err.txt
-  [ "$rc" -eq 2 ] || fail "exit status $rc for '$*', expected 2"
-  grep -qF -e "$expect" err.txt || fail "message for '$*' does not mention '$expect'"
-}
 
 case "$mode" in
   collision_physics)
@@ -51,10 +42,10 @@ case "$mode" in
     grep -q '"scalar": "float"' f/summary.json || fail "the float run does not say float"
     ;;
   collision_bad)
-    refused "--restitution" --restitution 1.5
-    refused "--dt-fraction" --dt-fraction 2
-    refused "--scalar" --scalar half
-    refused "did you mean '--speed'" --speeed 1
+    expect_refused "--restitution" --restitution 1.5
+    expect_refused "--dt-fraction" --dt-fraction 2
+    expect_refused "--scalar" --scalar half
+    expect_refused "did you mean '--speed'" --speeed 1
     ;;
   settle_float)
     rm -rf full part
@@ -66,10 +57,10 @@ case "$mode" in
     cmp full/packing.txt resumed/packing.txt || fail "restarted float run ends elsewhere"
     ;;
   stone_sweep_bad)
-    refused "--settings" --settings 0.5
-    refused "--settings" --settings 1.5:0.2
-    refused "--settings" --settings 0.5:-1
-    refused "--settings" --settings 0.5:0.2:fast
+    expect_refused "--settings" --settings 0.5
+    expect_refused "--settings" --settings 1.5:0.2
+    expect_refused "--settings" --settings 0.5:-1
+    expect_refused "--settings" --settings 0.5:0.2:fast
     ;;
   *) fail "unknown mode $mode" ;;
 esac
