@@ -55,6 +55,8 @@ int run(int argc, char** argv) {
              std::pair{std::size_t(1), std::size_t(1) << 40});
   cli.option("--peak-window", p.peak_window_strain, "", "running mean of the friction angle over this axial strain for the peak; 0 = none",
              std::pair{0.0, 0.5});
+  cli.option("--band-from", p.band_from, "", "axial strain where the band of band_friction_angle_deg starts", std::pair{0.0, 0.5});
+  cli.option("--band-to", p.band_to, "", "axial strain where that band ends; 0 = --max-strain", std::pair{0.0, 0.5});
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   if (assembly_in.empty()) throw bdem::InvalidParameter("invalid parameter '--assembly-in': required (a file of oedometer or sleeper --assembly-out)");
   p.validate();
@@ -119,6 +121,11 @@ int run(int argc, char** argv) {
   js.set("axial_strain_at_peak", res.axial_strain_at_peak);
   js.set("volumetric_strain_at_peak", res.volumetric_strain_at_peak);
   js.set("residual_friction_angle_deg", res.residual_friction_angle_deg);
+  js.set("band_friction_angle_deg", res.band_friction_angle_deg);
+  js.set("band_stress_ratio", res.band_stress_ratio);
+  js.set("band_samples", static_cast<long long>(res.band_samples));
+  js.set("param_band_from", p.band_from);
+  js.set("param_band_to", p.band_to > 0 ? p.band_to : p.max_strain);
   js.set("final_volumetric_strain", res.final_volumetric_strain);
   js.set("max_kinetic_ratio", res.max_kinetic_ratio);
   js.set("max_confinement_error", res.max_confinement_error);
@@ -142,10 +149,10 @@ int run(int argc, char** argv) {
   js.set("wall_seconds", since());
   js.write(dir / "summary.json");
   if (!common.quiet)
-    std::printf("aggregate_triaxial: %zu stones at sigma_3 = %.4g kPa (%s): peak phi %.3g deg (sigma_1 / sigma_3 %.3g) at axial strain %.3g %%, "
+    std::printf("aggregate_triaxial: %zu stones at sigma_3 = %.4g kPa (%s): phi %.3g deg over %.3g-%.3g %% axial strain, peak %.3g deg (sigma_1 / sigma_3 %.3g) at axial strain %.3g %%, "
                 "eps_v there %.3g %%; residual phi %.3g deg; inertial number %.2g; %.1f s; output in %s\n",
                 res.stones, p.confinement / 1e3, res.consolidated ? "consolidated at rest" : "consolidation NOT at rest",
-                res.peak_friction_angle_deg, res.peak_stress_ratio, 100 * res.axial_strain_at_peak, 100 * res.volumetric_strain_at_peak,
+                res.band_friction_angle_deg, 100 * p.band_from, 100 * (p.band_to > 0 ? p.band_to : p.max_strain), res.peak_friction_angle_deg, res.peak_stress_ratio, 100 * res.axial_strain_at_peak, 100 * res.volumetric_strain_at_peak,
                 res.residual_friction_angle_deg, res.inertial_number, since(), dir.string().c_str());
   return 0;
 }

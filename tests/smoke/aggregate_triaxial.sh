@@ -15,7 +15,7 @@ bin="$TX"  # for expect_refused
   --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet --assembly-out oed/agg || fail "oedometer"
 test -s oed/agg-compacted.bin || fail "no compacted aggregate"
 "$TX" --assembly-in oed/agg-compacted.bin --out tx --confinement 1e5 --strain-rate 2 --max-strain 0.05 --threads 2 --quiet || fail "run"
-for k in peak_friction_angle_deg peak_stress_ratio axial_strain_at_peak residual_friction_angle_deg consolidated inertial_number \
+for k in peak_friction_angle_deg peak_stress_ratio axial_strain_at_peak residual_friction_angle_deg band_friction_angle_deg consolidated inertial_number \
          solid_fraction0 max_confinement_error shear_steps version wall_seconds; do
   grep -q "\"$k\"" tx/summary.json || fail "missing $k"
 done

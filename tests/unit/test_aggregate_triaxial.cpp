@@ -109,6 +109,21 @@ TEST_CASE("aggregate triaxial: a frictionless FCC array peaks at sigma_1 / sigma
     ++checked;
   }
   CHECK(checked > 20);
+  // the band (3 % to the end): the angle of the samples' mean stresses
+  double b1 = 0, b3 = 0;
+  std::size_t nb = 0;
+  for (const auto& s : r.samples)
+    if (s.axial_strain >= p.band_from && s.axial_strain <= p.max_strain) {
+      b1 += s.sigma_1;
+      b3 += 0.5 * (s.sigma_x + s.sigma_y);
+      ++nb;
+    }
+  CHECK(r.band_samples == nb);
+  CHECK(r.band_stress_ratio == Approx(b1 / b3).epsilon(1e-12));
+  CHECK(r.band_friction_angle_deg == Approx(std::asin((b1 - b3) / (b1 + b3)) * 180 / std::numbers::pi).epsilon(1e-12));
+  double lx = 0;
+  CHECK(r.band_stress_ratio < mechanism(h0 * (1 - p.band_from), lx));  // the mechanism softens through the band
+  CHECK(r.band_stress_ratio > mechanism(h0 * (1 - p.max_strain), lx));
   // dilatant: the mechanism opens the array
   CHECK(r.final_volumetric_strain < -0.005);
   CHECK(r.max_kinetic_ratio < 0.01);
@@ -122,6 +137,9 @@ TEST_CASE("aggregate triaxial: bad input is refused with the parameter's name", 
   p = fcc_params();
   p.max_strain = 0.9;
   CHECK_THROWS_WITH(bdem::scenes::run_aggregate_triaxial(p, a), Catch::Contains("max_strain"));
+  p = fcc_params();
+  p.band_from = 0.06;  // beyond max_strain 0.05
+  CHECK_THROWS_WITH(bdem::scenes::run_aggregate_triaxial(p, a), Catch::Contains("band_from"));
   p = fcc_params();
   a.system.x[0].z() = a.lid + 0.01;  // a particle above the lid
   CHECK_THROWS_WITH(bdem::scenes::run_aggregate_triaxial(p, a), Catch::Contains("outside its box"));

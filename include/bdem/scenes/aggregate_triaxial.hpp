@@ -42,7 +42,10 @@
 // With gravity (default 0) sigma_1 is the lid's and the floor carries the weight in addition.
 // Peak: the largest phi of the running mean of the samples over peak_window_strain of axial
 // strain (0: the samples themselves); residual: the mean phi over the last quarter of the strain
-// range (the critical-state estimate, if the test reached max_strain). Quasi-static measures:
+// range (the critical-state estimate, if the test reached max_strain); band: the angle of the
+// mean stresses over the samples with band_from <= eps_a <= band_to (band_to 0: max_strain),
+// asin((<sigma_1> - <sigma_3>) / (<sigma_1> + <sigma_3>)), the least noisy of the three for a
+// frictionless aggregate (docs/aggregate-triaxial.md). Quasi-static measures:
 // the inertial number I = strain_rate d sqrt(rho / sigma_3) (rho the stones' density) and the
 // largest kinetic energy over sigma_3 V during the shear.
 //
@@ -89,6 +92,8 @@ struct TriaxialParams {
   double dt_fraction = 0.5;                ///< time step / the rigid bodies' bound (RigidClusters::body_time_step)
   std::size_t sample_every = 100;          ///< steps between samples of the shear
   double peak_window_strain = 0.005;       ///< running mean of phi over this much axial strain for the peak; 0 = none
+  double band_from = 0.03;                 ///< axial strain where the band of band_friction_angle_deg starts
+  double band_to = 0;                      ///< where it ends; 0 = max_strain
   bool skip_internal_pairs = true;         ///< no sphere pairs inside one stone in the neighbor lists
 
   void validate() const {
@@ -114,6 +119,12 @@ struct TriaxialParams {
     require_range("dt_fraction", dt_fraction, 0.0, 1.0, false, true);
     if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
     require_range("peak_window_strain", peak_window_strain, 0.0, 0.5, true, true);
+    require_range("band_from", band_from, 0.0, 0.5, true, true);
+    require_range("band_to", band_to, 0.0, 0.5, true, true);
+    const double to = band_to > 0 ? band_to : max_strain;
+    if (!(band_from < to))
+      throw InvalidParameter("invalid parameter 'band_from' = " + std::to_string(band_from) + ": must be below band_to (or max_strain) = " +
+                             std::to_string(to));
   }
 };
 
@@ -149,6 +160,9 @@ struct TriaxialResult {
   double peak_stress_ratio = 0;  ///< sigma_1 / sigma_3 at the peak (of the running means)
   double axial_strain_at_peak = 0, volumetric_strain_at_peak = 0;
   double residual_friction_angle_deg = 0;  ///< mean over the last quarter of the strain range; 0 if max_strain was not reached
+  double band_friction_angle_deg = 0;      ///< angle of the mean stresses over [band_from, band_to] (header comment)
+  double band_stress_ratio = 0;            ///< <sigma_1> / <sigma_3> there
+  std::size_t band_samples = 0;
   double final_volumetric_strain = 0;
   double max_kinetic_ratio = 0;  ///< largest kinetic energy / (sigma_3 V) during the shear
   double max_confinement_error = 0;  ///< largest |sigma_3 / target - 1| over the samples past 1 % axial strain
@@ -402,6 +416,18 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
       ++rn;
     }
   out.residual_friction_angle_deg = rn ? rsum / double(rn) : 0.0;
+  const double band_to = p.band_to > 0 ? p.band_to : p.max_strain;
+  double b1 = 0, b3 = 0;
+  for (const auto& s : S)
+    if (s.axial_strain >= p.band_from && s.axial_strain <= band_to) {
+      b1 += s.sigma_1;
+      b3 += 0.5 * (s.sigma_x + s.sigma_y);
+      ++out.band_samples;
+    }
+  if (out.band_samples > 0 && b3 > 0) {
+    out.band_friction_angle_deg = detail::mobilised_friction_angle_deg(b1, b3);  // the means' ratio: the sums' ratio
+    out.band_stress_ratio = b1 / b3;
+  }
   out.final_volumetric_strain = S.back().volumetric_strain;
   return out;
 }
