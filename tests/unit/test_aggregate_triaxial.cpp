@@ -63,7 +63,7 @@ double ratio_of(const bdem::scenes::TriaxialSample& s) { return s.sigma_1 / (0.5
 
 }  // namespace
 
-TEST_CASE("aggregate triaxial: a frictionless FCC array peaks at sigma_1 / sigma_3 = 2 and then follows its mechanism",
+TEST_CASE("aggregate triaxial: a frictionless FCC array peaks where its in-plane contacts unload and then follows its mechanism",
           "[triaxial]") {
   const auto a = fcc_specimen(6, 6, 8);
   const TriaxialParams p = fcc_params();
