@@ -8,8 +8,8 @@
 // inclined contacts (the layers slide into each other's hollows, the sides move out): the ratio
 // is 2 cot^2(theta) with cos(theta) = cos(45 deg) (h - 2 r) / (h_0 - 2 r), h the box height (the
 // lattice spans h - 2 r between the centres of its first and last layers); the test counts the
-// contacts of the finite array instead of the infinite one (1.904 instead of 2 at the peak for
-// 6 x 6 x 8 half cells). Both hold up to the overlaps (sigma_3 r^2 / k ~ 1e-4 r here) and the
+// contacts of the finite array instead of the infinite one (1.826 instead of 2 at the peak for
+// 4 x 4 x 6 half cells, 1.904 for 6 x 6 x 8). Both hold up to the overlaps (sigma_3 r^2 / k ~ 1e-4 r here) and the
 // inertia of a finite strain rate.
 #include <bdem/scenes/aggregate_triaxial.hpp>
 
@@ -52,7 +52,7 @@ TriaxialParams fcc_params() {
   p.contact_stiffness = 1e6;  // N/m: overlaps ~3e-6 m = 3e-4 r
   p.strain_rate = 0.01;       // 1/s: at 0.05 1/s the peak overshoots the quasi-static corner by 1.5 % (inertia), here by < 0.1 %
   p.max_strain = 0.05;
-  p.sample_every = 20;
+  p.sample_every = 40;
   p.rest_check_every = 200;
   p.peak_window_strain = 0;   // the cusp of the peak is the answer: no running mean
   p.consolidation_ramp_time = 0.01;
@@ -65,7 +65,8 @@ double ratio_of(const bdem::scenes::TriaxialSample& s) { return s.sigma_1 / (0.5
 
 TEST_CASE("aggregate triaxial: a frictionless FCC array peaks where its in-plane contacts unload and then follows its mechanism",
           "[triaxial]") {
-  const auto a = fcc_specimen(6, 6, 8);
+  const int nx = 4, ny = 4, nz = 6;  // half cells, 88 spheres (6 x 6 x 8, 172 spheres, agreed as well: peak 1.9029 / 1.9037)
+  const auto a = fcc_specimen(nx, ny, nz);
   const TriaxialParams p = fcc_params();
   const auto r = bdem::scenes::run_aggregate_triaxial(p, a);
   REQUIRE(r.consolidated);
@@ -82,7 +83,6 @@ TEST_CASE("aggregate triaxial: a frictionless FCC array peaks where its in-plane
   // n_x (n_y + 1) + n_y (n_x + 1) of them, a cut normal to x n_z (n_y + 1), so
   // sigma_1 / sigma_x = cot(theta) [n_x (n_y + 1) + n_y (n_x + 1)] h / (n_z (n_y + 1) L_x), which is
   // 2 cot^2(theta) for an infinite array; L_x = 2 r + 2 r n_x sin(theta)
-  const int nx = 6, ny = 6, nz = 8;
   const double h0 = r.height0, L0 = r.length0;
   auto mechanism = [&](double h, double& lx) {
     const double theta = std::acos((h - 2 * kR) / (2 * kR * nz));
@@ -92,7 +92,7 @@ TEST_CASE("aggregate triaxial: a frictionless FCC array peaks where its in-plane
   double lx_peak = 0;
   const double ratio_peak = mechanism(h0, lx_peak);  // theta = 45 deg up to the overlaps
   INFO("peak ratio " << r.peak_stress_ratio << " at axial strain " << r.axial_strain_at_peak << "; array at 45 deg: " << ratio_peak);
-  CHECK(ratio_peak == Approx(1.904).epsilon(1e-3));
+  CHECK(ratio_peak == Approx(1.826).epsilon(1e-3));
   CHECK(r.peak_stress_ratio == Approx(ratio_peak).epsilon(0.005));
   CHECK(r.axial_strain_at_peak < 0.005);
   int checked = 0;
