@@ -12,7 +12,8 @@ strain band, the friction angle of the band's mean stresses asin((<sigma_1> - <s
 (<sigma_1> + <sigma_3>)), the standard deviation of the samples' angles and <sigma_1> / <sigma_3>
 (tab-separated), with the summary's peak and residual angles, inertial number and wall time; and,
 with --bands-summary LO-HI, one more line per run and the mean and standard deviation over the
-runs of the angle over that band.
+runs of the angle over that band, and per run over that band the median and 90th percentile of
+|sigma_3 / target - 1|, the mean sigma_3 / target and the mean kinetic energy / (sigma_3 V).
 """
 import argparse
 import csv
@@ -42,6 +43,7 @@ def main():
     a = ap.parse_args()
     summary_band = tuple(float(v) for v in a.bands_summary.split("-")) if a.bands_summary else None
     over = []
+    noise = []
     bands = [tuple(float(v) for v in b.split("-")) for b in a.bands.split(",")]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     print("run\t" + "\t".join(f"phi {lo:g}-{hi:g} (deg; sd; s1/s3)" for lo, hi in bands) +
@@ -83,9 +85,16 @@ def main():
             ratio = statistics.mean(sig1[k] for k in sel) / statistics.mean(sig3[k] for k in sel)
             cells.append(f"{ang:.1f}; {statistics.pstdev(p):.1f}; {ratio:.2f}")
         if summary_band:
-            ang, _ = band_angle(ea, sig1, sig3, *summary_band)
+            ang, sel = band_angle(ea, sig1, sig3, *summary_band)
             if ang is not None:
                 over.append((label, ang))
+                # confinement noise and kinetic energy over the band: |sigma_3 / target - 1| (median,
+                # 90th percentile) and the mean kinetic energy / (sigma_3 V), V the box's volume
+                target = summ["confinement_pa"]
+                v0 = summ["length0_m"] * summ["width0_m"] * summ["height0_m"]
+                dev = sorted(abs(sig3[k] / target - 1) for k in sel)
+                ke = statistics.mean(float(rows[k]["kinetic_energy_j"]) / (target * v0 * (1 - ev[k])) for k in sel)
+                noise.append((label, dev[len(dev) // 2], dev[int(0.9 * len(dev))], statistics.mean(sig3[k] for k in sel) / target, ke))
         print(f"{label}\t" + "\t".join(cells) + f"\t{summ['peak_friction_angle_deg']:.1f}\t{summ['residual_friction_angle_deg']:.1f}"
               f"\t{summ['inertial_number']:.2g}\t{summ['shear_wall_seconds']:.0f}")
     if summary_band and over:
@@ -95,6 +104,9 @@ def main():
         vals = [v for _, v in over]
         sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
         print(f"band {lo:g}-{hi:g}: mean {statistics.mean(vals):.2f} deg, sd {sd:.2f} deg over {len(vals)} runs")
+        print("run\tmedian |sigma_3/target - 1|\t90th percentile\tmean sigma_3 / target\tmean kinetic energy / (sigma_3 V)")
+        for label, med, p90, mean3, ke in noise:
+            print(f"{label}\t{med:.3f}\t{p90:.3f}\t{mean3:.4f}\t{ke:.2g}")
     ax1.set_xlabel("axial strain (%)")
     ax1.set_ylabel(f"mobilised friction angle (deg), running mean over {100 * a.window:g} %")
     ax1.grid(alpha=0.3)
