@@ -44,8 +44,8 @@ double worst_bond_length_change(const bdem::scenes::OedometerAssembly& a) {
   return worst;
 }
 
-/// The sleeper tests' bed: 5 stones of ~25 particles sedimented to rest (no compaction, h0 = the
-/// top of the sediment), made once.
+/// The sleeper tests' bed: 5 stones of ~25 particles (two cut, placed in turn) sedimented to rest
+/// (no compaction, h0 = the top of the sediment), made once.
 bdem::scenes::SleeperParams tiny_sleeper_params() {
   bdem::scenes::SleeperParams p;
   p.bed.stones = 5;
@@ -60,8 +60,13 @@ bdem::scenes::SleeperParams tiny_sleeper_params() {
 
 const bdem::scenes::OedometerAssembly& tiny_sleeper_bed() {
   static const bdem::scenes::OedometerAssembly bed = [] {
-    const bdem::scenes::SleeperParams p = tiny_sleeper_params();
-    const auto stones = bdem::scenes::make_oedometer_stones(p.bed, 4, 1);
+    bdem::scenes::SleeperParams p = tiny_sleeper_params();
+    // two stones cut (a packing per stone is most of the bed's time), placed in turn
+    p.bed.stones = 2;
+    const auto made = bdem::scenes::make_oedometer_stones(p.bed, 4, 2);
+    p.bed.stones = 5;
+    std::vector<bdem::scenes::CrushStone> stones;
+    for (int k = 0; k < 5; ++k) stones.push_back(made[k % 2]);
     std::mt19937_64 rng(4);
     auto a = bdem::scenes::assemble_oedometer(p.bed, stones, rng);
     const auto sed = bdem::scenes::sediment_oedometer(p.bed, a);
@@ -878,7 +883,13 @@ TEST_CASE("oedometer: 8 small stones inflated in a box jam with the walls loaded
   p.stones = 8;
   p.generation = bdem::scenes::AggregateMethod::inflation;
   p.inflation_rate = 2;
-  const auto stones = bdem::scenes::make_oedometer_stones(p, 5, 2);
+  // two stones cut, each placed four times (in random orientations): a packing per stone is
+  // most of this test's time (40x longer under the sanitizers in CI)
+  p.stones = 2;
+  const auto made = bdem::scenes::make_oedometer_stones(p, 5, 2);
+  p.stones = 8;
+  std::vector<bdem::scenes::CrushStone> stones;
+  for (int k = 0; k < 8; ++k) stones.push_back(made[k % 2]);
   std::mt19937_64 rng(5);
   auto a = bdem::scenes::assemble_oedometer(p, stones, rng);
   const double w0 = a.width;
@@ -997,7 +1008,10 @@ TEST_CASE("sleeper: a bonded phase saved between two steps and continued ends ex
   // Simulator's checkpoint), continued at 2 threads: the same samples, results and positions
   bdem::set_threads(1);
   bdem::scenes::SleeperParams p = tiny_sleeper_params();
-  p.max_strain = 0.03;
+  // 4x the test bed's strain rate to 2 %: about 30,000 loading steps (three runs of it are most of
+  // this test's time, 30-40x longer under the sanitizers in CI)
+  p.max_strain = 0.02;
+  p.strain_rate = 2;
   const auto& a = tiny_sleeper_bed();
   std::vector<Eigen::Vector3d> x_full;
   bdem::scenes::SleeperCallbacks cb_full;
