@@ -7,6 +7,7 @@
 #include <bdem/core/types.hpp>
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/contact/bond_like_spring_dashpot.hpp>
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/contact/linear_spring_dashpot.hpp>
 #include <bdem/contact/restitution.hpp>
 #include <bdem/data/system.hpp>

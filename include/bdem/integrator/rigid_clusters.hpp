@@ -148,6 +148,7 @@
 #include <bdem/neighbor/cell_grid.hpp>
 #include <bdem/neighbor/verlet_list.hpp>
 #include <bdem/rigid/rigid_body.hpp>
+#include <bdem/integrator/velocity_verlet.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -389,12 +390,14 @@ class RigidClusters {
         if (!(s.inv_mass[i] > S(0))) return;
         s.v[i] = a * s.v[i] + (c * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
+        if constexpr (Sys::has_rotation) s.rot.omega[i] = a * s.rot.omega[i] + (c * s.rot.inv_inertia[i]) * s.rot.torque[i];
       });
     } else {
       bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
+        detail::kick_spin(s, i, hs);
       });
     }
     if (free_.empty() && bodies_.empty()) {
@@ -403,6 +406,7 @@ class RigidClusters {
       bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
         s.x[i] += dt * s.v[i];
+        detail::kick_spin(s, i, hs);
       });
     }
     if (affine_rate_ != 0) {
@@ -437,16 +441,21 @@ class RigidClusters {
         const Index i = free_[std::size_t(k)];
         if (!(s.inv_mass[i] > S(0))) return;
         s.v[i] = a * s.v[i] + (c * s.inv_mass[i]) * s.f[i];
+        if constexpr (Sys::has_rotation) s.rot.omega[i] = a * s.rot.omega[i] + (c * s.rot.inv_inertia[i]) * s.rot.torque[i];
       });
     } else {
       bdem::parallel_for(nf, bdem::parallel_min_light, [&](std::ptrdiff_t k) {
         const Index i = free_[std::size_t(k)];
         s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
+        detail::kick_spin(s, i, hs);
       });
     }
     if (free_.empty() && bodies_.empty()) {
       const auto n = static_cast<std::ptrdiff_t>(s.size());
-      bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.v[i] += (hs * s.inv_mass[i]) * s.f[i]; });
+      bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
+        s.v[i] += (hs * s.inv_mass[i]) * s.f[i];
+        detail::kick_spin(s, i, hs);
+      });
     }
   }
 

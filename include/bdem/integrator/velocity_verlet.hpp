@@ -17,6 +17,17 @@
 
 namespace bdem {
 
+namespace detail {
+/// Half kick of a sphere's own spin, omega += h tau / I (systems with rotation only; fixed
+/// particles keep theirs). Spheres are isotropic, so no orientation is needed: the torques come
+/// from tangential contact forces (contact/coulomb_spring_dashpot.hpp).
+template <class Sys, class S>
+inline void kick_spin(Sys& s, std::ptrdiff_t i, S h) {
+  if constexpr (Sys::has_rotation)
+    if (s.inv_mass[i] > S(0)) s.rot.omega[i] += (h * s.rot.inv_inertia[i]) * s.rot.torque[i];
+}
+}  // namespace detail
+
 template <class S>
 struct VelocityVerlet {
   using scalar = S;
@@ -29,6 +40,7 @@ struct VelocityVerlet {
     bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
       s.v[i] += (h * s.inv_mass[i]) * s.f[i];
       s.x[i] += dt * s.v[i];
+      detail::kick_spin(s, i, h);
     });
   }
 
@@ -36,7 +48,10 @@ struct VelocityVerlet {
   void post_force(Sys& s, S dt) const {
     const S h = S(0.5) * dt;
     const auto n = static_cast<std::ptrdiff_t>(s.size());
-    bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.v[i] += (h * s.inv_mass[i]) * s.f[i]; });
+    bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
+      s.v[i] += (h * s.inv_mass[i]) * s.f[i];
+      detail::kick_spin(s, i, h);
+    });
   }
 };
 

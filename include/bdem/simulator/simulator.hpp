@@ -13,6 +13,13 @@
 //   6. breaks                    (bonds found broken in this step, applied in bond order and
 //                                 logged; they act as contacts from the next step on)
 //   7. integrator.post_force     (damping decorators, final kick)
+// A contact law with a tangential force (`tangential = true`, e.g. CoulombSpringDashpot) adds a
+// contact history: one tangential elongation per listed pair, advanced by v_t dt in every step
+// (a force computation outside step(), e.g. after a checkpoint or mutable_system(), does not
+// advance it), carried over to the new lists at every rebuild or insertion by matching the
+// partners of each particle, zero for a new pair and reset when a pair separates; the torques
+// of the tangential forces go into sys.rot.torque (their sums in the same fixed order as the
+// forces). Such a law needs rotation (Config::rotation) and a half neighbor list.
 // Slots that a config leaves out (NoWalls, NoBodyForce) are removed at compile time by
 // `if constexpr`; they cost nothing at run time. Bonds (Config::bonds = BondStore<S>) and
 // their failure model (Config::failure) are optional the same way: the default NoBonds removes
@@ -275,7 +282,7 @@ class Simulator {
     if (!forces_valid_) compute_forces();
     p_.integrator.pre_force(sys_, dt_);
     if constexpr (has_walls) p_.walls.advance(dt_);
-    forces_at(time_ + dt_, steps_ + 1);
+    forces_at(time_ + dt_, steps_ + 1, dt_);
     p_.integrator.post_force(sys_, dt_);
     time_ += dt_;
     ++steps_;
@@ -459,11 +466,17 @@ class Simulator {
       double acc = 0;
       if (sys_.flags[i] & flag::removed) return acc;
       for_each_contact(static_cast<Index>(i), [&](Index j, S delta, const vec3&) {
-        const double k = double(contact_stiffness(p_.contact, sys_.radius[i], sys_.radius[j]));
+        double k;
+        if constexpr (frictional) k = double(p_.contact.normal_stiffness());
+        else k = double(contact_stiffness(p_.contact, sys_.radius[i], sys_.radius[j]));
         acc += 0.25 * k * double(delta) * delta;
       });
       return acc;
     });
+    if constexpr (frictional) {
+      // the tangential springs, k_t |xi|^2 / 2 per touching pair (zero for the others)
+      for (const vec3& xt : shear_) e.contact += 0.5 * double(p_.contact.tangential_stiffness()) * double(xt.squaredNorm());
+    }
     if constexpr (has_walls) {
       e.wall = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
         double acc = 0;
@@ -564,6 +577,11 @@ class Simulator {
       w.put(e.particle); w.put(static_cast<std::uint64_t>(e.step)); w.put(e.time); w.put(e.position); w.put(e.velocity);
     }
     w.put(forces_valid_);
+    if constexpr (frictional) {  // the contact history (absent from the sections of other laws)
+      w.put(shear_);
+      w.put(hist_offset_);
+      w.put(hist_partner_);
+    }
   }
 
   template <class In>
@@ -601,6 +619,18 @@ class Simulator {
       escapes_.push_back(e);
     }
     r.get(forces_valid_);
+    if constexpr (frictional) {
+      r.get(shear_);
+      r.get(hist_offset_);
+      r.get(hist_partner_);
+      const std::size_t n = sys_.size();
+      bool ok = shear_.size() == hist_partner_.size() && (hist_offset_.empty() || hist_offset_.size() == n + 1);
+      if (ok && !hist_offset_.empty()) ok = hist_offset_.back() == hist_partner_.size();
+      for (std::size_t i = 0; ok && i + 1 < hist_offset_.size(); ++i) ok = hist_offset_[i] <= hist_offset_[i + 1];
+      for (const Index j : hist_partner_) ok = ok && j < n;
+      if (!ok) throw Error("checkpoint: inconsistent contact history (corrupted simulator section)");
+      hist_valid_ = false;  // matched to the restored lists at the next force computation (the same pairs)
+    }
     r.expect_end();
     const std::size_t nb = p_.bonds.size();
     if (last_bond_force.size() != (has_bonds ? nb : 0) || factor_.size() != (can_break ? nb : 0))
@@ -647,6 +677,47 @@ class Simulator {
     }
   };
   static constexpr bool half_pairs = requires { requires neighbor_type::half; };
+  static constexpr bool frictional = requires { requires contact_type::tangential; };
+  static_assert(!frictional || Config::rotation,
+                "bdem config: a contact law with a tangential force (e.g. CoulombSpringDashpot) needs "
+                "`static constexpr bool rotation = true;` (its torques and the spin of the contact points)");
+  static_assert(!frictional || half_pairs,
+                "bdem config: a contact law with a tangential force (e.g. CoulombSpringDashpot) needs a half neighbor "
+                "list (HalfVerletList or BodyVerletList), which keeps one contact history per pair");
+
+  /// The contact history follows the lists: at a rebuild or insertion (or after a checkpoint),
+  /// each pair of the new lists takes the elongation its pair had in the old ones, zero if new.
+  void remap_history() {
+    const std::size_t n = sys_.size();
+    const std::size_t np = p_.neighbor.pair_count();
+    const std::size_t sig[3] = {p_.neighbor.rebuilds(), p_.neighbor.insertions(), np};
+    if (hist_valid_ && sig[0] == hist_sig_[0] && sig[1] == hist_sig_[1] && sig[2] == hist_sig_[2] && shear_.size() == np) return;
+    std::vector<vec3> ns(np, vec3::Zero());
+    if (hist_offset_.size() == n + 1 && hist_partner_.size() == shear_.size()) {
+      bdem::parallel_for(static_cast<std::ptrdiff_t>(n), bdem::parallel_min_heavy, [&](std::ptrdiff_t ip) {
+        const Index i = static_cast<Index>(ip);
+        const Index ob = hist_offset_[ip], oe = hist_offset_[ip + 1];
+        for (Index k = p_.neighbor.pair_begin(i); k < p_.neighbor.pair_end(i); ++k) {
+          const Index j = p_.neighbor.partner(k);
+          for (Index m = ob; m < oe; ++m)
+            if (hist_partner_[m] == j) {
+              ns[k] = shear_[m];
+              break;
+            }
+        }
+      });
+    }
+    shear_ = std::move(ns);
+    hist_offset_.resize(n + 1);
+    for (std::size_t i = 0; i < n; ++i) hist_offset_[i] = p_.neighbor.pair_begin(Index(i));
+    hist_offset_[n] = n > 0 ? p_.neighbor.pair_end(Index(n - 1)) : 0;
+    hist_partner_.resize(np);
+    for (std::size_t k = 0; k < np; ++k) hist_partner_[k] = p_.neighbor.partner(Index(k));
+    pair_torque_i_.resize(np);
+    pair_torque_j_.resize(np);
+    for (int c = 0; c < 3; ++c) hist_sig_[c] = sig[c];
+    hist_valid_ = true;
+  }
 
   void force_phase() {
     const std::size_t n = sys_.size();
@@ -680,7 +751,63 @@ class Simulator {
       return contact_force(law, S(rs - dist), rate, ims, ri, r[j]) * nrm;
     };
 
-    if constexpr (half_pairs) {
+    if constexpr (frictional) {
+      // Pass 1 with the contact history: each listed pair once, its force on the smaller index
+      // into pair_force_, the torques on both particles into pair_torque_i_ / _j_, its
+      // elongation in shear_ (one writer per pair: any thread count gives the same numbers).
+      pair_force_.resize(p_.neighbor.pair_count());
+      vec3* pf = pair_force_.data();
+      vec3* tqi = pair_torque_i_.data();
+      vec3* tqj = pair_torque_j_.data();
+      vec3* hist = shear_.data();
+      const auto* w = sys_.rot.omega.data();
+      const S hdt = history_dt_;
+      bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
+        const std::size_t lo = static_cast<std::size_t>(b) * force_block;
+        const std::size_t hi = std::min(n, lo + force_block);
+        for (std::size_t i = lo; i < hi; ++i) {
+          const Index ii = static_cast<Index>(i);
+          const vec3 xi = x[i], vi = v[i], wi = w[i];
+          const S ri = r[i], imi = im[i];
+          const Index e = p_.neighbor.pair_end(ii);
+          for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k) {
+            const Index j = p_.neighbor.partner(k);
+            const vec3 d = xi - x[j];
+            const S rs = ri + r[j];
+            const S r2 = d.squaredNorm();
+            const S ims = imi + im[j];
+            if (r2 >= rs * rs || skip_bonded(ii, j) || !(ims > S(0))) {
+              pf[k].setZero();
+              tqi[k].setZero();
+              tqj[k].setZero();
+              hist[k].setZero();
+              continue;
+            }
+            const S dist = std::sqrt(r2);
+            const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, S(1));
+            const S delta = rs - dist;
+            const S fn = contact_force(law, delta, S(-(vi - v[j]).dot(nrm)), ims, ri, r[j]);
+            // arms from each centre to the contact point, in the middle of the overlap
+            const vec3 ai = -(ri - S(0.5) * delta) * nrm, aj = (r[j] - S(0.5) * delta) * nrm;
+            const vec3 vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
+            const vec3 vt = vrel - vrel.dot(nrm) * nrm;
+            vec3 xt = hist[k];
+            const S old2 = xt.squaredNorm();
+            if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
+              xt -= xt.dot(nrm) * nrm;
+              const S p2 = xt.squaredNorm();
+              xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
+            }
+            xt += hdt * vt;
+            const vec3 ft = law.tangential_force(fn, vt, ims, xt);
+            hist[k] = xt;
+            pf[k] = fn * nrm + ft;
+            tqi[k] = ai.cross(ft);
+            tqj[k] = ft.cross(aj);  // aj x (-ft)
+          }
+        }
+      });
+    } else if constexpr (half_pairs) {
       // Pass 1: each listed pair once, into pair_force_ (force on the pair's smaller index).
       pair_force_.resize(p_.neighbor.pair_count());
       vec3* pf = pair_force_.data();
@@ -742,6 +869,7 @@ class Simulator {
       for (std::size_t i = lo; i < hi; ++i) {
         if (fl[i] & flag::removed) {
           f[i].setZero();
+          if constexpr (frictional) sys_.rot.torque[i].setZero();
           continue;
         }
         const vec3 xi = x[i], vi = v[i];
@@ -756,6 +884,12 @@ class Simulator {
           p_.neighbor.for_each_reverse(Index(i), [&](Index k) { fi -= pf[k]; });
           const Index e = p_.neighbor.pair_end(Index(i));
           for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
+          if constexpr (frictional) {
+            vec3 ti = vec3::Zero();
+            p_.neighbor.for_each_reverse(Index(i), [&](Index k) { ti += pair_torque_j_[k]; });
+            for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) ti += pair_torque_i_[k];
+            sys_.rot.torque[i] = ti;
+          }
         } else if (contact_loop_ == ContactLoop::pairwise) {
           p_.neighbor.for_each_candidate(static_cast<Index>(i),
                                          [&](Index j) { fi += pair_force(Index(i), j, xi, vi, ri, imi); });
@@ -822,13 +956,18 @@ class Simulator {
 
   /// Neighbor update, bonds, forces and breaks, with t (s) the time the positions refer to.
   /// Forces at time t, the state after `step` steps (breaks are logged with that step number).
-  void forces_at(double t, std::size_t step) {
+  /// history_dt (s): the time the contact history advances by (the step's dt in step(), else 0).
+  void forces_at(double t, std::size_t step, S history_dt = S(0)) {
     bool rebuilt = false;
     if constexpr (has_bonds) {
       rebuilt = p_.neighbor.update(sys_, p_.bonds);
       bond_phase();
     } else {
       rebuilt = p_.neighbor.update(sys_);
+    }
+    if constexpr (frictional) {
+      remap_history();
+      history_dt_ = history_dt;
     }
     if constexpr (has_walls) update_far_walls(rebuilt);
     force_phase();
@@ -1211,6 +1350,13 @@ class Simulator {
   Parts p_;
   std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see bond_phase and force_phase
   std::vector<vec3> pair_force_;  // half pair lists only
+  // contact history (frictional laws only): elongation per listed pair, the partners it was
+  // listed with (offsets per particle), the lists' signature it belongs to, the pair torques
+  std::vector<vec3> shear_, pair_torque_i_, pair_torque_j_;
+  std::vector<Index> hist_offset_, hist_partner_;
+  std::size_t hist_sig_[3] = {0, 0, 0};
+  bool hist_valid_ = false;
+  S history_dt_ = 0;
   std::vector<S> factor_;
   std::vector<std::uint8_t> broken_now_;
   std::size_t flagged_ = 0;  // bonds flagged in broken_now_ by the last bond_phase()
