@@ -57,6 +57,11 @@ int run(int argc, char** argv) {
              std::pair{0.0, 0.5});
   cli.option("--band-from", p.band_from, "", "axial strain where the band of band_friction_angle_deg starts", std::pair{0.0, 0.5});
   cli.option("--band-to", p.band_to, "", "axial strain where that band ends; 0 = --max-strain", std::pair{0.0, 0.5});
+  cli.option("--friction", p.friction, "",
+             "Coulomb coefficient between stones (beyond the seed, whose contacts are frictionless; the walls stay frictionless); 0 = none",
+             std::pair{0.0, 10.0});
+  cli.option("--tangential-stiffness-ratio", p.tangential_stiffness_ratio, "", "with --friction > 0: tangential / normal contact stiffness",
+             std::pair{1e-6, 1.0});
   if (cli.parse(argc, argv) == bdem::app::Cli::Result::help_shown) return 0;
   if (assembly_in.empty()) throw bdem::InvalidParameter("invalid parameter '--assembly-in': required (a file of oedometer or sleeper --assembly-out)");
   p.validate();
@@ -77,10 +82,10 @@ int run(int argc, char** argv) {
       a.system.size(), a.box_length(), a.width, a.lid, assembly_in.c_str(), bdem::max_threads());
 
   long long checks = 0;
-  const auto res = bdem::scenes::run_aggregate_triaxial(p, a, [&](int stage_no, const bdem::scenes::OedometerRigidSim& sim, const auto& r) {
+  const auto res = bdem::scenes::run_aggregate_triaxial(p, a, [&](int stage_no, const bdem::scenes::TriaxialProgress& sim, const auto& r) {
     if (common.quiet || ++checks % 50 != 0) return;
     if (stage_no == 1)
-      say("  consolidation: t %.4g s, step %zu, time step %.3g s\n", double(sim.time()), std::size_t(sim.steps()), double(sim.time_step()));
+      say("  consolidation: t %.4g s, step %zu, time step %.3g s\n", sim.time, sim.steps, sim.time_step);
     else if (!r.samples.empty())
       say("  shear: axial strain %.4g, phi %.4g deg, eps_v %.4g\n", r.samples.back().axial_strain, r.samples.back().friction_angle_deg,
           r.samples.back().volumetric_strain);
@@ -145,6 +150,8 @@ int run(int argc, char** argv) {
   js.set("param_gravity_m_per_s2", p.gravity);
   js.set("param_dt_fraction", p.dt_fraction);
   js.set("param_peak_window_strain", p.peak_window_strain);
+  js.set("param_friction", p.friction);
+  js.set("param_tangential_stiffness_ratio", p.tangential_stiffness_ratio);
   js.set("threads", bdem::max_threads());
   js.set("wall_seconds", since());
   js.write(dir / "summary.json");

@@ -146,3 +146,48 @@ TEST_CASE("aggregate triaxial: bad input is refused with the parameter's name", 
   OedometerAssembly empty;
   CHECK_THROWS_WITH(bdem::scenes::run_aggregate_triaxial(p, empty), Catch::Contains("no particles"));
 }
+
+TEST_CASE("aggregate triaxial: with friction mu the FCC mechanism carries more than without, at most its sliding answer cot(theta - atan mu) / cot(theta)",
+          "[triaxial][friction]") {
+  // The same array with CoulombSpringDashpot contacts (friction mu). If no sphere turned, every
+  // inclined contact would slide along the mechanism (its tangential spring saturates within
+  // ~1e-4 of axial strain here) with its force leaning by phi_mu = atan(mu) towards the axis:
+  // horizontal / vertical component tan(theta - phi_mu) instead of tan(theta), the ratio of the
+  // frictionless count times cot(theta - phi_mu) / cot(theta) (1.5 at 45 deg for mu = 0.2). In
+  // the interior the friction torques on a sphere cancel pair by pair; the spheres on the edges
+  // where the floor or the lid meets a side wall have contacts on one side only, turn, and let
+  // part of their contacts roll: the array carries less than the sliding answer (measured: 2.500
+  // against 2.615 at 1 % axial strain, 4.4 % less) but far more than without friction (1.744).
+  const int nx = 4, ny = 4, nz = 6;
+  const auto a = fcc_specimen(nx, ny, nz);
+  TriaxialParams p = fcc_params();
+  p.max_strain = 0.02;
+  p.strain_rate = 0.02;  // twice the frictionless case's: the frictional time step is 1.8x shorter
+  p.band_from = 0.01;
+  const double mu = 0.2, phi_mu = std::atan(mu);
+  p.friction = mu;
+  const auto r = bdem::scenes::run_aggregate_triaxial(p, a);
+  REQUIRE(r.consolidated);
+  REQUIRE(r.reached_max_strain);
+  const double h0 = r.height0;
+  auto mechanism = [&](double h, double phi) {
+    const double theta = std::acos((h - 2 * kR) / (2 * kR * nz));
+    const double lx = 2 * kR + 2 * kR * nx * std::sin(theta);
+    return double(nx * (ny + 1) + ny * (nx + 1)) * h / (std::tan(theta - phi) * nz * (ny + 1) * lx);
+  };
+  int checked = 0;
+  for (const auto& s : r.samples) {
+    if (s.axial_strain < 0.01) continue;
+    const double h = h0 * (1 - s.axial_strain);
+    const double sliding = mechanism(h, phi_mu), frictionless = mechanism(h, 0);
+    INFO("axial strain " << s.axial_strain << ": ratio " << ratio_of(s) << ", sliding answer " << sliding << ", frictionless " << frictionless);
+    CHECK(ratio_of(s) < sliding * 1.005);
+    CHECK(ratio_of(s) > frictionless + 0.85 * (sliding - frictionless));
+    CHECK(s.sigma_x == Approx(p.confinement).epsilon(0.01));
+    ++checked;
+  }
+  CHECK(checked > 5);
+  // a bad friction coefficient is refused by name
+  p.friction = -0.1;
+  CHECK_THROWS_WITH(bdem::scenes::run_aggregate_triaxial(p, a), Catch::Contains("friction"));
+}

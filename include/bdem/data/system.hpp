@@ -173,4 +173,27 @@ class System {
   }
 };
 
+/// The same particles in a store with (Rotation = true) or without rotation fields: positions,
+/// velocities, forces, radii, masses, flags, ids and named fields copied; a new angular state
+/// starts at rest with zero torque and the inverse inertia 1 / (2/5 m r^2) of each sphere (a
+/// fixed particle's spin is not integrated either way). Dropping rotation drops omega.
+template <bool Rotation, class S, bool From>
+[[nodiscard]] System<S, Rotation> with_rotation(const System<S, From>& s) {
+  System<S, Rotation> out;
+  out.x = s.x; out.v = s.v; out.f = s.f; out.radius = s.radius; out.mass = s.mass; out.inv_mass = s.inv_mass;
+  out.material = s.material; out.flags = s.flags; out.id = s.id; out.fields = s.fields;
+  if constexpr (Rotation) {
+    if constexpr (From) {
+      out.rot = s.rot;
+    } else {
+      const std::size_t n = s.size();
+      out.rot.omega.assign(n, Vec3<S>::Zero());
+      out.rot.torque.assign(n, Vec3<S>::Zero());
+      out.rot.inv_inertia.resize(n);
+      for (std::size_t i = 0; i < n; ++i) out.rot.inv_inertia[i] = S(1) / (S(2) / S(5) * s.mass[i] * s.radius[i] * s.radius[i]);
+    }
+  }
+  return out;
+}
+
 }  // namespace bdem

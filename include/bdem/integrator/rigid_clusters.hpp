@@ -529,7 +529,17 @@ class RigidClusters {
   [[nodiscard]] double body_time_step(const Sim& sim, double margin, Counts* counted = nullptr) const {
     if (!(margin >= 0) || !std::isfinite(margin)) throw_invalid("margin", margin, ">= 0 and finite", "m");
     const auto& s = sim.system();
-    const double k = double(sim.contact().stiffness()), zeta = double(sim.contact().damping_ratio());
+    // a frictional law (contact/coulomb_spring_dashpot.hpp): the normal spring k and, at the
+    // contact point, two tangential springs k_t with their dashpots in the same bound
+    constexpr bool tangential = requires { requires Sim::contact_type::tangential; };
+    double k, kt = 0;
+    if constexpr (tangential) {
+      k = double(sim.contact().normal_stiffness());
+      kt = double(sim.contact().tangential_stiffness());
+    } else {
+      k = double(sim.contact().stiffness());
+    }
+    const double zeta = double(sim.contact().damping_ratio());
     double kw_max = 0, zw_max = 0;
     if constexpr (Sim::has_walls) {
       kw_max = double(sim.walls().max_stiffness());
@@ -544,7 +554,8 @@ class RigidClusters {
       if (s.inv_mass[i] > S(0)) inv_min = std::min(inv_min, double(s.inv_mass[i]));
     const double m_max = 1.0 / inv_min;
     // allowance: one more pair and one more wall contact at the worst point of a body
-    const double c_pair_max = 2 * zeta * std::sqrt(k * 0.5 * m_max), c_wall_max = 2 * zw_max * std::sqrt(kw_max * m_max);
+    const double c_pair_max = 2 * zeta * (std::sqrt(k * 0.5 * m_max) + 2 * std::sqrt(kt * 0.5 * m_max)),
+                 c_wall_max = 2 * zw_max * std::sqrt(kw_max * m_max);
     using Mat6 = Eigen::Matrix<double, 6, 6>;
     using Vec6 = Eigen::Matrix<double, 6, 1>;
     const std::size_t nb = bodies_.size();
@@ -588,6 +599,7 @@ class RigidClusters {
           u.template tail<3>() = Dh.cwiseProduct(Rt * arm.cross(nrm));
           return u;
         };
+        const double ri = double(s.radius[i]);
         near(
             i, std::int32_t(b),
             [&](const Vec& nrm, Index j) {
@@ -597,6 +609,19 @@ class RigidClusters {
               ++npair[b];
               A.noalias() += (2 * k) * u * u.transpose();  // (g_a - g_b)(g_a - g_b)^T <= 2 (g_a g_a^T + g_b g_b^T)
               C.noalias() += (2 * cp) * u * u.transpose();
+              if constexpr (tangential) {
+                // two tangent directions, acting at the contact point arm - r_i n
+                const Vec t1 = nrm.unitOrthogonal(), t2 = nrm.cross(t1);
+                const Vec at = arm - ri * nrm;
+                const double cpt = ims > 0 ? 2 * zeta * std::sqrt(kt / ims) : 0.0;
+                for (const Vec& t : {t1, t2}) {
+                  Vec6 ut;
+                  ut.template head<3>() = sm * t;
+                  ut.template tail<3>() = Dh.cwiseProduct(Rt * at.cross(t));
+                  A.noalias() += (2 * kt) * ut * ut.transpose();
+                  C.noalias() += (2 * cpt) * ut * ut.transpose();
+                }
+              }
             },
             [&](const Vec& nrm, double kw, double zw) {
               const Vec6 u = u_of(nrm);
@@ -608,7 +633,7 @@ class RigidClusters {
       Eigen::SelfAdjointEigenSolver<Mat6> es;
       const double mu = body_inverse_effective_mass(body);
       es.compute(A, Eigen::EigenvaluesOnly);
-      W[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * k + kw_max);
+      W[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * (k + 2 * kt) + kw_max);
       es.compute(C, Eigen::EigenvaluesOnly);
       G[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * c_pair_max + c_wall_max);
     });
@@ -616,13 +641,14 @@ class RigidClusters {
       const Index i = free_[f];
       if (!(s.inv_mass[i] > S(0)) || (s.flags[i] & flag::removed)) continue;
       const double im = 1.0 / double(s.mass[i]);
-      double kk = 2 * k + kw_max, cc = 2 * c_pair_max + c_wall_max;  // allowance
+      // a free sphere's tangential springs act on its translation and spin: 3.5 / m per direction
+      double kk = 2 * (k + 7 * kt) + kw_max, cc = 2 * c_pair_max + c_wall_max;  // allowance
       near(
           i, -1,
           [&](const Vec&, Index j) {
             const double ims = double(s.inv_mass[i]) + double(s.inv_mass[j]);
-            kk += 2 * k;
-            cc += ims > 0 ? 4 * zeta * std::sqrt(k / ims) : 0.0;
+            kk += 2 * (k + 7 * kt);
+            cc += ims > 0 ? 4 * zeta * (std::sqrt(k / ims) + 2 * 3.5 * std::sqrt(kt / ims)) : 0.0;
           },
           [&](const Vec&, double kw, double zw) {
             kk += kw;

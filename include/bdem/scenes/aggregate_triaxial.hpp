@@ -11,6 +11,12 @@
 // the oedometer the first bonds break from about 1.5 MPa of vertical stress; the sleeper runs at
 // <= 0.25 MPa broke none). Particles with stone id -1 are free spheres (the tests' lattices).
 //
+// Friction (beyond the seed, whose contacts are frictionless): friction = mu > 0 gives the contacts
+// between stones a tangential spring (k_t = tangential_stiffness_ratio x k) capped at mu F_n
+// (CoulombSpringDashpot, contact/coulomb_spring_dashpot.hpp; its torques turn the stones); the
+// walls stay frictionless (lubricated platens), and the rigid time-step bound counts the
+// tangential springs. mu = 0 runs the frictionless configuration, bit for bit as before.
+//
 // Contact stiffness: contact_stiffness (N/m) if > 0, else k = sigma_3 d^2 / (contact_overlap
 // r_mean) (d the mean stone diameter): a stone's share of sigma_3 on one contact overlaps it by
 // contact_overlap x r_mean, the oedometer's compaction rule. Walls: 2 k. Dashpots: damping_ratio
@@ -53,6 +59,7 @@
 // frictionless spheres loaded along a cube axis holds sigma_1 / sigma_3 <= 2 (the in-plane
 // contacts unload; phi = asin(1/3) = 19.47 deg) and then deforms as a mechanism of the inclined
 // contacts, sigma_1 / sigma_3 = 2 cot^2(theta) with cos(theta) = cos(45 deg) (1 - eps_a).
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/scenes/oedometer.hpp>
 #include <bdem/wall/stress_piston.hpp>
 
@@ -95,6 +102,8 @@ struct TriaxialParams {
   double band_from = 0.03;                 ///< axial strain where the band of band_friction_angle_deg starts
   double band_to = 0;                      ///< where it ends; 0 = max_strain
   bool skip_internal_pairs = true;         ///< no sphere pairs inside one stone in the neighbor lists
+  double friction = 0;                     ///< Coulomb mu between particles of different stones, [0, 10]; 0 = frictionless (the seed)
+  double tangential_stiffness_ratio = 2.0 / 7.0;  ///< k_t / k, (0, 1] (used when friction > 0)
 
   void validate() const {
     require_range("confinement", confinement, 1.0, 1e9, true, true, "Pa");
@@ -121,6 +130,8 @@ struct TriaxialParams {
     require_range("peak_window_strain", peak_window_strain, 0.0, 0.5, true, true);
     require_range("band_from", band_from, 0.0, 0.5, true, true);
     require_range("band_to", band_to, 0.0, 0.5, true, true);
+    require_range("friction", friction, 0.0, 10.0);
+    require_range("tangential_stiffness_ratio", tangential_stiffness_ratio, 0.0, 1.0, false, true);
     const double to = band_to > 0 ? band_to : max_strain;
     if (!(band_from < to))
       throw InvalidParameter("invalid parameter 'band_from' = " + std::to_string(band_from) + ": must be below band_to (or max_strain) = " +
@@ -184,12 +195,41 @@ struct TriaxialWalls {
 
 }  // namespace detail
 
-/// Progress hook: called after every rest check of both stages (stage 1 or 2, the simulator).
-using TriaxialCallback = std::function<void(int stage, const OedometerRigidSim&, const TriaxialResult&)>;
+/// The frictional configuration (friction > 0): the rigid phases' with rotation and CoulombSpringDashpot.
+template <class S>
+struct TriaxialFrictionConfig : OedometerRigidConfig<S> {
+  static constexpr bool rotation = true;
+  using contact = CoulombSpringDashpot<S>;
+};
+using TriaxialFrictionSim = Simulator<TriaxialFrictionConfig<double>>;
+
+/// Where a run is, for the progress hook.
+struct TriaxialProgress {
+  double time = 0;         ///< simulated, s
+  std::size_t steps = 0;
+  double time_step = 0;    ///< s
+};
+
+/// Progress hook: called after every rest check of both stages (stage 1 or 2).
+using TriaxialCallback = std::function<void(int stage, const TriaxialProgress&, const TriaxialResult&)>;
+
+namespace detail {
+template <class Sim>
+TriaxialResult run_aggregate_triaxial_with(const TriaxialParams& p, const OedometerAssembly& a, const TriaxialCallback& cb);
+}  // namespace detail
 
 /// Runs stages 1 and 2 on a copy of the aggregate a (its stones, box and lid height).
 inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const OedometerAssembly& a, const TriaxialCallback& cb = {}) {
   p.validate();
+  if (p.friction > 0) return detail::run_aggregate_triaxial_with<TriaxialFrictionSim>(p, a, cb);
+  return detail::run_aggregate_triaxial_with<OedometerRigidSim>(p, a, cb);
+}
+
+namespace detail {
+
+template <class Sim>
+TriaxialResult run_aggregate_triaxial_with(const TriaxialParams& p, const OedometerAssembly& a, const TriaxialCallback& cb) {
+  constexpr bool frictional = Sim::config::rotation;
   const std::size_t n = a.system.size();
   if (n == 0) throw InvalidParameter("invalid parameter 'aggregate': it has no particles");
   if (a.stone_of.size() != n)
@@ -232,17 +272,22 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
   const double solids = a.stones_volume > 0 ? a.stones_volume : v_spheres;
 
   const double e = restitution_from_damping_ratio(p.damping_ratio);
-  System<double> sys = a.system;  // RigidClusters writes the rigid poses into it
+  auto sys = with_rotation<frictional>(a.system);  // RigidClusters writes the rigid poses into it
   RigidClusters<double> rc(sys, a.stone_of, {.damping_rate = p.consolidation_damping_rate, .contact_mass = ContactMass::body});
+  typename Sim::contact_type law = [&] {
+    if constexpr (frictional) return typename Sim::contact_type(k, e, p.friction, p.tangential_stiffness_ratio);
+    else return typename Sim::contact_type(k, e);
+  }();
   Gravity<double> g;
   g.g = Vec3<double>(0, 0, -p.gravity);
   PlaneWalls<double> box;
   box.add_box(Vec3<double>::Zero(), Vec3<double>(L, W, H), 2 * k, e);
-  OedometerRigidSim sim(std::move(sys), {.neighbor = BodyVerletList<double>(0.4 * r_mean, a.stone_of, p.skip_internal_pairs),
-                                   .contact = {k, e},
-                                   .walls = std::move(box),
-                                   .body_force = g,
-                                   .integrator = std::move(rc)});
+  Sim sim(std::move(sys), {.neighbor = BodyVerletList<double>(0.4 * r_mean, a.stone_of, p.skip_internal_pairs),
+                           .contact = law,
+                           .walls = std::move(box),
+                           .body_force = g,
+                           .integrator = std::move(rc)});
+  auto progress = [&] { return TriaxialProgress{sim.time(), sim.steps(), double(sim.time_step())}; };
   auto& walls = sim.walls();
   const detail::TriaxialWalls wi{walls.find("xmin"), walls.find("xmax"), walls.find("ymin"), walls.find("ymax"), walls.find("zmin"),
                                  walls.find("zmax")};
@@ -330,7 +375,7 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
     out.consolidation_steps = sim.steps();
     out.consolidation_time = sim.time();
     set_step();
-    if (cb) cb(1, sim, out);
+    if (cb) cb(1, progress(), out);
   }
   out.consolidated = quiet >= p.rest_checks;
   out.consolidation_wall_seconds = seconds_since(t_start);
@@ -385,7 +430,7 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
     out.shear_steps = sim.steps() - step0;
     out.shear_time = sim.time() - t0;
     if (!done) set_step();
-    if (cb) cb(2, sim, out);
+    if (cb) cb(2, progress(), out);
   }
   out.reached_max_strain = true;
   out.shear_wall_seconds = seconds_since(t_shear);
@@ -431,5 +476,7 @@ inline TriaxialResult run_aggregate_triaxial(const TriaxialParams& p, const Oedo
   out.final_volumetric_strain = S.back().volumetric_strain;
   return out;
 }
+
+}  // namespace detail
 
 }  // namespace bdem::scenes
