@@ -2,6 +2,8 @@
 //
 //   build/bench/bench_kernels [--benchmark_filter=...]
 //
+// BM_StepFriction is BM_Step with the frictional contact law (the cost of a contact history).
+//
 // Scenes: the dense box of docs/performance.md, monodisperse spheres r = 1 mm, density
 // 2650 kg/m^3, k = 1e5 N/m, e = 0.5, gravity, closed box, dt = 1e-6 s, skin 0.1 d. The packing
 // is read from $BDEM_BENCH_PACKING_DIR/packing-N.txt when that file exists (written by
@@ -118,6 +120,28 @@ void BM_Step(benchmark::State& state) {
   label(state, box, sim.mean_coordination());
 }
 BENCHMARK(BM_Step)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The same step with Coulomb friction (CoulombSpringDashpot, mu = 0.5, k_t = 2/7 k): contact
+/// history per pair, torques and spin. Against BM_Step in the same run: the cost of friction.
+struct FrictionBoxConfig : bdem::DefaultConfig<S> {
+  static constexpr bool rotation = true;
+  using neighbor = bdem::HalfVerletList<S>;
+  using contact = bdem::CoulombSpringDashpot<S>;
+};
+void BM_StepFriction(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  bdem::set_threads(static_cast<int>(state.range(1)));
+  const DenseBox& box = dense_box(n);
+  bdem::Simulator<FrictionBoxConfig> sim(bdem::with_rotation<true>(box.system), {.neighbor = bdem::HalfVerletList<S>(kSkin),
+                                                                                 .contact = {kStiffness, kRestitution, S(0.5)},
+                                                                                 .walls = box.walls});
+  sim.set_time_step(kDt);
+  sim.compute_forces();
+  for (auto _ : state) sim.step();
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  label(state, box, sim.mean_coordination());
+}
+BENCHMARK(BM_StepFriction)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// The same step with full Verlet lists (each pair evaluated twice, no pair-force array).
 void BM_StepFullLists(benchmark::State& state) {

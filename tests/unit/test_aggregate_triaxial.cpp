@@ -157,7 +157,7 @@ TEST_CASE("aggregate triaxial: with friction mu the FCC mechanism carries more t
   // the interior the friction torques on a sphere cancel pair by pair; the spheres on the edges
   // where the floor or the lid meets a side wall have contacts on one side only, turn, and let
   // part of their contacts roll: the array carries less than the sliding answer (measured: 2.500
-  // against 2.615 at 1 % axial strain, 4.4 % less) but far more than without friction (1.744).
+  // against 2.615 at 1 % axial strain, 4.4 % less) but far more than without friction (1.747).
   const int nx = 4, ny = 4, nz = 6;
   const auto a = fcc_specimen(nx, ny, nz);
   TriaxialParams p = fcc_params();

@@ -117,7 +117,7 @@ TEST_CASE("friction: a sphere rolls down an incline at 5/7 g sin, v = omega r, e
     INFO("rolling: a " << r.a << " m/s^2, v " << r.v << " m/s, omega r " << r.w * kr << " m/s, energy drift " << r.energy_drift);
     CHECK(r.a == Approx(5.0 / 7.0 * kG * s).epsilon(0.005));
     CHECK(r.w * kr == Approx(r.v).epsilon(0.005));  // omega_y r = v_x: the contact point is at rest
-    CHECK(r.energy_drift < 2e-3);
+    CHECK(r.energy_drift < 1e-6);  // measured 1.3e-9: rolling without slip does no work against friction
   }
   {
     const Slope r = roll(0.05);  // slides and spins up

@@ -139,6 +139,11 @@
 // recompute it often enough, with a margin covering the relative motion in between (the
 // oedometer: every rest check, margin = skin + 2 (v_max T + g T^2 / 2) for T the check interval).
 //
+// With a frictional contact law (contact/coulomb_spring_dashpot.hpp) each contact also adds two
+// tangential springs k_t (and dashpots) acting at the contact point, arm x_i - r_i n from the
+// body's centre, to K_a in the same way, and the extra contact's allowance counts them at a
+// point r_max beyond the farthest member centre.
+//
 // Particles flagged removed by the escape check keep their place in their body (the body goes
 // on; the removed sphere no longer feels forces); use EscapeAction::stop with rigid bodies.
 #include <bdem/core/error.hpp>
@@ -492,6 +497,7 @@ class RigidClusters {
     for (std::size_t i = 0; i < s.size(); ++i)
       if (s.inv_mass[i] > S(0)) inv_min = std::min(inv_min, double(s.inv_mass[i]));
     const double m_max = 1.0 / inv_min;
+    const double r_max = double(s.max_radius());
     const double Z = max_contacts, Zw = max_wall_contacts;
     const double c_pair = 2 * zeta * std::sqrt(k * 0.5 * m_max), c_wall = 2 * zeta_wall * std::sqrt(k_wall * m_max);
     double W, gamma;
@@ -553,6 +559,7 @@ class RigidClusters {
     for (std::size_t i = 0; i < n; ++i)
       if (s.inv_mass[i] > S(0)) inv_min = std::min(inv_min, double(s.inv_mass[i]));
     const double m_max = 1.0 / inv_min;
+    const double r_max = double(s.max_radius());
     // allowance: one more pair and one more wall contact at the worst point of a body
     const double c_pair_max = 2 * zeta * (std::sqrt(k * 0.5 * m_max) + 2 * std::sqrt(kt * 0.5 * m_max)),
                  c_wall_max = 2 * zw_max * std::sqrt(kw_max * m_max);
@@ -633,9 +640,13 @@ class RigidClusters {
       Eigen::SelfAdjointEigenSolver<Mat6> es;
       const double mu = body_inverse_effective_mass(body);
       es.compute(A, Eigen::EigenvaluesOnly);
-      W[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * (k + 2 * kt) + kw_max);
+      // the tangential springs of the extra contact act at a contact point, up to r_max beyond
+      // the farthest member centre
+      const double reach = body.max_member_distance() + r_max;
+      const double mu_t = 1.0 / body.mass() + reach * reach * body.principal_moments().cwiseInverse().maxCoeff();
+      W[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * k + kw_max) + mu_t * 4 * kt;
       es.compute(C, Eigen::EigenvaluesOnly);
-      G[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + mu * (2 * c_pair_max + c_wall_max);
+      G[b] = std::max(es.eigenvalues()[5], 0.0) * (1 + 1e-12) + (tangential ? std::max(mu, mu_t) : mu) * (2 * c_pair_max + c_wall_max);
     });
     for (std::size_t f = 0; f < free_.size(); ++f) {
       const Index i = free_[f];
