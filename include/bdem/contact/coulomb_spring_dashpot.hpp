@@ -21,7 +21,7 @@
 // tangential as normal frequency: a tangential spring on a sphere acts on the translation and,
 // through the arm r, on the rotation (I = 2/5 m r^2), an effective inverse mass 1/m + r^2/I =
 // 3.5/m. stiffness() returns max(1, 3.5 kappa) k, the upper bound the time-step guard needs.
-#include <bdem/contact/restitution.hpp>
+#include <bdem/contact/linear_spring_dashpot.hpp>
 #include <bdem/core/error.hpp>
 
 #include <algorithm>
@@ -41,20 +41,14 @@ class CoulombSpringDashpot {
   /// @param friction        Coulomb coefficient mu, [0, 10] (0: the tangential force vanishes)
   /// @param stiffness_ratio kappa = k_t / k, in (0, 1]
   CoulombSpringDashpot(S stiffness, S restitution, S friction, S stiffness_ratio = S(2) / S(7))
-      : k_(require_positive("stiffness", stiffness, "N/m")),
-        e_(require_range<S>("restitution", restitution, S(0), S(1), false, true)),
+      : normal_(stiffness, restitution),
         mu_(require_range<S>("friction", friction, S(0), S(10))),
         kappa_(require_range<S>("stiffness_ratio", stiffness_ratio, S(0), S(1), false, true)),
-        zeta_(static_cast<S>(damping_ratio_from_restitution(static_cast<double>(restitution)))),
-        two_zeta_sqrt_k_(S(2) * zeta_ * std::sqrt(k_)),
-        kt_(kappa_ * k_),
-        two_zeta_sqrt_kt_(S(2) * zeta_ * std::sqrt(kt_)) {}
+        kt_(kappa_ * stiffness),
+        two_zeta_sqrt_kt_(S(2) * normal_.damping_ratio() * std::sqrt(kt_)) {}
 
-  /// Normal force magnitude (N, >= 0), as LinearSpringDashpot::force.
-  [[nodiscard]] S force(S delta, S delta_dot, S inv_mass_sum) const {
-    const S fn = k_ * delta + two_zeta_sqrt_k_ * delta_dot / std::sqrt(inv_mass_sum);
-    return fn > S(0) ? fn : S(0);
-  }
+  /// Normal force magnitude (N, >= 0): LinearSpringDashpot::force.
+  [[nodiscard]] S force(S delta, S delta_dot, S inv_mass_sum) const { return normal_.force(delta, delta_dot, inv_mass_sum); }
 
   /// Tangential force on particle i (N) for the normal force fn (N, >= 0), unit normal n (from j
   /// to i), tangential contact-point velocity vt (m/s, i relative to j, perpendicular to n) and
@@ -75,21 +69,20 @@ class CoulombSpringDashpot {
   }
 
   /// Upper bound on the stiffness of one contact for the time-step guard, N/m (see the header).
-  [[nodiscard]] S stiffness() const { return std::max(S(1), S(3.5) * kappa_) * k_; }
+  [[nodiscard]] S stiffness() const { return std::max(S(1), S(3.5) * kappa_) * normal_.stiffness(); }
   /// The normal spring k, N/m.
-  [[nodiscard]] S normal_stiffness() const { return k_; }
+  [[nodiscard]] S normal_stiffness() const { return normal_.stiffness(); }
   /// The tangential spring k_t = kappa k, N/m.
   [[nodiscard]] S tangential_stiffness() const { return kt_; }
-  [[nodiscard]] S restitution() const { return e_; }
-  [[nodiscard]] S damping_ratio() const { return zeta_; }
+  [[nodiscard]] S restitution() const { return normal_.restitution(); }
+  [[nodiscard]] S damping_ratio() const { return normal_.damping_ratio(); }
   [[nodiscard]] S friction() const { return mu_; }
   [[nodiscard]] S stiffness_ratio() const { return kappa_; }
 
   // checkpoint hooks (core/state_hooks.hpp): k, e, mu, kappa; the rest is recomputed.
   template <class W>
   void write_state(W& w) const {
-    w.put(k_);
-    w.put(e_);
+    normal_.write_state(w);
     w.put(mu_);
     w.put(kappa_);
   }
@@ -104,7 +97,8 @@ class CoulombSpringDashpot {
   }
 
  private:
-  S k_, e_, mu_, kappa_, zeta_, two_zeta_sqrt_k_, kt_, two_zeta_sqrt_kt_;
+  LinearSpringDashpot<S> normal_;
+  S mu_, kappa_, kt_, two_zeta_sqrt_kt_;
 };
 
 }  // namespace bdem
