@@ -762,6 +762,42 @@ class Simulator {
       vec3* hist = shear_.data();
       const auto* w = sys_.rot.omega.data();
       const S hdt = history_dt_;
+      // the force of listed pair k of particle i, its torques and its new elongation
+      auto friction_pair = [&](Index i, Index k, const vec3& xi, const vec3& vi, const vec3& wi, S ri, S imi) {
+        const Index j = p_.neighbor.partner(k);
+        const vec3 d = xi - x[j];
+        const S rs = ri + r[j];
+        const S r2 = d.squaredNorm();
+        const S ims = imi + im[j];
+        if (r2 >= rs * rs || skip_bonded(i, j) || !(ims > S(0))) {
+          pf[k].setZero();
+          tqi[k].setZero();
+          tqj[k].setZero();
+          hist[k].setZero();
+          return;
+        }
+        const S dist = std::sqrt(r2);
+        const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, S(1));
+        const S delta = rs - dist;
+        const S fn = contact_force(law, delta, S(-(vi - v[j]).dot(nrm)), ims, ri, r[j]);
+        // arms from each centre to the contact point, in the middle of the overlap
+        const vec3 ai = -(ri - S(0.5) * delta) * nrm, aj = (r[j] - S(0.5) * delta) * nrm;
+        const vec3 vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
+        const vec3 vt = vrel - vrel.dot(nrm) * nrm;
+        vec3 xt = hist[k];
+        const S old2 = xt.squaredNorm();
+        if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
+          xt -= xt.dot(nrm) * nrm;
+          const S p2 = xt.squaredNorm();
+          xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
+        }
+        xt += hdt * vt;
+        const vec3 ft = law.tangential_force(fn, vt, ims, xt);
+        hist[k] = xt;
+        pf[k] = fn * nrm + ft;
+        tqi[k] = ai.cross(ft);
+        tqj[k] = ft.cross(aj);  // aj x (-ft)
+      };
       bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
@@ -770,40 +806,25 @@ class Simulator {
           const vec3 xi = x[i], vi = v[i], wi = w[i];
           const S ri = r[i], imi = im[i];
           const Index e = p_.neighbor.pair_end(ii);
-          for (Index k = p_.neighbor.pair_begin(ii); k < e; ++k) {
-            const Index j = p_.neighbor.partner(k);
-            const vec3 d = xi - x[j];
-            const S rs = ri + r[j];
-            const S r2 = d.squaredNorm();
-            const S ims = imi + im[j];
-            if (r2 >= rs * rs || skip_bonded(ii, j) || !(ims > S(0))) {
-              pf[k].setZero();
-              tqi[k].setZero();
-              tqj[k].setZero();
-              hist[k].setZero();
-              continue;
+          for (Index k = p_.neighbor.pair_begin(ii); k < e;) {
+            // as the frictionless compacted loop: the overlap test of a chunk without a branch,
+            // the pairs apart cleared (their history too), then the touching ones
+            const Index ce = std::min(e, Index(k + contact_chunk));
+            Index touch[contact_chunk];
+            Index nt = 0;
+            for (Index q = k; q < ce; ++q) {
+              const Index j = p_.neighbor.partner(q);
+              const S rs = ri + r[j];
+              const bool t = !((xi - x[j]).squaredNorm() >= rs * rs);  // NaN counts as touching
+              pf[q].setZero();
+              tqi[q].setZero();
+              tqj[q].setZero();
+              hist[q] *= S(t);
+              touch[nt] = q;
+              nt += t ? 1 : 0;
             }
-            const S dist = std::sqrt(r2);
-            const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, S(1));
-            const S delta = rs - dist;
-            const S fn = contact_force(law, delta, S(-(vi - v[j]).dot(nrm)), ims, ri, r[j]);
-            // arms from each centre to the contact point, in the middle of the overlap
-            const vec3 ai = -(ri - S(0.5) * delta) * nrm, aj = (r[j] - S(0.5) * delta) * nrm;
-            const vec3 vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
-            const vec3 vt = vrel - vrel.dot(nrm) * nrm;
-            vec3 xt = hist[k];
-            const S old2 = xt.squaredNorm();
-            if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
-              xt -= xt.dot(nrm) * nrm;
-              const S p2 = xt.squaredNorm();
-              xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
-            }
-            xt += hdt * vt;
-            const vec3 ft = law.tangential_force(fn, vt, ims, xt);
-            hist[k] = xt;
-            pf[k] = fn * nrm + ft;
-            tqi[k] = ai.cross(ft);
-            tqj[k] = ft.cross(aj);  // aj x (-ft)
+            for (Index t = 0; t < nt; ++t) friction_pair(ii, touch[t], xi, vi, wi, ri, imi);
+            k = ce;
           }
         }
       });
@@ -881,14 +902,23 @@ class Simulator {
         if constexpr (half_pairs) {
           // Pass 2: gather, pairs where i is the larger index first, then its own pairs.
           const vec3* pf = pair_force_.data();
-          p_.neighbor.for_each_reverse(Index(i), [&](Index k) { fi -= pf[k]; });
           const Index e = p_.neighbor.pair_end(Index(i));
-          for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
           if constexpr (frictional) {
+            // forces and torques in one pass, each summed in the same order as the forces alone
+            const vec3 *tqi = pair_torque_i_.data(), *tqj = pair_torque_j_.data();
             vec3 ti = vec3::Zero();
-            p_.neighbor.for_each_reverse(Index(i), [&](Index k) { ti += pair_torque_j_[k]; });
-            for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) ti += pair_torque_i_[k];
+            p_.neighbor.for_each_reverse(Index(i), [&](Index k) {
+              fi -= pf[k];
+              ti += tqj[k];
+            });
+            for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) {
+              fi += pf[k];
+              ti += tqi[k];
+            }
             sys_.rot.torque[i] = ti;
+          } else {
+            p_.neighbor.for_each_reverse(Index(i), [&](Index k) { fi -= pf[k]; });
+            for (Index k = p_.neighbor.pair_begin(Index(i)); k < e; ++k) fi += pf[k];
           }
         } else if (contact_loop_ == ContactLoop::pairwise) {
           p_.neighbor.for_each_candidate(static_cast<Index>(i),
