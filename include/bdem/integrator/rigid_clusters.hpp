@@ -497,7 +497,6 @@ class RigidClusters {
     for (std::size_t i = 0; i < s.size(); ++i)
       if (s.inv_mass[i] > S(0)) inv_min = std::min(inv_min, double(s.inv_mass[i]));
     const double m_max = 1.0 / inv_min;
-    const double r_max = double(s.max_radius());
     const double Z = max_contacts, Zw = max_wall_contacts;
     const double c_pair = 2 * zeta * std::sqrt(k * 0.5 * m_max), c_wall = 2 * zeta_wall * std::sqrt(k_wall * m_max);
     double W, gamma;
