@@ -124,6 +124,18 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--prestress-fraction", p.prestress_fraction, "",
              "bond rest length = d0 + f (r_i + r_j - d0); 1 = touching distance (seed), 0 = stress free (needs BondStore::rest_length)",
              std::pair{0.0, 1.0});
+  cli.option("--bond-shear-stiffness-ratio", p.bond_shear_stiffness_ratio, "",
+             "beyond the seed: k_t / k of a tangential spring at each bond's contact point (shear bonds, spinning spheres), "
+             "0 = central bonds (the seed); needs --time-step-method guard", std::pair{0.0, 10.0});
+  cli.option("--bond-cohesion-ratio", p.bond_cohesion_ratio, "",
+             "shear bonds: shear strength at zero normal force / the bond's tensile strength", std::pair{1e-9, 1e6});
+  cli.option("--bond-friction", p.bond_friction, "",
+             "shear bonds: mu_b of the Mohr-Coulomb shear criterion (strength C + mu_b F_n in compression)", std::pair{0.0, 100.0});
+  cli.option("--friction", p.friction, "",
+             "beyond the seed: Coulomb friction coefficient of unbonded and broken pairs, 0 = frictionless (the seed); "
+             "needs --time-step-method guard", std::pair{0.0, 10.0});
+  cli.option("--contact-tangential-stiffness-ratio", p.contact_tangential_stiffness_ratio, "",
+             "frictional contacts: k_t / k", std::pair{1e-9, 1.0});
   cli.option("--spatial-order", p.spatial_order,
              "put the specimen's particles in Morton order when it is built (changes the order of the sums, not the specimen)");
   cli.option("--contact-stiffness", p.contact_stiffness, "N/m",
@@ -179,6 +191,14 @@ void check_options(const bdem::app::Cli& cli, Options& o) {
   if (test == "triaxial" && !(p.confinement > 0)) throw bdem::app::CliError("--test triaxial needs --confinement > 0 (Pa)");
   if (test != "triaxial" && cli.was_set("--confinement"))
     throw bdem::app::CliError("--confinement applies to --test triaxial only (friction uses 1 and 10 MPa)");
+  if (p.beyond_seed_contacts()) {
+    if (p.time_step_method != bdem::scenes::TimeStepMethod::guard)
+      throw bdem::app::CliError("--bond-shear-stiffness-ratio > 0 or --friction > 0 need --time-step-method guard (the spectral "
+                                "step models central springs only)");
+    if (o.ck.every > 0 || o.ck.restarting())
+      throw bdem::app::CliError("--checkpoint-every and --restart are not supported with --bond-shear-stiffness-ratio > 0 or "
+                                "--friction > 0 in rock_test (not built)");
+  }
   if (test == "friction" && o.ck.every > 0)
     throw bdem::app::CliError("--checkpoint-every is not supported with --test friction (three tests in a row on one specimen); "
                               "run --test uniaxial and --test triaxial --confinement 1e6 / 10e6 one by one to checkpoint them");
@@ -228,21 +248,23 @@ struct RunState {
 /// Runs (or, with `resumed`, continues) one test, writing its CSV files (and VTK series)
 /// under out.dir. after_step, if set, is called after every step; when it returns false the
 /// test stops there and run_one returns nothing (the CSV files then hold the rows so far).
-std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32_t>& cluster_ids, const Output& out,
+template <class Run>
+std::optional<RockResult> run_one(Run& run, const std::vector<std::int32_t>& cluster_ids, const Output& out,
                                   const std::string& csv_name, const std::string& vtk_name, TestOutput& to, bool resumed,
                                   const std::function<bool()>& after_step = {}) {
   bdem::io::CsvWriter csv(out.dir / csv_name, {"time_s", "strain", "stress_pa", "broken_bonds", "compressive_breaks",
                                                "kinetic_energy_j", "stress_top_pa", "stress_bottom_pa", "lateral_stress_pa"});
   std::string base = csv_name.substr(0, csv_name.size() - 4);
   bdem::io::CsvWriter breaks(out.dir / ("breaks" + base.substr(std::string("stress_strain").size()) + ".csv"),
-                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j"});
+                             {"time_s", "loading", "x_m", "y_m", "z_m", "compression", "force_n", "strength_n", "i", "j", "shear"});
   const auto sample_row = [&](const bdem::scenes::RockSample& s) {
     csv.row(s.time, s.strain, s.stress, double(s.broken), double(s.compressive), s.kinetic_energy, s.stress_top,
             s.stress_bottom, s.lateral_stress);
   };
   const auto break_row = [&](const bdem::BreakEvent& ev, bool loading) {
     breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
-               ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
+               ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j),
+               ev.mode == bdem::BreakMode::shear ? 1 : 0);
   };
   std::optional<bdem::io::VtkSeries> vtk;
   if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
@@ -254,9 +276,9 @@ std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32
     if (vtk) vtk->resume(to.vtk_times);
   }
   std::vector<double> cluster(cluster_ids.begin(), cluster_ids.end());
-  bdem::scenes::RockCallbacks cb;
+  bdem::scenes::BasicRockCallbacks<typename Run::RockSim> cb;
   cb.on_sample = sample_row;
-  cb.on_step = [&](const bdem::scenes::RockSim& sim, bool loading) {
+  cb.on_step = [&](const typename Run::RockSim& sim, bool loading) {
     const auto& log = sim.break_log();
     for (; to.breaks_written < log.size(); ++to.breaks_written) break_row(log[to.breaks_written], loading);
     if (!loading) to.breaks_relax = to.breaks_written;
@@ -294,10 +316,11 @@ std::optional<RockResult> run_one(RockTestRun& run, const std::vector<std::int32
                  r.broken_before_loading, r.compressive_before_loading, r.bond_stress_p01 / 1e6, r.bond_stress_p50 / 1e6,
                  r.bond_stress_p99 / 1e6);
   if (!out.quiet)
-    std::fprintf(stderr, "  peak %.4g MPa at strain %.4g, E %.4g GPa, sigma0 %.4g MPa, %zu breaks (%.0f %% compressive), %s, "
-                         "%zu + %zu steps, %.1f s\n",
+    std::fprintf(stderr, "  peak %.4g MPa at strain %.4g, E %.4g GPa, sigma0 %.4g MPa, %zu breaks (%.0f %% compressive, %.0f %% shear), "
+                         "%s, %zu + %zu steps, %.1f s\n",
                  r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.initial_stress / 1e6, r.broken_bonds,
-                 100 * r.compressive_failure_fraction, r.stopped_by.c_str(), r.relax_steps, r.loading_steps, r.wall_seconds);
+                 100 * r.compressive_failure_fraction, 100 * r.shear_failure_fraction, r.stopped_by.c_str(), r.relax_steps,
+                 r.loading_steps, r.wall_seconds);
   return r;
 }
 
@@ -318,6 +341,7 @@ int run(int argc, char** argv) {
 
   RunState rs;
   std::optional<RockTestRun> single;  // the test of a single-test run (checkpointed)
+  std::optional<bdem::scenes::RockShearTestRun> single_shear;  // the same with shear bonds or friction (no checkpoints)
   bdem::scenes::Specimen<double> sp;
   TestOutput to;
   const bool restarting = o.ck.restarting();
@@ -391,7 +415,10 @@ int run(int argc, char** argv) {
                    sp.packing_particles, bdem::to_string(sp.packing_stop), sp.packing_steps, sp.packing_wall_seconds,
                    sp.system.size(), sp.bonds.size(), sp.bond_coordination, sp.interior_bond_coordination, sp.packing.interior_mean_coordination,
                    sp.packing.mean_overlap, sp.deflation_rounds, sp.clusters, sp.mean_radius);
-    if (test != "friction") single.emplace(p, kind, sp);
+    if (test != "friction") {
+      if (p.beyond_seed_contacts()) single_shear.emplace(p, kind, sp);
+      else single.emplace(p, kind, sp);
+    }
   } else if (!common.quiet) {
     std::cerr << "rock_test: restarting " << test << " from " << o.ck.restart << " at step " << single->sim().steps()
               << ", output in " << out.dir.string() << ", " << bdem::max_threads() << " threads\n";
@@ -404,6 +431,9 @@ int run(int argc, char** argv) {
   if (single) {
     js.set("particles", static_cast<long long>(single->state().res.particles));
     js.set("bonds", static_cast<long long>(single->state().res.bonds));
+  } else if (single_shear) {
+    js.set("particles", static_cast<long long>(single_shear->state().res.particles));
+    js.set("bonds", static_cast<long long>(single_shear->state().res.bonds));
   } else {
     js.set("particles", static_cast<long long>(sp.system.size()));
     js.set("bonds", static_cast<long long>(sp.bonds.size()));
@@ -411,18 +441,19 @@ int run(int argc, char** argv) {
 
   long long steps = 0;
   double dt = 0, dtc = 0;
-  if (test == "friction") {
+  // the friction test (three tests on one specimen) with the Run type of the parameters
+  const auto friction_test = [&]<class Run>() {
     RockParams pu = p;
     pu.confinement = 0;
     TestOutput tu, t1o, t10o;
-    RockTestRun ru(pu, RockTestKind::uniaxial, sp);
+    Run ru(pu, RockTestKind::uniaxial, sp);
     const RockResult u = *run_one(ru, sp.cluster, out, "stress_strain.csv", "rock_test_uniaxial", tu, false);
     RockParams p1 = p, p10 = p;
     p1.confinement = 1e6;
     p10.confinement = 10e6;
-    RockTestRun r1(p1, RockTestKind::triaxial, sp);
+    Run r1(p1, RockTestKind::triaxial, sp);
     const RockResult t1 = *run_one(r1, sp.cluster, out, "stress_strain_triaxial_1mpa.csv", "rock_test_triaxial_1mpa", t1o, false);
-    RockTestRun r10(p10, RockTestKind::triaxial, sp);
+    Run r10(p10, RockTestKind::triaxial, sp);
     const RockResult t10 = *run_one(r10, sp.cluster, out, "stress_strain_triaxial_10mpa.csv", "rock_test_triaxial_10mpa", t10o, false);
     steps = static_cast<long long>(u.relax_steps + u.loading_steps + t1.relax_steps + t1.loading_steps + t10.relax_steps + t10.loading_steps);
     dt = u.time_step;
@@ -449,6 +480,31 @@ int run(int argc, char** argv) {
       std::printf("UCS %.4g MPa; sigma1(1 MPa) %.4g MPa, sigma1(10 MPa) %.4g MPa; friction angles %.3g deg (1 MPa), %.3g deg (10 MPa), "
                   "%.3g deg (tangent)\n",
                   c0 / 1e6, t1.peak_stress / 1e6, t10.peak_stress / 1e6, phi1, phi10, phit);
+  };
+  // one test without checkpoints (shear bonds or friction), its summary and its line on stdout
+  const auto report = [&](const RockResult& r) {
+    steps = static_cast<long long>(r.relax_steps + r.loading_steps);
+    dt = r.time_step;
+    dtc = r.critical_time_step;
+    bdem::scenes::add_headline_to_summary(js, kind, r, sp);
+    bdem::scenes::add_result_to_summary(js, r, "");
+    if (!common.quiet) {
+      if (kind == RockTestKind::brazilian)
+        std::printf("Brazilian tensile strength %.4g MPa (peak force %.4g N)\n", r.peak_stress / 1e6, r.peak_force);
+      else if (kind == RockTestKind::tension)
+        std::printf("direct tensile strength %.4g MPa (peak force %.4g N), E %.4g GPa, %.0f %% compressive breaks\n",
+                    r.peak_stress / 1e6, r.peak_force, r.youngs_modulus / 1e9, 100 * r.compressive_failure_fraction);
+      else
+        std::printf("%s peak %.4g MPa at strain %.4g, E %.4g GPa, class II %s, residual %.4g MPa, %.0f %% compressive breaks\n",
+                    test.c_str(), r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.class_ii ? "yes" : "no",
+                    r.residual_stress / 1e6, 100 * r.compressive_failure_fraction);
+    }
+  };
+  if (test == "friction") {
+    if (p.beyond_seed_contacts()) friction_test.template operator()<bdem::scenes::RockShearTestRun>();
+    else friction_test.template operator()<RockTestRun>();
+  } else if (single_shear) {
+    report(*run_one(*single_shear, sp.cluster, out, "stress_strain.csv", "rock_test", to, false));
   } else {
     // checkpoints: every rs.checkpoint_every steps of the test, and on SIGINT / SIGTERM
     const auto checkpoint = [&] {
@@ -477,23 +533,7 @@ int run(int argc, char** argv) {
       std::cerr << bdem::app::interrupt_message("rock_test", static_cast<long long>(single->sim().steps()), *stopped_at);
       return bdem::app::interrupted_exit_code();
     }
-    const RockResult& r = *res;
-    steps = static_cast<long long>(r.relax_steps + r.loading_steps);
-    dt = r.time_step;
-    dtc = r.critical_time_step;
-    bdem::scenes::add_headline_to_summary(js, kind, r, sp);
-    bdem::scenes::add_result_to_summary(js, r, "");
-    if (!common.quiet) {
-      if (kind == RockTestKind::brazilian)
-        std::printf("Brazilian tensile strength %.4g MPa (peak force %.4g N)\n", r.peak_stress / 1e6, r.peak_force);
-      else if (kind == RockTestKind::tension)
-        std::printf("direct tensile strength %.4g MPa (peak force %.4g N), E %.4g GPa, %.0f %% compressive breaks\n",
-                    r.peak_stress / 1e6, r.peak_force, r.youngs_modulus / 1e9, 100 * r.compressive_failure_fraction);
-      else
-        std::printf("%s peak %.4g MPa at strain %.4g, E %.4g GPa, class II %s, residual %.4g MPa, %.0f %% compressive breaks\n",
-                    test.c_str(), r.peak_stress / 1e6, r.strain_at_peak, r.youngs_modulus / 1e9, r.class_ii ? "yes" : "no",
-                    r.residual_stress / 1e6, 100 * r.compressive_failure_fraction);
-    }
+    report(*res);
   }
   const double wall_s = wall_total();
   js.set("steps", steps);

@@ -2,6 +2,7 @@
 // Umbrella header: everything a scene needs.
 #include <bdem/version.hpp>
 #include <bdem/bond/bond_store.hpp>
+#include <bdem/bond/shear_bond_store.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
 #include <bdem/core/types.hpp>

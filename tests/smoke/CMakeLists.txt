@@ -45,7 +45,15 @@ bdem_add_example_smoke_test(NAME rock_test_uniaxial_spectral_small
   COMMAND sh -c "$<TARGET_FILE:rock_test> --test uniaxial --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --time-step-method spectral --threads 2 --quiet && grep -q '\"time_step_method\": \"spectral\"' out/summary.json && awk -F': ' '/\"time_step_s\"/ { dt = $2 + 0 } /\"critical_time_step_s\"/ { dc = $2 + 0 } END { exit !(dt > 1.0 * dc) }' out/summary.json && grep -q '\"ucs_pa\"' out/summary.json && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# rock_test beyond the seed: the same small test with shear bonds and friction (guard step), with
+# shear breaks in the summary.
+bdem_add_example_smoke_test(NAME rock_test_uniaxial_shear_bonds_small
+  COMMAND sh -c "$<TARGET_FILE:rock_test> --test uniaxial --out out --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40 --relax-steps 1000 --time-step-method guard --bond-shear-stiffness-ratio 0.3 --bond-cohesion-ratio 0.3 --bond-friction 0.5 --friction 0.5 --threads 2 --quiet && awk -F': ' '/\"param_bond_shear_stiffness_ratio\"/ { r = $2 + 0 } /\"shear_breaks\"/ { n = $2 + 0 } END { exit !(n > 0 && r > 0.29 && r < 0.31) }' out/summary.json && grep -q '\"ucs_pa\"' out/summary.json && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
+    "shear_bonds_spectral|--bond-shear-stiffness-ratio 0.3|--time-step-method guard"
+    "negative_friction|--friction -0.5 --time-step-method guard|--friction"
     "unknown_test|--test shear|--test"
     "unknown_time_step_method|--time-step-method fast|--time-step-method"
     "zero_recheck_fraction|--time-step-method spectral --spectral-recheck-fraction 0|--spectral-recheck-fraction"

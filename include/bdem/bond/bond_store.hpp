@@ -18,7 +18,7 @@
 namespace bdem {
 
 /// Why a bond broke.
-enum class BreakMode : std::uint8_t { tension = 0, compression = 1 };
+enum class BreakMode : std::uint8_t { tension = 0, compression = 1, shear = 2 };  ///< shear: ShearBondStore only
 
 /// One entry of the break log.
 struct BreakEvent {
@@ -28,8 +28,8 @@ struct BreakEvent {
   BreakMode mode;
   Index i, j;                 ///< the two particles (i < j)
   std::int32_t group;         ///< group id of the bond (e.g. the stone), -1 if none
-  double force;               ///< spring force at breakage, N (> 0 compression, < 0 tension)
-  double strength;            ///< the strength it exceeded, N
+  double force;               ///< spring force at breakage, N (> 0 compression, < 0 tension; shear: |k_t xi|)
+  double strength;            ///< the strength it exceeded, N (shear: the Mohr-Coulomb limit then)
 };
 
 template <class S>
@@ -37,6 +37,7 @@ class BondStore {
  public:
   using scalar = S;
   static constexpr bool enabled = true;
+  static constexpr bool shear = false;  ///< central bonds (ShearBondStore adds a tangential spring)
 
   std::vector<Index> i, j;             ///< endpoints, i < j
   std::vector<S> stiffness;            ///< k, N/m
@@ -233,6 +234,7 @@ class BondStore {
 /// No bonds at all: the bond phase and the contact exclusion compile to nothing.
 struct NoBonds {
   static constexpr bool enabled = false;
+  static constexpr bool shear = false;
   [[nodiscard]] static constexpr bool excluded(Index, Index) { return false; }
   [[nodiscard]] static constexpr std::size_t version() { return 0; }
   [[nodiscard]] static constexpr std::size_t size() { return 0; }

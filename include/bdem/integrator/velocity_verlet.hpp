@@ -73,7 +73,8 @@ struct SymplecticEuler {
   }
 };
 
-/// Decorator: damps the absolute velocity of every particle with a force -eta m v, eta in 1/s.
+/// Decorator: damps the absolute velocity of every particle with a force -eta m v, eta in 1/s
+/// (and, in systems with rotation, its spin with a torque -eta I omega).
 /// A mode of angular frequency omega gets a damping ratio eta / (2 omega), so the damping acts
 /// mostly on slow collective motion; the seed uses it during sedimentation and stone inflation
 /// and switches it off for the tests. Around VelocityVerlet the final half kick treats the
@@ -116,11 +117,19 @@ struct AbsoluteDamping {
           if (!(s.inv_mass[i] > S(0))) return;
           s.v[i] *= shrink;
           s.f[i] -= (eta * s.mass[i]) * s.v[i];
+          if constexpr (Sys::has_rotation) {  // the spin alike, -eta I omega
+            s.rot.omega[i] *= shrink;
+            s.rot.torque[i] -= (eta / s.rot.inv_inertia[i]) * s.rot.omega[i];
+          }
         });
       }
     } else {
       if (eta > S(0)) {
-        bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) { s.f[i] -= (eta * s.mass[i]) * s.v[i]; });
+        bdem::parallel_for(n, bdem::parallel_min_light, [&](std::ptrdiff_t i) {
+          s.f[i] -= (eta * s.mass[i]) * s.v[i];
+          if constexpr (Sys::has_rotation)
+            if (s.inv_mass[i] > S(0)) s.rot.torque[i] -= (eta / s.rot.inv_inertia[i]) * s.rot.omega[i];
+        });
       }
       inner.post_force(s, dt);
     }

@@ -27,6 +27,12 @@
 //      floating-point sums differ.
 //   The packing stage (make_rock_packing) and the carving/bonding stage (make_specimen_from) are
 //   separate so that a packing can be saved and reused (io/packing.hpp).
+//   Beyond the seed (RockShearConfig, used when bond_shear_stiffness_ratio > 0 or friction > 0):
+//   the bonds also get a tangential spring at their contact point and break in shear by
+//   Mohr-Coulomb (bond/shear_bond_store.hpp: k_t = bond_shear_stiffness_ratio k, cohesion
+//   bond_cohesion_ratio x the tensile strength, bond_friction), unbonded and broken pairs get
+//   Coulomb friction (friction, contact_tangential_stiffness_ratio), and the spheres spin. The
+//   spectral time step models central springs only: these runs need time_step_method = guard.
 //
 // Test (run_rock_test; RockTestRun is the same test advanced step by step, whose state
 // RockTestState a checkpoint saves so that a restarted test ends bit for bit like the
@@ -83,6 +89,8 @@
 // mean stiffness of the breakable bonds of the specimen (contact_stiffness = 0), with the bond
 // damping ratio.
 #include <bdem/bond/bond_store.hpp>
+#include <bdem/bond/shear_bond_store.hpp>
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/contact/restitution.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
@@ -257,6 +265,12 @@ struct RockParams {
   int cluster_shells = 1;               ///< a cluster takes the free particles up to this many bonds from its seed (1: its
                                         ///< bonded neighbours)
   double damping_ratio = 0.2;           ///< damping ratio of bonds, contacts and platens
+  // beyond the seed (any of the first or the fourth > 0: RockShearConfig, time_step_method guard)
+  double bond_shear_stiffness_ratio = 0;///< k_t / k of the bonds' tangential spring, [0, 10]; 0 = central bonds (the seed)
+  double bond_cohesion_ratio = 1.0;     ///< bond shear strength at zero normal force / its tensile strength, > 0
+  double bond_friction = 0.0;           ///< mu_b of the bonds' Mohr-Coulomb shear criterion (the strength rises by mu_b F_n in compression), [0, 100]
+  double friction = 0.0;                ///< Coulomb friction coefficient of unbonded (and broken) pairs, [0, 10]; 0 = frictionless (the seed)
+  double contact_tangential_stiffness_ratio = 2.0 / 7.0;  ///< k_t / k of the frictional contacts, (0, 1]
   double bond_gap = stress_free_bonds_supported ? 0.08 : 0.0;  ///< also bond pairs with a gap: centre distance < (1 + bond_gap) (r_i + r_j)
                                         ///< (0 = overlapping pairs only, the seed)
   double prestress_fraction = stress_free_bonds_supported ? 0.0 : 1.0;  ///< rest length of a bond = d0 + f max(r_i + r_j - d0, 0), d0 its length at
@@ -319,6 +333,8 @@ struct RockParams {
   std::size_t sample_every = 20;        ///< steps between samples of the stress-strain curve
 
   [[nodiscard]] double mean_radius() const { return 0.5 * (radius_min + radius_max); }
+  /// Whether the test needs RockShearConfig (shear bonds or contact friction).
+  [[nodiscard]] bool beyond_seed_contacts() const { return bond_shear_stiffness_ratio > 0 || friction > 0; }
 
   void validate() const {
     require_positive("width", width, "m");
@@ -349,6 +365,14 @@ struct RockParams {
     require_range("max_cluster_size", max_cluster_size, 0, 1000000);
     require_range("cluster_shells", cluster_shells, 1, 1000);
     require_range("damping_ratio", damping_ratio, 0.0, 0.99);
+    require_range("bond_shear_stiffness_ratio", bond_shear_stiffness_ratio, 0.0, 10.0);
+    require_range("bond_cohesion_ratio", bond_cohesion_ratio, 0.0, 1e6, false, true);
+    require_range("bond_friction", bond_friction, 0.0, 100.0);
+    require_range("friction", friction, 0.0, 10.0);
+    require_range("contact_tangential_stiffness_ratio", contact_tangential_stiffness_ratio, 0.0, 1.0, false, true);
+    if (beyond_seed_contacts() && time_step_method == TimeStepMethod::spectral)
+      throw InvalidParameter("time_step_method = spectral is out of range with bond_shear_stiffness_ratio > 0 or friction > 0: "
+                             "the spectral step models central springs only; use time_step_method = guard");
     require_range("bond_gap", bond_gap, 0.0, 1.0);
     require_range("prestress_fraction", prestress_fraction, 0.0, 1.0);
     if constexpr (!stress_free_bonds_supported) {
@@ -807,6 +831,8 @@ struct RockResult {
                                      ///< (pi r_b^2) of intact breakable bonds when loading starts, Pa (> 0 compression)
   std::size_t broken_at_peak = 0;    ///< during loading, up to the peak
   double compressive_failure_fraction = 0;  ///< compressive_breaks / broken_bonds (0 if none)
+  std::size_t shear_breaks = 0;      ///< during loading, by the shear criterion (shear bonds only)
+  double shear_failure_fraction = 0; ///< shear_breaks / broken_bonds (0 if none)
   double kinetic_to_elastic_at_peak = 0;
   double inertial_number_at_peak = 0;
   double lateral_stress_error = 0;   ///< triaxial: mean |sigma_lateral - target| / target over the samples up to the peak
@@ -827,14 +853,26 @@ struct RockResult {
   std::vector<RockSample> samples;
 };
 
+/// RockConfig beyond the seed: bonds with a tangential spring and a shear criterion, Coulomb
+/// friction between unbonded and broken pairs, spinning spheres (see the header comment).
+template <class S = double>
+struct RockShearConfig : RockConfig<S> {
+  static constexpr bool rotation = true;
+  using bonds = ShearBondStore<S>;
+  using contact = CoulombSpringDashpot<S>;
+};
+
 using RockSim = Simulator<RockConfig<double>>;
+using RockShearSim = Simulator<RockShearConfig<double>>;
 
 /// Optional hooks: on_sample after every sample; on_step after every step (relaxation and
 /// loading; `loading` tells which).
-struct RockCallbacks {
+template <class Sim>
+struct BasicRockCallbacks {
   std::function<void(const RockSample&)> on_sample;
-  std::function<void(const RockSim&, bool loading)> on_step;
+  std::function<void(const Sim&, bool loading)> on_step;
 };
+using RockCallbacks = BasicRockCallbacks<RockSim>;
 
 /// Stress-controlled planes (see the header comment).
 class ConfiningServo {
@@ -1001,15 +1039,18 @@ struct RockTestState {
 /// and run.state() (RockTestState::write, with state_for_checkpoint() for the wall time) in a
 /// section of the scene; RockTestRun(p, restored_sim, restored_state) continues it. The
 /// specimen is not needed again: its particles and bonds are part of the Simulator.
-class RockTestRun {
+template <class Sim>
+class BasicRockTestRun {
  public:
+  using RockCallbacks = BasicRockCallbacks<Sim>;
+  using RockSim = Sim;
   /// Sets up the test on (a copy of) the specimen. Throws InvalidParameter for bad
   /// parameters or a specimen that does not fit the test.
-  RockTestRun(const RockParams& p, RockTestKind kind, Specimen<double> sp)
+  BasicRockTestRun(const RockParams& p, RockTestKind kind, Specimen<double> sp)
       : p_(p), t_start_(std::chrono::steady_clock::now()), sim_(setup(kind, std::move(sp))) {}
 
   /// Continues a test from a Simulator and a state saved between two steps (same parameters).
-  RockTestRun(const RockParams& p, RockSim sim, RockTestState state)
+  BasicRockTestRun(const RockParams& p, RockSim sim, RockTestState state)
       : p_(p), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
     p_.validate();
   }
@@ -1063,6 +1104,8 @@ class RockTestRun {
     res.broken_bonds = smp.back().broken;
     res.compressive_breaks = smp.back().compressive;
     res.compressive_failure_fraction = res.broken_bonds ? double(res.compressive_breaks) / double(res.broken_bonds) : 0.0;
+    for (std::size_t k = st_.log0; k < sim_.break_log().size(); ++k) res.shear_breaks += sim_.break_log()[k].mode == BreakMode::shear;
+    res.shear_failure_fraction = res.broken_bonds ? double(res.shear_breaks) / double(res.broken_bonds) : 0.0;
     res.kinetic_to_elastic_at_peak = st_.elastic_at_peak > 0 ? st_.ke_at_peak / st_.elastic_at_peak : 0.0;
     res.inertial_number_at_peak = pk.stress > 0 ? p.strain_rate * 2 * st_.rmean * std::sqrt(p.density / pk.stress) : 0.0;
     if (st_.kind == RockTestKind::triaxial) {
@@ -1237,15 +1280,34 @@ class RockTestRun {
     double eta = p.relax_damping_rate;
     if (!(eta > 0)) eta = std::numbers::pi * std::sqrt(p.bond_modulus / p.density) / st_.H_box;
 
-    typename RockConfig<S>::integrator integ{};
+    typename Sim::integrator_type integ{};
     integ.eta = S(eta);
     const S skin = S(p.skin_fraction * st_.rmean);
-    RockSim sim(std::move(sp.system), {.neighbor = typename RockConfig<S>::neighbor(skin),
-                                       .contact = {S(kc), S(e)},
-                                       .walls = std::move(walls),
-                                       .integrator = integ,
-                                       .bonds = std::move(sp.bonds),
-                                       .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
+    constexpr bool beyond = Sim::bond_shear;
+    if (p.beyond_seed_contacts() != beyond)
+      throw InvalidParameter(beyond ? "this rock test runs shear bonds and friction (RockShearConfig): set "
+                                      "bond_shear_stiffness_ratio > 0 or friction > 0, or use RockTestRun"
+                                    : "bond_shear_stiffness_ratio > 0 or friction > 0 need RockShearConfig "
+                                      "(BasicRockTestRun<RockShearSim>; run_rock_test picks it)");
+    auto contact = [&] {
+      if constexpr (beyond) return CoulombSpringDashpot<S>(S(kc), S(e), S(p.friction), S(p.contact_tangential_stiffness_ratio));
+      else return typename Sim::contact_type{S(kc), S(e)};
+    };
+    auto bonds = [&] {
+      if constexpr (beyond)
+        return ShearBondStore<S>(std::move(sp.bonds), S(p.bond_shear_stiffness_ratio), S(p.bond_cohesion_ratio), S(p.bond_friction));
+      else return std::move(sp.bonds);
+    };
+    auto system = [&] {
+      if constexpr (beyond) return with_rotation<true>(std::move(sp.system));
+      else return std::move(sp.system);
+    };
+    RockSim sim(system(), {.neighbor = typename Sim::neighbor_type(skin),
+                           .contact = contact(),
+                           .walls = std::move(walls),
+                           .integrator = integ,
+                           .bonds = bonds(),
+                           .failure = ProgressiveFailure<S>(S(p.alpha), S(p.b))});
     sim.set_max_contacts(p.max_contacts);
     res.critical_time_step = double(sim.critical_time_step());
     res.time_step_method = to_string(p.time_step_method);
@@ -1453,11 +1515,25 @@ class RockTestRun {
   RockSim sim_;
 };
 
+using RockTestRun = BasicRockTestRun<RockSim>;
+using RockShearTestRun = BasicRockTestRun<RockShearSim>;
+
 /// Runs one test on (a copy of) the specimen. Throws InvalidParameter for bad parameters and
 /// Error if the run blows up (non-finite energy). The loop of RockTestRun, which see for a
-/// test that can be checkpointed.
+/// test that can be checkpointed. With shear bonds or friction (RockParams::beyond_seed_contacts)
+/// it runs RockShearTestRun; cb.on_step (typed for RockSim) must then be empty.
 inline RockResult run_rock_test(const RockParams& p, RockTestKind kind, Specimen<double> sp,
                                 const RockCallbacks& cb = {}) {
+  if (p.beyond_seed_contacts()) {
+    if (cb.on_step)
+      throw InvalidParameter("run_rock_test: on_step takes a RockSim, but shear bonds or friction run a RockShearSim "
+                             "(use RockShearTestRun with BasicRockCallbacks<RockShearSim>)");
+    RockShearTestRun run(p, kind, std::move(sp));
+    BasicRockCallbacks<RockShearSim> c2;
+    c2.on_sample = cb.on_sample;
+    while (!run.finished()) run.advance(c2);
+    return run.finish();
+  }
   RockTestRun run(p, kind, std::move(sp));
   while (!run.finished()) run.advance(cb);
   return run.finish();
@@ -1504,6 +1580,8 @@ inline void add_result_to_summary(io::JsonSummary& js, const RockResult& r, cons
   js.set(prefix + "broken_bonds", static_cast<long long>(r.broken_bonds));
   js.set(prefix + "compressive_breaks", static_cast<long long>(r.compressive_breaks));
   js.set(prefix + "compressive_failure_fraction", r.compressive_failure_fraction);
+  js.set(prefix + "shear_breaks", static_cast<long long>(r.shear_breaks));
+  js.set(prefix + "shear_failure_fraction", r.shear_failure_fraction);
   js.set(prefix + "broken_bonds_at_peak", static_cast<long long>(r.broken_at_peak));
   js.set(prefix + "broken_bonds_before_loading", static_cast<long long>(r.broken_before_loading));
   js.set(prefix + "compressive_breaks_before_loading", static_cast<long long>(r.compressive_before_loading));
@@ -1600,6 +1678,11 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_cluster_shells", static_cast<long long>(p.cluster_shells));
   js.set("param_max_cluster_size", static_cast<long long>(p.max_cluster_size));
   js.set("param_damping_ratio", p.damping_ratio);
+  js.set("param_bond_shear_stiffness_ratio", p.bond_shear_stiffness_ratio);
+  js.set("param_bond_cohesion_ratio", p.bond_cohesion_ratio);
+  js.set("param_bond_friction", p.bond_friction);
+  js.set("param_friction", p.friction);
+  js.set("param_contact_tangential_stiffness_ratio", p.contact_tangential_stiffness_ratio);
   js.set("param_bond_gap", p.bond_gap);
   js.set("param_prestress_fraction", p.prestress_fraction);
   js.set("param_spatial_order", p.spatial_order);

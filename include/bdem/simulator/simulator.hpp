@@ -27,6 +27,7 @@
 // the break machinery.
 #include <bdem/bond/bond_kernel_simd.hpp>
 #include <bdem/bond/bond_store.hpp>
+#include <bdem/bond/shear_bond_store.hpp>
 #include <bdem/concepts/concepts.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
@@ -161,6 +162,11 @@ class Simulator {
   static constexpr bool has_body_force = body_force_type::enabled;
   static constexpr bool has_bonds = bonds_type::enabled;
   static constexpr bool can_break = has_bonds && failure_type::can_fail;
+  /// Bonds with a tangential spring (ShearBondStore): torques on the spheres.
+  static constexpr bool bond_shear = has_bonds && requires { requires bonds_type::shear; };
+  static_assert(!bond_shear || Config::rotation,
+                "bdem config: bonds with a tangential spring (ShearBondStore) need `static constexpr bool rotation = true;` "
+                "(their torques spin the spheres)");
 
   /// The policy objects, by name. Slots whose type is default constructible may be omitted.
   struct Parts {
@@ -178,6 +184,7 @@ class Simulator {
       p_.bonds.finalize(sys_.size());
       if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
       slot_force_.assign(p_.bonds.incidence_size(), vec3::Zero());
+      if constexpr (bond_shear) slot_torque_.assign(p_.bonds.incidence_size(), vec3::Zero());
       if constexpr (can_break) {
         factor_.assign(p_.bonds.size(), S(1));
         broken_now_.assign(p_.bonds.size(), 0);
@@ -227,7 +234,21 @@ class Simulator {
         p_.bonds.for_each_bond_of(Index(i), [&](Index b, Index side) {
           const Index o = side ? p_.bonds.i[b] : p_.bonds.j[b];
           const double mo = sys_.mass[o];
-          row += double(p_.bonds.stiffness[b]) * (1.0 / mi + (sys_.is_mobile(o) ? 1.0 / std::sqrt(mi * mo) : 0.0));
+          double kb = double(p_.bonds.stiffness[b]);
+          if constexpr (bond_shear) {
+            // the tangential spring acts at arms lambda r from the centres (lambda >= 1 across a
+            // gap); with the spins (I = 2/5 m r^2) its mode is k_t (1 + 5/2 lambda^2) in the
+            // units of a central spring, orthogonal to the normal one: the block row takes the larger
+            const double rs = double(sys_.radius[i] + sys_.radius[o]);
+            const double lam = std::max(1.0, double((sys_.x[i] - sys_.x[o]).norm()) / rs);
+            kb = std::max(kb, double(p_.bonds.shear_stiffness[b]) * (1.0 + 2.5 * lam * lam));
+            // and its damping ratio in that mode, c_t sqrt(1 + 5/2 lambda^2) / (2 sqrt(k_t m_eff))
+            const double kt = double(p_.bonds.shear_stiffness[b]);
+            if (kt > 0)
+              zeta_b = std::max(zeta_b, double(p_.bonds.shear_damping[b]) * std::sqrt(1.0 + 2.5 * lam * lam) /
+                                            (2.0 * std::sqrt(kt * mi * mo / (mi + mo))));
+          }
+          row += kb * (1.0 / mi + (sys_.is_mobile(o) ? 1.0 / std::sqrt(mi * mo) : 0.0));
           const double zb = double(p_.bonds.damping[b]) / (2.0 * std::sqrt(double(p_.bonds.stiffness[b]) * mi * mo / (mi + mo)));
           zeta_b = std::max(zeta_b, zb);
         });
@@ -493,6 +514,7 @@ class Simulator {
         const Index i = p_.bonds.i[b], j = p_.bonds.j[b];
         const double d = double(p_.bonds.reference(b, sys_.radius[i] + sys_.radius[j])) - double((sys_.x[i] - sys_.x[j]).norm());
         e.bond += 0.5 * double(p_.bonds.stiffness[b]) * d * d;
+        if constexpr (bond_shear) e.bond += 0.5 * double(p_.bonds.shear_stiffness[b]) * double(p_.bonds.elongation[b].squaredNorm());
       }
     }
     if constexpr (has_body_force) {
@@ -642,6 +664,7 @@ class Simulator {
         slot_force_[p_.bonds.slot(b, 0)] = last_bond_force[b];
         slot_force_[p_.bonds.slot(b, 1)] = -last_bond_force[b];
       }
+      if constexpr (bond_shear) slot_torque_.assign(p_.bonds.incidence_size(), vec3::Zero());  // recomputed with the forces
     }
     pair_force_.clear();
     wall_partial_.clear();
@@ -890,7 +913,7 @@ class Simulator {
       for (std::size_t i = lo; i < hi; ++i) {
         if (fl[i] & flag::removed) {
           f[i].setZero();
-          if constexpr (frictional) sys_.rot.torque[i].setZero();
+          if constexpr (frictional || bond_shear) sys_.rot.torque[i].setZero();
           continue;
         }
         const vec3 xi = x[i], vi = v[i];
@@ -947,6 +970,14 @@ class Simulator {
           const vec3* sf = slot_force_.data();
           const Index e = p_.bonds.incidence_end(Index(i));
           for (Index k = p_.bonds.incidence_begin(Index(i)); k < e; ++k) fi += sf[k];
+          if constexpr (bond_shear) {
+            // their torques the same way, after the contacts' (frictional laws) or alone
+            const vec3* stq = slot_torque_.data();
+            vec3 tb = vec3::Zero();
+            for (Index k = p_.bonds.incidence_begin(Index(i)); k < e; ++k) tb += stq[k];
+            if constexpr (frictional) sys_.rot.torque[i] += tb;
+            else sys_.rot.torque[i] = tb;
+          }
         }
         if constexpr (has_walls) {
           if (imi > S(0)) {
@@ -991,7 +1022,7 @@ class Simulator {
     bool rebuilt = false;
     if constexpr (has_bonds) {
       rebuilt = p_.neighbor.update(sys_, p_.bonds);
-      bond_phase();
+      bond_phase(history_dt);
     } else {
       rebuilt = p_.neighbor.update(sys_);
     }
@@ -1178,7 +1209,12 @@ class Simulator {
   /// entries of the incidence lists only (+F at i's, -F at j's, see force_phase); bond_force(b)
   /// reads it back from i's entry. Raw pointers: the loop body is inlined and keeps no vector
   /// headers to reload per bond.
-  void bond_phase() {
+  /// history_dt (s): the time the shear bonds' elongations advance by (see forces_at).
+  void bond_phase([[maybe_unused]] S history_dt = S(0)) {
+    if constexpr (bond_shear) {
+      shear_bond_phase(history_dt);
+      return;
+    }
     const auto& B = p_.bonds;
     const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
     // B.reference(b, r_i + r_j) without reading the radii when every bond has a rest length
@@ -1339,6 +1375,91 @@ class Simulator {
     flagged_ = flagged;
   }
 
+  /// bond_phase of shear bonds (bond/shear_bond_store.hpp): the normal force as for central
+  /// bonds, the tangential spring and dashpot at the contact point, the torques, the advanced
+  /// elongations, and the flags (1: tension or compression, 2: shear). One writer per bond.
+  void shear_bond_phase(S hdt)
+    requires(bond_shear)
+  {
+    auto& B = p_.bonds;
+    const auto nbonds = static_cast<std::ptrdiff_t>(B.size());
+    const bool rest = B.rest_length.size() == B.size();
+    const vec3* x = sys_.x.data();
+    const vec3* v = sys_.v.data();
+    const vec3* w = sys_.rot.omega.data();
+    const S* rad = sys_.radius.data();
+    const Index* slot = B.slots();
+    vec3* sf = slot_force_.data();
+    vec3* st = slot_torque_.data();
+    vec3* xi = B.elongation.data();
+    [[maybe_unused]] const S* fac = factor_.data();
+    [[maybe_unused]] std::uint8_t* broken = broken_now_.data();
+    auto one = [&](std::ptrdiff_t bb) -> std::size_t {
+      const auto b = static_cast<std::size_t>(bb);
+      const Index si = slot[2 * b], sj = slot[2 * b + 1];
+      if (!B.alive[b]) {
+        sf[si].setZero();
+        sf[sj].setZero();
+        st[si].setZero();
+        st[sj].setZero();
+        xi[b].setZero();
+        return 0;
+      }
+      const Index i = B.i[b], j = B.j[b];
+      const vec3 d = x[i] - x[j];
+      const S dist = d.norm();
+      const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
+      const S ri = rad[i], rj = rad[j];
+      const S delta = (rest ? B.rest_length[b] : S(ri + rj)) - dist;  // > 0 compression
+      const S rate = -(v[i] - v[j]).dot(nrm);
+      const S spring = B.stiffness[b] * delta;
+      // the contact point divides the line of centres in the ratio of the radii
+      const S li = dist * (ri / (ri + rj)), lj = dist - li;
+      const vec3 ai = -li * nrm, aj = lj * nrm;
+      const vec3 vrel = (v[i] + w[i].cross(ai)) - (v[j] + w[j].cross(aj));
+      const vec3 vt = vrel - vrel.dot(nrm) * nrm;
+      vec3 xt = xi[b];
+      const S old2 = xt.squaredNorm();
+      if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
+        xt -= xt.dot(nrm) * nrm;
+        const S p2 = xt.squaredNorm();
+        xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
+      }
+      xt += hdt * vt;
+      xi[b] = xt;
+      const vec3 fs = -B.shear_stiffness[b] * xt;
+      const vec3 ft = fs - B.shear_damping[b] * vt;
+      const vec3 fb = (spring + B.damping[b] * rate) * nrm + ft;
+      sf[si] = fb;   // on i
+      sf[sj] = -fb;  // on j
+      st[si] = ai.cross(ft);
+      st[sj] = ft.cross(aj);  // aj x (-ft)
+      if constexpr (can_break) {
+        broken[b] = 0;
+        if (B.breakable[b]) {
+          const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
+          if (std::abs(spring) > lim * fac[b]) {
+            broken[b] = 1;
+            return 1;
+          }
+          if (fs.norm() > B.cohesion[b] * fac[b] + B.friction[b] * std::max(spring, S(0))) {
+            broken[b] = 2;
+            return 1;
+          }
+        }
+      }
+      return 0;
+    };
+    std::size_t flagged = 0;
+    if (bdem::parallel_worth(nbonds, bdem::parallel_min_heavy)) {
+#pragma omp parallel for schedule(static) reduction(+ : flagged)
+      for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) flagged += one(bb);
+    } else {
+      for (std::ptrdiff_t bb = 0; bb < nbonds; ++bb) flagged += one(bb);
+    }
+    flagged_ = flagged;
+  }
+
   /// Applies the breaks found in this step in increasing bond index, logs them, and updates the
   /// strength factors of the bonds that share a particle with a broken one.
   void apply_breaks(double t, std::size_t step) {
@@ -1347,11 +1468,12 @@ class Simulator {
     const std::size_t first = break_log_.size();
     for (std::size_t b = 0; b < B.size(); ++b) {
       if (!broken_now_[b]) continue;
-      broken_now_[b] = 0;
       const Index i = B.i[b], j = B.j[b];
       const vec3 d = sys_.x[i] - sys_.x[j];
       const S delta = B.reference(b, sys_.radius[i] + sys_.radius[j]) - d.norm();
       const S spring = B.stiffness[b] * delta;
+      const bool by_shear = broken_now_[b] == 2;
+      broken_now_[b] = 0;
       BreakEvent ev;
       ev.time = t;
       ev.step = step;
@@ -1362,6 +1484,13 @@ class Simulator {
       ev.group = B.group[b];
       ev.force = double(spring);
       ev.strength = double((spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b]) * factor_[b]);
+      if constexpr (bond_shear) {
+        if (by_shear) {
+          ev.mode = BreakMode::shear;
+          ev.force = double(B.shear_stiffness[b] * B.elongation[b].norm());
+          ev.strength = double(B.cohesion[b] * factor_[b] + B.friction[b] * std::max(spring, S(0)));
+        }
+      }
       break_log_.push_back(ev);
       B.kill(b);
     }
@@ -1379,6 +1508,7 @@ class Simulator {
   system_type sys_;
   Parts p_;
   std::vector<vec3> slot_force_;  // bond forces per incidence entry (on that entry's particle), see bond_phase and force_phase
+  std::vector<vec3> slot_torque_; // shear bonds: their torques per incidence entry, the same way
   std::vector<vec3> pair_force_;  // half pair lists only
   // contact history (frictional laws only): elongation per listed pair, the partners it was
   // listed with (offsets per particle), the lists' signature it belongs to, the pair torques

@@ -60,6 +60,9 @@ struct SpectralTimeStep {
 template <class Sim>
 [[nodiscard]] SpectralTimeStep spectral_time_step(const Sim& sim, int max_iterations = 80, double tolerance = 1e-6) {
   using S = typename Sim::scalar;
+  if constexpr (Sim::bond_shear)
+    throw InvalidParameter("time_step_method = spectral: the spectral step models central springs only, not the "
+                           "tangential springs of shear bonds (ShearBondStore); use time_step_method = guard");
   require_range("max_iterations", max_iterations, 1, 100000);
   if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw_invalid("tolerance", tolerance, ">= 0 and finite");
   const auto& sys = sim.system();
