@@ -236,9 +236,10 @@ TEST_CASE("shear bonds: a small uniaxial rock test breaks bonds in shear and giv
   p.strain_rate = 80;
   p.relax_steps = 500;
   p.time_step_method = bdem::scenes::TimeStepMethod::guard;
-  // stress-free bonds across small gaps (the shipped granite's kind): with the smoke packing's
-  // prestressed overlap bonds (prestress_fraction 1, overlap 0.02) the shear bonds break up the
-  // specimen at the guard's step while it relaxes (not at 0.2 x it): see docs/granite.md
+  // stress-free bonds across small gaps (the shipped granite's kind): the smoke packing's
+  // prestressed overlap bonds (prestress_fraction 1, overlap 0.02) unload through the shear
+  // springs into a cascade of breaks while the specimen relaxes (at any time step; see
+  // docs/granite.md 4b), which leaves nothing to load
   p.bond_gap = 0.08;
   p.prestress_fraction = 0;
   p.bond_shear_stiffness_ratio = 0.3;

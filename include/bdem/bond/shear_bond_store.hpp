@@ -16,11 +16,10 @@
 //
 // The normal part, the tensile and compressive criteria and everything else are those of
 // BondStore. k_t = ratio k and c_t = ratio c: the damping is proportional to the stiffness
-// (c_t / k_t = c / k), as for the normal springs alone, so every mode of the network keeps the
-// damping ratio it would have with that proportionality; a stiffer-damped tangential dashpot,
-// e.g. sqrt(ratio) c, acts through the arms on the spins and overdamps them beyond what the
-// explicit step allows (a bonded packing with 0.2 damping ratio blew up at 0.5 x the guard's
-// step with sqrt(ratio) c, ratio 0.3). C = cohesion_ratio x the bond's tensile strength (a stress over pi r_b^2 like the
+// (c_t / k_t = c / k), as for the normal springs alone, so the damping matrix stays a multiple
+// of the stiffness matrix and each mode of the network is damped in proportion to its
+// frequency (the guard's damping ratio, see Simulator::critical_time_step, covers the tangential
+// mode of each bond). C = cohesion_ratio x the bond's tensile strength (a stress over pi r_b^2 like the
 // tensile strength, so it scales with the particle size the same way). A Simulator with these
 // bonds needs `rotation = true` (the torques spin the spheres).
 #include <bdem/bond/bond_store.hpp>
