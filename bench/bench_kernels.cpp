@@ -283,10 +283,10 @@ void write_bonded_specimen(const std::filesystem::path& file, const RockTestRun&
   });
 }
 
-/// The relaxed bonded cylinder at the start of loading (made once).
-const RockTestRun& bonded_run() {
-  static std::unique_ptr<RockTestRun> run;
-  if (run) return *run;
+/// The bonded cylinder before its test (made once; clusters drawn with rock_test's default seed).
+const bdem::scenes::Specimen<double>& bonded_specimen() {
+  static std::unique_ptr<bdem::scenes::Specimen<double>> sp;
+  if (sp) return *sp;
   const RockParams p = bonded_params();
   std::mt19937_64 rng(1);  // rock_test's default --seed
   bdem::scenes::RockPacking<double> pk;
@@ -300,15 +300,41 @@ const RockTestRun& bonded_run() {
   } else {
     pk = bdem::scenes::make_rock_packing<double>(p, RockTestKind::uniaxial, rng);
   }
-  auto sp = bdem::scenes::make_specimen_from<double>(p, RockTestKind::uniaxial, pk, rng);
+  sp = std::make_unique<bdem::scenes::Specimen<double>>(bdem::scenes::make_specimen_from<double>(p, RockTestKind::uniaxial, pk, rng));
+  return *sp;
+}
+
+/// The relaxed bonded cylinder at the start of loading (made once).
+const RockTestRun& bonded_run() {
+  static std::unique_ptr<RockTestRun> run;
+  if (run) return *run;
+  const RockParams p = bonded_params();
+  const auto& sp = bonded_specimen();
   bdem::set_threads(1);
-  run = std::make_unique<RockTestRun>(p, RockTestKind::uniaxial, std::move(sp));
+  run = std::make_unique<RockTestRun>(p, RockTestKind::uniaxial, sp);
   while (run->steps_done() <= p.relax_steps) run->advance();  // relaxation, then the first loading step
   if (const char* out = std::getenv("BDEM_BENCH_SPECIMEN_OUT")) write_bonded_specimen(out, *run);
   return *run;
 }
 
-std::string bonded_label(const RockTestRun& run) {
+/// The same cylinder with shear bonds (k_t = 0.3 k, cohesion = tensile strength, mu_b = 0.5;
+/// frictionless contacts), relaxed at the guard's step x 0.5 (made once).
+const bdem::scenes::RockShearTestRun& bonded_shear_run() {
+  static std::unique_ptr<bdem::scenes::RockShearTestRun> run;
+  if (run) return *run;
+  RockParams p = bonded_params();
+  p.time_step_method = bdem::scenes::TimeStepMethod::guard;
+  p.bond_shear_stiffness_ratio = 0.3;
+  p.bond_cohesion_ratio = 1.0;
+  p.bond_friction = 0.5;
+  bdem::set_threads(1);
+  run = std::make_unique<bdem::scenes::RockShearTestRun>(p, RockTestKind::uniaxial, bonded_specimen());
+  while (run->steps_done() <= p.relax_steps) run->advance();
+  return *run;
+}
+
+template <class Run>
+std::string bonded_label(const Run& run) {
   const auto& sim = run.sim();
   return "cylinder N=" + std::to_string(sim.system().size()) + ", bonds=" + std::to_string(sim.bonds().alive_count()) +
          ", dt=" + std::to_string(sim.time_step() * 1e9).substr(0, 6) + " ns, threads=" + std::to_string(bdem::max_threads());
@@ -327,6 +353,21 @@ void BM_BondKernel(benchmark::State& state) {
   state.SetLabel(bonded_label(base));
 }
 BENCHMARK(BM_BondKernel)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+/// The bond phase of shear bonds (ShearBondStore: tangential springs, torques; a scalar loop) on
+/// the same cylinder: items = bond evaluations. Against BM_BondKernel in the same run: their cost.
+void BM_BondKernelShear(benchmark::State& state) {
+  const auto& base = bonded_shear_run();
+  bdem::set_threads(static_cast<int>(state.range(0)));
+  bdem::scenes::RockShearSim sim = base.sim();
+  for (auto _ : state) {
+    sim.compute_bond_forces();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(sim.bonds().alive_count()));
+  state.SetLabel(bonded_label(base));
+}
+BENCHMARK(BM_BondKernelShear)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 std::size_t ucs_steps() {
   const char* s = std::getenv("BDEM_BENCH_UCS_STEPS");

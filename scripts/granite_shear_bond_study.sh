@@ -43,8 +43,11 @@ declare -A V=(
   [kt1_gap03]="--bond-shear-stiffness-ratio 1 $S --bond-gap 0.3"
   [kt03_gap03_c03_mu1]="--bond-shear-stiffness-ratio 0.3 --bond-cohesion-ratio 0.3 --bond-friction 1 --friction 0.5 --bond-gap 0.3"
   [kt03_gap03_sh2_cl09]="--bond-shear-stiffness-ratio 0.3 $S --bond-gap 0.3 --cluster-shells 2 --cluster-fraction 0.9"
+  [kt03_ps1]="--bond-shear-stiffness-ratio 0.3 $S --prestress-fraction 1"
+  [kt03_gap03_ps1]="--bond-shear-stiffness-ratio 0.3 $S --bond-gap 0.3 --prestress-fraction 1"
 )
-ORDER=(central friction kt03 kt03_c02 kt03_noshearbreak kt1 kt03_gap03 kt03_gap05 kt1_gap03 kt03_gap03_c03_mu1 kt03_gap03_sh2_cl09)
+ORDER=(central friction kt03 kt03_c02 kt03_noshearbreak kt1 kt03_gap03 kt03_gap05 kt1_gap03 kt03_gap03_c03_mu1 kt03_gap03_sh2_cl09
+       kt03_ps1 kt03_gap03_ps1)
 [ $# -gt 0 ] && ORDER=("$@")
 jobs=()
 for v in "${ORDER[@]}"; do

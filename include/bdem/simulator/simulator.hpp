@@ -1392,12 +1392,26 @@ class Simulator {
     vec3* sf = slot_force_.data();
     vec3* st = slot_torque_.data();
     vec3* xi = B.elongation.data();
+    // raw pointers: the loop body is inlined and keeps no vector headers to reload per bond
+    const Index* bi = B.i.data();
+    const Index* bj = B.j.data();
+    const std::uint8_t* alive = B.alive.data();
+    const S* stiff = B.stiffness.data();
+    const S* damp = B.damping.data();
+    const S* rest_len = B.rest_length.data();
+    const S* kts = B.shear_stiffness.data();
+    const S* cts = B.shear_damping.data();
+    [[maybe_unused]] const std::uint8_t* breakable = B.breakable.data();
+    [[maybe_unused]] const S* comp = B.compressive_strength.data();
+    [[maybe_unused]] const S* tens = B.tensile_strength.data();
+    [[maybe_unused]] const S* coh = B.cohesion.data();
+    [[maybe_unused]] const S* mub = B.friction.data();
     [[maybe_unused]] const S* fac = factor_.data();
     [[maybe_unused]] std::uint8_t* broken = broken_now_.data();
-    auto one = [&](std::ptrdiff_t bb) -> std::size_t {
+    auto one = [&](std::ptrdiff_t bb) __attribute__((always_inline)) -> std::size_t {
       const auto b = static_cast<std::size_t>(bb);
       const Index si = slot[2 * b], sj = slot[2 * b + 1];
-      if (!B.alive[b]) {
+      if (!alive[b]) {
         sf[si].setZero();
         sf[sj].setZero();
         st[si].setZero();
@@ -1405,14 +1419,14 @@ class Simulator {
         xi[b].setZero();
         return 0;
       }
-      const Index i = B.i[b], j = B.j[b];
+      const Index i = bi[b], j = bj[b];
       const vec3 d = x[i] - x[j];
       const S dist = d.norm();
       const vec3 nrm = dist > S(0) ? vec3(d / dist) : vec3(0, 0, 1);
       const S ri = rad[i], rj = rad[j];
-      const S delta = (rest ? B.rest_length[b] : S(ri + rj)) - dist;  // > 0 compression
+      const S delta = (rest ? rest_len[b] : S(ri + rj)) - dist;  // > 0 compression
       const S rate = -(v[i] - v[j]).dot(nrm);
-      const S spring = B.stiffness[b] * delta;
+      const S spring = stiff[b] * delta;
       // the contact point divides the line of centres in the ratio of the radii
       const S li = dist * (ri / (ri + rj)), lj = dist - li;
       const vec3 ai = -li * nrm, aj = lj * nrm;
@@ -1427,22 +1441,23 @@ class Simulator {
       }
       xt += hdt * vt;
       xi[b] = xt;
-      const vec3 fs = -B.shear_stiffness[b] * xt;
-      const vec3 ft = fs - B.shear_damping[b] * vt;
-      const vec3 fb = (spring + B.damping[b] * rate) * nrm + ft;
+      const vec3 fs = -kts[b] * xt;
+      const vec3 ft = fs - cts[b] * vt;
+      const vec3 fb = (spring + damp[b] * rate) * nrm + ft;
       sf[si] = fb;   // on i
       sf[sj] = -fb;  // on j
       st[si] = ai.cross(ft);
       st[sj] = ft.cross(aj);  // aj x (-ft)
       if constexpr (can_break) {
         broken[b] = 0;
-        if (B.breakable[b]) {
-          const S lim = spring > S(0) ? B.compressive_strength[b] : B.tensile_strength[b];
+        if (breakable[b]) {
+          const S lim = spring > S(0) ? comp[b] : tens[b];
           if (std::abs(spring) > lim * fac[b]) {
             broken[b] = 1;
             return 1;
           }
-          if (fs.norm() > B.cohesion[b] * fac[b] + B.friction[b] * std::max(spring, S(0))) {
+          const S shear_lim = coh[b] * fac[b] + mub[b] * std::max(spring, S(0));  // >= 0
+          if (fs.squaredNorm() > shear_lim * shear_lim) {
             broken[b] = 2;
             return 1;
           }
