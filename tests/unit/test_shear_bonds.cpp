@@ -2,7 +2,7 @@
 // Bonds with a tangential spring (bond/shear_bond_store.hpp), against closed-form answers:
 // - a sphere bonded to a fixed one oscillates in shear at omega^2 = k_t (1/m + r^2 / I) =
 //   3.5 k_t / m (equal spheres, the bond's contact point at the touching point), its energy
-//   (translation, spin and both springs) kept; with the torques' sign turned the same start
+//   (translation, spin and both springs: Energies::total) kept; with the torques' sign turned the same start
 //   gives another frequency, so the test sees the arms;
 // - two free bonded spheres of different radii across a gap, started with random velocities and
 //   spins, keep their total momentum and angular momentum (about the origin, spins included) to
@@ -87,7 +87,7 @@ TEST_CASE("shear bonds: a bonded sphere oscillates in shear at sqrt(3.5 k_t / m)
     sim.mutable_system().rot.omega[1] = Vec(0, 0, -2.5 * v0 / kr);
     const double period = 2 * std::numbers::pi / omega;
     sim.set_time_step(period / 200);
-    const double e0 = sim.energies().total() + spin_energy(sim);
+    const double e0 = sim.energies().total();
     // zero crossings of the elongation's y component (upward), interpolated
     std::vector<double> ups;
     double prev = sim.bonds().elongation[0].y(), tprev = sim.time(), emax = 0;
@@ -97,12 +97,14 @@ TEST_CASE("shear bonds: a bonded sphere oscillates in shear at sqrt(3.5 k_t / m)
       if (prev < 0 && cur >= 0) ups.push_back(tprev + (sim.time() - tprev) * (-prev) / (cur - prev));
       prev = cur;
       tprev = sim.time();
-      emax = std::max(emax, std::abs(sim.energies().total() + spin_energy(sim) - e0) / e0);
+      emax = std::max(emax, std::abs(sim.energies().total() - e0) / e0);
       if (sim.time() > 20 * period) FAIL("no 11 upward zero crossings within 20 periods");
     }
     const double measured = (ups.back() - ups.front()) / 10;
     INFO("ratio " << ratio << ": period " << measured << " s vs " << period << " s; energy error " << emax);
     CHECK(measured == Approx(period).epsilon(0.005));
+    CHECK(sim.energies().spin == Approx(spin_energy(sim)).epsilon(1e-12));  // Energies::spin, part of total()
+    CHECK(sim.energies().spin > 0.1 * sim.energies().kinetic);
     CHECK(emax < 2e-3);  // velocity Verlet at 200 steps per period
     // no drift into rolling: the sphere stays where it was, within the oscillation's amplitude
     CHECK(std::abs(sim.system().x[1].y()) < 2 * v0 / omega);
@@ -219,9 +221,9 @@ TEST_CASE("shear bonds: the guard's step is the exact limit of the shear mode of
     sim.mutable_system().v[1] = Vec(0, 1e-4, 0);
     sim.mutable_system().rot.omega[1] = Vec(0, 0, -2.5e-4 / kr);
     sim.set_time_step(f * exact, bdem::TimeStepCheck::allow_unstable);
-    const double e0 = sim.energies().total() + spin_energy(sim);
+    const double e0 = sim.energies().total();
     sim.run(300);
-    const double e1 = sim.energies().total() + spin_energy(sim);
+    const double e1 = sim.energies().total();
     INFO("dt = " << f << " x exact: energy " << e0 << " -> " << e1);
     // (just below the limit the energy of velocity Verlet swings by ~1 / (1 - (omega dt / 2)^2),
     // 25x at 0.98; just above it grows by ~1.5x per step)

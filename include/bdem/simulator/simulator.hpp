@@ -129,8 +129,10 @@ struct Energies {
   double contact = 0;    ///< elastic energy of particle-particle contacts, k delta^2 / 2 per pair
   double wall = 0;       ///< elastic energy of wall contacts
   double gravity = 0;    ///< -m g . x (relative to the origin)
-  double bond = 0;       ///< elastic energy of intact bonds, k delta^2 / 2 from the touching distance
-  [[nodiscard]] double total() const { return kinetic + contact + wall + gravity + bond; }
+  double bond = 0;       ///< elastic energy of intact bonds, k delta^2 / 2 from the touching distance (shear bonds: + k_t |xi|^2 / 2)
+  double spin = 0;       ///< systems with rotation: sum of I w^2 / 2 of the spheres' own spin, I = 2/5 m r^2 (for the
+                         ///< members of a rigid body (RigidClusters) the terms kinetic leaves out of the body's energy)
+  [[nodiscard]] double total() const { return kinetic + contact + wall + gravity + bond + spin; }
 };
 
 template <class Config>
@@ -479,9 +481,21 @@ class Simulator {
     });
   }
 
+  /// Sum of I w^2 / 2 over the mobile spheres, J (0 without rotation fields).
+  [[nodiscard]] double spin_energy() const {
+    if constexpr (Config::rotation) {
+      return deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
+        return sys_.is_mobile(i) ? 0.5 * double(sys_.rot.omega[i].squaredNorm()) / double(sys_.rot.inv_inertia[i]) : 0.0;
+      });
+    } else {
+      return 0.0;
+    }
+  }
+
   [[nodiscard]] Energies energies() const {
     Energies e;
     e.kinetic = kinetic_energy();
+    e.spin = spin_energy();
     // full neighbor lists see every pair twice: 1/4 k delta^2 per ordered pair
     e.contact = deterministic_sum(sys_.size(), 0.0, [&](std::size_t i) {
       double acc = 0;
