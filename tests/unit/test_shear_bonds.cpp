@@ -12,8 +12,11 @@
 // - the guard's stable step with k_t = k is 1 / sqrt(3.5) of the central one, and that step
 //   is the exact limit of the two-sphere shear mode: stable just below, unstable just above;
 // - a small uniaxial rock test with shear bonds and friction (RockShearConfig) breaks bonds in
-//   all three modes, gives the same break log at 1 and 2 threads, and refuses the spectral step.
+//   all three modes, gives the same break log at 1 and 2 threads, and refuses the spectral step;
+//   continued from a checkpoint (the bonds' elongations and the contact history in it) it ends
+//   bit for bit like the uninterrupted run.
 #include <bdem/bond/shear_bond_store.hpp>
+#include <bdem/io/checkpoint.hpp>
 #include <bdem/scenes/rock_test.hpp>
 #include <bdem/simulator/simulator.hpp>
 
@@ -21,7 +24,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -301,4 +307,52 @@ TEST_CASE("shear bonds: a small uniaxial rock test breaks bonds in shear and giv
   bad.bond_cohesion_ratio = 0;
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("bond_cohesion_ratio"));
   CHECK_THROWS_WITH(bdem::scenes::RockTestRun(p, bdem::scenes::RockTestKind::uniaxial, sp), Catch::Contains("RockShearConfig"));
+}
+
+TEST_CASE("shear bonds: a rock test continued from a checkpoint ends exactly like the uninterrupted one", "[shear_bonds][checkpoint]") {
+  bdem::ScopedThreads one(1);
+  auto p = bdem_test::smoke_params();
+  p.width = 0.006;  // about 110 particles
+  p.relax_steps = 400;
+  p.strain_rate = 80;
+  p.bond_gap = 0.08;
+  p.prestress_fraction = 0;
+  p.time_step_method = bdem::scenes::TimeStepMethod::guard;
+  p.bond_shear_stiffness_ratio = 0.3;
+  p.bond_cohesion_ratio = 0.3;
+  p.bond_friction = 0.5;
+  p.friction = 0.5;
+  std::mt19937_64 rng(3);
+  const auto sp = bdem::scenes::make_specimen<double>(p, bdem::scenes::RockTestKind::uniaxial, rng);
+  const auto full = bdem::scenes::run_rock_test(p, bdem::scenes::RockTestKind::uniaxial, sp);
+  REQUIRE(full.loading_steps > 100);
+  REQUIRE(full.shear_breaks > 0);
+  const auto file = std::filesystem::temp_directory_path() / ("bdem_test_shear_bonds_ckpt_" + std::to_string(::getpid()) + ".bin");
+  for (const std::size_t at : {std::size_t(150), p.relax_steps + full.loading_steps / 2}) {
+    INFO("checkpoint after step " << at);
+    bdem::scenes::RockShearTestRun run(p, bdem::scenes::RockTestKind::uniaxial, sp);
+    while (run.steps_done() < at) run.advance();
+    {
+      bdem::io::CheckpointSections extra;
+      auto w = extra.add("test/rock");
+      run.state_for_checkpoint().write(w);
+      bdem::io::save_checkpoint(file, run.sim(), extra);
+    }
+    bdem::scenes::RockShearSim sim(bdem::System<double, true>{},
+                                   {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0, 0.0}});
+    const auto extra = bdem::io::load_checkpoint(file, sim);
+    bdem::scenes::RockTestState st;
+    auto r = extra.reader("test/rock");
+    st.read(r);
+    bdem::scenes::RockShearTestRun cont(p, std::move(sim), std::move(st));
+    CHECK(cont.steps_done() == at);
+    while (!cont.finished()) cont.advance();
+    const auto res = cont.finish();
+    CHECK(res.loading_steps == full.loading_steps);
+    CHECK(res.peak_stress == full.peak_stress);
+    CHECK(res.broken_bonds == full.broken_bonds);
+    CHECK(res.shear_breaks == full.shear_breaks);
+    CHECK(res.kinetic_to_elastic_at_peak == full.kinetic_to_elastic_at_peak);
+  }
+  std::filesystem::remove(file);
 }
