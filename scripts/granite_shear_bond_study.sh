@@ -6,7 +6,9 @@
 # the shipped packing parameters, seed 1), one thread each, at the time step and strain rate of
 # scripts/granite_brazilian_study.sh (guard x 0.5, 10 1/s; the spectral step does not model the
 # tangential springs). Writes OUT/table.tsv (one row per variant: UCS, E, Brazilian, their ratio,
-# shear and compressive shares of the breaks, wall seconds) and prints it. Runs that already have
+# shear and compressive shares of the breaks, wall seconds) and OUT/friction.tsv (the friction
+# test, uniaxial + triaxial at 1 and 10 MPa, of two variants: secant friction angles; -90 where
+# the envelope does not rise) and prints them. Runs that already have
 # a summary.json are not repeated. About 10 minutes on 2 cores; RT=path/to/rock_test skips the build.
 #
 # Usage: scripts/granite_shear_bond_study.sh [OUT_DIR] [VARIANT...]   (default build/shear_bonds, all)
@@ -45,14 +47,23 @@ declare -A V=(
   [kt03_gap03_sh2_cl09]="--bond-shear-stiffness-ratio 0.3 $S --bond-gap 0.3 --cluster-shells 2 --cluster-fraction 0.9"
   [kt03_ps1]="--bond-shear-stiffness-ratio 0.3 $S --prestress-fraction 1"
   [kt03_gap03_ps1]="--bond-shear-stiffness-ratio 0.3 $S --bond-gap 0.3 --prestress-fraction 1"
+  [kt03_cl09_mu1]="--bond-shear-stiffness-ratio 0.3 --bond-cohesion-ratio 1 --bond-friction 0.5 --friction 1 --cluster-shells 2 --cluster-fraction 0.9"
+  [central_cl09_mu1]="--friction 1 --cluster-shells 2 --cluster-fraction 0.9"
+  [kt03_scaled]="--bond-shear-stiffness-ratio 0.3 $S --bond-modulus 76e9 --tensile-strength 119.5e6 --compressive-strength 1195e6"
 )
 ORDER=(central friction kt03 kt03_c02 kt03_noshearbreak kt1 kt03_gap03 kt03_gap05 kt1_gap03 kt03_gap03_c03_mu1 kt03_gap03_sh2_cl09
-       kt03_ps1 kt03_gap03_ps1)
-[ $# -gt 0 ] && ORDER=("$@")
+       kt03_ps1 kt03_gap03_ps1 kt03_cl09_mu1 central_cl09_mu1 kt03_scaled)
+# the friction test (uniaxial + triaxial at 1 and 10 MPa on the prism) of these
+FRICTION=(central kt03_scaled)
+[ $# -gt 0 ] && ORDER=("$@") && FRICTION=()
 jobs=()
 for v in "${ORDER[@]}"; do
   # shellcheck disable=SC2086
   jobs+=("run ${v}_u uniaxial --load-packing $out/prism.txt ${V[$v]}" "run ${v}_b brazilian --load-packing $out/disc.txt ${V[$v]}")
+done
+for v in "${FRICTION[@]}"; do
+  # shellcheck disable=SC2086
+  jobs+=("run ${v}_f friction --load-packing $out/prism.txt ${V[$v]}")
 done
 # two at a time
 for ((k = 0; k < ${#jobs[@]}; k += 2)); do
@@ -72,4 +83,16 @@ key() { sed -n "s/^ *\"$2\": \([^,]*\),\?$/\1/p" "$1" | head -1; }
         'BEGIN { printf "%s\t%s\t%.1f\t%.1f\t%.1f\t%.2f\t%.2f\t%.2f\t%.2f\t%d\t%.0f\n", v, (f == "" ? "(shipped defaults)" : f), ucs / 1e6, e / 1e9, bt / 1e6, ucs / bt, su, cu, sb, pk, w }'
   done
 } > "$out/table.tsv"
+{
+  printf 'variant\tucs_mpa\tsigma1_1mpa_mpa\tsigma1_10mpa_mpa\tphi_1mpa_deg\tphi_10mpa_deg\tphi_tangent_deg\n'
+  for v in "${FRICTION[@]}"; do
+    f="$out/${v}_f/summary.json"
+    [ -f "$f" ] || continue
+    printf '%s\t%.1f\t%.1f\t%.1f\t%.1f\t%.1f\t%.1f\n' "$v" "$(awk "BEGIN { print $(key "$f" ucs_pa) / 1e6 }")" \
+      "$(awk "BEGIN { print $(key "$f" peak_axial_stress_pa_1mpa) / 1e6 }")" "$(awk "BEGIN { print $(key "$f" peak_axial_stress_pa_10mpa) / 1e6 }")" \
+      "$(key "$f" friction_angle_deg_1mpa)" "$(key "$f" friction_angle_deg_10mpa)" "$(key "$f" friction_angle_deg_tangent)"
+  done
+} > "$out/friction.tsv"
 column -t -s $'\t' "$out/table.tsv"
+echo
+column -t -s $'\t' "$out/friction.tsv"
