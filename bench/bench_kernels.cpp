@@ -396,6 +396,19 @@ void BM_BondedUniaxialStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BondedUniaxialStep)->Arg(1)->Arg(2)->Iterations(int64_t(ucs_steps()))->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The same loading step with shear bonds (bonded_shear_run: k_t = 0.3 k; its guard step is
+/// 0.67x the spectral step of BM_BondedUniaxialStep): items = particle-steps.
+void BM_BondedUniaxialStepShear(benchmark::State& state) {
+  const auto& base = bonded_shear_run();
+  bdem::set_threads(static_cast<int>(state.range(0)));
+  bdem::scenes::RockShearTestRun run(base.params(), base.sim(), base.state());
+  for (auto _ : state) run.advance();
+  if (run.finished()) state.SkipWithError("the test finished inside the timed loop (fewer steps than iterations)");
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(run.sim().system().size()));
+  state.SetLabel(bonded_label(base));
+}
+BENCHMARK(BM_BondedUniaxialStepShear)->Arg(1)->Arg(2)->Iterations(int64_t(ucs_steps()))->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
