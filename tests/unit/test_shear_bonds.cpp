@@ -11,7 +11,7 @@
 //   F_n its compressive spring force, within one step, and logs that limit;
 // - the guard's stable step with k_t = k is 1 / sqrt(3.5) of the central one, and that step
 //   is the exact limit of the two-sphere shear mode: stable just below, unstable just above;
-// - a small uniaxial rock test with shear bonds and friction (RockShearConfig) breaks bonds in
+// - a small uniaxial rock test (about 110 particles) with shear bonds and friction (RockShearConfig) breaks bonds in
 //   all three modes, gives the same break log at 1 and 2 threads, and refuses the spectral step;
 //   continued from a checkpoint (the bonds' elongations and the contact history in it) it ends
 //   bit for bit like the uninterrupted run.
@@ -241,6 +241,7 @@ TEST_CASE("shear bonds: the guard's step is the exact limit of the shear mode of
 TEST_CASE("shear bonds: a small uniaxial rock test breaks bonds in shear and gives the same log at 1 and 2 threads",
           "[shear_bonds][parallel][determinism]") {
   auto p = bdem_test::smoke_params();
+  p.width = 0.006;  // about 110 particles (the sanitizer pass of CI runs this three times)
   p.strain_rate = 80;
   p.relax_steps = 500;
   p.time_step_method = bdem::scenes::TimeStepMethod::guard;
