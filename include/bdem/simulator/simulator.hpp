@@ -821,14 +821,7 @@ class Simulator {
         const vec3 ai = -(ri - S(0.5) * delta) * nrm, aj = (r[j] - S(0.5) * delta) * nrm;
         const vec3 vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
         const vec3 vt = vrel - vrel.dot(nrm) * nrm;
-        vec3 xt = hist[k];
-        const S old2 = xt.squaredNorm();
-        if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
-          xt -= xt.dot(nrm) * nrm;
-          const S p2 = xt.squaredNorm();
-          xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
-        }
-        xt += hdt * vt;
+        vec3 xt = advance_elongation(hist[k], nrm, vt, hdt);  // tangential_force caps it at sliding
         const vec3 ft = law.tangential_force(fn, vt, ims, xt);
         hist[k] = xt;
         pf[k] = fn * nrm + ft;
@@ -1389,6 +1382,18 @@ class Simulator {
     flagged_ = flagged;
   }
 
+  /// A tangential elongation (contact history, shear bonds) one step on: xt turned into the
+  /// plane normal to nrm with its length kept, then advanced by dt vt.
+  [[nodiscard]] static vec3 advance_elongation(vec3 xt, const vec3& nrm, const vec3& vt, S dt) {
+    const S old2 = xt.squaredNorm();
+    if (old2 > S(0)) {
+      xt -= xt.dot(nrm) * nrm;
+      const S p2 = xt.squaredNorm();
+      xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
+    }
+    return xt + dt * vt;
+  }
+
   /// bond_phase of shear bonds (bond/shear_bond_store.hpp): the normal force as for central
   /// bonds, the tangential spring and dashpot at the contact point, the torques, the advanced
   /// elongations, and the flags (1: tension or compression, 2: shear). One writer per bond.
@@ -1446,14 +1451,7 @@ class Simulator {
       const vec3 ai = -li * nrm, aj = lj * nrm;
       const vec3 vrel = (v[i] + w[i].cross(ai)) - (v[j] + w[j].cross(aj));
       const vec3 vt = vrel - vrel.dot(nrm) * nrm;
-      vec3 xt = xi[b];
-      const S old2 = xt.squaredNorm();
-      if (old2 > S(0)) {  // turned into the current tangent plane, its length kept
-        xt -= xt.dot(nrm) * nrm;
-        const S p2 = xt.squaredNorm();
-        xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
-      }
-      xt += hdt * vt;
+      const vec3 xt = advance_elongation(xi[b], nrm, vt, hdt);
       xi[b] = xt;
       const vec3 fs = -kts[b] * xt;
       const vec3 ft = fs - cts[b] * vt;
