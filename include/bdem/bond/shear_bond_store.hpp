@@ -75,14 +75,6 @@ class ShearBondStore : public BondStore<S> {
     base::finalize(n);
   }
 
-  /// Largest k_t / k over the bonds (0 without bonds): the time-step bounds use it.
-  [[nodiscard]] S max_stiffness_ratio() const {
-    S r = 0;
-    for (std::size_t b = 0; b < this->size(); ++b)
-      if (this->stiffness[b] > S(0)) r = std::max(r, shear_stiffness[b] / this->stiffness[b]);
-    return r;
-  }
-
   /// As BondStore::remap_particles; a bond whose endpoints swap order turns its elongation over.
   std::vector<std::size_t> remap_particles(const std::vector<Index>& new_of_old) {
     const std::size_t n = this->size();
