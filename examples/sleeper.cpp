@@ -39,6 +39,7 @@
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
 #include <bdem/scenes/aggregate_vtk.hpp>
+#include <bdem/scenes/rigid_sleeper.hpp>
 #include <bdem/scenes/sleeper.hpp>
 
 #include <chrono>
@@ -61,6 +62,8 @@ struct Options {
   std::string time_step_method = bdem::scenes::to_string(SleeperParams{}.bed.stone.rock.time_step_method);  ///< of the bonded phase
   std::string generation = bdem::scenes::to_string(SleeperParams{}.bed.generation);                       ///< --generation
   bool compact_bed = true;
+  bool rigid_stones = false;                 ///< --rigid-stones
+  bdem::scenes::RigidSleeperParams rigid;    ///< --friction, --tangential-stiffness-ratio
   bdem::app::CheckpointOptions ck;
 };
 
@@ -111,6 +114,14 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "bed to PREFIX-inflated.bin)");
   cli.option("--assembly-in", o.assembly_in, "", "start from a compacted bed written by --assembly-out (sleeper or oedometer; the stone and "
              "box parameters are those of the file); with --compact-bed=false an inflated bed (PREFIX-inflated.bin)");
+  cli.option("--rigid-stones", o.rigid_stones,
+             "beyond the seed: the stones stay rigid and unbreakable in the indentation (no conversion to the bonded granite; "
+             "docs/sleeper.md, \"Rigid stones, with and without friction\")");
+  cli.option("--friction", o.rigid.friction, "",
+             "with --rigid-stones: Coulomb coefficient between stones (beyond the seed; the walls and the sleeper stay frictionless); "
+             "0 = none", std::pair{0.0, 10.0});
+  cli.option("--tangential-stiffness-ratio", o.rigid.tangential_stiffness_ratio, "",
+             "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
   bdem::app::add_checkpoint_options(cli, o.ck);
 }
 
@@ -259,6 +270,13 @@ int run(int argc, char** argv) {
   p.bed.stone.rock.time_step_method = bdem::scenes::time_step_method_from_string(o.time_step_method);
   p.bed.generation = bdem::app::aggregate_method_from_string(o.generation);
   p.validate();
+  o.rigid.validate();
+  if (!o.rigid_stones && o.rigid.friction > 0)
+    throw bdem::InvalidParameter("invalid parameter '--friction': " + std::to_string(o.rigid.friction) + " needs --rigid-stones (the bonded "
+                                 "stones' central bonds give a sphere no resistance to its spin; docs/sleeper.md)");
+  if (o.rigid_stones && (o.ck.every > 0 || resumed))
+    throw bdem::InvalidParameter("invalid parameter '--rigid-stones': checkpoints are of the bonded indentation only (drop "
+                                 "--checkpoint-every)");
   if (!compact_bed && p.bed.generation != bdem::scenes::AggregateMethod::inflation && assembly_in.empty())
     throw bdem::InvalidParameter("invalid parameter '--compact-bed': false needs --generation inflation (a sedimented bed has no top "
                                  "wall that held it; it is compacted under the lid)");
@@ -342,6 +360,140 @@ int run(int argc, char** argv) {
   if (!resumed) rs.bed_wall_seconds = since();
   const double t_bed = rs.bed_wall_seconds;
 
+  // summary keys of the bed (both indentations)
+  auto bed_summary = [&](bdem::io::JsonSummary& js) {
+    js.set("scene", "sleeper");
+    js.set("version", bdem::version_string);
+    js.set("seed", static_cast<long long>(common.seed));
+    js.set("assembly_in", assembly_in);
+    js.set("stones", static_cast<long long>(p.bed.stones));
+    js.set("target_particles_per_stone", static_cast<long long>(p.bed.stone.particles));
+    js.set("stone_particles_mean", a.stone_particles_mean);
+    js.set("mean_stone_equivalent_diameter_m", a.mean_stone_diameter);
+    js.set("particles", static_cast<long long>(a.system.size()));
+    js.set("box_length_m", a.box_length());
+    js.set("box_width_m", a.width);
+    js.set("mean_radius_m", a.mean_radius);
+    js.set("generation_method", std::string(bdem::scenes::to_string(a.generation)));
+    if (assembly_in.empty()) {
+      bdem::app::add_rigid_phase_summary(js, "sediment_", sed);
+      bdem::app::add_inflation_summary(js, infl);  // zeros when the bed was sedimented
+      js.set("compaction_at_rest", comps.stiff.at_rest);
+      // the packing the indentation starts from: at the compaction stress, or as inflated
+      const auto& packing = compact_bed ? comps.soft_packing : infl.phase.packing;
+      js.set("solid_fraction", packing.solid_fraction);
+      js.set("stones_per_side", packing.stones_per_side);
+      js.set("coordination", packing.coordination);
+    }
+    js.set("bed_compacted", compact_bed);
+    js.set("bed_wall_seconds", t_bed);
+    js.set("param_box_length_ratio", p.bed.box_length_ratio);
+    js.set("param_strength_scale", a.strength_scale);
+    js.set("param_compaction_stress_pa", p.bed.compaction_stress);
+    js.set("param_unload_fraction", p.bed.unload_fraction);
+    js.set("compaction_lid_stress_pa", comps.stiff.lid_stress);
+  };
+  // summary keys of the indentation (both)
+  auto loading_summary = [&](bdem::io::JsonSummary& js, const bdem::scenes::SleeperResult& res) {
+    js.set("rigid_stones", o.rigid_stones);
+    js.set("bed_height_m", res.h0);
+    js.set("top_after_settling_m", res.top_after_settling);
+    js.set("sleeper_length_m", res.sleeper_length);
+    js.set("sleeper_width_m", res.sleeper_width);
+    js.set("sleeper_start_m", res.sleeper_start);
+    js.set("sleeper_speed_m_per_s", res.sleeper_speed);
+    js.set("contact_stiffness_n_per_m", res.contact_stiffness);
+    js.set("wall_stiffness_n_per_m", res.wall_stiffness);
+    js.set("settle_steps", static_cast<long long>(res.settle_steps));
+    js.set("settled_at_rest", res.settled);
+    js.set("max_stress_pa", res.max_stress);
+    js.set("strain_at_max_stress", res.strain_at_max_stress);
+    js.set("first_peak_found", res.first_peak_found);
+    js.set("first_peak_stress_pa", res.first_peak_stress);
+    js.set("first_peak_strain", res.first_peak_strain);
+    js.set("final_stress_pa", res.final_stress);
+    js.set("final_strain", res.samples.back().strain);
+    js.set("kinetic_to_work_max", res.kinetic_to_work_max);
+    js.set("max_sleeper_overlap_over_radius", res.max_sleeper_overlap);
+    js.set("loading_steps", static_cast<long long>(res.loading_steps));
+    js.set("stopped_by", res.stopped_by);
+    js.set("time_step_s", res.time_step);
+    js.set("stable_time_step_s", res.stable_time_step);
+    js.set("time_step_method", res.time_step_method);
+    js.set("settle_wall_seconds", res.settle_wall_seconds);
+    js.set("param_sleeper_length_ratio", p.sleeper_length_ratio);
+    js.set("param_sleeper_thickness_ratio", p.sleeper_thickness_ratio);
+    js.set("param_wall_stiffness_factor", p.wall_stiffness_factor);
+    js.set("param_strain_rate_per_s", p.strain_rate);
+    js.set("param_max_strain", p.max_strain);
+    js.set("param_peak_drop_fraction", p.peak_drop_fraction);
+    js.set("param_peak_smooth_strain", p.peak_smooth_strain);
+    js.set("param_peak_min_fraction", p.peak_min_fraction);
+    js.set("threads", bdem::max_threads());
+    js.set("wall_seconds", since());
+  };
+  const std::vector<std::string> csv_columns{"time_s", "displacement_m", "strain", "stress_pa", "floor_stress_pa", "broken_bonds",
+                                             "broken_bonds_total", "kinetic_energy_j", "sleeper_work_j", "sleeper_touching",
+                                             "max_sleeper_overlap_over_radius", "stone_rigid_kinetic_energy_j"};
+  auto csv_row = [](bdem::io::CsvWriter& csv, const bdem::scenes::SleeperSample& s, auto... more) {
+    csv.row(s.time, s.displacement, s.strain, s.stress, s.floor_stress, double(s.broken), double(s.broken_total), s.kinetic_energy, s.work,
+            double(s.touching), s.max_overlap, s.rigid_kinetic_energy, more...);
+  };
+
+  // ---- or: the indentation of the rigid stones (beyond the seed) ----
+  if (o.rigid_stones) {
+    std::vector<std::string> columns = csv_columns;
+    columns.push_back("max_particle_force_n");
+    bdem::io::CsvWriter csv(dir / "loading.csv", columns);
+    std::optional<bdem::app::Progress> progress;
+    bdem::scenes::RigidSleeperCallbacks cb;
+    cb.on_sample = [&](const bdem::scenes::SleeperSample& s, double f) { csv_row(csv, s, f); };
+    const std::vector<double> stone_ids(a.stone_of.begin(), a.stone_of.end());
+    auto vtk = [&](const bdem::System<double>& X) {
+      auto d = bdem::io::snapshot(X);
+      d.add_scalar("stone", stone_ids);
+      return d;
+    };
+    cb.on_settled = [&](const bdem::System<double>& X) {
+      bdem::io::write_vtu(dir / "vtk" / "settled.vtu", vtk(X));
+      say("settled (rigid stones, friction %.3g): sleeper pressed in at %.4g m/s to %.3g %% strain\n", o.rigid.friction,
+          p.strain_rate * a.lid, 100 * p.max_strain);
+    };
+    cb.on_progress = [&](double strain, double) {
+      if (common.quiet) return;
+      if (!progress) progress.emplace(1000, common.quiet);
+      progress->update(static_cast<long long>(1000 * std::min(1.0, strain / p.max_strain)), strain);
+    };
+    cb.on_end = [&](const bdem::System<double>& X) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", vtk(X)); };
+    const bdem::scenes::RigidSleeperResult rr = bdem::scenes::run_rigid_sleeper(p, o.rigid, a, cb);
+    if (progress) progress->finish();
+    csv.close();
+    const auto& res = rr.sleeper;
+    bdem::io::JsonSummary js;
+    bed_summary(js);
+    js.set("friction", rr.friction);
+    js.set("param_tangential_stiffness_ratio", o.rigid.tangential_stiffness_ratio);
+    js.set("max_particle_force_n", rr.max_particle_force_overall);
+    js.set("strain_at_max_particle_force", rr.strain_at_max_particle_force);
+    js.set("mean_bond_tensile_strength_n", rr.mean_bond_tensile_strength);
+    js.set("mean_bond_compressive_strength_n", rr.mean_bond_compressive_strength);
+    js.set("time_step_min_s", rr.time_step_min);
+    js.set("time_step_max_s", rr.time_step_max);
+    js.set("rigid_wall_seconds", res.wall_seconds);
+    loading_summary(js, res);
+    js.write(dir / "summary.json");
+    if (!common.quiet)
+      std::printf("sleeper (rigid stones, friction %.3g): %zu stones, bed %.4g x %.4g x %.4g m; max stress %.4g MPa at %.3g %% strain; "
+                  "first peak %s; %.4g MPa at the end (%.3g %%); largest particle force %.4g N (mean bond strengths %.4g / %.4g N); %.1f s\n",
+                  rr.friction, p.bed.stones, a.box_length(), a.width, res.h0, res.max_stress / 1e6, 100 * res.strain_at_max_stress,
+                  res.first_peak_found ? (std::to_string(res.first_peak_stress / 1e6) + " MPa at " + std::to_string(100 * res.first_peak_strain) +
+                                          " %").c_str()
+                                       : "none",
+                  res.final_stress / 1e6, 100 * res.samples.back().strain, rr.max_particle_force_overall, rr.mean_bond_tensile_strength,
+                  rr.mean_bond_compressive_strength, since());
+    return 0;
+  }
+
   // ---- the bonded phase ----
   std::optional<bdem::scenes::SleeperRun> run;
   OutputState so;
@@ -351,18 +503,13 @@ int run(int argc, char** argv) {
   } else {
     run.emplace(p, a);
   }
-  bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "displacement_m", "strain", "stress_pa", "floor_stress_pa", "broken_bonds",
-                                                "broken_bonds_total", "kinetic_energy_j", "sleeper_work_j", "sleeper_touching",
-                                                "max_sleeper_overlap_over_radius", "stone_rigid_kinetic_energy_j"});
+  bdem::io::CsvWriter csv(dir / "loading.csv", csv_columns);
   std::optional<bdem::app::Progress> progress;
   std::optional<bdem::io::VtkSeries> vtk;
   if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
   if (vtk && resumed) vtk->resume(so.vtk_times);
   bdem::scenes::SleeperCallbacks cb;
-  cb.on_sample = [&](const bdem::scenes::SleeperSample& s) {
-    csv.row(s.time, s.displacement, s.strain, s.stress, s.floor_stress, double(s.broken), double(s.broken_total), s.kinetic_energy, s.work,
-            double(s.touching), s.max_overlap, s.rigid_kinetic_energy);
-  };
+  cb.on_sample = [&](const bdem::scenes::SleeperSample& s) { csv_row(csv, s); };
   if (resumed)
     for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
   cb.on_settled = [&](const OedometerSim& sim) {
@@ -419,51 +566,10 @@ int run(int argc, char** argv) {
   csv.close();
 
   bdem::io::JsonSummary js;
-  js.set("scene", "sleeper");
-  js.set("version", bdem::version_string);
-  js.set("seed", static_cast<long long>(common.seed));
-  js.set("assembly_in", assembly_in);
-  js.set("stones", static_cast<long long>(p.bed.stones));
-  js.set("target_particles_per_stone", static_cast<long long>(p.bed.stone.particles));
-  js.set("stone_particles_mean", a.stone_particles_mean);
-  js.set("mean_stone_equivalent_diameter_m", a.mean_stone_diameter);
-  js.set("particles", static_cast<long long>(a.system.size()));
+  bed_summary(js);
   js.set("bonds", static_cast<long long>(a.bonds.size()));
   js.set("breakable_bonds", static_cast<long long>(res.breakable_bonds));
-  js.set("box_length_m", a.box_length());
-  js.set("box_width_m", a.width);
-  js.set("mean_radius_m", a.mean_radius);
-  js.set("generation_method", std::string(bdem::scenes::to_string(a.generation)));
-  js.set("bed_height_m", res.h0);
-  js.set("top_after_settling_m", res.top_after_settling);
-  if (assembly_in.empty()) {
-    bdem::app::add_rigid_phase_summary(js, "sediment_", sed);
-    bdem::app::add_inflation_summary(js, infl);  // zeros when the bed was sedimented
-    js.set("compaction_at_rest", comps.stiff.at_rest);
-    // the packing the bonded phase starts from: at the compaction stress, or as inflated
-    const auto& packing = compact_bed ? comps.soft_packing : infl.phase.packing;
-    js.set("solid_fraction", packing.solid_fraction);
-    js.set("stones_per_side", packing.stones_per_side);
-    js.set("coordination", packing.coordination);
-  }
-  js.set("bed_compacted", compact_bed);
-  js.set("bed_wall_seconds", t_bed);
-  js.set("sleeper_length_m", res.sleeper_length);
-  js.set("sleeper_width_m", res.sleeper_width);
-  js.set("sleeper_start_m", res.sleeper_start);
-  js.set("sleeper_speed_m_per_s", res.sleeper_speed);
-  js.set("contact_stiffness_n_per_m", res.contact_stiffness);
-  js.set("wall_stiffness_n_per_m", res.wall_stiffness);
-  js.set("settle_steps", static_cast<long long>(res.settle_steps));
-  js.set("settled_at_rest", res.settled);
   js.set("broken_in_settling", static_cast<long long>(res.broken_in_settling));
-  js.set("max_stress_pa", res.max_stress);
-  js.set("strain_at_max_stress", res.strain_at_max_stress);
-  js.set("first_peak_found", res.first_peak_found);
-  js.set("first_peak_stress_pa", res.first_peak_stress);
-  js.set("first_peak_strain", res.first_peak_strain);
-  js.set("final_stress_pa", res.final_stress);
-  js.set("final_strain", res.samples.back().strain);
   js.set("broken_bonds_loading", static_cast<long long>(res.broken_loading));
   js.set("broken_bonds_total", static_cast<long long>(res.broken_total));
   js.set("compressive_failure_fraction", res.broken_total ? double(res.compressive_total) / double(res.broken_total) : 0.0);
@@ -473,34 +579,12 @@ int run(int argc, char** argv) {
   js.set("fragments", static_cast<long long>(res.fragments));
   js.set("fragments_over_10_particles", static_cast<long long>(res.fragments_over_10));
   js.set("largest_fragment_fraction", res.largest_fragment_fraction);
-  js.set("kinetic_to_work_max", res.kinetic_to_work_max);
   js.set("stone_rigid_kinetic_to_work_max", res.rigid_kinetic_to_work_max);
-  js.set("max_sleeper_overlap_over_radius", res.max_sleeper_overlap);
-  js.set("loading_steps", static_cast<long long>(res.loading_steps));
   js.set("steps", static_cast<long long>(res.settle_steps + res.loading_steps));  // of the bonded phase
-  js.set("stopped_by", res.stopped_by);
-  js.set("time_step_s", res.time_step);
   js.set("critical_time_step_s", res.critical_time_step);
-  js.set("stable_time_step_s", res.stable_time_step);
-  js.set("time_step_method", res.time_step_method);
-  js.set("settle_wall_seconds", res.settle_wall_seconds);
   js.set("bonded_wall_seconds", res.wall_seconds);
-  js.set("param_sleeper_length_ratio", p.sleeper_length_ratio);
-  js.set("param_sleeper_thickness_ratio", p.sleeper_thickness_ratio);
-  js.set("param_wall_stiffness_factor", p.wall_stiffness_factor);
-  js.set("param_strain_rate_per_s", p.strain_rate);
-  js.set("param_max_strain", p.max_strain);
-  js.set("param_box_length_ratio", p.bed.box_length_ratio);
-  js.set("param_strength_scale", a.strength_scale);
-  js.set("param_compaction_stress_pa", p.bed.compaction_stress);
-  js.set("param_unload_fraction", p.bed.unload_fraction);
-  js.set("compaction_lid_stress_pa", comps.stiff.lid_stress);
   js.set("param_dt_fraction", p.bed.stone.rock.dt_fraction);
-  js.set("param_peak_drop_fraction", p.peak_drop_fraction);
-  js.set("param_peak_smooth_strain", p.peak_smooth_strain);
-  js.set("param_peak_min_fraction", p.peak_min_fraction);
-  js.set("threads", bdem::max_threads());
-  js.set("wall_seconds", since());
+  loading_summary(js, res);
   js.write(dir / "summary.json");
   if (!common.quiet)
     std::printf("sleeper: %zu stones, %zu particles, bed %.4g x %.4g x %.4g m; max stress %.4g MPa at %.3g %% strain; first peak %s; "

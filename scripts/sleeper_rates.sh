@@ -35,21 +35,9 @@ for r in $rates; do
   dirs+=("$d")
   labels+=(--label "$r 1/s")
 done
-/usr/bin/python3 - "$out/rates.tsv" "${dirs[@]}" <<'EOF'
-import json, sys
-out, dirs = sys.argv[1], sys.argv[2:]
-keys = ["param_strain_rate_per_s", "sleeper_speed_m_per_s", "first_peak_stress_pa", "first_peak_strain", "max_stress_pa",
-        "strain_at_max_stress", "final_stress_pa", "broken_bonds_loading", "breaks_under_sleeper_fraction",
-        "compressive_failure_fraction", "stones_intact_fraction", "kinetic_to_work_max", "max_sleeper_overlap_over_radius",
-        "loading_steps", "bonded_wall_seconds", "threads", "version"]
-with open(out + ".part", "w") as f:
-    f.write("\t".join(keys) + "\n")
-    for d in dirs:
-        s = json.load(open(d + "/summary.json"))
-        f.write("\t".join(str(s.get(k, "")) for k in keys) + "\n")
-import os
-os.replace(out + ".part", out)
-print(out)
-EOF
+keys="param_strain_rate_per_s,sleeper_speed_m_per_s,first_peak_stress_pa,first_peak_strain,max_stress_pa,strain_at_max_stress"
+keys+=",final_stress_pa,broken_bonds_loading,breaks_under_sleeper_fraction,compressive_failure_fraction,stones_intact_fraction"
+keys+=",kinetic_to_work_max,max_sleeper_overlap_over_radius,loading_steps,bonded_wall_seconds,threads,version"
+/usr/bin/python3 scripts/sleeper_summary_table.py "$out/rates.tsv" "$keys" "${dirs[@]}"
 /usr/bin/python3 scripts/plot_sleeper.py "${dirs[@]}" "${labels[@]}" --out "$out/sleeper_rates.png" \
   --title "sleeper: one bed at strain rates $rates 1/s" --note "$(lscpu | sed -n 's/^Model name: *//p' | head -1), $threads threads, $(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' build/CMakeCache.txt) build"

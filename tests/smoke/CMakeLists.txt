@@ -180,6 +180,13 @@ bdem_add_example_smoke_test(NAME sleeper_inflation_direct_small
   COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --compact-bed=false --assembly-out out/bed --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && grep -q '\"bed_compacted\": false' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && test -s out/bed-inflated.bin && ! test -e out/bed-compacted.bin && $<TARGET_FILE:sleeper> --out again --assembly-in out/bed-inflated.bin --compact-bed=false --settle-time 0.005 --max-strain 0.02 --threads 1 --quiet && cmp out/loading.csv again/loading.csv && { $<TARGET_FILE:sleeper> --out refused --assembly-in out/bed-inflated.bin --quiet 2> err.txt; test $? -eq 2; } && grep -qF 'expected compacted' err.txt && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# the sleeper on rigid, frictional stones (beyond the seed, scenes/rigid_sleeper.hpp): the same
+# tiny bed, its stones kept rigid with friction 0.5 between them; the summary must hold the rigid
+# keys, the CSV the particle forces
+bdem_add_example_smoke_test(NAME sleeper_rigid_friction_small
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
     "direct_sedimented|--compact-bed=false|--compact-bed"
     "zero_sleeper|--sleeper-length-ratio 0|--sleeper-length-ratio"
@@ -187,7 +194,9 @@ foreach(_case
     "negative_rate|--strain-rate -0.5|--strain-rate"
     "bad_ratio|--box-length-ratio 0|--box-length-ratio"
     "bad_wall_stiffness|--wall-stiffness-factor 0|--wall-stiffness-factor"
-    "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin")
+    "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin"
+    "friction_bonded|--friction 0.5|needs --rigid-stones"
+    "rigid_checkpoint|--rigid-stones --checkpoint-every 100|--checkpoint-every")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)
   list(GET _parts 1 _args)

@@ -244,6 +244,41 @@ inline std::size_t first_peak(const std::vector<double>& s, double drop, double 
   return s.size();
 }
 
+/// The evaluation shared by the bonded and the rigid-stone test (header comment, "Results"):
+/// largest stress, first peak, final stress, overlap and kinetic ratios from res.samples.
+inline void evaluate_sleeper_samples(const SleeperParams& p, SleeperResult& res) {
+  const auto& smp = res.samples;
+  if (smp.empty()) throw Error("sleeper: no samples to evaluate");
+  std::size_t kmax = 0;
+  for (std::size_t k = 0; k < smp.size(); ++k)
+    if (smp[k].stress > smp[kmax].stress) kmax = k;
+  res.max_stress = smp[kmax].stress;
+  res.strain_at_max_stress = smp[kmax].strain;
+  const std::vector<double> smooth = smoothed_stress(smp, p.peak_smooth_strain);
+  const std::size_t kp = first_peak(smooth, p.peak_drop_fraction, p.peak_min_fraction);
+  res.first_peak_found = kp < smp.size();
+  if (res.first_peak_found) {
+    res.first_peak_stress = smooth[kp];
+    res.first_peak_strain = smp[kp].strain;
+  }
+  const double from = smp.back().strain - p.final_window;
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& s : smp)
+    if (s.strain >= from) {
+      sum += s.stress;
+      ++n;
+    }
+  res.final_stress = n ? sum / double(n) : 0.0;
+  for (const auto& s : smp) {
+    res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
+    if (s.strain > 0.01 && s.work > 0) {
+      res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
+      res.rigid_kinetic_to_work_max = std::max(res.rigid_kinetic_to_work_max, s.rigid_kinetic_energy / s.work);
+    }
+  }
+}
+
 }  // namespace detail
 
 /// Where the bonded phase (SleeperRun) stands between two steps: everything besides the
@@ -367,37 +402,7 @@ class SleeperRun {
     SleeperResult res = st_.res;
     const OedometerAssembly& a = *a_;
     const double L = a.box_length();
-    const auto& smp = res.samples;
-    std::size_t kmax = 0;
-    for (std::size_t k = 0; k < smp.size(); ++k)
-      if (smp[k].stress > smp[kmax].stress) kmax = k;
-    res.max_stress = smp[kmax].stress;
-    res.strain_at_max_stress = smp[kmax].strain;
-    const std::vector<double> smooth = detail::smoothed_stress(smp, p_.peak_smooth_strain);
-    const std::size_t kp = detail::first_peak(smooth, p_.peak_drop_fraction, p_.peak_min_fraction);
-    res.first_peak_found = kp < smp.size();
-    if (res.first_peak_found) {
-      res.first_peak_stress = smooth[kp];
-      res.first_peak_strain = smp[kp].strain;
-    }
-    {
-      const double from = smp.back().strain - p_.final_window;
-      double sum = 0;
-      std::size_t n = 0;
-      for (const auto& s : smp)
-        if (s.strain >= from) {
-          sum += s.stress;
-          ++n;
-        }
-      res.final_stress = n ? sum / double(n) : 0.0;
-    }
-    for (const auto& s : smp) {
-      res.max_sleeper_overlap = std::max(res.max_sleeper_overlap, s.max_overlap);
-      if (s.strain > 0.01 && s.work > 0) {
-        res.kinetic_to_work_max = std::max(res.kinetic_to_work_max, s.kinetic_energy / s.work);
-        res.rigid_kinetic_to_work_max = std::max(res.rigid_kinetic_to_work_max, s.rigid_kinetic_energy / s.work);
-      }
-    }
+    detail::evaluate_sleeper_samples(p_, res);
     const auto& log = sim_.break_log();
     res.broken_total = log.size();
     res.broken_loading = log.size() - st_.log0;

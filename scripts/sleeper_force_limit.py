@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Where a sleeper run on rigid stones (sleeper --rigid-stones) leaves the range in which
+unbreakable stones stand for the bonded ones: the first sample whose largest contact force on
+one particle (loading.csv, max_particle_force_n) exceeds the mean tensile, and then the mean
+compressive, bond strength of the stones (summary.json, mean_bond_*_strength_n). A bonded stone
+whose sphere carries more than a bond's strength starts to lose bonds there (a sphere is held by
+several bonds, so this is where breakage can begin, not where the stone fails). One row per run,
+tab-separated, written atomically: the strain and the sleeper stress (running mean over 0.2 % of
+strain, as the first-peak analysis) at both crossings; empty if never crossed.
+
+  /usr/bin/python3 scripts/sleeper_force_limit.py OUT.tsv RUN_DIR [RUN_DIR ...]
+"""
+import csv
+import json
+import os
+import sys
+
+
+def smoothed(strain, stress, window=0.002):
+    out, lo, hi, s = [], 0, 0, 0.0
+    for k in range(len(strain)):
+        while hi < len(strain) and strain[hi] <= strain[k] + window / 2:
+            s += stress[hi]
+            hi += 1
+        while lo < hi and strain[lo] < strain[k] - window / 2:
+            s -= stress[lo]
+            lo += 1
+        out.append(s / (hi - lo))
+    return out
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    out, dirs = sys.argv[1], sys.argv[2:]
+    cols = ["run", "friction", "strain_rate_per_s", "mean_bond_tensile_strength_n", "strain_at_tensile_force",
+            "stress_at_tensile_force_pa", "mean_bond_compressive_strength_n", "strain_at_compressive_force",
+            "stress_at_compressive_force_pa"]
+    with open(out + ".part", "w") as f:
+        f.write("\t".join(cols) + "\n")
+        for d in dirs:
+            with open(os.path.join(d, "summary.json")) as js:
+                s = json.load(js)
+            if "max_particle_force_n" not in s:
+                sys.exit(f"sleeper_force_limit.py: {d} is not a run with --rigid-stones (no max_particle_force_n)")
+            with open(os.path.join(d, "loading.csv")) as c:
+                rows = list(csv.DictReader(c))
+            e = [float(r["strain"]) for r in rows]
+            sm = smoothed(e, [float(r["stress_pa"]) for r in rows])
+            fm = [float(r["max_particle_force_n"]) for r in rows]
+            row = [os.path.basename(os.path.normpath(d)), str(s["friction"]), str(s["param_strain_rate_per_s"])]
+            for key in ("mean_bond_tensile_strength_n", "mean_bond_compressive_strength_n"):
+                limit = s[key]
+                k = next((i for i, v in enumerate(fm) if v > limit), None)
+                row += [str(limit), "" if k is None else f"{e[k]:.5g}", "" if k is None else f"{sm[k]:.5g}"]
+            f.write("\t".join(row) + "\n")
+    os.replace(out + ".part", out)
+    print(out)
+
+
+if __name__ == "__main__":
+    main()
