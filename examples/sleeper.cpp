@@ -459,10 +459,10 @@ int run(int argc, char** argv) {
       say("settled (rigid stones, friction %.3g): sleeper pressed in at %.4g m/s to %.3g %% strain\n", o.rigid.friction,
           p.strain_rate * a.lid, 100 * p.max_strain);
     };
-    cb.on_progress = [&](double strain, double) {
+    cb.on_progress = [&](double strain, double time) {  // per mille of the strain to go (the rigid time step varies)
       if (common.quiet) return;
       if (!progress) progress.emplace(1000, common.quiet);
-      progress->update(static_cast<long long>(1000 * std::min(1.0, strain / p.max_strain)), strain);
+      progress->update(static_cast<long long>(1000 * std::min(1.0, strain / p.max_strain)), time);
     };
     cb.on_end = [&](const bdem::System<double>& X) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", vtk(X)); };
     const bdem::scenes::RigidSleeperResult rr = bdem::scenes::run_rigid_sleeper(p, o.rigid, a, cb);

@@ -3,13 +3,15 @@
 vertical strain) from the loading.csv of build/examples/sleeper; several runs may be overlaid.
 
   /usr/bin/python3 scripts/plot_sleeper.py OUT_DIR [OUT_DIR ...] [--out FIGURE.png] [--title TEXT]
-      [--label TEXT ...] [--note TEXT]
+      [--label TEXT ...] [--note TEXT] [--max-strain PERCENT] [--max-stress MPA]
 
 Left: the sleeper stress (sleeper force / sleeper area, MPa) against the strain (sleeper
 displacement / bed height, %), raw samples and their running mean over 0.2 % of strain (the
 first-peak analysis of include/bdem/scenes/sleeper.hpp); the first peak and the final stress of
-summary.json are marked. Right: the bonds broken since the start of the indentation. --note
-adds a line under the title (e.g. the machine and build).
+summary.json are marked. Right: the bonds broken since the start of the indentation, or, when
+every run is one of rigid stones (sleeper --rigid-stones: nothing breaks), the largest contact
+force on one particle over the mean bond tensile strength of the stones. --note adds a line
+under the title (e.g. the machine and build); --max-strain and --max-stress limit the axes.
 """
 import argparse
 import csv
@@ -43,9 +45,13 @@ def main():
     ap.add_argument("--title", default=None)
     ap.add_argument("--label", action="append", default=None, help="legend label per folder (default: the folder name)")
     ap.add_argument("--note", default=None, help="a line under the title")
+    ap.add_argument("--max-strain", type=float, default=None, help="strain axis up to this, %%")
+    ap.add_argument("--max-stress", type=float, default=None, help="stress axis up to this, MPa")
     a = ap.parse_args()
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.4))
     first = None
+    rigid = all(os.path.isfile(os.path.join(d, "summary.json")) and json.load(open(os.path.join(d, "summary.json"))).get("rigid_stones")
+                for d in a.out_dirs)
     for n, d in enumerate(a.out_dirs):
         path = os.path.join(d, "loading.csv")
         if not os.path.isfile(path):
@@ -61,7 +67,10 @@ def main():
             first = summ
         e = [100 * float(r["strain"]) for r in rows]
         s = [float(r["stress_pa"]) / 1e6 for r in rows]
-        b = [float(r["broken_bonds"]) for r in rows]
+        if rigid:
+            b = [float(r["max_particle_force_n"]) / summ["mean_bond_tensile_strength_n"] for r in rows]
+        else:
+            b = [float(r["broken_bonds"]) for r in rows]
         window = 100 * summ.get("param_peak_smooth_strain", 0.002)
         sm = running_mean(e, s, window)
         label = a.label[n] if a.label and n < len(a.label) else os.path.basename(os.path.normpath(d))
@@ -83,8 +92,18 @@ def main():
     ax[0].set_ylabel("stress under the sleeper, MPa")
     ax[0].legend(fontsize=7)
     ax[1].set_xlabel("vertical strain, %")
-    ax[1].set_ylabel("bonds broken since the start of the indentation")
+    if rigid:
+        ax[1].axhline(1, color="k", lw=0.8, ls="--")
+        ax[1].set_ylabel("largest particle force / mean bond tensile strength")
+        ax[1].set_yscale("log")
+    else:
+        ax[1].set_ylabel("bonds broken since the start of the indentation")
     ax[1].legend(fontsize=8)
+    if a.max_strain:
+        for x in ax:
+            x.set_xlim(0, a.max_strain)
+    if a.max_stress:
+        ax[0].set_ylim(0, a.max_stress)
     f = first or {}
     title = a.title or (f"sleeper: {f.get('stones', '?')} stones, {f.get('particles', '?')} particles, "
                         f"strain rate {f.get('param_strain_rate_per_s', 0):g} 1/s, walls {f.get('param_wall_stiffness_factor', 0):g} x k_c")

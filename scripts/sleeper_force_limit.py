@@ -6,7 +6,8 @@ compressive, bond strength of the stones (summary.json, mean_bond_*_strength_n).
 whose sphere carries more than a bond's strength starts to lose bonds there (a sphere is held by
 several bonds, so this is where breakage can begin, not where the stone fails). One row per run,
 tab-separated, written atomically: the strain and the sleeper stress (running mean over 0.2 % of
-strain, as the first-peak analysis) at both crossings; empty if never crossed.
+strain, as the first-peak analysis) at both crossings, and the strain where that stress first
+reaches the seed's first peak (4.7 MPa at 0.6 % in its Fig. 10); empty if never reached.
 
   /usr/bin/python3 scripts/sleeper_force_limit.py OUT.tsv RUN_DIR [RUN_DIR ...]
 """
@@ -14,6 +15,8 @@ import csv
 import json
 import os
 import sys
+
+SEED_PEAK_PA = 4.7e6  # the seed's first peak (Fig. 10, from its text), at 0.6 % strain
 
 
 def smoothed(strain, stress, window=0.002):
@@ -35,7 +38,7 @@ def main():
     out, dirs = sys.argv[1], sys.argv[2:]
     cols = ["run", "friction", "strain_rate_per_s", "mean_bond_tensile_strength_n", "strain_at_tensile_force",
             "stress_at_tensile_force_pa", "mean_bond_compressive_strength_n", "strain_at_compressive_force",
-            "stress_at_compressive_force_pa"]
+            "stress_at_compressive_force_pa", "strain_at_seed_peak_stress"]
     with open(out + ".part", "w") as f:
         f.write("\t".join(cols) + "\n")
         for d in dirs:
@@ -53,6 +56,8 @@ def main():
                 limit = s[key]
                 k = next((i for i, v in enumerate(fm) if v > limit), None)
                 row += [str(limit), "" if k is None else f"{e[k]:.5g}", "" if k is None else f"{sm[k]:.5g}"]
+            k = next((i for i, v in enumerate(sm) if v >= SEED_PEAK_PA), None)
+            row.append("" if k is None else f"{e[k]:.5g}")
             f.write("\t".join(row) + "\n")
     os.replace(out + ".part", out)
     print(out)

@@ -11,7 +11,7 @@
 #     BED       a compacted bed: sleeper --assembly-out PREFIX writes PREFIX-compacted.bin
 #     VARIANTS  space-separated NAME=MU@RATE@MAX_STRAIN (friction, strain rate in 1/s, the strain
 #               the run stops at); default "mu0=0@1@0.15 mu0.2=0.2@1@0.15 mu0.5=0.5@1@0.05
-#               mu1=1@1@0.05 mu0.5_slow=0.5@0.25@0.05" (the frictional beds jam: past a few
+#               mu1=1@1@0.05 mu0.5_slow=0.5@0.25@0.015" (the frictional beds jam: past a few
 #               per cent their particle forces exceed the bond strengths, force_limit.tsv)
 #     THREADS   per run (default 2); the runs go one after the other
 #   RS_EXTRA="--max-strain 0.05"   more flags for every run
@@ -22,7 +22,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 usage="usage: scripts/sleeper_rigid_study.sh BED OUT [VARIANTS] [THREADS]"
 bed="${1:?$usage}"
 out="${2:?$usage}"
-variants="${3:-mu0=0@1@0.15 mu0.2=0.2@1@0.15 mu0.5=0.5@1@0.05 mu1=1@1@0.05 mu0.5_slow=0.5@0.25@0.05}"
+variants="${3:-mu0=0@1@0.15 mu0.2=0.2@1@0.15 mu0.5=0.5@1@0.05 mu1=1@1@0.05 mu0.5_slow=0.5@0.25@0.015}"
 threads="${4:-2}"
 [[ -f "$bed" ]] || { echo "sleeper_rigid_study.sh: no bed file '$bed'" >&2; exit 2; }
 bin="${RS_BIN:-build/examples/sleeper}"
