@@ -20,7 +20,8 @@
 //   build/examples/rock_test --restart out/ucs/checkpoint-20000.bin
 // continues that test to the end of its original command (the specimen is not built again),
 // in the checkpoint's folder unless --out is given; its summary (timings aside), CSV files and
-// VTK series equal those of the uninterrupted run. Not with --test friction (three tests on one
+// VTK series equal those of the uninterrupted run, also with shear bonds or friction (the
+// checkpoint holds their elongations and contact histories). Not with --test friction (three tests on one
 // specimen): it refuses --checkpoint-every.
 #include <bdem/app/checkpointing.hpp>
 #include <bdem/app/cli.hpp>
@@ -195,9 +196,6 @@ void check_options(const bdem::app::Cli& cli, Options& o) {
     if (p.time_step_method != bdem::scenes::TimeStepMethod::guard)
       throw bdem::app::CliError("--bond-shear-stiffness-ratio > 0 or --friction > 0 need --time-step-method guard (the spectral "
                                 "step models central springs only)");
-    if (o.ck.every > 0 || o.ck.restarting())
-      throw bdem::app::CliError("--checkpoint-every and --restart are not supported with --bond-shear-stiffness-ratio > 0 or "
-                                "--friction > 0 in rock_test (not built)");
   }
   if (test == "friction" && o.ck.every > 0)
     throw bdem::app::CliError("--checkpoint-every is not supported with --test friction (three tests in a row on one specimen); "
@@ -341,34 +339,52 @@ int run(int argc, char** argv) {
 
   RunState rs;
   std::optional<RockTestRun> single;  // the test of a single-test run (checkpointed)
-  std::optional<bdem::scenes::RockShearTestRun> single_shear;  // the same with shear bonds or friction (no checkpoints)
+  std::optional<bdem::scenes::RockShearTestRun> single_shear;  // the same with shear bonds or friction (checkpointed as well)
   bdem::scenes::Specimen<double> sp;
   TestOutput to;
   const bool restarting = o.ck.restarting();
   if (restarting) {
     // Everything comes from the checkpoint; nothing is written before it was read successfully.
     bdem::app::refuse_with_restart(cli, {"--out", "--threads", "--quiet", "--checkpoint-every"});
-    bdem::scenes::RockSim sim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
-    bdem::scenes::RockTestState st;
+    // the configuration of the saved Simulator: the seed's central bonds, or shear bonds / friction
+    bool shear = false;
+    try {
+      shear = bdem::io::read_checkpoint_file(o.ck.restart, 0, "").fingerprint ==
+              bdem::io::checkpoint_fingerprint<bdem::scenes::RockShearSim>();
+    } catch (const bdem::Error&) {
+      // unreadable: load_checkpoint below says why
+    }
     Options saved;
     saved.common.out = "out/rock_test";
-    try {
-      const auto extra = bdem::io::load_checkpoint(o.ck.restart, sim);
-      auto r = extra.reader("rock_test/run");
-      rs.read(r);
-      auto rsp = extra.reader("rock_test/specimen");
-      bdem::scenes::read_specimen_info(rsp, sp);
-      auto rt = extra.reader("rock_test/test");
-      st.read(rt);
-      auto ro = extra.reader("rock_test/output");
-      to.read(ro);
-      parse_saved(rs.args, rs.resolved, saved);
-    } catch (const bdem::Error& e) {
-      throw bdem::app::CliError(std::string("--restart: ") + e.what());
-    }
-    bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
-    o = saved;
-    single.emplace(o.p, std::move(sim), std::move(st));
+    const auto restore = [&]<class Sim>(Sim sim, auto& target) {
+      bdem::scenes::RockTestState st;
+      try {
+        const auto extra = bdem::io::load_checkpoint(o.ck.restart, sim);
+        auto r = extra.reader("rock_test/run");
+        rs.read(r);
+        auto rsp = extra.reader("rock_test/specimen");
+        bdem::scenes::read_specimen_info(rsp, sp);
+        auto rt = extra.reader("rock_test/test");
+        st.read(rt);
+        auto ro = extra.reader("rock_test/output");
+        to.read(ro);
+        parse_saved(rs.args, rs.resolved, saved);
+      } catch (const bdem::Error& e) {
+        throw bdem::app::CliError(std::string("--restart: ") + e.what());
+      }
+      if (saved.p.beyond_seed_contacts() != shear)
+        throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (shear bonds or friction)");
+      bdem::app::keep_restart_settings(cli, o, saved, rs.checkpoint_every);
+      o = saved;
+      target.emplace(o.p, std::move(sim), std::move(st));
+    };
+    if (shear)
+      restore(bdem::scenes::RockShearSim(bdem::System<double, true>{},
+                                         {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0, 0.0}}),
+              single_shear);
+    else
+      restore(bdem::scenes::RockSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
+              single);
   } else {
     check_options(cli, o);
     rs.args.assign(argv + 1, argv + argc);
@@ -420,8 +436,9 @@ int run(int argc, char** argv) {
       else single.emplace(p, kind, sp);
     }
   } else if (!common.quiet) {
-    std::cerr << "rock_test: restarting " << test << " from " << o.ck.restart << " at step " << single->sim().steps()
-              << ", output in " << out.dir.string() << ", " << bdem::max_threads() << " threads\n";
+    std::cerr << "rock_test: restarting " << test << " from " << o.ck.restart << " at step "
+              << (single ? single->sim().steps() : single_shear->sim().steps()) << ", output in " << out.dir.string() << ", "
+              << bdem::max_threads() << " threads\n";
   }
 
   bdem::io::JsonSummary js;
@@ -503,37 +520,40 @@ int run(int argc, char** argv) {
   if (test == "friction") {
     if (p.beyond_seed_contacts()) friction_test.template operator()<bdem::scenes::RockShearTestRun>();
     else friction_test.template operator()<RockTestRun>();
-  } else if (single_shear) {
-    report(*run_one(*single_shear, sp.cluster, out, "stress_strain.csv", "rock_test", to, false));
   } else {
-    // checkpoints: every rs.checkpoint_every steps of the test, and on SIGINT / SIGTERM
-    const auto checkpoint = [&] {
-      bdem::io::CheckpointSections extra;
-      RunState now = rs;
-      now.wall_before = wall_total();
-      auto w = extra.add("rock_test/run");
-      now.write(w);
-      auto wsp = extra.add("rock_test/specimen");
-      bdem::scenes::write_specimen_info(wsp, sp);
-      auto wt = extra.add("rock_test/test");
-      single->state_for_checkpoint().write(wt);
-      auto wo = extra.add("rock_test/output");
-      to.write(wo);
-      return bdem::app::write_checkpoint(out.dir, static_cast<long long>(single->sim().steps()), single->sim(), extra);
+    // one test (central bonds, or shear bonds / friction), checkpointed every rs.checkpoint_every
+    // steps and on SIGINT / SIGTERM
+    const auto run_checkpointed = [&](auto& single) -> bool {
+      const auto checkpoint = [&] {
+        bdem::io::CheckpointSections extra;
+        RunState now = rs;
+        now.wall_before = wall_total();
+        auto w = extra.add("rock_test/run");
+        now.write(w);
+        auto wsp = extra.add("rock_test/specimen");
+        bdem::scenes::write_specimen_info(wsp, sp);
+        auto wt = extra.add("rock_test/test");
+        single.state_for_checkpoint().write(wt);
+        auto wo = extra.add("rock_test/output");
+        to.write(wo);
+        return bdem::app::write_checkpoint(out.dir, static_cast<long long>(single.sim().steps()), single.sim(), extra);
+      };
+      std::optional<std::filesystem::path> stopped_at;
+      const auto after_step = [&]() -> bool {
+        if (single.finished()) return true;
+        stopped_at = bdem::app::checkpoint_after_step(static_cast<long long>(single.sim().steps()), rs.checkpoint_every, checkpoint);
+        return !stopped_at;
+      };
+      bdem::app::install_interrupt_handlers();
+      const auto res = run_one(single, sp.cluster, out, "stress_strain.csv", "rock_test", to, restarting, after_step);
+      if (!res) {
+        std::cerr << bdem::app::interrupt_message("rock_test", static_cast<long long>(single.sim().steps()), *stopped_at);
+        return false;
+      }
+      report(*res);
+      return true;
     };
-    std::optional<std::filesystem::path> stopped_at;
-    const auto after_step = [&]() -> bool {
-      if (single->finished()) return true;
-      stopped_at = bdem::app::checkpoint_after_step(static_cast<long long>(single->sim().steps()), rs.checkpoint_every, checkpoint);
-      return !stopped_at;
-    };
-    bdem::app::install_interrupt_handlers();
-    const auto res = run_one(*single, sp.cluster, out, "stress_strain.csv", "rock_test", to, restarting, after_step);
-    if (!res) {
-      std::cerr << bdem::app::interrupt_message("rock_test", static_cast<long long>(single->sim().steps()), *stopped_at);
-      return bdem::app::interrupted_exit_code();
-    }
-    report(*res);
+    if (!(single ? run_checkpointed(*single) : run_checkpointed(*single_shear))) return bdem::app::interrupted_exit_code();
   }
   const double wall_s = wall_total();
   js.set("steps", steps);

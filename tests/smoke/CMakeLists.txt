@@ -107,10 +107,10 @@ endforeach()
 
 # rock_test and stone_crushing checkpoints (docs/checkpoint.md): restarts from a checkpoint of the
 # relaxation and of the loading end exactly like the uninterrupted run (summary, CSV, VTK), SIGTERM
-# writes a checkpoint that a restart finishes identically, bad restarts and the unsupported
+# writes a checkpoint that a restart finishes identically (also with shear bonds and friction), bad restarts and the unsupported
 # combinations (--test friction, series) are refused with exit 2; a series resumes by keeping the
 # stones that have a summary.
-foreach(_mode restart restart_triaxial sigterm bad_missing bad_combined refused)
+foreach(_mode restart restart_triaxial restart_shear sigterm bad_missing bad_combined refused)
   bdem_add_example_smoke_test(NAME rock_test_checkpoint_${_mode}
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/scene_checkpoint.sh" rock_test "$<TARGET_FILE:rock_test>" ${_mode}
     PASS_REGULAR_EXPRESSION "checkpoint-ok")

@@ -6,6 +6,8 @@
 #                  thread from a checkpoint of the relaxation and at 2 from the last one: summary
 #                  (timings and threads aside), CSV files and VTK output must equal
 #   restart_triaxial  (rock_test) the same for a triaxial test (servo-controlled lateral planes)
+#   restart_shear  (rock_test) the same with shear bonds and friction (beyond the seed: the
+#                  checkpoint holds the bonds' elongations and the contacts' history)
 #   sigterm        SIGTERM during the run (after its first periodic checkpoint): exit 143, a final
 #                  checkpoint named in the message, no summary; a restart from it finishes the run
 #                  (rock_test: with the summary and CSV files of the uninterrupted run)
@@ -86,6 +88,14 @@ case "$mode" in
     [ "$program" = rock_test ] || fail "restart_triaxial is a rock_test mode"
     args="--test triaxial --confinement 5e6 --width 0.006 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40"
     restart_test
+    ;;
+  restart_shear)
+    [ "$program" = rock_test ] || fail "restart_shear is a rock_test mode"
+    # 10 1/s: the shear-bond specimen fails after ~4000 loading steps at 40 1/s, before a second checkpoint
+    args="--test uniaxial --width 0.006 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 10 --time-step-method guard"
+    args="$args --bond-shear-stiffness-ratio 0.3 --bond-cohesion-ratio 0.3 --bond-friction 0.5 --friction 0.5"
+    restart_test
+    grep -q '"shear_breaks": [1-9]' full/summary.json || fail "no shear breaks in the shear-bond run"
     ;;
   sigterm)
     rm -rf sig ref
