@@ -7,7 +7,8 @@ whose sphere carries more than a bond's strength starts to lose bonds there (a s
 several bonds, so this is where breakage can begin, not where the stone fails). One row per run,
 tab-separated, written atomically: the strain and the sleeper stress (running mean over 0.2 % of
 strain, as the first-peak analysis) at both crossings, and the strain where that stress first
-reaches the seed's first peak (4.7 MPa at 0.6 % in its Fig. 10); empty if never reached.
+reaches the seed's first peak (4.7 MPa at 0.6 % in its Fig. 10), empty if never reached; and
+the same stress at 0.6, 1 and 2 % strain (the first sample at or past them; empty past the run).
 
   /usr/bin/python3 scripts/sleeper_force_limit.py OUT.tsv RUN_DIR [RUN_DIR ...]
 """
@@ -17,6 +18,7 @@ import os
 import sys
 
 SEED_PEAK_PA = 4.7e6  # the seed's first peak (Fig. 10, from its text), at 0.6 % strain
+AT_PCT = (0.6, 1, 2)  # strains (%) at which the smoothed stress is reported
 
 
 def smoothed(strain, stress, window=0.002):
@@ -38,7 +40,7 @@ def main():
     out, dirs = sys.argv[1], sys.argv[2:]
     cols = ["run", "friction", "strain_rate_per_s", "mean_bond_tensile_strength_n", "strain_at_tensile_force",
             "stress_at_tensile_force_pa", "mean_bond_compressive_strength_n", "strain_at_compressive_force",
-            "stress_at_compressive_force_pa", "strain_at_seed_peak_stress"]
+            "stress_at_compressive_force_pa", "strain_at_seed_peak_stress"] + [f"stress_at_{e:g}_pct_pa" for e in AT_PCT]
     with open(out + ".part", "w") as f:
         f.write("\t".join(cols) + "\n")
         for d in dirs:
@@ -58,6 +60,9 @@ def main():
                 row += [str(limit), "" if k is None else f"{e[k]:.5g}", "" if k is None else f"{sm[k]:.5g}"]
             k = next((i for i, v in enumerate(sm) if v >= SEED_PEAK_PA), None)
             row.append("" if k is None else f"{e[k]:.5g}")
+            for pct in AT_PCT:
+                k = next((i for i, v in enumerate(e) if v >= pct / 100), None)
+                row.append("" if k is None else f"{sm[k]:.5g}")
             f.write("\t".join(row) + "\n")
     os.replace(out + ".part", out)
     print(out)

@@ -142,17 +142,12 @@ RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSle
   r_mean /= double(n);
 
   // walls and the parked sleeper, as run_sleeper
-  PlaneWalls<S> walls;
-  const Vec3<S> ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
-  walls.add_plane("xmin", Vec3<S>::Zero(), ex, S(kw), S(e));
-  walls.add_plane("xmax", Vec3<S>(L, 0, 0), -ex, S(kw), S(e));
-  walls.add_plane("ymin", Vec3<S>::Zero(), ey, S(kw), S(e));
-  walls.add_plane("ymax", Vec3<S>(0, W, 0), -ey, S(kw), S(e));
-  const std::size_t floor = walls.add_plane("zmin", Vec3<S>::Zero(), ez, S(kw), S(e));
   res.sleeper_length = p.sleeper_length_ratio * L;
   res.sleeper_width = W;
   const Vec3<S> half(0.5 * res.sleeper_length, 0.5 * W + 2 * r_max, 0.5 * p.sleeper_thickness_ratio * h0);
-  const std::size_t sleeper = walls.add_solid_box("sleeper", Vec3<S>(0.5 * L, 0.5 * W, 3 * h0 + half.z()), half, -ez, S(kw), S(e));
+  SleeperWalls sw = sleeper_walls(L, W, h0, half, kw, e);
+  const std::size_t floor = sw.floor, sleeper = sw.sleeper;
+  PlaneWalls<S> walls = std::move(sw.walls);
 
   auto sys = with_rotation<frictional>(a.system);
   for (auto& v : sys.v) v.setZero();
@@ -210,17 +205,9 @@ RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSle
 
   // 2. the sleeper on the highest particle within one radius of its footprint
   {
-    const auto& X = sim.system();
-    double top = 0, bottom = 0;
-    const double x0 = 0.5 * L - 0.5 * res.sleeper_length, x1 = 0.5 * L + 0.5 * res.sleeper_length;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
-      top = std::max(top, zi + ri);
-      if (xi + ri > x0 && xi - ri < x1) bottom = std::max(bottom, zi + ri);
-    }
-    res.top_after_settling = top;
-    bottom += 1e-6 * a.mean_radius;
-    res.sleeper_start = bottom;
+    const SleeperStart start = sleeper_start(sim.system(), L, res.sleeper_length, a.mean_radius);
+    res.top_after_settling = start.top;
+    res.sleeper_start = start.bottom;
   }
   res.sleeper_speed = p.strain_rate * h0;
   SW[sleeper].point = Vec3<S>(0.5 * L, 0.5 * W, res.sleeper_start + half.z());

@@ -244,6 +244,44 @@ inline std::size_t first_peak(const std::vector<double>& s, double drop, double 
   return s.size();
 }
 
+/// The walls of both sleeper tests: the open box [0, L] x [0, W] (no top) and the sleeper, a solid
+/// box of half extent `half` parked 3 h0 above the floor, all at stiffness kw (N/m) and restitution e.
+struct SleeperWalls {
+  PlaneWalls<double> walls;
+  std::size_t floor = 0, sleeper = 0;  ///< wall indices
+};
+inline SleeperWalls sleeper_walls(double L, double W, double h0, const Vec3<double>& half, double kw, double e) {
+  using V = Vec3<double>;
+  SleeperWalls w;
+  const V ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
+  w.walls.add_plane("xmin", V::Zero(), ex, kw, e);
+  w.walls.add_plane("xmax", V(L, 0, 0), -ex, kw, e);
+  w.walls.add_plane("ymin", V::Zero(), ey, kw, e);
+  w.walls.add_plane("ymax", V(0, W, 0), -ey, kw, e);
+  w.floor = w.walls.add_plane("zmin", V::Zero(), ez, kw, e);
+  w.sleeper = w.walls.add_solid_box("sleeper", V(0.5 * L, 0.5 * W, 3 * h0 + half.z()), half, -ez, kw, e);
+  return w;
+}
+
+/// The top of the bed, and where both tests place the sleeper's bottom face: on the highest
+/// particle within one radius of its footprint (length `length` centred in x in [0, L]), 1e-6
+/// mean radii above it.
+struct SleeperStart {
+  double top = 0, bottom = 0;  ///< m
+};
+template <class Sys>
+SleeperStart sleeper_start(const Sys& X, double L, double length, double mean_radius) {
+  SleeperStart s;
+  const double x0 = 0.5 * L - 0.5 * length, x1 = 0.5 * L + 0.5 * length;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
+    s.top = std::max(s.top, zi + ri);
+    if (xi + ri > x0 && xi - ri < x1) s.bottom = std::max(s.bottom, zi + ri);
+  }
+  s.bottom += 1e-6 * mean_radius;  // clear of the highest particle also after the rounding of the box's centre
+  return s;
+}
+
 /// The evaluation shared by the bonded and the rigid-stone test (header comment, "Results"):
 /// largest stress, first peak, final stress, overlap and kinetic ratios from res.samples.
 inline void evaluate_sleeper_samples(const SleeperParams& p, SleeperResult& res) {
@@ -458,18 +496,12 @@ class SleeperRun {
     res.contact_stiffness = kc;
     res.wall_stiffness = kw;
     for (auto br : a.bonds.breakable) res.breakable_bonds += br != 0;
-    PlaneWalls<S> walls;
-    const Vec3<S> ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
-    walls.add_plane("xmin", Vec3<S>::Zero(), ex, S(kw), S(e));
-    walls.add_plane("xmax", Vec3<S>(L, 0, 0), -ex, S(kw), S(e));
-    walls.add_plane("ymin", Vec3<S>::Zero(), ey, S(kw), S(e));
-    walls.add_plane("ymax", Vec3<S>(0, W, 0), -ey, S(kw), S(e));
-    st_.floor = walls.add_plane("zmin", Vec3<S>::Zero(), ez, S(kw), S(e));
     res.sleeper_length = p_.sleeper_length_ratio * L;
     res.sleeper_width = W;
-    const Vec3<S> half = sleeper_half_extent();
-    const Vec3<S> parked(0.5 * L, 0.5 * W, 3 * h0 + half.z());
-    st_.sleeper = walls.add_solid_box("sleeper", parked, half, -ez, S(kw), S(e));
+    detail::SleeperWalls sw = detail::sleeper_walls(L, W, h0, sleeper_half_extent(), kw, e);
+    st_.floor = sw.floor;
+    st_.sleeper = sw.sleeper;
+    PlaneWalls<S> walls = std::move(sw.walls);
     typename StoneCrushConfig<S>::integrator integ{};
     integ.eta = S(p_.settle_damping_rate);
     Gravity<S> g;
@@ -519,17 +551,10 @@ class SleeperRun {
     (void)checked_kinetic_energy("settling");  // throws on a non-finite energy
     res.broken_in_settling = sim_.break_log().size();
     const OedometerAssembly& a = *a_;
-    const auto& X = sim_.system();
     const double L = a.box_length(), W = a.width;
-    double top = 0, bottom = 0;
-    const double x0 = 0.5 * L - 0.5 * res.sleeper_length, x1 = 0.5 * L + 0.5 * res.sleeper_length;
-    for (std::size_t i = 0; i < X.size(); ++i) {
-      const double zi = double(X.x[i].z()), ri = double(X.radius[i]), xi = double(X.x[i].x());
-      top = std::max(top, zi + ri);
-      if (xi + ri > x0 && xi - ri < x1) bottom = std::max(bottom, zi + ri);
-    }
-    res.top_after_settling = top;
-    bottom += 1e-6 * a.mean_radius;  // clear of the highest particle also after the rounding of the box's centre
+    const detail::SleeperStart start = detail::sleeper_start(sim_.system(), L, res.sleeper_length, a.mean_radius);
+    res.top_after_settling = start.top;
+    const double bottom = start.bottom;
     res.sleeper_start = bottom;
     res.sleeper_speed = p_.strain_rate * res.h0;
     auto& SW = sim_.walls();
