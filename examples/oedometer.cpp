@@ -93,6 +93,12 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--rigidity-max-gap", o.p.stone.rigidity_max_gap, "", "stones: largest gap of an added bond, x (r_i + r_j)", std::pair{0.0, 10.0});
   cli.option("--strength-scale", o.p.strength_scale, "", "factor on the bond tensile and compressive strengths (1 = calibrated granite)",
              std::pair{1e-6, 1e6});
+  cli.option("--friction", o.p.bonded_friction, "",
+             "beyond the seed: Coulomb coefficient between the unbonded and broken pairs of the bonded phase, whose spheres then do not "
+             "spin (docs/friction.md, \"Bonded stones with friction\"); the walls and the rigid phases stay frictionless; 0 = none; no "
+             "checkpoints of the bonded phase with it", std::pair{0.0, 10.0});
+  cli.option("--tangential-stiffness-ratio", o.p.bonded_tangential_stiffness_ratio, "",
+             "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
   cli.option("--compaction-stress", o.p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
              std::pair{1e-3, 1e10});
   cli.option("--max-stress", o.p.max_stress, "Pa", "largest target stress of the loading (the seed: 10 MPa)", std::pair{1e-3, 1e11});
@@ -411,6 +417,8 @@ int run(int argc, char** argv) {
   const std::string& assembly_in = o.assembly_in;
   const std::string& assembly_out = o.assembly_out;
 
+  if (p.bonded_friction > 0 && resumed && resumed->bonded)
+    throw bdem::InvalidParameter("invalid parameter '--friction': checkpoints of the bonded phase are frictionless only");
   const std::filesystem::path dir = common.out;
   bdem::io::ensure_output_directory(dir);
   bdem::io::ensure_output_directory(dir / "vtk");
@@ -577,98 +585,117 @@ int run(int argc, char** argv) {
         comp.at_rest ? "at rest" : "NOT at rest", comp.steps, comp.time, comp.time_step, comp.packing.height, comp.packing.solid_fraction,
         comp.packing.stones_per_side, comp.packing.coordination, comp.wall_seconds);
 
-  // ---- conversion and loading ----
-  std::optional<bdem::scenes::OedometerLoadRun> load;
-  OutputState so;
-  const bool bonded_restart = resumed && resumed->bonded;
-  if (bonded_restart) {
-    so = resumed->output;
-    load.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
-  } else {
-    load.emplace(p, a);
-  }
-  bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
-                                                "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
-                                                "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching", "stress_filtered_pa"});
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
-  if (vtk && bonded_restart) vtk->resume(so.vtk_times);
-  std::optional<bdem::app::Progress> progress;
+  // ---- conversion and loading (frictionless, the seed; or with friction, beyond it) ----
   std::vector<double> stone_broken(a.stone_volume.size(), 0.0), stone_bonds(a.stone_volume.size(), 0.0);
-  bdem::scenes::OedometerCallbacks cb;
-  cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
-    csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
-            s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching), s.stress_filtered);
-  };
-  if (bonded_restart)
-    for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
-  cb.on_converted = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", bdem::scenes::aggregate_vtk(sim, a));
-    say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
-        sim.system().size(), sim.bonds().size(), sim.break_log().size(), double(sim.time_step()), p.max_stress / 1e6,
-        p.stress_rate / 1e6);
-  };
-  cb.on_collapse = [&](const OedometerSim& sim, const bdem::scenes::OedometerSample& s) {
-    bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", bdem::scenes::aggregate_vtk(sim, a));
-    so.collapse_written = true;
-    say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
-  };
-  cb.on_step = [&](const OedometerSim& sim, bool loading) {
-    if (loading && !common.quiet) {
-      if (!progress)
-        progress.emplace(static_cast<long long>((p.max_stress - p.compaction_stress) / p.stress_rate * (1 + p.hold_time_ratio) /
-                                                double(sim.time_step())) + 1,
-                         common.quiet);
-      progress->update(so.step, sim.time());
+  std::optional<bdem::scenes::OedometerResult> result;
+  bool collapse_written = false;
+  auto bonded_phase = [&]<class Run>() -> int {
+    using Sim = typename Run::sim_type;
+    std::optional<Run> load;
+    OutputState so;
+    const bool bonded_restart = resumed && resumed->bonded;
+    if (bonded_restart) {
+      so = resumed->output;
+      if constexpr (!Run::frictional) load.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+    } else {
+      load.emplace(p, a);
     }
-    if (vtk && so.step % common.vtk_every == 0) {
-      vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
-      so.vtk_times.push_back(sim.time());
+    bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
+                                                  "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
+                                                  "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching", "stress_filtered_pa"});
+    std::optional<bdem::io::VtkSeries> vtk;
+    if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
+    if (vtk && bonded_restart) vtk->resume(so.vtk_times);
+    std::optional<bdem::app::Progress> progress;
+    typename Run::callbacks cb;
+    cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
+      csv.row(s.time, s.target, s.stress, s.stress_bottom, s.strain, s.height, double(s.broken), double(s.broken_total),
+              s.kinetic_energy, s.piston_damping, s.wall_velocity, s.dynamic_stress, double(s.touching), s.stress_filtered);
+    };
+    if (bonded_restart)
+      for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
+    cb.on_converted = [&](const Sim& sim) {
+      bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
+          sim.system().size(), sim.bonds().size(), sim.break_log().size(), double(sim.time_step()), p.max_stress / 1e6,
+          p.stress_rate / 1e6);
+    };
+    cb.on_collapse = [&](const Sim& sim, const bdem::scenes::OedometerSample& s) {
+      bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      so.collapse_written = true;
+      say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
+    };
+    cb.on_step = [&](const Sim& sim, bool loading) {
+      if (loading && !common.quiet) {
+        if (!progress)
+          progress.emplace(static_cast<long long>((p.max_stress - p.compaction_stress) / p.stress_rate * (1 + p.hold_time_ratio) /
+                                                  double(sim.time_step())) + 1,
+                           common.quiet);
+        progress->update(so.step, sim.time());
+      }
+      if (vtk && so.step % common.vtk_every == 0) {
+        vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
+        so.vtk_times.push_back(sim.time());
+      }
+      ++so.step;
+    };
+    cb.on_end = [&](const Sim& sim) {
+      bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      const auto& B = sim.bonds();
+      for (std::size_t b = 0; b < B.size(); ++b) {
+        if (!B.breakable[b] || B.group[b] < 0) continue;
+        stone_bonds[std::size_t(B.group[b])] += 1;
+        if (!B.alive[b]) stone_broken[std::size_t(B.group[b])] += 1;
+      }
+    };
+    // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
+    const auto checkpoint = [&] {
+      bdem::io::CheckpointSections extra;
+      RunState now = rs;
+      now.wall_before = since();
+      auto w = extra.add("oedometer/run");
+      now.write(w);
+      auto wa = extra.add("oedometer/assembly");
+      bdem::scenes::write_oedometer_assembly(wa, a, "compacted");
+      auto wg = extra.add("oedometer/generation");
+      gen.write(wg);
+      auto wt = extra.add("oedometer/test");
+      load->state_for_checkpoint().write(wt);
+      auto wo = extra.add("oedometer/output");
+      so.write(wo);
+      return bdem::app::write_checkpoint(dir, static_cast<long long>(load->sim().steps()), load->sim(), extra);
+    };
+    // with friction (no checkpoints) a signal stops the run at the next step without writing one
+    bdem::app::install_interrupt_handlers();
+    while (!load->finished()) {
+      load->advance(cb);
+      if (load->finished()) break;
+      const auto step = static_cast<long long>(load->sim().steps());
+      if constexpr (Run::frictional) {
+        if (bdem::app::interrupt_requested()) {
+          if (progress) progress->finish();
+          csv.close();
+          std::cerr << "oedometer: interrupted at step " << step << " of the bonded phase (no checkpoint with --friction)\n";
+          return bdem::app::interrupted_exit_code();
+        }
+      } else if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
+        if (progress) progress->finish();
+        csv.close();
+        std::cerr << bdem::app::interrupt_message("oedometer", step, *file);
+        return bdem::app::interrupted_exit_code();
+      }
     }
-    ++so.step;
+    result = load->finish(cb);
+    collapse_written = so.collapse_written;
+    if (progress) progress->finish();
+    csv.close();
+    return -1;  // finished
   };
-  cb.on_end = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a));
-    const auto& B = sim.bonds();
-    for (std::size_t b = 0; b < B.size(); ++b) {
-      if (!B.breakable[b] || B.group[b] < 0) continue;
-      stone_bonds[std::size_t(B.group[b])] += 1;
-      if (!B.alive[b]) stone_broken[std::size_t(B.group[b])] += 1;
-    }
-  };
-  // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
-  const auto checkpoint = [&] {
-    bdem::io::CheckpointSections extra;
-    RunState now = rs;
-    now.wall_before = since();
-    auto w = extra.add("oedometer/run");
-    now.write(w);
-    auto wa = extra.add("oedometer/assembly");
-    bdem::scenes::write_oedometer_assembly(wa, a, "compacted");
-    auto wg = extra.add("oedometer/generation");
-    gen.write(wg);
-    auto wt = extra.add("oedometer/test");
-    load->state_for_checkpoint().write(wt);
-    auto wo = extra.add("oedometer/output");
-    so.write(wo);
-    return bdem::app::write_checkpoint(dir, static_cast<long long>(load->sim().steps()), load->sim(), extra);
-  };
-  bdem::app::install_interrupt_handlers();
-  while (!load->finished()) {
-    load->advance(cb);
-    if (load->finished()) break;
-    const auto step = static_cast<long long>(load->sim().steps());
-    if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
-      if (progress) progress->finish();
-      csv.close();
-      std::cerr << bdem::app::interrupt_message("oedometer", step, *file);
-      return bdem::app::interrupted_exit_code();
-    }
-  }
-  const auto res = load->finish(cb);
-  const bool collapse_written = so.collapse_written;
-  if (progress) progress->finish();
-  csv.close();
+  if (const int rc = p.bonded_friction > 0 ? bonded_phase.template operator()<bdem::scenes::OedometerFrictionLoadRun>()
+                                           : bonded_phase.template operator()<bdem::scenes::OedometerLoadRun>();
+      rc >= 0)
+    return rc;
+  const bdem::scenes::OedometerResult& res = *result;
   {
     bdem::io::CsvWriter f(dir / "fragments.csv", {"rank", "particles", "mass_kg", "mass_fraction_cumulative", "stone"});
     double total = 0, cum = 0;
@@ -798,6 +825,8 @@ int run(int argc, char** argv) {
     js.set("loading_ramp_wall_seconds", res.wall_seconds - res.relax_wall_seconds);
   }
   js.set("param_strength_scale", p.strength_scale);
+  js.set("friction", p.bonded_friction);  // between the unbonded and broken pairs of the bonded phase, spheres without spin
+  js.set("param_tangential_stiffness_ratio", p.bonded_tangential_stiffness_ratio);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);
   js.set("param_grid_layer_pitch", p.grid_layer_pitch);

@@ -113,15 +113,20 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--assembly-out", o.assembly_out, "", "write the compacted bed to PREFIX-compacted.bin (with --compact-bed=false the inflated "
              "bed to PREFIX-inflated.bin)");
   cli.option("--assembly-in", o.assembly_in, "", "start from a compacted bed written by --assembly-out (sleeper or oedometer; the stone and "
-             "box parameters are those of the file); with --compact-bed=false an inflated bed (PREFIX-inflated.bin)");
+             "box parameters are those of the file; --strength-scale, if given, rescales its bond strengths); with --compact-bed=false an "
+             "inflated bed (PREFIX-inflated.bin)");
   cli.option("--rigid-stones", o.rigid_stones,
              "beyond the seed: the stones stay rigid and unbreakable in the indentation (no conversion to the bonded granite; "
              "docs/sleeper.md, \"Rigid stones, with and without friction\")");
   cli.option("--friction", o.rigid.friction, "",
-             "with --rigid-stones: Coulomb coefficient between stones (beyond the seed; the walls and the sleeper stay frictionless); "
-             "0 = none", std::pair{0.0, 10.0});
+             "beyond the seed: Coulomb coefficient between stones (the walls and the sleeper stay frictionless); 0 = none. With "
+             "--rigid-stones between rigid stones; without, between the unbonded and broken pairs of the bonded stones, whose "
+             "spheres then do not spin (docs/friction.md, \"Bonded stones with friction\")", std::pair{0.0, 10.0});
   cli.option("--tangential-stiffness-ratio", o.rigid.tangential_stiffness_ratio, "",
              "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
+  cli.option("--locked-spin", o.rigid.locked_spin,
+             "with --rigid-stones --friction > 0: the tangential force on the sphere centres without its torque, the approximation of "
+             "the bonded stones' friction (to measure it)");
   bdem::app::add_checkpoint_options(cli, o.ck);
 }
 
@@ -271,12 +276,19 @@ int run(int argc, char** argv) {
   p.bed.generation = bdem::app::aggregate_method_from_string(o.generation);
   p.validate();
   o.rigid.validate();
-  if (!o.rigid_stones && o.rigid.friction > 0)
-    throw bdem::InvalidParameter("invalid parameter '--friction': " + std::to_string(o.rigid.friction) + " needs --rigid-stones (the bonded "
-                                 "stones' central bonds give a sphere no resistance to its spin; docs/sleeper.md)");
   if (o.rigid_stones && (o.ck.every > 0 || resumed))
     throw bdem::InvalidParameter("invalid parameter '--rigid-stones': checkpoints are of the bonded indentation only (drop "
                                  "--checkpoint-every)");
+  if (o.rigid.locked_spin && !(o.rigid_stones && o.rigid.friction > 0))
+    throw bdem::InvalidParameter("invalid parameter '--locked-spin': needs --rigid-stones and --friction > 0 (the bonded stones' friction "
+                                 "always acts on spheres without spin)");
+  if (!o.rigid_stones && o.rigid.friction > 0 && (o.ck.every > 0 || resumed))
+    throw bdem::InvalidParameter("invalid parameter '--friction': checkpoints are of the frictionless bonded indentation only (drop "
+                                 "--checkpoint-every)");
+  if (!o.rigid_stones) {
+    p.bed.bonded_friction = o.rigid.friction;
+    p.bed.bonded_tangential_stiffness_ratio = o.rigid.tangential_stiffness_ratio;
+  }
   if (!compact_bed && p.bed.generation != bdem::scenes::AggregateMethod::inflation && assembly_in.empty())
     throw bdem::InvalidParameter("invalid parameter '--compact-bed': false needs --generation inflation (a sedimented bed has no top "
                                  "wall that held it; it is compacted under the lid)");
@@ -315,6 +327,11 @@ int run(int argc, char** argv) {
     a = std::move(loaded.first);
     p.bed.stones = a.stone_volume.size();
     for (const std::string& d : bdem::scenes::apply_oedometer_recipe(a, p.bed)) say("sleeper: stones of the bed: %s\n", d.c_str());
+    if (cli.was_set("--strength-scale") && a.strength_scale != p.bed.strength_scale) {
+      say("sleeper: bond strengths rescaled from the bed's strength scale %g to --strength-scale %g\n", a.strength_scale,
+          p.bed.strength_scale);
+      bdem::scenes::rescale_oedometer_strengths(a, p.bed.strength_scale);
+    }
     say("sleeper: %s bed from %s: %zu stones, %zu particles, box %.4g x %.4g m, height %.4g m\n", expected, assembly_in.c_str(), p.bed.stones,
         a.system.size(), a.box_length(), a.width, a.lid);
   } else {
@@ -473,6 +490,7 @@ int run(int argc, char** argv) {
     bed_summary(js);
     js.set("friction", rr.friction);
     js.set("param_tangential_stiffness_ratio", o.rigid.tangential_stiffness_ratio);
+    js.set("locked_spin", o.rigid.locked_spin);
     js.set("max_particle_force_n", rr.max_particle_force_overall);
     js.set("strain_at_max_particle_force", rr.strain_at_max_particle_force);
     js.set("mean_bond_tensile_strength_n", rr.mean_bond_tensile_strength);
@@ -494,111 +512,118 @@ int run(int argc, char** argv) {
     return 0;
   }
 
-  // ---- the bonded phase ----
-  std::optional<bdem::scenes::SleeperRun> run;
-  OutputState so;
-  if (resumed) {
-    so = resumed->output;
-    run.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
-  } else {
-    run.emplace(p, a);
-  }
-  bdem::io::CsvWriter csv(dir / "loading.csv", csv_columns);
-  std::optional<bdem::app::Progress> progress;
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
-  if (vtk && resumed) vtk->resume(so.vtk_times);
-  bdem::scenes::SleeperCallbacks cb;
-  cb.on_sample = [&](const bdem::scenes::SleeperSample& s) { csv_row(csv, s); };
-  if (resumed)
-    for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
-  cb.on_settled = [&](const OedometerSim& sim) {
-    bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bdem::scenes::aggregate_vtk(sim, a));
-    say("settled: %zu bonds broken, dt %.3g s; sleeper at %.4g m, pressed in at %.4g m/s to %.3g %% strain\n", sim.break_log().size(),
-        double(sim.time_step()), double(sim.walls()[sim.walls().find("sleeper")].point.z()) - 0.5 * p.sleeper_thickness_ratio * a.lid,
-        p.strain_rate * a.lid, 100 * p.max_strain);
-  };
-  cb.on_step = [&](const OedometerSim& sim, bool loading) {
-    if (vtk && so.calls % common.vtk_every == 0) {
-      vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
-      so.vtk_times.push_back(sim.time());
+  // ---- the bonded phase (frictionless, the seed; or with friction between the stones) ----
+  auto bonded_phase = [&]<class Run>() -> int {
+    using Sim = typename Run::sim_type;
+    std::optional<Run> run;
+    OutputState so;
+    if (resumed) {
+      so = resumed->output;
+      if constexpr (!Run::frictional) run.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+    } else {
+      run.emplace(p, a);
     }
-    ++so.calls;
-    if (!loading) return;
-    if (!common.quiet) {
-      if (!progress) progress.emplace(static_cast<long long>(p.max_strain / p.strain_rate / double(sim.time_step())) + 1, common.quiet);
-      progress->update(so.loading_calls, sim.time());
+    bdem::io::CsvWriter csv(dir / "loading.csv", csv_columns);
+    std::optional<bdem::app::Progress> progress;
+    std::optional<bdem::io::VtkSeries> vtk;
+    if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
+    if (vtk && resumed) vtk->resume(so.vtk_times);
+    typename Run::callbacks cb;
+    cb.on_sample = [&](const bdem::scenes::SleeperSample& s) { csv_row(csv, s); };
+    if (resumed)
+      for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
+    cb.on_settled = [&](const Sim& sim) {
+      bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      say("settled: %zu bonds broken, dt %.3g s; sleeper at %.4g m, pressed in at %.4g m/s to %.3g %% strain\n", sim.break_log().size(),
+          double(sim.time_step()), double(sim.walls()[sim.walls().find("sleeper")].point.z()) - 0.5 * p.sleeper_thickness_ratio * a.lid,
+          p.strain_rate * a.lid, 100 * p.max_strain);
+    };
+    cb.on_step = [&](const Sim& sim, bool loading) {
+      if (vtk && so.calls % common.vtk_every == 0) {
+        vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
+        so.vtk_times.push_back(sim.time());
+      }
+      ++so.calls;
+      if (!loading) return;
+      if (!common.quiet) {
+        if (!progress) progress.emplace(static_cast<long long>(p.max_strain / p.strain_rate / double(sim.time_step())) + 1, common.quiet);
+        progress->update(so.loading_calls, sim.time());
+      }
+      ++so.loading_calls;
+    };
+    cb.on_end = [&](const Sim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a)); };
+    // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
+    const auto checkpoint = [&] {
+      bdem::io::CheckpointSections extra;
+      RunState now = rs;
+      now.wall_before = since();
+      auto w = extra.add("sleeper/run");
+      now.write(w);
+      auto wa = extra.add("sleeper/assembly");
+      bdem::scenes::write_oedometer_assembly(wa, a, compact_bed ? "compacted" : "inflated");
+      auto wg = extra.add("sleeper/generation");
+      gen.write(wg);
+      auto wt = extra.add("sleeper/test");
+      run->state_for_checkpoint().write(wt);
+      auto wo = extra.add("sleeper/output");
+      so.write(wo);
+      return bdem::app::write_checkpoint(dir, static_cast<long long>(run->sim().steps()), run->sim(), extra);
+    };
+    // no checkpoints with friction (refused above): a signal stops the program at once
+    if (!Run::frictional) bdem::app::install_interrupt_handlers();
+    while (!run->finished()) {
+      run->advance(cb);
+      if (run->finished()) break;
+      const auto step = static_cast<long long>(run->sim().steps());
+      if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
+        if (progress) progress->finish();
+        csv.close();
+        std::cerr << bdem::app::interrupt_message("sleeper", step, *file);
+        return bdem::app::interrupted_exit_code();
+      }
     }
-    ++so.loading_calls;
-  };
-  cb.on_end = [&](const OedometerSim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a)); };
-  // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
-  const auto checkpoint = [&] {
-    bdem::io::CheckpointSections extra;
-    RunState now = rs;
-    now.wall_before = since();
-    auto w = extra.add("sleeper/run");
-    now.write(w);
-    auto wa = extra.add("sleeper/assembly");
-    bdem::scenes::write_oedometer_assembly(wa, a, compact_bed ? "compacted" : "inflated");
-    auto wg = extra.add("sleeper/generation");
-    gen.write(wg);
-    auto wt = extra.add("sleeper/test");
-    run->state_for_checkpoint().write(wt);
-    auto wo = extra.add("sleeper/output");
-    so.write(wo);
-    return bdem::app::write_checkpoint(dir, static_cast<long long>(run->sim().steps()), run->sim(), extra);
-  };
-  bdem::app::install_interrupt_handlers();
-  while (!run->finished()) {
-    run->advance(cb);
-    if (run->finished()) break;
-    const auto step = static_cast<long long>(run->sim().steps());
-    if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
-      if (progress) progress->finish();
-      csv.close();
-      std::cerr << bdem::app::interrupt_message("sleeper", step, *file);
-      return bdem::app::interrupted_exit_code();
-    }
-  }
-  const bdem::scenes::SleeperResult res = run->finish(cb);
-  if (progress) progress->finish();
-  csv.close();
+    const bdem::scenes::SleeperResult res = run->finish(cb);
+    if (progress) progress->finish();
+    csv.close();
 
-  bdem::io::JsonSummary js;
-  bed_summary(js);
-  js.set("bonds", static_cast<long long>(a.bonds.size()));
-  js.set("breakable_bonds", static_cast<long long>(res.breakable_bonds));
-  js.set("broken_in_settling", static_cast<long long>(res.broken_in_settling));
-  js.set("broken_bonds_loading", static_cast<long long>(res.broken_loading));
-  js.set("broken_bonds_total", static_cast<long long>(res.broken_total));
-  js.set("compressive_failure_fraction", res.broken_total ? double(res.compressive_total) / double(res.broken_total) : 0.0);
-  js.set("breaks_under_sleeper_fraction", res.breaks_under_sleeper_fraction);
-  js.set("sleeper_footprint_fraction", res.footprint_fraction);
-  js.set("stones_intact_fraction", res.stones_intact_fraction);
-  js.set("fragments", static_cast<long long>(res.fragments));
-  js.set("fragments_over_10_particles", static_cast<long long>(res.fragments_over_10));
-  js.set("largest_fragment_fraction", res.largest_fragment_fraction);
-  js.set("stone_rigid_kinetic_to_work_max", res.rigid_kinetic_to_work_max);
-  js.set("steps", static_cast<long long>(res.settle_steps + res.loading_steps));  // of the bonded phase
-  js.set("critical_time_step_s", res.critical_time_step);
-  js.set("bonded_wall_seconds", res.wall_seconds);
-  js.set("param_dt_fraction", p.bed.stone.rock.dt_fraction);
-  loading_summary(js, res);
-  js.write(dir / "summary.json");
-  if (!common.quiet)
-    std::printf("sleeper: %zu stones, %zu particles, bed %.4g x %.4g x %.4g m; max stress %.4g MPa at %.3g %% strain; first peak %s; "
-                "%.4g MPa at the end (%.3g %%); %zu bonds broken (%.3g %% under the sleeper, footprint %.3g %%), %.0f %% of the stones "
-                "intact; %.1f s\n",
-                p.bed.stones, a.system.size(), a.box_length(), a.width, res.h0, res.max_stress / 1e6, 100 * res.strain_at_max_stress,
-                res.first_peak_found ? (std::to_string(res.first_peak_stress / 1e6) + " MPa at " + std::to_string(100 * res.first_peak_strain) +
-                                        " %").c_str()
-                                     : "none",
-                res.final_stress / 1e6, 100 * res.samples.back().strain, res.broken_total, 100 * res.breaks_under_sleeper_fraction,
-                100 * res.footprint_fraction, 100 * res.stones_intact_fraction, since());
-  return 0;
+    bdem::io::JsonSummary js;
+    bed_summary(js);
+    js.set("bonds", static_cast<long long>(a.bonds.size()));
+    js.set("breakable_bonds", static_cast<long long>(res.breakable_bonds));
+    js.set("broken_in_settling", static_cast<long long>(res.broken_in_settling));
+    js.set("broken_bonds_loading", static_cast<long long>(res.broken_loading));
+    js.set("broken_bonds_total", static_cast<long long>(res.broken_total));
+    js.set("compressive_failure_fraction", res.broken_total ? double(res.compressive_total) / double(res.broken_total) : 0.0);
+    js.set("breaks_under_sleeper_fraction", res.breaks_under_sleeper_fraction);
+    js.set("sleeper_footprint_fraction", res.footprint_fraction);
+    js.set("stones_intact_fraction", res.stones_intact_fraction);
+    js.set("fragments", static_cast<long long>(res.fragments));
+    js.set("fragments_over_10_particles", static_cast<long long>(res.fragments_over_10));
+    js.set("largest_fragment_fraction", res.largest_fragment_fraction);
+    js.set("stone_rigid_kinetic_to_work_max", res.rigid_kinetic_to_work_max);
+    js.set("steps", static_cast<long long>(res.settle_steps + res.loading_steps));  // of the bonded phase
+    js.set("critical_time_step_s", res.critical_time_step);
+    js.set("bonded_wall_seconds", res.wall_seconds);
+    js.set("param_dt_fraction", p.bed.stone.rock.dt_fraction);
+    js.set("friction", p.bed.bonded_friction);  // between the stones' unbonded and broken pairs, spheres without spin
+    js.set("param_tangential_stiffness_ratio", p.bed.bonded_tangential_stiffness_ratio);
+    loading_summary(js, res);
+    js.write(dir / "summary.json");
+    if (!common.quiet)
+      std::printf("sleeper: %zu stones, %zu particles, bed %.4g x %.4g x %.4g m; max stress %.4g MPa at %.3g %% strain; first peak %s; "
+                  "%.4g MPa at the end (%.3g %%); %zu bonds broken (%.3g %% under the sleeper, footprint %.3g %%), %.0f %% of the stones "
+                  "intact; %.1f s\n",
+                  p.bed.stones, a.system.size(), a.box_length(), a.width, res.h0, res.max_stress / 1e6, 100 * res.strain_at_max_stress,
+                  res.first_peak_found ? (std::to_string(res.first_peak_stress / 1e6) + " MPa at " + std::to_string(100 * res.first_peak_strain) +
+                                          " %").c_str()
+                                       : "none",
+                  res.final_stress / 1e6, 100 * res.samples.back().strain, res.broken_total, 100 * res.breaks_under_sleeper_fraction,
+                  100 * res.footprint_fraction, 100 * res.stones_intact_fraction, since());
+    return 0;
+  };
+  if (p.bed.bonded_friction > 0) return bonded_phase.template operator()<bdem::scenes::SleeperFrictionRun>();
+  return bonded_phase.template operator()<bdem::scenes::SleeperRun>();
 }
-
 }  // namespace
 
 int main(int argc, char** argv) {

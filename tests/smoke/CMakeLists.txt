@@ -130,6 +130,11 @@ bdem_add_example_smoke_test(NAME oedometer_small
 
 # the same by inflation (scenes/oedometer.hpp, step 1'): the stones grow from a dilute cubic grid
 # without gravity until the wall stress rises, then the compaction and loading as above
+# the same aggregate's bonded phase with friction 0.5 between the stones (beyond the seed: spheres
+# without spin, BondedFrictionSim)
+bdem_add_example_smoke_test(NAME oedometer_friction_small
+  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --friction 0.5 --threads 1 --quiet && grep -q '\"friction\": 0.5' out/summary.json && for k in yield_stress_pa strain_at_max_stress broken_bonds_total stones_intact_fraction param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
 bdem_add_example_smoke_test(NAME oedometer_inflation_small
   COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in inflation_growth_factor inflation_start_solid_fraction inflation_wall_stress_pa inflation_probes inflation_steps solid_fraction coordination yield_stress_pa; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"generation_method\": \"inflation\"' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && test -s out/loading.csv && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
@@ -149,6 +154,8 @@ foreach(_case
     "unknown_generation|--generation shaking|--generation"
     "inflation_with_box_width|--generation inflation --box-width 0.3|box_width"
     "negative_inflation_rate|--generation inflation --inflation-rate -1|--inflation-rate"
+    "negative_friction|--friction -0.5|--friction"
+    "bad_tangential_ratio|--friction 0.5 --tangential-stiffness-ratio 2|--tangential-stiffness-ratio"
     "unknown_flag|--stonse 8|did you mean '--stones'"
     "unwritable_out|--out /proc/version/sub|cannot be written")
   string(REPLACE "|" ";" _parts "${_case}")
@@ -187,6 +194,12 @@ bdem_add_example_smoke_test(NAME sleeper_rigid_friction_small
   COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
+# the bonded stones with friction 0.5 between them (beyond the seed, SleeperFrictionRun: spheres
+# without spin); the same tiny bed as sleeper_small, the summary must say so
+bdem_add_example_smoke_test(NAME sleeper_bonded_friction_small
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": false' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa broken_bonds_total stones_intact_fraction time_step_s param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/vtk/final.vtu && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
+
 foreach(_case
     "direct_sedimented|--compact-bed=false|--compact-bed"
     "zero_sleeper|--sleeper-length-ratio 0|--sleeper-length-ratio"
@@ -195,7 +208,8 @@ foreach(_case
     "bad_ratio|--box-length-ratio 0|--box-length-ratio"
     "bad_wall_stiffness|--wall-stiffness-factor 0|--wall-stiffness-factor"
     "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin"
-    "friction_bonded|--friction 0.5|needs --rigid-stones"
+    "friction_checkpoint|--friction 0.5 --checkpoint-every 100|--checkpoint-every"
+    "negative_friction|--friction -0.5|--friction"
     "rigid_checkpoint|--rigid-stones --checkpoint-every 100|--checkpoint-every")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)

@@ -15,6 +15,7 @@
 #include <bdem/simulator/simulator.hpp>
 
 #include <catch2/catch.hpp>
+#include <support/friction_heap.hpp>
 
 #include <unistd.h>
 
@@ -203,23 +204,7 @@ TEST_CASE("friction: a rigid block sticks on an incline below its friction angle
 TEST_CASE("friction: a frictional heap in a box is bitwise the same at 1 and 2 threads and after a checkpoint", "[friction][checkpoint]") {
   // 150 spheres (radii 4-6 mm) dropped into a 6 cm box: many contacts form, slide, break
   // and re-form across neighbor rebuilds
-  auto make = [] {
-    bdem::System<double, true> s;
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(0, 1);
-    while (s.size() < 150) {
-      const double r = 0.004 + 0.002 * u(rng);
-      const Vec p(0.006 + 0.048 * u(rng), 0.006 + 0.048 * u(rng), 0.006 + 0.15 * u(rng));
-      bool ok = true;
-      for (std::size_t j = 0; j < s.size() && ok; ++j) ok = (s.x[j] - p).norm() > s.radius[j] + r;
-      if (ok) s.add(p, r, kRho, Vec(u(rng) - 0.5, u(rng) - 0.5, 0));
-    }
-    bdem::PlaneWalls<double> walls;
-    walls.add_box(Vec::Zero(), Vec(0.06, 0.06, 0.3), 2 * kK, 0.5);
-    return bdem::Simulator<BoxFrictionConfig>(std::move(s), {.neighbor = bdem::HalfVerletList<double>(0.001),
-                                                             .contact = {kK, 0.5, 0.5},
-                                                             .walls = walls});
-  };
+  auto make = [] { return bdem_test::frictional_heap<BoxFrictionConfig>(7, kK, 0.5); };
   const std::size_t steps = 24000, at = 9000;
   bdem::set_threads(1);
   auto a = make();

@@ -12,6 +12,7 @@
 // alone would slide off each other (the contacts between the layers would be inclined and
 // frictionless), so the answer needs the stone to move as one body.
 #include <bdem/scenes/rigid_sleeper.hpp>
+#include <bdem/scenes/sleeper.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -113,4 +114,55 @@ TEST_CASE("rigid sleeper: bad parameters are refused with their name", "[sleeper
   CHECK_THROWS_WITH(bdem::scenes::run_rigid_sleeper(p, q, b), Catch::Contains("bond stiffness"));
   p.strain_rate = -1;
   CHECK_THROWS_WITH(bdem::scenes::run_rigid_sleeper(p, q, a), Catch::Contains("strain_rate"));
+}
+
+namespace {
+
+/// The seven-sphere stone with every pair bonded (stress free, stiffness k_b = 100 k_w, damping
+/// ratio 0.2, unbreakable).
+OedometerAssembly bonded_seven_sphere_stone(double kb) {
+  OedometerAssembly a = seven_sphere_stone();
+  const double m = a.system.mass[0];
+  for (bdem::Index i = 0; i < a.system.size(); ++i)
+    for (bdem::Index j = i + 1; j < a.system.size(); ++j)
+      a.bonds.add(i, j, kb, 2 * 0.2 * std::sqrt(kb * m / 2), 1e12, 1e12, false, 0);
+  bdem::scenes::detail::set_bond_rest_lengths(a.bonds, a.system, 0.0);
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("sleeper: the bonded seven-sphere stone nearly gives the rigid answer, and friction between stones changes nothing on one stone",
+          "[sleeper][friction]") {
+  SleeperParams p = seven_sphere_params();
+  const double kw = p.wall_stiffness_factor * kBondStiffness, K = 12.0 / 7.0 * kw;
+  const auto a = bonded_seven_sphere_stone(100 * kw);
+  const bdem::scenes::SleeperResult plain = bdem::scenes::run_sleeper(p, a);
+  REQUIRE(plain.stopped_by == "max_strain");
+  const auto& s = plain.samples.back();
+  const double d = s.displacement - (plain.sleeper_start - plain.top_after_settling);
+  const double area = plain.sleeper_length * plain.sleeper_width;
+  INFO("bonded stone: F " << s.stress * area << " N at " << d << " m past the touch; the rigid stone's spring part " << K * d << " N");
+  REQUIRE(d > 0.19 * kR);
+  // the rigid stone's 12/7 k_w d (its dashpot part is 0.2 % of it), less the stone's own
+  // compliance: bonds 100 x stiffer than the walls take off about a per cent
+  CHECK(s.stress * area < K * d * 1.003);
+  CHECK(s.stress * area > K * d * 0.95);
+  CHECK(plain.broken_total == 0);
+  p.bed.bonded_friction = 0.5;
+  CHECK_THROWS_WITH(bdem::scenes::run_sleeper(p, a), Catch::Contains("BondedFrictionSim"));
+  const bdem::scenes::SleeperResult fr = bdem::scenes::run_sleeper_friction(p, a);
+  REQUIRE(fr.samples.size() == plain.samples.size());
+  CHECK(fr.time_step == plain.time_step);
+  for (std::size_t k = 0; k < fr.samples.size(); ++k) {
+    CHECK(fr.samples[k].stress == plain.samples[k].stress);
+    CHECK(fr.samples[k].floor_stress == plain.samples[k].floor_stress);
+  }
+  p.bed.bonded_friction = 0;
+  CHECK_THROWS_WITH(bdem::scenes::run_sleeper_friction(p, a), Catch::Contains("bonded_friction > 0"));
+  p.bed.bonded_friction = 11;
+  CHECK_THROWS_WITH(bdem::scenes::run_sleeper_friction(p, a), Catch::Contains("bonded_friction"));
+  p.bed.bonded_friction = 0.5;
+  p.bed.bonded_tangential_stiffness_ratio = 0;
+  CHECK_THROWS_WITH(bdem::scenes::run_sleeper_friction(p, a), Catch::Contains("bonded_tangential_stiffness_ratio"));
 }

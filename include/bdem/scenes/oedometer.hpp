@@ -161,6 +161,7 @@
 //   * fragments: connected components of intact bonds at the end (analysis/fragments.hpp).
 #include <bdem/analysis/fragments.hpp>
 #include <bdem/bond/bond_store.hpp>
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/contact/restitution.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
@@ -201,6 +202,14 @@ struct OedometerRigidConfig : DefaultConfig<S> {
 using OedometerRigidSim = Simulator<OedometerRigidConfig<double>>;
 /// The bonded aggregate (conversion and loading): the crushing test's configuration.
 using OedometerSim = Simulator<StoneCrushConfig<double>>;
+/// The bonded phase with friction (OedometerParams::bonded_friction > 0): OedometerSim's
+/// configuration with CoulombSpringDashpot between unbonded pairs, on spheres that do not spin.
+template <class S = double>
+struct BondedFrictionConfig : StoneCrushConfig<S> {
+  static constexpr bool locked_spin = true;
+  using contact = CoulombSpringDashpot<S>;
+};
+using BondedFrictionSim = Simulator<BondedFrictionConfig<double>>;
 
 /// How the rigid stones are packed before the compaction (header comment, "Generation").
 enum class AggregateMethod {
@@ -235,6 +244,15 @@ struct OedometerParams {
   double box_length_ratio = 1;
   double fill_solid_fraction = 0.55;  ///< stone-volume fraction assumed to size the default box
   double strength_scale = 1.0;        ///< multiplies the bond tensile and compressive strengths (1 = calibrated granite)
+  /// Beyond the seed: Coulomb friction between the unbonded (and broken) pairs of the bonded
+  /// phase (the oedometer's loading, the sleeper's indentation), [0, 10]; 0 = frictionless (the
+  /// seed). With bonded_friction > 0 that phase runs BondedFrictionSim: CoulombSpringDashpot on
+  /// spheres that do not spin (Config::locked_spin: the tangential force acts on the sphere's
+  /// centre and the stone's central bonds carry it; only its moment r x F_t about the centre is
+  /// left out, docs/friction.md). The walls stay frictionless; the rigid phases (sedimentation,
+  /// inflation, compaction) are frictionless whatever this is.
+  double bonded_friction = 0;
+  double bonded_tangential_stiffness_ratio = 2.0 / 7.0;  ///< k_t / k_c of those frictional contacts, (0, 1]
   double gravity = 9.81;              ///< m/s^2, along -z
   /// how the stones are packed before the compaction (header comment, "Generation")
   AggregateMethod generation = AggregateMethod::sedimentation;
@@ -372,6 +390,8 @@ struct OedometerParams {
     require_range("box_length_ratio", box_length_ratio, 0.1, 100.0);
     require_range("fill_solid_fraction", fill_solid_fraction, 0.05, 0.9);
     require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
+    require_range("bonded_friction", bonded_friction, 0.0, 10.0);
+    require_range("bonded_tangential_stiffness_ratio", bonded_tangential_stiffness_ratio, 0.0, 1.0, false, true);
     require_range("gravity", gravity, 0.0, 1e4, false, true, "m/s^2");
     require_range("grid_gap", grid_gap, 0.0, 10.0);
     if (generation == AggregateMethod::inflation) {
@@ -1640,14 +1660,17 @@ struct OedometerResult {
   double relax_wall_seconds = -1;
 };
 
-/// Hooks of the bonded phase.
-struct OedometerCallbacks {
+/// Hooks of the bonded phase (Sim: OedometerSim, or BondedFrictionSim with friction).
+template <class Sim>
+struct BasicOedometerCallbacks {
   std::function<void(const OedometerSample&)> on_sample;
-  std::function<void(const OedometerSim&)> on_converted;  ///< after the relaxation, before loading
-  std::function<void(const OedometerSim&, const OedometerSample&)> on_collapse;  ///< once, at the collapse onset
-  std::function<void(const OedometerSim&)> on_end;
-  std::function<void(const OedometerSim&, bool loading)> on_step;
+  std::function<void(const Sim&)> on_converted;  ///< after the relaxation, before loading
+  std::function<void(const Sim&, const OedometerSample&)> on_collapse;  ///< once, at the collapse onset
+  std::function<void(const Sim&)> on_end;
+  std::function<void(const Sim&, bool loading)> on_step;
 };
+using OedometerCallbacks = BasicOedometerCallbacks<OedometerSim>;
+using OedometerFrictionCallbacks = BasicOedometerCallbacks<BondedFrictionSim>;
 
 /// Yield analysis of a loading curve (header comment). Returns {yielded, yield stress, strain
 /// at yield, C_lin}.
@@ -1848,18 +1871,40 @@ struct BondedTimeStep {
 /// The bonded Simulator of a converted aggregate (the oedometer's and the sleeper's): the
 /// stones' bonds with ProgressiveFailure, unbonded pairs repulsive with stiffness kc (N/m) and
 /// restitution e, half Verlet lists of skin 0.4 r_mean, the given walls, gravity and integrator.
+/// bonded_aggregate_sim_with: the same for another Simulator of that shape (Sim, e.g. with
+/// friction) and its contact law.
+template <class Sim, class Integrator>
+Sim bonded_aggregate_sim_with(System<double> sys, const OedometerAssembly& a, const RockParams& rp, const typename Sim::contact_type& law,
+                              PlaneWalls<double> walls, const Gravity<double>& g, const Integrator& integ) {
+  Sim sim(std::move(sys), {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
+                           .contact = law,
+                           .walls = std::move(walls),
+                           .body_force = g,
+                           .integrator = integ,
+                           .bonds = a.bonds,
+                           .failure = ProgressiveFailure<double>(rp.alpha, rp.b)});
+  sim.set_max_contacts(rp.max_contacts);
+  return sim;
+}
+/// The contact law of the bonded phase: LinearSpringDashpot(kc, e), or with friction (Sim =
+/// BondedFrictionSim) CoulombSpringDashpot(kc, e, p.bonded_friction, p.bonded_tangential_stiffness_ratio).
+/// Refuses a Simulator type that does not match p.bonded_friction.
+template <class Sim>
+typename Sim::contact_type bonded_contact_law(const OedometerParams& p, double kc, double e, const char* run) {
+  if constexpr (Sim::tangential_contacts) {
+    if (!(p.bonded_friction > 0))
+      throw InvalidParameter(std::string(run) + ": the frictional bonded phase needs bonded_friction > 0 (the frictionless one is the seed's)");
+    return CoulombSpringDashpot<double>(kc, e, p.bonded_friction, p.bonded_tangential_stiffness_ratio);
+  } else {
+    if (p.bonded_friction > 0)
+      throw InvalidParameter(std::string(run) + ": bonded_friction > 0 needs the frictional bonded phase (BondedFrictionSim)");
+    return LinearSpringDashpot<double>(kc, e);
+  }
+}
 template <class Integrator>
 OedometerSim bonded_aggregate_sim(System<double> sys, const OedometerAssembly& a, const RockParams& rp, double kc, double e,
                                   PlaneWalls<double> walls, const Gravity<double>& g, const Integrator& integ) {
-  OedometerSim sim(std::move(sys), {.neighbor = HalfVerletList<double>(0.4 * a.mean_radius),
-                                    .contact = {kc, e},
-                                    .walls = std::move(walls),
-                                    .body_force = g,
-                                    .integrator = integ,
-                                    .bonds = a.bonds,
-                                    .failure = ProgressiveFailure<double>(rp.alpha, rp.b)});
-  sim.set_max_contacts(rp.max_contacts);
-  return sim;
+  return bonded_aggregate_sim_with<OedometerSim>(std::move(sys), a, rp, LinearSpringDashpot<double>(kc, e), std::move(walls), g, integ);
 }
 
 template <class Sim>
@@ -1892,21 +1937,29 @@ BondedTimeStep set_bonded_time_step(Sim& sim, const RockParams& rp, double cap) 
 /// load_oedometer is exactly this loop. To checkpoint, save run.sim() and
 /// run.state_for_checkpoint() (OedometerLoadState::write); OedometerLoadRun(p, a, restored_sim,
 /// restored_state) continues it. The aggregate `a` (the compacted one the run started from) must
-/// outlive the run: the evaluation needs its stone ids.
-class OedometerLoadRun {
+/// outlive the run: the evaluation needs its stone ids. OedometerLoadRun is the frictionless
+/// bonded phase (the seed), OedometerFrictionLoadRun the one with p.bonded_friction > 0.
+template <class Sim>
+class BasicOedometerLoadRun {
  public:
+  using sim_type = Sim;
+  using callbacks = BasicOedometerCallbacks<Sim>;
+  /// Whether this run's contacts have friction (BondedFrictionSim).
+  static constexpr bool frictional = Sim::tangential_contacts;
+
   /// Converts the compacted aggregate `a` (lid at a.lid) and sets up the reload to sigma_c.
-  OedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a)
+  BasicOedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a)
       : p_(p), a_(&a), t_start_(std::chrono::steady_clock::now()), sim_(setup()) {}
 
   /// Continues a run from a Simulator and a state saved between two steps (same parameters and aggregate).
-  OedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a, OedometerSim sim, OedometerLoadState state)
+  BasicOedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a, Sim sim, OedometerLoadState state)
       : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
     p_.validate();
+    (void)detail::bonded_contact_law<Sim>(p_, 1.0, 1.0, "oedometer");  // refuses a mismatch of p.bonded_friction and Sim
   }
 
   [[nodiscard]] bool finished() const { return st_.phase == OedometerLoadState::Phase::finished; }
-  [[nodiscard]] const OedometerSim& sim() const { return sim_; }
+  [[nodiscard]] const Sim& sim() const { return sim_; }
   [[nodiscard]] const OedometerLoadState& state() const { return st_; }
   [[nodiscard]] const OedometerParams& params() const { return p_; }
   /// The state with wall_before including the time spent in this process (what a checkpoint saves).
@@ -1920,7 +1973,7 @@ class OedometerLoadRun {
   /// damping of the loading, cb.on_converted and the sample at the start of loading) a loading
   /// step with its sample, the lag and collapse tracking and the stop tests. Does nothing once
   /// finished.
-  void advance(const OedometerCallbacks& cb = {}) {
+  void advance(const callbacks& cb = {}) {
     using Phase = OedometerLoadState::Phase;
     if (st_.phase == Phase::finished) return;
     if (st_.phase == Phase::relaxing) {
@@ -1934,7 +1987,7 @@ class OedometerLoadRun {
   }
 
   /// The evaluation of a finished run (header comment, "Definitions of the results"), then cb.on_end.
-  OedometerResult finish(const OedometerCallbacks& cb = {}) const {
+  OedometerResult finish(const callbacks& cb = {}) const {
     if (!finished()) throw Error("OedometerLoadRun::finish: the run has not finished");
     OedometerResult res = st_.res;
     const OedometerAssembly& a = *a_;
@@ -2010,7 +2063,7 @@ class OedometerLoadRun {
   }
 
   /// The bonded Simulator and the reload-and-hold piston (called once, from the first constructor).
-  OedometerSim setup() {
+  Sim setup() {
     const OedometerParams& p = p_;
     const OedometerAssembly& a = *a_;
     p.validate();
@@ -2036,7 +2089,8 @@ class OedometerLoadRun {
     g.g = Vec3<S>(0, 0, -p.gravity);
     System<S> sys = a.system;
     for (auto& v : sys.v) v.setZero();
-    OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, detail::oedometer_box(a, kw, e), g, integ);
+    Sim sim = detail::bonded_aggregate_sim_with<Sim>(std::move(sys), a, rp, detail::bonded_contact_law<Sim>(p, kc, e, "oedometer"),
+                                                     detail::oedometer_box(a, kw, e), g, integ);
     double cap = std::numeric_limits<double>::infinity();
     if (p.relax_damping_rate > 0) cap = std::min(cap, 0.1 / p.relax_damping_rate);
     if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);
@@ -2069,7 +2123,7 @@ class OedometerLoadRun {
     return sim;
   }
 
-  void relax_step(const OedometerCallbacks& cb) {
+  void relax_step(const callbacks& cb) {
     const OedometerParams& p = p_;
     StressPiston& hold = *st_.piston;
     const std::size_t k = st_.relax_done;
@@ -2089,7 +2143,7 @@ class OedometerLoadRun {
 
   /// End of the relaxation: its results, the damping of the loading, cb.on_converted, the
   /// loading piston (with the velocity the lid had) and the sample at the start of loading.
-  void begin_loading(const OedometerCallbacks& cb) {
+  void begin_loading(const callbacks& cb) {
     const OedometerParams& p = p_;
     OedometerResult& res = st_.res;
     auto& W = sim_.walls();
@@ -2161,7 +2215,7 @@ class OedometerLoadRun {
     return s;
   }
 
-  void load_step(const OedometerCallbacks& cb) {
+  void load_step(const callbacks& cb) {
     const OedometerParams& p = p_;
     OedometerResult& res = st_.res;
     StressPiston& piston = *st_.piston;
@@ -2244,14 +2298,24 @@ class OedometerLoadRun {
   const OedometerAssembly* a_;
   OedometerLoadState st_;
   std::chrono::steady_clock::time_point t_start_;
-  OedometerSim sim_;
+  Sim sim_;
 };
+using OedometerLoadRun = BasicOedometerLoadRun<OedometerSim>;
+using OedometerFrictionLoadRun = BasicOedometerLoadRun<BondedFrictionSim>;
 
 /// Conversion to the bonded solid, relaxation and stress-controlled loading (header comment,
 /// steps 3-4). `a` is the compacted aggregate (lid at a.lid). The loop of OedometerLoadRun,
 /// which see for a run that can be checkpointed.
 inline OedometerResult load_oedometer(const OedometerParams& p, const OedometerAssembly& a, const OedometerCallbacks& cb = {}) {
   OedometerLoadRun run(p, a);
+  while (!run.finished()) run.advance(cb);
+  return run.finish(cb);
+}
+
+/// The same with friction in the bonded phase (p.bonded_friction > 0): the loop of OedometerFrictionLoadRun.
+inline OedometerResult load_oedometer_friction(const OedometerParams& p, const OedometerAssembly& a,
+                                               const OedometerFrictionCallbacks& cb = {}) {
+  OedometerFrictionLoadRun run(p, a);
   while (!run.finished()) run.advance(cb);
   return run.finish(cb);
 }

@@ -5,9 +5,10 @@
 //
 // Why: in the bonded test the bed's stones slide aside under the sleeper and no bond breaks
 // (docs/sleeper.md, "The full run"); the triaxial test of the same bed with friction between its
-// stones (docs/aggregate-triaxial.md) puts its bearing capacity near the seed's 4.7 MPa. Friction
-// cannot be given to the bonded stones of this code (central-force bonds give a sphere no
-// resistance to its own spin), but it can be given to rigid stones: this is the direct test.
+// stones (docs/aggregate-triaxial.md) puts its bearing capacity near the seed's 4.7 MPa. Rigid
+// stones take friction with its full moments; the bonded stones take it only on spheres that do
+// not spin (central-force bonds give a sphere no resistance to its own spin; run_sleeper_friction),
+// and locked_spin = true runs the rigid stones with that same approximation, to measure it.
 //
 // The same bed (an OedometerAssembly), walls, sleeper, settling, loading, samples and evaluation
 // as run_sleeper (SleeperParams), with these differences:
@@ -17,7 +18,9 @@
 //   - contacts between particles of different stones: the linear spring-dashpot with the bonded
 //     test's stiffness k_c (the mean breakable bond stiffness) and restitution, the dashpot with
 //     the stones' masses (ContactMass::body); friction = mu > 0 adds the tangential spring
-//     tangential_stiffness_ratio x k_c capped at mu F_n (CoulombSpringDashpot) and its torques.
+//     tangential_stiffness_ratio x k_c capped at mu F_n (CoulombSpringDashpot) and its torques;
+//     with locked_spin the tangential force acts on the sphere's centre (no sphere torque), which
+//     moves its moment about the stone's centre by r_i n x F_t (the bonded stones' friction).
 //     The walls and the sleeper stay frictionless (wall_stiffness_factor x k_c, as run_sleeper).
 //   - time step: bed.rigid_dt_fraction x RigidClusters::body_time_step with the contacts within
 //     reach before the next update (skin + 2 (v T + g T^2 / 2), v the fastest sphere plus the
@@ -44,6 +47,7 @@ namespace bdem::scenes {
 struct RigidSleeperParams {
   double friction = 0;                            ///< Coulomb mu between particles of different stones, [0, 10]; 0 = frictionless
   double tangential_stiffness_ratio = 2.0 / 7.0;  ///< k_t / k_c, (0, 1] (used when friction > 0)
+  bool locked_spin = false;  ///< friction > 0: the tangential force on the sphere centres, without its torque (the bonded stones' approximation)
 
   void validate() const {
     require_range("friction", friction, 0.0, 10.0);
@@ -80,15 +84,23 @@ RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSle
 
 }  // namespace detail
 
-/// The rigid-stone frictionless configuration (friction = 0), and the frictional one.
+/// The rigid-stone frictionless configuration (friction = 0), the frictional one, and the
+/// frictional one on spheres without spin (locked_spin).
 using RigidSleeperSim = OedometerRigidSim;
 using RigidSleeperFrictionSim = TriaxialFrictionSim;
+template <class S = double>
+struct RigidLockedSpinFrictionConfig : OedometerRigidConfig<S> {
+  static constexpr bool locked_spin = true;
+  using contact = CoulombSpringDashpot<S>;
+};
+using RigidSleeperLockedSpinSim = Simulator<RigidLockedSpinFrictionConfig<double>>;
 
 /// The sleeper test on the bed `a` with its stones rigid (header comment).
 inline RigidSleeperResult run_rigid_sleeper(const SleeperParams& p, const RigidSleeperParams& q, const OedometerAssembly& a,
                                             const RigidSleeperCallbacks& cb = {}) {
   p.validate();
   q.validate();
+  if (q.friction > 0 && q.locked_spin) return detail::run_rigid_sleeper_with<RigidSleeperLockedSpinSim>(p, q, a, cb);
   if (q.friction > 0) return detail::run_rigid_sleeper_with<RigidSleeperFrictionSim>(p, q, a, cb);
   return detail::run_rigid_sleeper_with<RigidSleeperSim>(p, q, a, cb);
 }
@@ -99,7 +111,7 @@ template <class Sim>
 RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSleeperParams& q, const OedometerAssembly& a,
                                           const RigidSleeperCallbacks& cb) {
   using S = double;
-  constexpr bool frictional = Sim::config::rotation;
+  constexpr bool frictional = Sim::tangential_contacts;
   const auto t_start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
   const std::size_t n = a.system.size();
@@ -149,7 +161,7 @@ RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSle
   const std::size_t floor = sw.floor, sleeper = sw.sleeper;
   PlaneWalls<S> walls = std::move(sw.walls);
 
-  auto sys = with_rotation<frictional>(a.system);
+  auto sys = with_rotation<Sim::config::rotation>(a.system);
   for (auto& v : sys.v) v.setZero();
   RigidClusters<S> rc(sys, a.stone_of, {.damping_rate = p.settle_damping_rate, .contact_mass = ContactMass::body});
   typename Sim::contact_type law = [&] {

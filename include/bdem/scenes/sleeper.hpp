@@ -16,7 +16,9 @@
 //
 // The bonded phase (run_sleeper), the bonded granular solid of the oedometer (StoneCrushConfig:
 // the stones' bonds with ProgressiveFailure, unbonded pairs repulsive with the mean breakable
-// bond stiffness k_c, gravity, no friction):
+// bond stiffness k_c, gravity, no friction; beyond the seed, run_sleeper_friction /
+// SleeperFrictionRun with bed.bonded_friction > 0: Coulomb friction between the unbonded and
+// broken pairs, on spheres that do not spin, OedometerParams::bonded_friction):
 //   1. Conversion and settling: the lid is taken away (the top surface of the bed is free, as
 //      beside a sleeper in a track), the walls get wall_stiffness_factor x k_c (the seed: 0.01
 //      in this test, to save time; 2 in its oedometer), and the bed settles under gravity with
@@ -162,13 +164,19 @@ struct SleeperResult {
   double settle_wall_seconds = 0, wall_seconds = 0;  ///< wall-clock s of the settling, and of the whole bonded phase
 };
 
-/// Hooks of the bonded phase.
-struct SleeperCallbacks {
+/// The bonded phase with friction between the stones (bed.bonded_friction > 0; see there).
+using SleeperFrictionSim = BondedFrictionSim;
+
+/// Hooks of the bonded phase (Sim: OedometerSim, or SleeperFrictionSim with friction).
+template <class Sim>
+struct BasicSleeperCallbacks {
   std::function<void(const SleeperSample&)> on_sample;
-  std::function<void(const OedometerSim&)> on_settled;  ///< after the settling, the sleeper in place
-  std::function<void(const OedometerSim&)> on_end;
-  std::function<void(const OedometerSim&, bool loading)> on_step;
+  std::function<void(const Sim&)> on_settled;  ///< after the settling, the sleeper in place
+  std::function<void(const Sim&)> on_end;
+  std::function<void(const Sim&, bool loading)> on_step;
 };
+using SleeperCallbacks = BasicSleeperCallbacks<OedometerSim>;
+using SleeperFrictionCallbacks = BasicSleeperCallbacks<SleeperFrictionSim>;
 
 namespace detail {
 
@@ -388,17 +396,25 @@ struct SleeperState {
 ///
 /// run_sleeper is exactly this loop. To checkpoint, save run.sim() and run.state_for_checkpoint()
 /// (SleeperState::write); SleeperRun(p, a, restored_sim, restored_state) continues it. The bed
-/// `a` must outlive the run: the evaluation needs its stone count.
-class SleeperRun {
+/// `a` must outlive the run: the evaluation needs its stone count. SleeperRun is the frictionless
+/// bonded phase (the seed), SleeperFrictionRun the one with p.bed.bonded_friction > 0.
+template <class Sim>
+class BasicSleeperRun {
  public:
+  using sim_type = Sim;
+  using callbacks = BasicSleeperCallbacks<Sim>;
+  /// Whether this run's contacts have friction (SleeperFrictionSim).
+  static constexpr bool frictional = Sim::tangential_contacts;
+
   /// Converts the bed `a` (h0 = a.lid) and parks the sleeper above it.
-  SleeperRun(const SleeperParams& p, const OedometerAssembly& a)
+  BasicSleeperRun(const SleeperParams& p, const OedometerAssembly& a)
       : p_(p), a_(&a), t_start_(std::chrono::steady_clock::now()), sim_(setup()) {}
 
   /// Continues a run from a Simulator and a state saved between two steps (same parameters and bed).
-  SleeperRun(const SleeperParams& p, const OedometerAssembly& a, OedometerSim sim, SleeperState state)
+  BasicSleeperRun(const SleeperParams& p, const OedometerAssembly& a, Sim sim, SleeperState state)
       : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
     p_.validate();
+    (void)detail::bonded_contact_law<Sim>(p_.bed, 1.0, 1.0, "sleeper");  // refuses a mismatch of bed.bonded_friction and Sim
     if (sim_.system().size() != a.system.size())
       throw io::CheckpointError("sleeper: the saved Simulator has " + std::to_string(sim_.system().size()) + " particles, the bed " +
                                 std::to_string(a.system.size()));
@@ -408,7 +424,7 @@ class SleeperRun {
   }
 
   [[nodiscard]] bool finished() const { return st_.phase == SleeperState::Phase::finished; }
-  [[nodiscard]] const OedometerSim& sim() const { return sim_; }
+  [[nodiscard]] const Sim& sim() const { return sim_; }
   [[nodiscard]] const SleeperState& state() const { return st_; }
   [[nodiscard]] const SleeperParams& params() const { return p_; }
   /// The state with wall_before including the time spent in this process (what a checkpoint saves).
@@ -421,7 +437,7 @@ class SleeperRun {
   /// One step: a settling step, or (the first time after the settling: its results, the sleeper
   /// placed on the bed, cb.on_settled and the sample at the start of loading) a loading step with
   /// its sample and the stop tests. Does nothing once finished.
-  void advance(const SleeperCallbacks& cb = {}) {
+  void advance(const callbacks& cb = {}) {
     using Phase = SleeperState::Phase;
     if (st_.phase == Phase::finished) return;
     if (st_.phase == Phase::settling) {
@@ -435,7 +451,7 @@ class SleeperRun {
   }
 
   /// The evaluation of a finished run (header comment, "Results"), then cb.on_end.
-  SleeperResult finish(const SleeperCallbacks& cb = {}) const {
+  SleeperResult finish(const callbacks& cb = {}) const {
     if (!finished()) throw Error("SleeperRun::finish: the run has not finished");
     SleeperResult res = st_.res;
     const OedometerAssembly& a = *a_;
@@ -483,7 +499,7 @@ class SleeperRun {
   }
 
   /// The bonded bed in the open box, the sleeper parked above it; the time step; st_ and the set-up values of st_.res.
-  OedometerSim setup() {
+  Sim setup() {
     p_.validate();
     const OedometerAssembly& a = *a_;
     const RockParams& rp = p_.bed.stone.rock;
@@ -508,7 +524,8 @@ class SleeperRun {
     g.g = Vec3<S>(0, 0, -p_.bed.gravity);
     System<S> sys = a.system;
     for (auto& v : sys.v) v.setZero();
-    OedometerSim sim = detail::bonded_aggregate_sim(std::move(sys), a, rp, kc, e, std::move(walls), g, integ);
+    Sim sim = detail::bonded_aggregate_sim_with<Sim>(std::move(sys), a, rp, detail::bonded_contact_law<Sim>(p_.bed, kc, e, "sleeper"),
+                                                     std::move(walls), g, integ);
     double cap = std::numeric_limits<double>::infinity();
     if (p_.settle_damping_rate > 0) cap = std::min(cap, 0.1 / p_.settle_damping_rate);
     if (p_.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p_.loading_damping_rate);
@@ -531,7 +548,7 @@ class SleeperRun {
   }
 
   /// 1. One settling step with a free top surface (rest checked every rest_check_every steps).
-  void settle_step(const SleeperCallbacks& cb) {
+  void settle_step(const callbacks& cb) {
     const std::size_t k = st_.settle_done;
     sim_.step();
     if (cb.on_step) cb.on_step(sim_, false);
@@ -544,7 +561,7 @@ class SleeperRun {
 
   /// The end of the settling; 2. the sleeper on the highest particle within one radius of its
   /// footprint, set moving; the sample at the start of loading.
-  void begin_loading(const SleeperCallbacks& cb) {
+  void begin_loading(const callbacks& cb) {
     SleeperResult& res = st_.res;
     res.settle_steps = st_.settle_done;
     res.settled = st_.quiet >= p_.bed.rest_checks;
@@ -575,7 +592,7 @@ class SleeperRun {
 
   /// 3. One loading step: the sleeper's work (the trapezoid of its force over the displacement),
   /// the sample every sample_every steps and at the end, the stop at max_strain or max_steps.
-  void load_step(const SleeperCallbacks& cb) {
+  void load_step(const callbacks& cb) {
     const auto& SW = sim_.walls();
     const double f_before = double(SW[st_.sleeper].normal_force());
     sim_.step();
@@ -592,7 +609,7 @@ class SleeperRun {
     }
   }
 
-  void sample(const SleeperCallbacks& cb) {
+  void sample(const callbacks& cb) {
     const auto& SW = sim_.walls();
     const auto& X = sim_.system();
     const double area = st_.res.sleeper_length * a_->width, floor_area = a_->box_length() * a_->width;
@@ -623,12 +640,21 @@ class SleeperRun {
   const OedometerAssembly* a_;
   SleeperState st_;
   std::chrono::steady_clock::time_point t_start_;
-  OedometerSim sim_;
+  Sim sim_;
 };
+using SleeperRun = BasicSleeperRun<OedometerSim>;
+using SleeperFrictionRun = BasicSleeperRun<SleeperFrictionSim>;
 
 /// The bonded phase on the bed `a` (header comment, steps 1-3): the loop of SleeperRun.
 inline SleeperResult run_sleeper(const SleeperParams& p, const OedometerAssembly& a, const SleeperCallbacks& cb = {}) {
   SleeperRun run(p, a);
+  while (!run.finished()) run.advance(cb);
+  return run.finish(cb);
+}
+
+/// The same with friction between the stones (p.bed.bonded_friction > 0): the loop of SleeperFrictionRun.
+inline SleeperResult run_sleeper_friction(const SleeperParams& p, const OedometerAssembly& a, const SleeperFrictionCallbacks& cb = {}) {
+  SleeperFrictionRun run(p, a);
   while (!run.finished()) run.advance(cb);
   return run.finish(cb);
 }

@@ -19,7 +19,12 @@
 // advance it), carried over to the new lists at every rebuild or insertion by matching the
 // partners of each particle, zero for a new pair and reset when a pair separates; the torques
 // of the tangential forces go into sys.rot.torque (their sums in the same fixed order as the
-// forces). Such a law needs rotation (Config::rotation) and a half neighbor list.
+// forces). Such a law needs rotation (Config::rotation) and a half neighbor list, or a config
+// that declares `static constexpr bool locked_spin = true;` instead of rotation: the spheres do
+// not spin (as if their moment of inertia were infinite), the tangential velocity is that of the
+// centres, and the tangential force acts on the centres without a torque (for spheres bonded
+// into stones by central bonds, which give a sphere no resistance to its own spin: there the
+// stone's bonds take the force, and only the moment r x F_t of each contact is left out).
 // Slots that a config leaves out (NoWalls, NoBodyForce) are removed at compile time by
 // `if constexpr`; they cost nothing at run time. Bonds (Config::bonds = BondStore<S>) and
 // their failure model (Config::failure) are optional the same way: the default NoBonds removes
@@ -164,6 +169,10 @@ class Simulator {
   static constexpr bool has_body_force = body_force_type::enabled;
   static constexpr bool has_bonds = bonds_type::enabled;
   static constexpr bool can_break = has_bonds && failure_type::can_fail;
+  /// The contact law has a tangential force and a contact history (e.g. CoulombSpringDashpot).
+  static constexpr bool tangential_contacts = requires { requires Config::contact::tangential; };
+  /// The spheres do not spin (Config::locked_spin, see the header): frictional contacts without torques.
+  static constexpr bool locked_spin = requires { requires Config::locked_spin; };
   /// Bonds with a tangential spring (ShearBondStore): torques on the spheres.
   static constexpr bool bond_shear = has_bonds && requires { requires bonds_type::shear; };
   static_assert(!bond_shear || Config::rotation,
@@ -715,9 +724,14 @@ class Simulator {
   };
   static constexpr bool half_pairs = requires { requires neighbor_type::half; };
   static constexpr bool frictional = requires { requires contact_type::tangential; };
-  static_assert(!frictional || Config::rotation,
+  static_assert(!frictional || Config::rotation || locked_spin,
                 "bdem config: a contact law with a tangential force (e.g. CoulombSpringDashpot) needs "
-                "`static constexpr bool rotation = true;` (its torques and the spin of the contact points)");
+                "`static constexpr bool rotation = true;` (its torques and the spin of the contact points), or "
+                "`static constexpr bool locked_spin = true;` for spheres that do not spin (see the header)");
+  static_assert(!(locked_spin && Config::rotation),
+                "bdem config: `locked_spin = true` is for configs without rotation (the spheres do not spin)");
+  /// Frictional contacts on spheres that do not spin: the tangential force acts on the centres.
+  static constexpr bool spin_torques = frictional && Config::rotation;
   static_assert(!frictional || half_pairs,
                 "bdem config: a contact law with a tangential force (e.g. CoulombSpringDashpot) needs a half neighbor "
                 "list (HalfVerletList or BodyVerletList), which keeps one contact history per pair");
@@ -750,8 +764,10 @@ class Simulator {
     hist_offset_[n] = n > 0 ? p_.neighbor.pair_end(Index(n - 1)) : 0;
     hist_partner_.resize(np);
     for (std::size_t k = 0; k < np; ++k) hist_partner_[k] = p_.neighbor.partner(Index(k));
-    pair_torque_i_.resize(np);
-    pair_torque_j_.resize(np);
+    if constexpr (spin_torques) {
+      pair_torque_i_.resize(np);
+      pair_torque_j_.resize(np);
+    }
     for (int c = 0; c < 3; ++c) hist_sig_[c] = sig[c];
     hist_valid_ = true;
   }
@@ -797,7 +813,8 @@ class Simulator {
       vec3* tqi = pair_torque_i_.data();
       vec3* tqj = pair_torque_j_.data();
       vec3* hist = shear_.data();
-      const auto* w = sys_.rot.omega.data();
+      const vec3* w = nullptr;  // spins (none with locked_spin: the centres' velocities only)
+      if constexpr (spin_torques) w = sys_.rot.omega.data();
       const S hdt = history_dt_;
       // the force of listed pair k of particle i, its torques and its new elongation
       auto friction_pair = [&](Index i, Index k, const vec3& xi, const vec3& vi, const vec3& wi, S ri, S imi) {
@@ -808,8 +825,10 @@ class Simulator {
         const S ims = imi + im[j];
         if (r2 >= rs * rs || skip_bonded(i, j) || !(ims > S(0))) {
           pf[k].setZero();
-          tqi[k].setZero();
-          tqj[k].setZero();
+          if constexpr (spin_torques) {
+            tqi[k].setZero();
+            tqj[k].setZero();
+          }
           hist[k].setZero();
           return;
         }
@@ -819,21 +838,31 @@ class Simulator {
         const S fn = contact_force(law, delta, S(-(vi - v[j]).dot(nrm)), ims, ri, r[j]);
         // arms from each centre to the contact point, in the middle of the overlap
         const vec3 ai = -(ri - S(0.5) * delta) * nrm, aj = (r[j] - S(0.5) * delta) * nrm;
-        const vec3 vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
+        vec3 vrel;
+        if constexpr (spin_torques) vrel = (vi + wi.cross(ai)) - (v[j] + w[j].cross(aj));
+        else vrel = vi - v[j];  // locked spin: the centres' relative velocity
         const vec3 vt = vrel - vrel.dot(nrm) * nrm;
         vec3 xt = advance_elongation(hist[k], nrm, vt, hdt);  // tangential_force caps it at sliding
         const vec3 ft = law.tangential_force(fn, vt, ims, xt);
         hist[k] = xt;
         pf[k] = fn * nrm + ft;
-        tqi[k] = ai.cross(ft);
-        tqj[k] = ft.cross(aj);  // aj x (-ft)
+        if constexpr (spin_torques) {
+          tqi[k] = ai.cross(ft);
+          tqj[k] = ft.cross(aj);  // aj x (-ft)
+        } else {
+          (void)ai;
+          (void)aj;
+          (void)wi;
+        }
       };
       bdem::parallel_for(static_cast<std::ptrdiff_t>(nb), bdem::parallel_min_heavy / std::ptrdiff_t(force_block), [&](std::ptrdiff_t b) {
         const std::size_t lo = static_cast<std::size_t>(b) * force_block;
         const std::size_t hi = std::min(n, lo + force_block);
         for (std::size_t i = lo; i < hi; ++i) {
           const Index ii = static_cast<Index>(i);
-          const vec3 xi = x[i], vi = v[i], wi = w[i];
+          const vec3 xi = x[i], vi = v[i];
+          vec3 wi = vec3::Zero();
+          if constexpr (spin_torques) wi = w[i];
           const S ri = r[i], imi = im[i];
           const Index e = p_.neighbor.pair_end(ii);
           for (Index k = p_.neighbor.pair_begin(ii); k < e;) {
@@ -847,8 +876,10 @@ class Simulator {
               const S rs = ri + r[j];
               const bool t = !((xi - x[j]).squaredNorm() >= rs * rs);  // NaN counts as touching
               pf[q].setZero();
-              tqi[q].setZero();
-              tqj[q].setZero();
+              if constexpr (spin_torques) {
+                tqi[q].setZero();
+                tqj[q].setZero();
+              }
               hist[q] *= S(t);
               touch[nt] = q;
               nt += t ? 1 : 0;
@@ -920,7 +951,7 @@ class Simulator {
       for (std::size_t i = lo; i < hi; ++i) {
         if (fl[i] & flag::removed) {
           f[i].setZero();
-          if constexpr (frictional || bond_shear) sys_.rot.torque[i].setZero();
+          if constexpr (spin_torques || bond_shear) sys_.rot.torque[i].setZero();
           continue;
         }
         const vec3 xi = x[i], vi = v[i];
@@ -933,7 +964,7 @@ class Simulator {
           // Pass 2: gather, pairs where i is the larger index first, then its own pairs.
           const vec3* pf = pair_force_.data();
           const Index e = p_.neighbor.pair_end(Index(i));
-          if constexpr (frictional) {
+          if constexpr (spin_torques) {
             // forces and torques in one pass, each summed in the same order as the forces alone
             const vec3 *tqi = pair_torque_i_.data(), *tqj = pair_torque_j_.data();
             vec3 ti = vec3::Zero();
@@ -982,7 +1013,7 @@ class Simulator {
             const vec3* stq = slot_torque_.data();
             vec3 tb = vec3::Zero();
             for (Index k = p_.bonds.incidence_begin(Index(i)); k < e; ++k) tb += stq[k];
-            if constexpr (frictional) sys_.rot.torque[i] += tb;
+            if constexpr (spin_torques) sys_.rot.torque[i] += tb;
             else sys_.rot.torque[i] = tb;
           }
         }

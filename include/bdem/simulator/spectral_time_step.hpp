@@ -5,7 +5,9 @@
 // Velocity Verlet is stable for omega_max h < 2, omega_max^2 the largest eigenvalue of
 // A = M^-1/2 K M^-1/2, K the stiffness matrix of the springs acting now: every intact bond,
 // every touching unbonded pair (the contact law's pair stiffness) and every wall contact, each
-// a central spring k n n^T (the geometric stiffness of the prestress, ~ force / distance, is
+// a central spring k n n^T (a frictional contact law on spheres that do not spin,
+// Config::locked_spin, adds its tangential spring k_t (I - n n^T) to the pair; frictional laws
+// on spinning spheres and shear bonds are refused) (the geometric stiffness of the prestress, ~ force / distance, is
 // left out: it is ~1e-3 of k at the strains of rock). critical_time_step() bounds omega_max^2
 // by Gershgorin's row sums and adds `max_contacts` contacts per particle that may form later; for
 // a bonded packing it is 2-3 times too small. Here omega_max^2 is found by the Lanczos iteration
@@ -40,6 +42,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace bdem {
@@ -63,6 +66,9 @@ template <class Sim>
   if constexpr (Sim::bond_shear)
     throw InvalidParameter("time_step_method = spectral: the spectral step models central springs only, not the "
                            "tangential springs of shear bonds (ShearBondStore); use time_step_method = guard");
+  if constexpr (Sim::tangential_contacts && !Sim::locked_spin)
+    throw InvalidParameter("time_step_method = spectral: the spectral step does not model the spin of spheres under "
+                           "frictional contacts (a config with rotation); use time_step_method = guard");
   require_range("max_iterations", max_iterations, 1, 100000);
   if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw_invalid("tolerance", tolerance, ">= 0 and finite");
   const auto& sys = sim.system();
@@ -79,16 +85,23 @@ template <class Sim>
   // rebuild, a restored checkpoint).
   struct Pair {
     std::size_t i, j;
-    double k;
+    double k, kt;  // normal and tangential spring (kt = 0 for frictionless laws)
     Eigen::Vector3d e;
+  };
+  // the normal spring of a frictional law is its normal_stiffness, of the others the pair stiffness
+  auto pair_springs = [&](std::size_t i, std::size_t j) -> std::pair<double, double> {
+    if constexpr (Sim::tangential_contacts)
+      return {double(sim.contact().normal_stiffness()), double(sim.contact().tangential_stiffness())};
+    else
+      return {double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])), 0.0};
   };
   std::vector<Pair> pairs;
   for (std::size_t i = 0; i < n; ++i) {
     if (sys.flags[i] & flag::removed) continue;
     sim.for_each_contact(Index(i), [&](Index j, S, const Vec3<S>& nrm) {
       if (std::size_t(j) <= i) return;  // each pair once
-      pairs.push_back({i, std::size_t(j), double(contact_stiffness(sim.contact(), sys.radius[i], sys.radius[j])),
-                       nrm.template cast<double>()});
+      const auto [k, kt] = pair_springs(i, std::size_t(j));
+      pairs.push_back({i, std::size_t(j), k, kt, nrm.template cast<double>()});
     });
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
@@ -115,7 +128,15 @@ template <class Sim>
         if (len > 0) spring(i, j, double(B.stiffness[b]), d / len);
       }
     }
-    for (const Pair& c : pairs) spring(c.i, c.j, c.k, c.e);
+    for (const Pair& c : pairs) {
+      spring(c.i, c.j, c.k, c.e);
+      if (c.kt > 0) {
+        // the tangential spring kt (I - e e^T): kt on each of two directions perpendicular to e
+        const Eigen::Vector3d a = c.e.unitOrthogonal(), b = c.e.cross(a);
+        spring(c.i, c.j, c.kt, a);
+        spring(c.i, c.j, c.kt, b);
+      }
+    }
     if constexpr (Sim::has_walls) {
       const auto& W = sim.walls();
       for (std::size_t i = 0; i < n; ++i) {
