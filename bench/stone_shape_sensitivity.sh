@@ -14,7 +14,9 @@
 # with a fifth of the particles in clusters, clusters_0.2_recal: scripts/granite_cluster_fraction.sh
 # OUT 0.2); the same half of the particles in clusters of at most 2 or 4 particles instead of a seed
 # and all its free bonded neighbours (about 7), recalibrated, clusters_size2_recal and
-# clusters_size4_recal: scripts/granite_cluster_fraction.sh OUT 0.5 2 and OUT 0.5 4); then
+# clusters_size4_recal: scripts/granite_cluster_fraction.sh OUT 0.5 2 and OUT 0.5 4); and the
+# seed's overlap prestress in the stones' bonds (prestress_1, --prestress-fraction 1: docs/granite.md
+# "Internal prestress" gives UCS 190.1 MPa, Brazilian 45.3 MPa for that material); then
 # bench/stone_shape_sensitivity_report.py writes
 # OUT_DIR/report.md (the markdown table of the variants, the per-stone failure forces against the
 # reference, the machine and build).
@@ -59,10 +61,11 @@ declare -A variant_flags=(
   [clusters_0.2_recal]="--cluster-fraction 0.2 --bond-modulus 2.143e11 --tensile-strength 5.252e8 --compressive-strength 5.252e9"
   [clusters_size2_recal]="--max-cluster-size 2 --bond-modulus 2.224e11 --tensile-strength 5.385e8 --compressive-strength 5.385e9"
   [clusters_size4_recal]="--max-cluster-size 4 --bond-modulus 2.117e11 --tensile-strength 5.497e8 --compressive-strength 5.497e9"
+  [prestress_1]="--prestress-fraction 1"
 )
 order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat
        compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal clusters_0.2_recal clusters_size2_recal
-       clusters_size4_recal)
+       clusters_size4_recal prestress_1)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do

@@ -394,6 +394,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{1, 1000});
   cli.option("--damping-ratio", p.rock.damping_ratio, "", "damping ratio of bonds, contacts and platens", std::pair{0.0, 0.99});
   cli.option("--bond-gap", p.rock.bond_gap, "", "also bond pairs with centre distance < (1 + this) (r_i + r_j)", std::pair{0.0, 1.0});
+  cli.option("--prestress-fraction", p.rock.prestress_fraction, "",
+             "bond rest length = d0 + f max(r_i + r_j - d0, 0): overlapping pairs keep this fraction of their overlap as prestress "
+             "(1 = the seed's touching distance; 0 = stress free, the default)", std::pair{0.0, 1.0});
   cli.option("--platen-stiffness-factor", p.rock.platen_stiffness_factor, "", "platen / mean bond stiffness",
              std::pair{1e-6, 1e6});
   cli.option("--dt-fraction", p.rock.dt_fraction, "", "time step / stable step of --time-step-method", std::pair{1e-6, 1.0});
