@@ -1886,20 +1886,23 @@ Sim bonded_aggregate_sim_with(System<double> sys, const OedometerAssembly& a, co
   sim.set_max_contacts(rp.max_contacts);
   return sim;
 }
+/// Refuses a bonded-phase Simulator type that does not match p.bonded_friction (`run` names the scene).
+template <class Sim>
+void check_bonded_friction(const OedometerParams& p, const char* run) {
+  if (Sim::tangential_contacts && !(p.bonded_friction > 0))
+    throw InvalidParameter(std::string(run) + ": the frictional bonded phase needs bonded_friction > 0 (the frictionless one is the seed's)");
+  if (!Sim::tangential_contacts && p.bonded_friction > 0)
+    throw InvalidParameter(std::string(run) + ": bonded_friction > 0 needs the frictional bonded phase (BondedFrictionSim)");
+}
 /// The contact law of the bonded phase: LinearSpringDashpot(kc, e), or with friction (Sim =
 /// BondedFrictionSim) CoulombSpringDashpot(kc, e, p.bonded_friction, p.bonded_tangential_stiffness_ratio).
-/// Refuses a Simulator type that does not match p.bonded_friction.
 template <class Sim>
 typename Sim::contact_type bonded_contact_law(const OedometerParams& p, double kc, double e, const char* run) {
-  if constexpr (Sim::tangential_contacts) {
-    if (!(p.bonded_friction > 0))
-      throw InvalidParameter(std::string(run) + ": the frictional bonded phase needs bonded_friction > 0 (the frictionless one is the seed's)");
+  check_bonded_friction<Sim>(p, run);
+  if constexpr (Sim::tangential_contacts)
     return CoulombSpringDashpot<double>(kc, e, p.bonded_friction, p.bonded_tangential_stiffness_ratio);
-  } else {
-    if (p.bonded_friction > 0)
-      throw InvalidParameter(std::string(run) + ": bonded_friction > 0 needs the frictional bonded phase (BondedFrictionSim)");
+  else
     return LinearSpringDashpot<double>(kc, e);
-  }
 }
 template <class Integrator>
 OedometerSim bonded_aggregate_sim(System<double> sys, const OedometerAssembly& a, const RockParams& rp, double kc, double e,
@@ -1955,7 +1958,7 @@ class BasicOedometerLoadRun {
   BasicOedometerLoadRun(const OedometerParams& p, const OedometerAssembly& a, Sim sim, OedometerLoadState state)
       : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
     p_.validate();
-    (void)detail::bonded_contact_law<Sim>(p_, 1.0, 1.0, "oedometer");  // refuses a mismatch of p.bonded_friction and Sim
+    detail::check_bonded_friction<Sim>(p_, "oedometer");
   }
 
   [[nodiscard]] bool finished() const { return st_.phase == OedometerLoadState::Phase::finished; }

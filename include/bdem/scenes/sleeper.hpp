@@ -414,7 +414,7 @@ class BasicSleeperRun {
   BasicSleeperRun(const SleeperParams& p, const OedometerAssembly& a, Sim sim, SleeperState state)
       : p_(p), a_(&a), st_(std::move(state)), t_start_(std::chrono::steady_clock::now()), sim_(std::move(sim)) {
     p_.validate();
-    (void)detail::bonded_contact_law<Sim>(p_.bed, 1.0, 1.0, "sleeper");  // refuses a mismatch of bed.bonded_friction and Sim
+    detail::check_bonded_friction<Sim>(p_.bed, "sleeper");
     if (sim_.system().size() != a.system.size())
       throw io::CheckpointError("sleeper: the saved Simulator has " + std::to_string(sim_.system().size()) + " particles, the bed " +
                                 std::to_string(a.system.size()));
