@@ -52,6 +52,7 @@ namespace {
 
 using bdem::scenes::OedometerParams;
 using bdem::scenes::OedometerSim;
+using bdem::scenes::BondedFrictionSim;
 
 
 
@@ -95,8 +96,7 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{1e-6, 1e6});
   cli.option("--friction", o.p.bonded_friction, "",
              "beyond the seed: Coulomb coefficient between the unbonded and broken pairs of the bonded phase, whose spheres then do not "
-             "spin (docs/friction.md, \"Bonded stones with friction\"); the walls and the rigid phases stay frictionless; 0 = none; no "
-             "checkpoints of the bonded phase with it", std::pair{0.0, 10.0});
+             "spin (docs/friction.md, \"Bonded stones with friction\"); the walls and the rigid phases stay frictionless; 0 = none", std::pair{0.0, 10.0});
   cli.option("--tangential-stiffness-ratio", o.p.bonded_tangential_stiffness_ratio, "",
              "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
   cli.option("--compaction-stress", o.p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
@@ -242,11 +242,14 @@ constexpr const char* generation_fingerprint = "bdem/oedometer_generation";
 struct Resumed {
   bool bonded = true;
   std::string stage;                         ///< of the aggregate
-  OedometerSim sim;
+  std::optional<OedometerSim> sim;           ///< bonded, frictionless (the seed)
+  std::optional<BondedFrictionSim> fsim;     ///< bonded, with --friction
   bdem::scenes::OedometerLoadState state;
   bdem::scenes::OedometerAssembly assembly;  ///< bonded: the compacted aggregate the bonded phase started from
   Generation generation;
   OutputState output;
+  /// Steps of the bonded phase's Simulator.
+  [[nodiscard]] std::size_t steps() const { return sim ? sim->steps() : fsim ? fsim->steps() : 0; }
 };
 
 /// Options that a restart may change while the loading has not started (used only when the
@@ -290,8 +293,7 @@ void parse_saved(const std::vector<std::string>& args, const std::vector<std::st
 
 /// Reads a checkpoint of this program; throws bdem::Error (CheckpointError) with the reason.
 Resumed read_checkpoint(const std::string& file, RunState& rs) {
-  Resumed rd{true, "", OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}),
-             {}, {}, {}, {}};
+  Resumed rd;
   bdem::io::CheckpointSections extra;
   {
     // a checkpoint between two generation phases (OUT/checkpoint-STAGE.bin)
@@ -313,22 +315,33 @@ Resumed read_checkpoint(const std::string& file, RunState& rs) {
       return rd;
     }
   }
+  // the bonded phase: frictionless (OedometerSim) or with --friction (BondedFrictionSim), told
+  // apart by the Simulator's fingerprint
+  std::optional<std::string> fingerprint;
   try {
-    extra = bdem::io::load_checkpoint(file, rd.sim);
+    fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
+  } catch (const bdem::Error&) {
+  }
+  const bool frictional = fingerprint && *fingerprint == bdem::io::checkpoint_fingerprint<BondedFrictionSim>();
+  try {
+    if (frictional) {
+      rd.fsim.emplace(bdem::System<double>{}, BondedFrictionSim::Parts{.neighbor = bdem::HalfVerletList<double>(1.0),
+                                                                            .contact = {1.0, 1.0, 0.0}});
+      extra = bdem::io::load_checkpoint(file, *rd.fsim);
+    } else {
+      rd.sim.emplace(bdem::System<double>{}, OedometerSim::Parts{.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+      extra = bdem::io::load_checkpoint(file, *rd.sim);
+    }
   } catch (const bdem::io::CheckpointError&) {
     // a file of --assembly-out is the likely mistake: say so
-    std::optional<std::string> fingerprint;
-    try {
-      fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
-    } catch (const bdem::Error&) {
-    }
     if (fingerprint && *fingerprint == "bdem/oedometer_assembly")
       throw bdem::io::CheckpointError("'" + file + "' is an aggregate written by --assembly-out, not a checkpoint; start a new "
                                       "run from it with --assembly-in " + file);
-    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>())
+    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>() && !frictional)
       throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of oedometer: it holds a simulation of another "
                                       "configuration (file: '" + *fingerprint + "'; oedometer: '" +
-                                      bdem::io::checkpoint_fingerprint<OedometerSim>() + "')");
+                                      bdem::io::checkpoint_fingerprint<OedometerSim>() + "' or, with --friction, '" +
+                                      bdem::io::checkpoint_fingerprint<BondedFrictionSim>() + "')");
     throw;
   }
   if (!extra.has("oedometer/run")) {
@@ -350,7 +363,8 @@ Resumed read_checkpoint(const std::string& file, RunState& rs) {
   rd.state.read(rt);
   auto ro = extra.reader("oedometer/output");
   rd.output.read(ro);
-  if (rd.sim.system().size() != rd.assembly.system.size() || rd.state.phase == bdem::scenes::OedometerLoadState::Phase::finished)
+  const std::size_t sim_particles = rd.sim ? rd.sim->system().size() : rd.fsim->system().size();
+  if (sim_particles != rd.assembly.system.size() || rd.state.phase == bdem::scenes::OedometerLoadState::Phase::finished)
     throw bdem::io::CheckpointError("checkpoint '" + file + "' is inconsistent (particle counts or phase)");
   return rd;
 }
@@ -390,7 +404,7 @@ int run(int argc, char** argv) {
     }
     if (!changed.empty() && resumed->bonded && resumed->state.phase != bdem::scenes::OedometerLoadState::Phase::relaxing)
       throw bdem::app::CliError(changed + " with --restart: " + o.ck.restart +
-                                " was written during the loading (step " + std::to_string(resumed->sim.steps()) +
+                                " was written during the loading (step " + std::to_string(resumed->steps()) +
                                 " of the bonded phase); the loading parameters can change only in a checkpoint taken before the "
                                 "loading starts (generation phases or the relaxation at the compaction stress)");
     try {
@@ -417,8 +431,15 @@ int run(int argc, char** argv) {
   const std::string& assembly_in = o.assembly_in;
   const std::string& assembly_out = o.assembly_out;
 
-  if (p.bonded_friction > 0 && resumed && resumed->bonded)
-    throw bdem::InvalidParameter("invalid parameter '--friction': checkpoints of the bonded phase are frictionless only");
+  if (resumed && resumed->bonded) {
+    // the saved command line and the saved Simulator agree (a mismatch means a damaged or foreign file)
+    const bool consistent = p.bonded_friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == p.bonded_friction &&
+                                                        resumed->fsim->contact().stiffness_ratio() == p.bonded_tangential_stiffness_ratio
+                                                  : bool(resumed->sim);
+    if (!consistent)
+      throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
+                                "--tangential-stiffness-ratio)");
+  }
   const std::filesystem::path dir = common.out;
   bdem::io::ensure_output_directory(dir);
   bdem::io::ensure_output_directory(dir / "vtk");
@@ -454,7 +475,7 @@ int run(int argc, char** argv) {
     (void)bdem::scenes::apply_oedometer_recipe(a, p);  // a restart of an --assembly-in run: report the file's stone parameters again
     if (resumed->bonded)
       say("oedometer: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
-          static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
+          static_cast<long long>(resumed->steps()), dir.string().c_str(), bdem::max_threads());
     else
       say("oedometer: restarting from %s with the %s aggregate, output in %s, %d threads\n", o.ck.restart.c_str(),
           resumed->stage.c_str(), dir.string().c_str(), bdem::max_threads());
@@ -596,7 +617,8 @@ int run(int argc, char** argv) {
     const bool bonded_restart = resumed && resumed->bonded;
     if (bonded_restart) {
       so = resumed->output;
-      if constexpr (!Run::frictional) load.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+      if constexpr (Run::frictional) load.emplace(p, a, std::move(*resumed->fsim), std::move(resumed->state));
+      else load.emplace(p, a, std::move(*resumed->sim), std::move(resumed->state));
     } else {
       load.emplace(p, a);
     }
@@ -665,20 +687,12 @@ int run(int argc, char** argv) {
       so.write(wo);
       return bdem::app::write_checkpoint(dir, static_cast<long long>(load->sim().steps()), load->sim(), extra);
     };
-    // with friction (no checkpoints) a signal stops the run at the next step without writing one
     bdem::app::install_interrupt_handlers();
     while (!load->finished()) {
       load->advance(cb);
       if (load->finished()) break;
       const auto step = static_cast<long long>(load->sim().steps());
-      if constexpr (Run::frictional) {
-        if (bdem::app::interrupt_requested()) {
-          if (progress) progress->finish();
-          csv.close();
-          std::cerr << "oedometer: interrupted at step " << step << " of the bonded phase (no checkpoint with --friction)\n";
-          return bdem::app::interrupted_exit_code();
-        }
-      } else if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
+      if (const auto file = bdem::app::checkpoint_after_step(step, rs.checkpoint_every, checkpoint)) {
         if (progress) progress->finish();
         csv.close();
         std::cerr << bdem::app::interrupt_message("oedometer", step, *file);

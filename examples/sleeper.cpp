@@ -51,6 +51,7 @@
 namespace {
 
 using bdem::scenes::OedometerSim;
+using bdem::scenes::SleeperFrictionSim;
 using bdem::scenes::SleeperParams;
 
 
@@ -176,12 +177,15 @@ struct OutputState {
 
 /// A run read back from a checkpoint of the bonded phase.
 struct Resumed {
-  OedometerSim sim;
+  std::optional<OedometerSim> sim;         ///< frictionless (the seed)
+  std::optional<SleeperFrictionSim> fsim;  ///< with --friction between the bonded stones
   bdem::scenes::SleeperState state;
   bdem::scenes::OedometerAssembly bed;  ///< the bed the bonded phase started from
   std::string stage;                    ///< of the bed: compacted or inflated
   bdem::app::AggregateGeneration generation;
   OutputState output;
+  /// Steps of the bonded phase's Simulator.
+  [[nodiscard]] std::size_t steps() const { return sim ? sim->steps() : fsim ? fsim->steps() : 0; }
 };
 
 /// Parses a saved command line into `o` (as the original run did) and checks it.
@@ -194,21 +198,30 @@ void parse_saved(const std::vector<std::string>& args, const std::vector<std::st
 
 /// Reads a checkpoint of this program; throws bdem::Error (CheckpointError) with the reason.
 Resumed read_checkpoint(const std::string& file, RunState& rs) {
-  Resumed rd{OedometerSim(bdem::System<double>{}, {.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}}), {}, {}, {}, {}, {}};
+  Resumed rd;
   bdem::io::CheckpointSections extra;
+  // frictionless (OedometerSim) or with --friction (SleeperFrictionSim), told apart by the Simulator's fingerprint
+  std::optional<std::string> fingerprint;
   try {
-    extra = bdem::io::load_checkpoint(file, rd.sim);
+    fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
+  } catch (const bdem::Error&) {
+  }
+  const bool frictional = fingerprint && *fingerprint == bdem::io::checkpoint_fingerprint<SleeperFrictionSim>();
+  try {
+    if (frictional) {
+      rd.fsim.emplace(bdem::System<double>{}, SleeperFrictionSim::Parts{.neighbor = bdem::HalfVerletList<double>(1.0),
+                                                                        .contact = {1.0, 1.0, 0.0}});
+      extra = bdem::io::load_checkpoint(file, *rd.fsim);
+    } else {
+      rd.sim.emplace(bdem::System<double>{}, OedometerSim::Parts{.neighbor = bdem::HalfVerletList<double>(1.0), .contact = {1.0, 1.0}});
+      extra = bdem::io::load_checkpoint(file, *rd.sim);
+    }
   } catch (const bdem::io::CheckpointError&) {
     // a bed of --assembly-out, or a generation checkpoint of the oedometer, are the likely mistakes: say so
-    std::optional<std::string> fingerprint;
-    try {
-      fingerprint = bdem::io::read_checkpoint_file(file, 0, "").fingerprint;
-    } catch (const bdem::Error&) {
-    }
     if (fingerprint && *fingerprint == "bdem/oedometer_assembly")
       throw bdem::io::CheckpointError("'" + file + "' is a bed written by --assembly-out, not a checkpoint; start a new run from it with "
                                       "--assembly-in " + file);
-    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>())
+    if (fingerprint && *fingerprint != bdem::io::checkpoint_fingerprint<OedometerSim>() && !frictional)
       throw bdem::io::CheckpointError("checkpoint '" + file + "' is not a checkpoint of sleeper: it holds " +
                                       (*fingerprint == "bdem/oedometer_generation" ? std::string("an aggregate of oedometer's generation")
                                                                                     : "a simulation of another configuration (file: '" +
@@ -235,7 +248,8 @@ Resumed read_checkpoint(const std::string& file, RunState& rs) {
   rd.state.read(rt);
   auto ro = extra.reader("sleeper/output");
   rd.output.read(ro);
-  if (rd.sim.system().size() != rd.bed.system.size() || rd.state.phase == bdem::scenes::SleeperState::Phase::finished)
+  const std::size_t sim_particles = rd.sim ? rd.sim->system().size() : rd.fsim->system().size();
+  if (sim_particles != rd.bed.system.size() || rd.state.phase == bdem::scenes::SleeperState::Phase::finished)
     throw bdem::io::CheckpointError("checkpoint '" + file + "' is inconsistent (particle counts or phase)");
   return rd;
 }
@@ -282,9 +296,15 @@ int run(int argc, char** argv) {
   if (o.rigid.locked_spin && !(o.rigid_stones && o.rigid.friction > 0))
     throw bdem::InvalidParameter("invalid parameter '--locked-spin': needs --rigid-stones and --friction > 0 (the bonded stones' friction "
                                  "always acts on spheres without spin)");
-  if (!o.rigid_stones && o.rigid.friction > 0 && (o.ck.every > 0 || resumed))
-    throw bdem::InvalidParameter("invalid parameter '--friction': checkpoints are of the frictionless bonded indentation only (drop "
-                                 "--checkpoint-every)");
+  if (resumed) {
+    // the saved command line and the saved Simulator agree (a mismatch means a damaged or foreign file)
+    const bool consistent = o.rigid.friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == o.rigid.friction &&
+                                                       resumed->fsim->contact().stiffness_ratio() == o.rigid.tangential_stiffness_ratio
+                                                 : bool(resumed->sim);
+    if (!consistent)
+      throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
+                                "--tangential-stiffness-ratio)");
+  }
   if (!o.rigid_stones) {
     p.bed.bonded_friction = o.rigid.friction;
     p.bed.bonded_tangential_stiffness_ratio = o.rigid.tangential_stiffness_ratio;
@@ -317,7 +337,7 @@ int run(int argc, char** argv) {
     if (!assembly_in.empty()) p.bed.stones = a.stone_volume.size();
     (void)bdem::scenes::apply_oedometer_recipe(a, p.bed);
     say("sleeper: restarting from %s at step %lld of the bonded phase, output in %s, %d threads\n", o.ck.restart.c_str(),
-        static_cast<long long>(resumed->sim.steps()), dir.string().c_str(), bdem::max_threads());
+        static_cast<long long>(resumed->steps()), dir.string().c_str(), bdem::max_threads());
   } else if (!assembly_in.empty()) {
     auto loaded = bdem::scenes::load_oedometer_assembly(assembly_in);
     const char* expected = compact_bed ? "compacted" : "inflated";
@@ -519,7 +539,8 @@ int run(int argc, char** argv) {
     OutputState so;
     if (resumed) {
       so = resumed->output;
-      if constexpr (!Run::frictional) run.emplace(p, a, std::move(resumed->sim), std::move(resumed->state));
+      if constexpr (Run::frictional) run.emplace(p, a, std::move(*resumed->fsim), std::move(resumed->state));
+      else run.emplace(p, a, std::move(*resumed->sim), std::move(resumed->state));
     } else {
       run.emplace(p, a);
     }
@@ -569,8 +590,7 @@ int run(int argc, char** argv) {
       so.write(wo);
       return bdem::app::write_checkpoint(dir, static_cast<long long>(run->sim().steps()), run->sim(), extra);
     };
-    // no checkpoints with friction (refused above): a signal stops the program at once
-    if (!Run::frictional) bdem::app::install_interrupt_handlers();
+    bdem::app::install_interrupt_handlers();
     while (!run->finished()) {
       run->advance(cb);
       if (run->finished()) break;

@@ -208,7 +208,6 @@ foreach(_case
     "bad_ratio|--box-length-ratio 0|--box-length-ratio"
     "bad_wall_stiffness|--wall-stiffness-factor 0|--wall-stiffness-factor"
     "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin"
-    "friction_checkpoint|--friction 0.5 --checkpoint-every 100|--checkpoint-every"
     "negative_friction|--friction -0.5|--friction"
     "rigid_checkpoint|--rigid-stones --checkpoint-every 100|--checkpoint-every")
   string(REPLACE "|" ";" _parts "${_case}")
@@ -222,7 +221,8 @@ endforeach()
 
 # sleeper checkpoints (docs/checkpoint.md): a tiny bed (6 stones of ~30 particles, ~15 s in all,
 # most of it making the stones); restarts from the settling (2 threads), from late in the
-# indentation and after SIGTERM end exactly like the uninterrupted runs (CSV, summary, VTK); bad
+# indentation and after SIGTERM (and, with --friction 0.5, from the settling and the indentation)
+# end exactly like the uninterrupted runs (CSV, summary, VTK); bad
 # restarts (a parameter flag, the --assembly-out file, a missing file, an oedometer checkpoint)
 # are refused with exit 2 before anything is written.
 bdem_add_example_smoke_test(NAME sleeper_checkpoint
@@ -236,8 +236,9 @@ bdem_add_example_smoke_test(NAME sleeper_checkpoint
 # uninterrupted runs (CSV, summary, VTK); bad restarts (missing file, parameter flags,
 # checkpoints of stone_crushing and settle, the --assembly-out file) are refused with exit 2
 # before anything is written; an aggregate by inflation restarts from its start grid and from
-# the inflated aggregate exactly.
-foreach(_mode restart inflation bad_missing bad_combined bad_foreign)
+# the inflated aggregate exactly; with --friction 0.5 the restarts from the hold and the loading
+# end like the uninterrupted run.
+foreach(_mode restart friction inflation bad_missing bad_combined bad_foreign)
   bdem_add_example_smoke_test(NAME oedometer_checkpoint_${_mode}
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/oedometer_checkpoint.sh" "$<TARGET_FILE:oedometer>" ${_mode}
             "$<TARGET_FILE:stone_crushing>" "$<TARGET_FILE:settle>"

@@ -20,6 +20,11 @@
 #                  143, a checkpoint of the sedimented aggregate named in the message, no summary;
 #                  the restart from it does the compaction again and ends like the uninterrupted
 #                  run
+#   friction     the same tiny aggregate's bonded phase with --friction 0.5 (BondedFrictionSim,
+#                whose checkpoints hold the contacts' tangential history): restarts from the
+#                hold (2 threads) and from late in the loading, after the bonds broke and the
+#                pieces rub, end like the uninterrupted run; a frictionless checkpoint does not
+#                restart as a frictional one (the Simulator's fingerprint tells them apart)
 #   inflation    the aggregate by inflation: restarts from the checkpoints of the start grid and
 #                of the inflated aggregate end like the uninterrupted run
 #   bad_missing  --restart of a missing file: exit 2, "no such file", no output folder
@@ -138,6 +143,27 @@ case "$mode" in
     "$bin" --restart gsig/checkpoint-sedimented.bin --threads 2 --quiet || fail "restart from the sedimented aggregate"
     test -s gsig/checkpoint-compacted.bin || fail "no checkpoint at the start of the bonded phase"
     compare_runs gref gsig
+    ;;
+  friction)
+    rm -rf fagg ffull fr_hold fr_load
+    "$bin" $gen --max-stress 2e6 --stress-rate 1e9 --relax-time 1e-4 --out fagg --assembly-out fagg/agg --threads 1 --quiet ||
+      fail "making the aggregate"
+    fload="--assembly-in fagg/agg-compacted.bin $load --friction 0.5"
+    "$bin" $fload --out ffull --checkpoint-every 5000 --vtk-every 4000 --threads 1 --quiet || fail "uninterrupted run with friction"
+    grep -q '"friction": 0.5' ffull/summary.json || fail "the summary does not report the friction"
+    relax=$(sed -n 's/^ *"relax_steps": \([0-9]*\),*$/\1/p' ffull/summary.json)
+    [ -n "$relax" ] && [ "$relax" -gt 5000 ] || fail "the hold has no checkpoint (relax_steps '$relax')"
+    last=$(ls ffull | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ -n "$last" ] && [ "$last" -gt "$relax" ] || fail "no checkpoint in the loading"
+    broken=$(sed -n 's/^ *"broken_bonds_total": \([0-9]*\),*$/\1/p' ffull/summary.json)
+    [ -n "$broken" ] && [ "$broken" -gt 0 ] || fail "no bond broke (the history of broken pairs is not exercised)"
+    "$bin" --restart ffull/checkpoint-5000.bin --out fr_hold --threads 2 --quiet || fail "restart from the frictional hold"
+    compare_runs ffull fr_hold
+    "$bin" --restart "ffull/checkpoint-$last.bin" --out fr_load --threads 1 --quiet || fail "restart from the frictional loading"
+    compare_runs ffull fr_load
+    # the frictionless run of the same aggregate differs (friction acts in this test)
+    "$bin" --assembly-in fagg/agg-compacted.bin $load --out fplain --threads 1 --quiet || fail "frictionless run"
+    cmp -s ffull/loading.csv fplain/loading.csv && fail "friction changed nothing in the loading"
     ;;
   inflation)
     # the aggregate by inflation: restarts from the checkpoint written when the inflation started

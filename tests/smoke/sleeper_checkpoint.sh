@@ -10,6 +10,10 @@
 #     (wall times and threads aside), vtk/final.vtu, the VTK series;
 #   - SIGTERM during a longer settling: exit 143, a final checkpoint named in the message, no
 #     summary; the restart from it ends like the uninterrupted run;
+#   - with --friction 0.5 between the bonded stones (SleeperFrictionSim, whose checkpoints hold
+#     the contacts' tangential history): the restarts from the settling (2 threads) and from
+#     late in the indentation end like the uninterrupted run, which differs from the
+#     frictionless one;
 #   - refused with exit 2 before anything is written: a parameter flag with --restart, the
 #     --assembly-out file, a missing file, a checkpoint of the oedometer (the same Simulator type).
 set -u
@@ -25,7 +29,7 @@ compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   cmp "$1/vtk/final.vtu" "$2/vtk/final.vtu" || fail "final snapshots differ ($1, $2)"
 }
 
-rm -rf bed plain full r_settle r_load sig sigref oed
+rm -rf bed plain full r_settle r_load sig sigref oed ffull fr_settle fr_load foed
 # the bed: ~13 s (making the stones); the bonded phase to 3 % about 17,000 settling and 200,000
 # loading steps, about a second
 "$bin" --out bed --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.002 \
@@ -48,6 +52,17 @@ cmp "full/vtk/$snap" "r_settle/vtk/$snap" || fail "last VTK snapshots differ"
 cmp full/vtk/settled.vtu r_settle/vtk/settled.vtu || fail "settled snapshots differ"
 "$bin" --restart "full/checkpoint-$last.bin" --out r_load --threads 1 --quiet || fail "restart from the indentation"
 compare_runs full r_load
+
+# with friction between the bonded stones
+"$bin" $run --friction 0.5 --out ffull --checkpoint-every 5000 --threads 1 --quiet || fail "run with friction"
+grep -q '"friction": 0.5' ffull/summary.json || fail "the summary does not report the friction"
+cmp -s plain/loading.csv ffull/loading.csv && fail "friction changed nothing in the indentation"
+flast=$(ls ffull | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+[ -n "$flast" ] && [ "$flast" -gt "$settle" ] || fail "no checkpoint in the frictional indentation"
+"$bin" --restart ffull/checkpoint-5000.bin --out fr_settle --threads 2 --quiet || fail "restart from the frictional settling"
+compare_runs ffull fr_settle
+"$bin" --restart "ffull/checkpoint-$flast.bin" --out fr_load --threads 1 --quiet || fail "restart from the frictional indentation"
+compare_runs ffull fr_load
 
 # SIGTERM during a longer settling (0.2 s at most, about 680,000 steps, some seconds)
 long="--assembly-in bed/bed-compacted.bin --settle-time 0.2 --max-strain 0.002"
@@ -77,4 +92,7 @@ expect_refused "--restart" --restart no/such/checkpoint.bin
 "$oedometer" --assembly-in bed/bed-compacted.bin --max-stress 2e6 --stress-rate 1e9 --relax-time 1e-3 --checkpoint-every 2000 \
   --out oed --threads 1 --quiet || fail "oedometer run"
 expect_refused "but of oedometer" --restart oed/checkpoint-2000.bin
+"$oedometer" --assembly-in bed/bed-compacted.bin --max-stress 2e6 --stress-rate 1e9 --relax-time 1e-3 --checkpoint-every 2000 \
+  --friction 0.5 --out foed --threads 1 --quiet || fail "oedometer run with friction"
+expect_refused "but of oedometer" --restart foed/checkpoint-2000.bin
 echo checkpoint-ok
