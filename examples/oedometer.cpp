@@ -870,6 +870,7 @@ int run(int argc, char** argv) {
   js.set("param_yield_factor", p.yield_factor);
   js.set("param_yield_window", p.yield_window);
   js.set("param_yield_bins", p.yield_bins);
+  js.set("yield_signal", "filtered_interpolated");  // the stress the yield follows (docs/oedometer.md, "The yield and the sample interval")
   js.set("param_linear_auto", p.linear_auto);
   js.set("param_linear_range_pa_from", p.linear_low());
   js.set("param_linear_range_pa_to", p.linear_high());

@@ -8,7 +8,9 @@ METHOD is a label (e.g. sedimentation, inflation), SEED the seed; DIR an `oedome
 folder (summary.json, loading.csv). The yield is the summary's `yield_stress_pa` when the run
 had the yield window (`param_yield_window` in the summary); for runs before it, BIN (a build of
 scripts/oedometer_diagnostics/reanalyse_yield.cpp) computes the yield with window 5 from the
-run's loading.csv; without BIN such a yield is printed as "-".
+run's loading.csv, following the instantaneous stress as those runs did (`--instantaneous`; the
+summaries since 2026-12-24, sixteenth session, follow the filtered stress and say so in
+`yield_signal`); without BIN such a yield is printed as "-".
 Prints a markdown table per run and, for the seeds that have both of the first two METHODs, the
 paired differences of the collapse onset (target stress): mean, standard deviation, Student's t
 and its two-sided p (exact for 1-3 degrees of freedom, else a normal approximation).
@@ -26,7 +28,7 @@ def yield_window5(summary, directory, binary):
         return summary["yield_stress_pa"] if summary.get("yielded") else None, summary["param_yield_window"]
     if not binary:
         return None, None
-    out = subprocess.run([binary, directory, "5"], check=True, capture_output=True, text=True).stdout
+    out = subprocess.run([binary, directory, "--instantaneous", "5"], check=True, capture_output=True, text=True).stdout
     m = re.search(r"window 5: yielded (yes|no), yield ([0-9.eE+-]+) Pa", out)
     if not m:
         raise SystemExit(f"unexpected output of {binary} for {directory}:\n{out}")

@@ -125,7 +125,7 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
   const double C = 1e-8;
   for (int k = 0; k <= 2000; ++k) {
     bdem::scenes::OedometerSample x;
-    x.stress = 0.25e6 + k * (9.75e6 / 2000);
+    x.stress = x.stress_filtered = 0.25e6 + k * (9.75e6 / 2000);
     x.strain = x.stress <= 6e6 ? C * (x.stress - 0.25e6) : C * (5.75e6) + 5 * C * (x.stress - 6e6);
     s.push_back(x);
   }
@@ -136,6 +136,43 @@ TEST_CASE("oedometer: the yield analysis finds the kink of a bilinear curve", "[
   // a straight line does not yield
   for (auto& x : s) x.strain = C * (x.stress - 0.25e6);
   CHECK_FALSE(bdem::scenes::analyse_yield(p, s, false).yielded);
+}
+
+TEST_CASE("oedometer: the yield does not depend on the sample interval or the lid's impacts", "[oedometer]") {
+  // The bilinear curve (C to 6 MPa, 5 C beyond) sampled densely, its instantaneous lid stress
+  // with impacts of particles on the lid (+25 % on every seventh sample) and its filtered stress
+  // (the load cell) without them. The yield follows the filtered stress, with the crossing
+  // interpolated between samples, so every tenth sample gives the same yield and nearly the same
+  // C_lin. Following the instantaneous stress (the analysis before 2026-12-24) the impacts reach
+  // each level early, and one sample in ten sees other impacts than all of them do.
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 10e6;
+  const double C = 1e-8, delta = 9.75e6 / p.yield_bins;
+  std::vector<bdem::scenes::OedometerSample> dense, sparse;
+  for (int k = 0; k <= 20000; ++k) {
+    bdem::scenes::OedometerSample x;
+    x.stress_filtered = 0.25e6 + k * (9.75e6 / 20000);
+    x.stress = x.stress_filtered * (k % 7 == 3 ? 1.25 : 1.0);
+    x.strain = x.stress_filtered <= 6e6 ? C * (x.stress_filtered - 0.25e6) : C * 5.75e6 + 5 * C * (x.stress_filtered - 6e6);
+    dense.push_back(x);
+    if (k % 10 == 0) sparse.push_back(x);
+  }
+  const auto d = bdem::scenes::analyse_yield(p, dense, false);
+  const auto sp = bdem::scenes::analyse_yield(p, sparse, false);
+  INFO("dense: yield " << d.stress << " Pa, C_lin " << d.linear_compliance << "; every tenth: yield " << sp.stress << " Pa, C_lin "
+                       << sp.linear_compliance);
+  CHECK(d.yielded);
+  CHECK(sp.yielded);
+  CHECK(d.stress == sp.stress);
+  CHECK(std::abs(d.stress - 6e6) <= delta + 1);
+  CHECK(d.linear_compliance == Approx(C).epsilon(1e-3));
+  CHECK(sp.linear_compliance == Approx(C).epsilon(1e-3));
+  // the instantaneous stress at the samples: its impacts reach every level early, a strain
+  // about 25 % of the stress too soon, which bends the resampled curve (here the yield is found
+  // 1.5 MPa past the kink)
+  const auto old = bdem::scenes::analyse_yield(p, dense, false, bdem::scenes::YieldSignal::instantaneous_at_sample);
+  INFO("instantaneous, dense: yield " << old.stress << " Pa");
+  CHECK(std::abs(old.stress - 6e6) > 2 * delta);
 }
 
 TEST_CASE("oedometer: a slip is not the yield, the collapse after it is", "[oedometer]") {
@@ -151,7 +188,7 @@ TEST_CASE("oedometer: a slip is not the yield, the collapse after it is", "[oedo
   double offset = 0;
   auto add = [&](double stress, double strain) {
     bdem::scenes::OedometerSample x;
-    x.stress = stress;
+    x.stress = x.stress_filtered = stress;
     x.strain = strain;
     s.push_back(x);
   };
@@ -216,7 +253,7 @@ TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oe
   std::vector<bdem::scenes::OedometerSample> s;
   for (int k = 0; k <= 4000; ++k) {
     bdem::scenes::OedometerSample x;
-    x.stress = 0.25e6 + k * (9.75e6 / 4000);
+    x.stress = x.stress_filtered = 0.25e6 + k * (9.75e6 / 4000);
     x.strain = strain(x.stress);
     s.push_back(x);
   }

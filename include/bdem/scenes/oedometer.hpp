@@ -132,8 +132,12 @@
 //
 // Definitions of the results (OedometerResult):
 //   * yield_stress: the curve is resampled at stress levels sigma_k = sigma_c + k Delta, Delta =
-//     (max_stress - sigma_c) / yield_bins, with eps_k the strain when the measured stress first
-//     reaches sigma_k. Compliance C_k = (eps_{k+1} - eps_k) / Delta. The mean compliance over the
+//     (max_stress - sigma_c) / yield_bins, with eps_k the strain when the filtered lid stress
+//     (stress_filtered, the load cell's reading, stress_filter_time) first reaches sigma_k,
+//     interpolated linearly between the two samples around the crossing. (Before 2026-12-24,
+//     sixteenth session: the instantaneous lid stress at the first sample past the level; its
+//     particle impacts made the result depend on sample_every, e.g. 3.37 against 2.98 MPa at 50
+//     and 500 steps on one run; YieldSignal::instantaneous_at_sample still computes it.) Compliance C_k = (eps_{k+1} - eps_k) / Delta. The mean compliance over the
 //     linear range [linear_from, linear_to] (default [2 sigma_c, 0.3 max_stress]; the seed: linear
 //     between 0.5 and 5 MPa) is C_lin = (eps(linear_to) - eps(linear_from)) / (linear_to -
 //     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
@@ -1680,13 +1684,27 @@ struct YieldAnalysis {
   double linear_from = 0, linear_to = 0;  ///< the linear range used, Pa
 };
 
-inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain) {
+/// Which stress the yield analysis follows (header comment, yield_stress).
+enum class YieldSignal {
+  filtered_interpolated,   ///< OedometerSample::stress_filtered, the crossing interpolated between samples (the definition)
+  instantaneous_at_sample  ///< OedometerSample::stress at the first sample past the level (before 2026-12-24; depends on sample_every)
+};
+
+inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain,
+                                   YieldSignal signal = YieldSignal::filtered_interpolated) {
   YieldAnalysis y;
   const int nb = p.yield_bins;
   const double s0 = p.compaction_stress, delta = (p.max_stress - s0) / nb;
-  auto strain_at = [&](double level) {  // strain when the measured stress first reaches `level`; NaN if never
-    for (const auto& s : samples)
-      if (s.stress >= level) return s.strain;
+  const bool filtered = signal == YieldSignal::filtered_interpolated;
+  auto strain_at = [&](double level) {  // strain when the stress first reaches `level`; NaN if never
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const double si = filtered ? samples[i].stress_filtered : samples[i].stress;
+      if (!(si >= level)) continue;
+      if (!filtered || i == 0) return samples[i].strain;
+      const OedometerSample& a = samples[i - 1];  // a.stress_filtered < level <= si
+      const double t = (level - a.stress_filtered) / (si - a.stress_filtered);
+      return a.strain + t * (samples[i].strain - a.strain);
+    }
     return std::numeric_limits<double>::quiet_NaN();
   };
   double lo = p.linear_low(), hi = p.linear_high();
