@@ -2,7 +2,8 @@
 //
 //   build/bench/bench_kernels [--benchmark_filter=...]
 //
-// BM_StepFriction is BM_Step with the frictional contact law (the cost of a contact history).
+// BM_StepFriction is BM_Step with the frictional contact law (the cost of a contact history);
+// BM_StepLockedSpin the same on spheres that do not spin (Config::locked_spin).
 //
 // Scenes: the dense box of docs/performance.md, monodisperse spheres r = 1 mm, density
 // 2650 kg/m^3, k = 1e5 N/m, e = 0.5, gravity, closed box, dt = 1e-6 s, skin 0.1 d. The packing
@@ -142,6 +143,29 @@ void BM_StepFriction(benchmark::State& state) {
   label(state, box, sim.mean_coordination());
 }
 BENCHMARK(BM_StepFriction)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The same frictional step on spheres that do not spin (Config::locked_spin, the friction of
+/// the bonded stones in the sleeper and the oedometer): contact history, no rotation state, no
+/// torques. Against BM_Step and BM_StepFriction in the same run.
+struct LockedSpinBoxConfig : bdem::DefaultConfig<S> {
+  static constexpr bool locked_spin = true;
+  using neighbor = bdem::HalfVerletList<S>;
+  using contact = bdem::CoulombSpringDashpot<S>;
+};
+void BM_StepLockedSpin(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  bdem::set_threads(static_cast<int>(state.range(1)));
+  const DenseBox& box = dense_box(n);
+  bdem::Simulator<LockedSpinBoxConfig> sim(box.system, {.neighbor = bdem::HalfVerletList<S>(kSkin),
+                                                        .contact = {kStiffness, kRestitution, S(0.5)},
+                                                        .walls = box.walls});
+  sim.set_time_step(kDt);
+  sim.compute_forces();
+  for (auto _ : state) sim.step();
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  label(state, box, sim.mean_coordination());
+}
+BENCHMARK(BM_StepLockedSpin)->ArgsProduct({{10000, 100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// The same step with full Verlet lists (each pair evaluated twice, no pair-force array).
 void BM_StepFullLists(benchmark::State& state) {

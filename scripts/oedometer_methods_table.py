@@ -2,7 +2,7 @@
 """Table of full oedometer runs by generation method and seed, with the paired comparison of the
 collapse onsets (docs/oedometer.md, "Four seeds by both methods").
 
-    scripts/oedometer_methods_table.py [--reanalyse BIN] METHOD:SEED=DIR ...
+    scripts/oedometer_methods_table.py [--reanalyse BIN [--filtered]] [--given METHOD:SEED=MPA ...] METHOD:SEED=DIR ...
 
 METHOD is a label (e.g. sedimentation, inflation), SEED the seed; DIR an `oedometer --out`
 folder (summary.json, loading.csv). The yield is the summary's `yield_stress_pa` when the run
@@ -10,7 +10,10 @@ had the yield window (`param_yield_window` in the summary); for runs before it, 
 scripts/oedometer_diagnostics/reanalyse_yield.cpp) computes the yield with window 5 from the
 run's loading.csv, following the instantaneous stress as those runs did (`--instantaneous`; the
 summaries since 2026-12-24, sixteenth session, follow the filtered stress and say so in
-`yield_signal`); without BIN such a yield is printed as "-".
+`yield_signal`); without BIN such a yield is printed as "-". With --filtered, BIN recomputes the
+yield of every run whose summary lacks `yield_signal` with today's definition (filtered stress),
+so a table mixes no definitions. --given adds the collapse onset (target, MPa) of a run whose
+folder is not at hand (quoted from an earlier table) to the paired comparison only.
 Prints a markdown table per run and, for the seeds that have both of the first two METHODs, the
 paired differences of the collapse onset (target stress): mean, standard deviation, Student's t
 and its two-sided p (exact for 1-3 degrees of freedom, else a normal approximation).
@@ -23,12 +26,13 @@ import re
 import subprocess
 
 
-def yield_window5(summary, directory, binary):
-    if "param_yield_window" in summary:
+def yield_window5(summary, directory, binary, filtered=False):
+    if "yield_signal" in summary or ("param_yield_window" in summary and not filtered):
         return summary["yield_stress_pa"] if summary.get("yielded") else None, summary["param_yield_window"]
     if not binary:
         return None, None
-    out = subprocess.run([binary, directory, "--instantaneous", "5"], check=True, capture_output=True, text=True).stdout
+    args = [binary, directory] + ([] if filtered else ["--instantaneous"]) + ["5"]
+    out = subprocess.run(args, check=True, capture_output=True, text=True).stdout
     m = re.search(r"window 5: yielded (yes|no), yield ([0-9.eE+-]+) Pa", out)
     if not m:
         raise SystemExit(f"unexpected output of {binary} for {directory}:\n{out}")
@@ -53,8 +57,18 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="METHOD:SEED=DIR")
     ap.add_argument("--reanalyse", default=None, help="reanalyse_yield binary for runs without the yield window")
+    ap.add_argument("--filtered", action="store_true", help="with --reanalyse: the filtered-stress yield for runs before it")
+    ap.add_argument("--given", action="append", default=[], help="METHOD:SEED=MPA, a collapse onset for the comparison only")
     a = ap.parse_args()
+    if a.filtered and not a.reanalyse:
+        raise SystemExit("--filtered needs --reanalyse BIN")
     rows, methods = {}, []
+    for spec in a.given:
+        label, value = spec.split("=", 1)
+        method, seed = label.split(":")
+        if method not in methods:
+            methods.append(method)
+        rows[(method, seed)] = float(value)
     print("| method | seed | solid fraction | coordination | collapse onset: target (measured) MPa, strain | "
           "yield (window) MPa | largest measured stress MPa | bonds broken | stones intact |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -65,13 +79,16 @@ def main():
             methods.append(method)
         with open(os.path.join(directory, "summary.json")) as f:
             s = json.load(f)
-        y, w = yield_window5(s, directory, a.reanalyse)
+        y, w = yield_window5(s, directory, a.reanalyse, a.filtered)
         onset = s["collapse_target_stress_pa"] / 1e6 if s.get("collapse_detected") else None
         rows[(method, seed)] = onset
         onset_text = (f"{onset:.2f} ({s['collapse_stress_pa'] / 1e6:.2f}), {100 * s['collapse_strain']:.2f} %"
                       if onset is not None else "none")
         yield_text = f"{y / 1e6:.2f} ({w})" if y is not None else "-"
-        print(f"| {method} | {seed} | {s['solid_fraction']:.4f} | {s['coordination']:.2f} | {onset_text} | {yield_text} | "
+        # a run from a compacted --assembly-in file did no compaction: its summary has 0 there
+        sf = f"{s['solid_fraction']:.4f}" if s["solid_fraction"] > 0 else "(file)"
+        co = f"{s['coordination']:.2f}" if s["solid_fraction"] > 0 else "(file)"
+        print(f"| {method} | {seed} | {sf} | {co} | {onset_text} | {yield_text} | "
               f"{s['max_measured_stress_pa'] / 1e6:.2f} | {100 * s['broken_bonds_total'] / s['breakable_bonds']:.1f} % | "
               f"{100 * s['stones_intact_fraction']:.0f} % |")
     if len(methods) >= 2:
