@@ -144,8 +144,8 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
   cli.option("--yield-factor", o.p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
   cli.option("--yield-window", o.p.yield_window, "levels",
-             "yield: a strict majority of this many resampled intervals from the yield level on must exceed the threshold too "
-             "(a slip is not the yield); 1 = the level alone",
+             "yield: a strict majority of this many resampled intervals from the yield level on, or their secant compliance, "
+             "must exceed the threshold too (a slip is not the yield); 1 = the level alone",
              std::pair{1, 100000});
   cli.option("--linear-auto", o.p.linear_auto, "yield: the linear range is the stiffest window of the curve of the width of "
              "[2 x compaction stress, linear-to-fraction x max stress] (false: that fixed range)");

@@ -239,6 +239,44 @@ TEST_CASE("oedometer: a slip is not the yield, the collapse after it is", "[oedo
   CHECK_FALSE(e.yielded);
 }
 
+TEST_CASE("oedometer: a collapse that the lid overshoots is the yield", "[oedometer]") {
+  // Linear (C) to 7.855 MPa, then the aggregate gives way: the strain jumps by 16 % while the
+  // stress stays, the lid catches up and overshoots through the next levels at almost no strain
+  // (0.01 % per level), and the stress settles: the shape of the frictional seed-4 run of
+  // docs/oedometer.md ("The yield and the sample interval"). Of the five intervals from the level
+  // of the jump only one is soft, so the majority alone misses the yield; the window's secant
+  // compliance (0.16 / 5 levels) finds it. A slip (the jump 5 x one level's linear strain) is
+  // still not the yield.
+  bdem::scenes::OedometerParams p;
+  p.max_stress = 10e6;
+  const double C = 1e-9, delta = 9.75e6 / p.yield_bins, kink = 0.25e6 + 39 * delta;
+  auto curve = [&](double jump) {
+    std::vector<bdem::scenes::OedometerSample> s;
+    auto add = [&](double stress, double strain) {
+      bdem::scenes::OedometerSample x;
+      x.stress = x.stress_filtered = stress;
+      x.strain = strain;
+      s.push_back(x);
+    };
+    for (int k = 0; k <= 3900; ++k) add(0.25e6 + k * (kink - 0.25e6) / 3900, C * k * (kink - 0.25e6) / 3900);
+    const double e0 = C * (kink - 0.25e6);
+    for (int k = 1; k <= 100; ++k) add(kink + 0.2 * delta * k / 100, e0 + jump * k / 100);  // gives way
+    for (int k = 1; k <= 50; ++k) add(kink + 0.2 * delta + 5.5 * delta * k / 50, e0 + jump + 5e-4 * k / 50);  // the overshoot
+    return s;
+  };
+  const auto collapse = curve(0.16);
+  p.yield_window = 5;
+  const auto y = bdem::scenes::analyse_yield(p, collapse, false);
+  INFO("collapse: linear range " << y.linear_from << " - " << y.linear_to << " Pa, C_lin " << y.linear_compliance << ", yield "
+                                 << y.stress << " Pa");
+  CHECK(y.yielded);
+  CHECK(std::abs(y.stress - kink) <= delta + 1);
+  const auto slip = curve(5 * C * delta);
+  const auto n = bdem::scenes::analyse_yield(p, slip, false);
+  INFO("slip: yield " << n.stress << " Pa");
+  CHECK_FALSE(n.yielded);
+}
+
 TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oedometer]") {
   // compliant compaction (5 C) to 2.7 MPa, linear (C) to 6 MPa, then 5 C: the shape of the
   // 27-stone run of docs/oedometer.md, whose fixed range [0.5, 3] MPa lay in the compaction

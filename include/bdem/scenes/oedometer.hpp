@@ -137,15 +137,19 @@
 //     interpolated linearly between the two samples around the crossing. (Before 2026-12-24,
 //     sixteenth session: the instantaneous lid stress at the first sample past the level; its
 //     particle impacts made the result depend on sample_every, e.g. 3.37 against 2.98 MPa at 50
-//     and 500 steps on one run; YieldSignal::instantaneous_at_sample still computes it.) Compliance C_k = (eps_{k+1} - eps_k) / Delta. The mean compliance over the
+//     and 500 steps on one run; YieldSignal::instantaneous_at_sample still computes it, with the
+//     window's majority alone.) Compliance C_k = (eps_{k+1} - eps_k) / Delta. The mean compliance over the
 //     linear range [linear_from, linear_to] (default [2 sigma_c, 0.3 max_stress]; the seed: linear
 //     between 0.5 and 5 MPa) is C_lin = (eps(linear_to) - eps(linear_from)) / (linear_to -
 //     linear_from); yield_stress = the first sigma_k >= linear_from with C_k > yield_factor (3) x
 //     C_lin such that a strict majority of the yield_window (5) intervals C_k ... C_{k+w-1} exceed
-//     that threshold as well (intervals past the end of the curve count as stiff, except after a
-//     runaway, below; so a yield within the last levels is not found). A slip of the aggregate
-//     (the stress drops, the lid lands and the curve goes on stiff) makes one or two intervals
-//     soft and is not the yield; the collapse makes all of them soft. yield_window = 1 is the
+//     that threshold as well, or whose secant compliance over those w intervals, (eps_{k+w} -
+//     eps_k) / (w Delta), exceeds it (intervals past the end of the curve count as stiff, except
+//     after a runaway, below; so a yield within the last levels is not found). A slip of the
+//     aggregate (the stress drops, the lid lands and the curve goes on stiff) makes one or two
+//     intervals soft and is not the yield; the collapse makes all of them soft, or, when the lid
+//     overshoots after it and crosses the next levels at almost no strain, one interval so soft
+//     that the window's secant is (the secant part since 2026-12-24, sixteenth session). yield_window = 1 is the
 //     level alone. A level reached but the next one never (the run stopped at max_strain) counts
 //     as C_k = infinity, and so does every level above it (the runaway). yielded = false
 //     (yield_stress 0) when no level qualifies.
@@ -374,8 +378,8 @@ struct OedometerParams {
   bool linear_auto = true;            ///< the linear range is the window of the same width with the smallest compliance (header comment)
   double yield_factor = 3;            ///< yield: compliance > this x the mean compliance of the linear range
   int yield_bins = 50;                ///< stress levels of the resampled curve
-  /// yield: of the yield_window intervals from the yield level on, a strict majority must exceed
-  /// the threshold too (header comment), so a slip (one soft interval, then the stiff curve
+  /// yield: of the yield_window intervals from the yield level on, a strict majority (or their
+  /// secant compliance) must exceed the threshold too (header comment), so a slip (one soft interval, then the stiff curve
   /// again) is not the yield; 1 = the level alone (the criterion before 2026-12-23, ninth session)
   int yield_window = 5;
   double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
@@ -1687,7 +1691,9 @@ struct YieldAnalysis {
 /// Which stress the yield analysis follows (header comment, yield_stress).
 enum class YieldSignal {
   filtered_interpolated,   ///< OedometerSample::stress_filtered, the crossing interpolated between samples (the definition)
-  instantaneous_at_sample  ///< OedometerSample::stress at the first sample past the level (before 2026-12-24; depends on sample_every)
+  /// the analysis before 2026-12-24 (sixteenth session): OedometerSample::stress at the first
+  /// sample past the level (depends on sample_every) and the window's majority alone (no secant)
+  instantaneous_at_sample
 };
 
 inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<OedometerSample>& samples, bool stopped_by_strain,
@@ -1754,8 +1760,12 @@ inline YieldAnalysis analyse_yield(const OedometerParams& p, const std::vector<O
     if (sk < lo - 1e-9 * delta || !(C[k] > threshold)) continue;
     const std::size_t end = std::min(C.size(), k + w);
     std::size_t soft = 0;
-    for (std::size_t j = k; j < end; ++j) soft += C[j] > threshold ? 1 : 0;
-    if (2 * soft > w) {
+    double sum = 0;  // of the window's compliances (intervals past the end add nothing)
+    for (std::size_t j = k; j < end; ++j) {
+      soft += C[j] > threshold ? 1 : 0;
+      sum += C[j];
+    }
+    if (2 * soft > w || (filtered && sum / double(w) > threshold)) {
       y.yielded = true;
       y.stress = sk;
       y.strain = eps[k];
