@@ -11,7 +11,7 @@ scripts/oedometer_diagnostics/reanalyse_yield.cpp) computes the yield with windo
 run's loading.csv, following the instantaneous stress as those runs did (`--instantaneous`; the
 summaries since 2026-12-24, sixteenth session, follow the filtered stress and say so in
 `yield_signal`); without BIN such a yield is printed as "-". With --filtered, BIN recomputes the
-yield of every run whose summary lacks `yield_signal` with today's definition (filtered stress),
+yield of every run with the definition BIN was built with (today's: filtered stress, secant),
 so a table mixes no definitions. --given adds the collapse onset (target, MPa) of a run whose
 folder is not at hand (quoted from an earlier table) to the paired comparison only.
 Prints a markdown table per run and, for the seeds that have both of the first two METHODs, the
@@ -27,7 +27,7 @@ import subprocess
 
 
 def yield_window5(summary, directory, binary, filtered=False):
-    if "yield_signal" in summary or ("param_yield_window" in summary and not filtered):
+    if not filtered and "param_yield_window" in summary:
         return summary["yield_stress_pa"] if summary.get("yielded") else None, summary["param_yield_window"]
     if not binary:
         return None, None
@@ -57,7 +57,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="METHOD:SEED=DIR")
     ap.add_argument("--reanalyse", default=None, help="reanalyse_yield binary for runs without the yield window")
-    ap.add_argument("--filtered", action="store_true", help="with --reanalyse: the filtered-stress yield for runs before it")
+    ap.add_argument("--filtered", action="store_true", help="with --reanalyse: every run's yield by BIN's (today's) definition")
     ap.add_argument("--given", action="append", default=[], help="METHOD:SEED=MPA, a collapse onset for the comparison only")
     a = ap.parse_args()
     if a.filtered and not a.reanalyse:
