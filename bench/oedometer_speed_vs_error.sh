@@ -19,13 +19,20 @@
 #   OSE_QUICK=1   8 stones of ~20 particles to 3 MPa, one aggregate: a check of the pipeline (a few
 #                 minutes); the section goes to OUT_DIR/section.md, docs/ is not touched
 #   OSE_RESUME=1  keep the runs of OUT_DIR that finished and run the rest
+#   OSE_FRICTION=MU  every loading with --friction MU (friction between the stones, beyond the seed;
+#                 the aggregates are the same, their rigid phases being frictionless): the time steps
+#                 at today's default stress rate (100 MPa/s), its own section (markers
+#                 oedometer-friction:begin/end) and figure; default OUT_DIR
+#                 build/oedometer-speed-vs-error-friction
 # Run it niced on a shared machine: nice -n 10 bench/oedometer_speed_vs_error.sh (about 20 min
 # of CPU on the machine named in the section).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 quick="${OSE_QUICK:-0}"
 resume="${OSE_RESUME:-0}"
-if [[ "$quick" == 1 ]]; then out="${1:-build/oedometer-speed-vs-error-quick}"; else out="${1:-build/oedometer-speed-vs-error}"; fi
+friction="${OSE_FRICTION:-}"
+suffix=""; [[ -n "$friction" ]] && suffix="-friction"
+if [[ "$quick" == 1 ]]; then out="${1:-build/oedometer-speed-vs-error$suffix-quick}"; else out="${1:-build/oedometer-speed-vs-error$suffix}"; fi
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
 [[ -x /usr/bin/time ]] || { echo "oedometer_speed_vs_error.sh: /usr/bin/time is needed (Debian: apt-get install time)" >&2; exit 1; }
 mkdir -p "$out"
@@ -43,6 +50,11 @@ else
   gen=(--stones 8 --particles 40); seeds=(1 2); max=1e7; rate=2e8; rref=5e7; rates=(5e7 1e8 2e8 4e8 1e9)
 fi
 common=(--threads 1 --max-stress "$max" --sample-every 100)
+if [[ -n "$friction" ]]; then
+  common+=(--friction "$friction")
+  # today's default stress rate for the time steps (the frictionless section kept the 200 MPa/s of its day)
+  [[ "$quick" == 1 ]] || rate=1e8
+fi
 
 for seed in "${seeds[@]}"; do
   agg="$out/agg$seed"
@@ -61,7 +73,8 @@ for seed in "${seeds[@]}"; do
       --dt-fraction "$f" --time-step-method "$m"
   done
 done
-# loading rate at the default step (guard x 0.5), seed 1; reference the slowest rate
+# loading rate at the default step (guard x 0.5 when the frictionless section ran; spectral x 0.9 since
+# 2026-12-13), seed 1; reference the slowest rate
 for r in "${rates[@]}"; do
   run "s1_rate_$r" -- "$bin/oedometer" --assembly-in "$out/agg1-compacted.bin" "${common[@]}" --stress-rate "$r"
 done
@@ -69,5 +82,5 @@ done
 echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
 machine="$cpu ($(nproc --all) cores), $compiler, Release ($flags), commit $(git rev-parse --short HEAD)$(git status --porcelain -- include examples bench | grep -q . && echo ' (with local changes)' || true)"
 if [[ "$quick" == 1 ]]; then md="$out/section.md"; : > "$md"; else md=docs/speed-vs-error.md; fi
-/usr/bin/python3 bench/oedometer_speed_vs_error_report.py "$out" "$md" "$machine" "$quick" "$rate" "$rref" "${seeds[*]}" "${rates[*]}"
+/usr/bin/python3 bench/oedometer_speed_vs_error_report.py "$out" "$md" "$machine" "$quick" "$rate" "$rref" "${seeds[*]}" "${rates[*]}" "$friction"
 echo "wrote $md"

@@ -712,10 +712,11 @@ def main():
               "run of this script and (except the collision) one to three specimens; the time step recommendations of "
               "the collision are in units of the pair's limit, those of the other scenes in units of their Gershgorin "
               "bound (see the collision's reading).", "", CHANGED_DEFAULTS, ""]
-    # the sections of bench/spectral_speed_vs_error.sh and bench/oedometer_speed_vs_error.sh, kept
+    # the sections of bench/spectral_speed_vs_error.sh and bench/oedometer_speed_vs_error.sh (also with OSE_FRICTION), kept
     # as they are (those scripts regenerate them)
     for begin, end in (("<!-- spectral-step:begin -->", "<!-- spectral-step:end -->"),
-                       ("<!-- oedometer:begin -->", "<!-- oedometer:end -->")):
+                       ("<!-- oedometer:begin -->", "<!-- oedometer:end -->"),
+                       ("<!-- oedometer-friction:begin -->", "<!-- oedometer-friction:end -->")):
         if os.path.exists(md):
             old = open(md).read()
             if begin in old and end in old:
