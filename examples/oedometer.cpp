@@ -786,6 +786,8 @@ int run(int argc, char** argv) {
   js.set("max_bond_strain_at_conversion", res.max_bond_strain_at_conversion);
   js.set("max_measured_stress_pa", res.max_measured_stress);
   js.set("strain_at_max_stress", res.strain_at_max_stress);
+  js.set("max_filtered_stress_pa", res.max_filtered_stress);  // the load cell's peak, without the lid's impacts
+  js.set("strain_at_max_filtered_stress", res.strain_at_max_filtered_stress);
   js.set("final_strain", res.final_strain);
   js.set("yielded", res.yielded);
   js.set("yield_stress_pa", res.yield_stress);
@@ -882,9 +884,10 @@ int run(int argc, char** argv) {
     std::printf("oedometer: %zu stones, %zu particles; solid fraction %.4f after compaction, %.2f stones per side, coordination %.2f\n",
                 p.stones, a.system.size(), comps.soft_packing.solid_fraction, comps.soft_packing.stones_per_side,
                 comps.soft_packing.coordination);
-    std::printf("loading to %.4g MPa: max measured %.4g MPa at strain %.4g %%; %s; %zu bonds broken (%.3g %%), %.0f %% of the stones "
+    std::printf("loading to %.4g MPa: max measured %.4g MPa at strain %.4g %% (filtered %.4g MPa at %.4g %%); %s; %zu bonds broken (%.3g %%), %.0f %% of the stones "
                 "intact; stopped by %s; %zu loading steps, %.1f s in total\n",
-                p.max_stress / 1e6, res.max_measured_stress / 1e6, 100 * res.strain_at_max_stress,
+                p.max_stress / 1e6, res.max_measured_stress / 1e6, 100 * res.strain_at_max_stress, res.max_filtered_stress / 1e6,
+                100 * res.strain_at_max_filtered_stress,
                 res.yielded ? ("yield at " + std::to_string(res.yield_stress / 1e6) + " MPa").c_str() : "no yield",
                 res.broken_total, res.breakable_bonds ? 100.0 * double(res.broken_total) / double(res.breakable_bonds) : 0.0,
                 100 * res.stones_intact_fraction, res.stopped_by.c_str(), res.loading_steps, since());

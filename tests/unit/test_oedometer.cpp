@@ -277,6 +277,34 @@ TEST_CASE("oedometer: a collapse that the lid overshoots is the yield", "[oedome
   CHECK_FALSE(n.yielded);
 }
 
+TEST_CASE("oedometer: the largest filtered lid stress leaves out the impacts of a falling lid", "[oedometer]") {
+  // A plateau at 8 MPa (the lid holding the target after a collapse) with one impact of the
+  // falling lid: 20 microseconds at 25 MPa (the mu = 1 run of docs/oedometer.md reached 25 MPa so),
+  // sampled every microsecond, filtered as the run filters the lid stress (first-order low-pass,
+  // stress_filter_time 0.1 ms). The instantaneous peak is the impact; the filtered one is the
+  // plateau plus what 20 microseconds of 17 MPa excess leave in a 0.1 ms filter,
+  // 17 MPa (1 - exp(-0.2)) = 3.08 MPa, far below the impact.
+  const double tau = 1e-4, dt = 1e-6;
+  std::vector<bdem::scenes::OedometerSample> s;
+  double filtered = 8e6;
+  for (int k = 0; k < 2000; ++k) {
+    bdem::scenes::OedometerSample x;
+    x.stress = (k >= 1000 && k < 1020) ? 25e6 : 8e6;
+    filtered -= std::expm1(-dt / tau) * (x.stress - filtered);
+    x.stress_filtered = filtered;
+    x.strain = 0.1 + 1e-6 * k;
+    s.push_back(x);
+  }
+  const auto inst = bdem::scenes::largest_stress(s, false), filt = bdem::scenes::largest_stress(s, true);
+  CHECK(inst.stress == 25e6);
+  CHECK(inst.strain == s[1000].strain);  // the first sample of the impact
+  CHECK(filt.stress == Approx(8e6 + 17e6 * -std::expm1(-0.2)).epsilon(1e-9));
+  CHECK(filt.strain == s[1019].strain);  // the filter's peak: the last sample of the impact
+  const auto none = bdem::scenes::largest_stress({}, true);
+  CHECK(none.stress == 0);
+  CHECK(none.strain == 0);
+}
+
 TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oedometer]") {
   // compliant compaction (5 C) to 2.7 MPa, linear (C) to 6 MPa, then 5 C: the shape of the
   // 27-stone run of docs/oedometer.md, whose fixed range [0.5, 3] MPa lay in the compaction

@@ -159,7 +159,11 @@
 //     the curve; an aggregate that first compacts and later collapses has its linear range in
 //     between, wherever the compaction ends). Ties: the lowest window.
 //     constrained_modulus = 1 / C_lin.
-//   * strain_at_max_stress: strain at the sample of the largest measured stress.
+//   * strain_at_max_stress: strain at the sample of the largest measured stress. In a collapse
+//     that sample is usually an impact of the falling lid (tens of microseconds, up to 2-3x the
+//     target); max_filtered_stress and strain_at_max_filtered_stress are the same for the
+//     filtered lid stress (stress_filtered, the load cell's reading), which averages the impacts
+//     out (largest_stress).
 //   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
 //     servo_window of time, (broken bonds / breakable bonds) / (Delta sigma* in MPa), exceeds
 //     collapse_break_rate (default 0.02, i.e. 2 % of the bonds per MPa). on_collapse is called
@@ -1622,6 +1626,8 @@ struct OedometerResult {
   // loading
   double max_measured_stress = 0;       ///< Pa
   double strain_at_max_stress = 0;
+  double max_filtered_stress = 0;       ///< the largest filtered lid stress (stress_filtered) of the samples, Pa
+  double strain_at_max_filtered_stress = 0;
   double final_strain = 0;
   bool yielded = false;
   double yield_stress = 0;              ///< Pa (0 when not yielded)
@@ -1679,6 +1685,23 @@ struct BasicOedometerCallbacks {
 };
 using OedometerCallbacks = BasicOedometerCallbacks<OedometerSim>;
 using OedometerFrictionCallbacks = BasicOedometerCallbacks<BondedFrictionSim>;
+
+/// The sample of the largest lid stress (the first of equal ones): the instantaneous one
+/// (OedometerSample::stress) or the filtered one (stress_filtered); {0, 0} without samples.
+struct StressPeak {
+  double stress = 0;  ///< Pa
+  double strain = 0;
+};
+inline StressPeak largest_stress(const std::vector<OedometerSample>& samples, bool filtered) {
+  StressPeak out;
+  bool any = false;
+  for (const OedometerSample& s : samples) {
+    const double v = filtered ? s.stress_filtered : s.stress;
+    if (!any || v > out.stress) out = {v, s.strain};
+    any = true;
+  }
+  return out;
+}
 
 /// Yield analysis of a loading curve (header comment). Returns {yielded, yield stress, strain
 /// at yield, C_lin}.
@@ -2023,11 +2046,11 @@ class BasicOedometerLoadRun {
     OedometerResult res = st_.res;
     const OedometerAssembly& a = *a_;
     const double A = a.area(), h0 = st_.h0;
-    std::size_t kmax = 0;
-    for (std::size_t k = 0; k < res.samples.size(); ++k)
-      if (res.samples[k].stress > res.samples[kmax].stress) kmax = k;
-    res.max_measured_stress = res.samples[kmax].stress;
-    res.strain_at_max_stress = res.samples[kmax].strain;
+    const StressPeak peak = largest_stress(res.samples, false), peak_filtered = largest_stress(res.samples, true);
+    res.max_measured_stress = peak.stress;
+    res.strain_at_max_stress = peak.strain;
+    res.max_filtered_stress = peak_filtered.stress;
+    res.strain_at_max_filtered_stress = peak_filtered.strain;
     res.final_strain = res.samples.back().strain;
     for (const auto& s : res.samples)
       if (s.target >= p_.lag_from() && s.target > 0)
