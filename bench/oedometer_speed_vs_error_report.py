@@ -87,6 +87,7 @@ def main():
                  "spheres without spin, docs/friction.md); the aggregates are those of the frictionless section (same "
                  "seeds and generation: the rigid phases are frictionless)." if friction else ""), ""]
     pts = []
+    mpts = []  # the same for the constrained modulus: the figure's measure when no run collapsed
     recs = []
     for seed in seeds:
         data = {s: load(run, f"s{seed}_dt_{s[0]}_{s[1]}") for s in DT_SETTINGS}
@@ -110,6 +111,8 @@ def main():
                          f"{v['wall']:.1f} |")
             if s != ("guard", "0.1") and v["ec"] is not None:
                 pts.append((f"seed {seed}", s, v["cpu"], abs(v["ec"])))
+            if s != ("guard", "0.1") and v["em"] is not None:
+                mpts.append((f"seed {seed}", s, v["cpu"], abs(v["em"])))
         ok = [(s, v) for s, v in rows if v["ec"] is not None and abs(v["ec"]) <= 0.02 and s != ("guard", "0.1")]
         onsets = [v["collapse"] for s, v in rows if s != ("guard", "0.1") and v["collapse"] is not None]
         missing = [f"{s[0]} x {s[1]}" for s, v in rows if v["collapse"] is None]
@@ -119,6 +122,11 @@ def main():
             lines += ["", f"Fastest within 2 % on the collapse onset: {best[0][0]} x {best[0][1]} "
                       f"({best[1]['steps']} steps against {rows[0][1]['steps']} of the reference); "
                       f"{len(ok)} of {len(rows) - 1} settings are within 2 %."]
+        elif collapse(ref["js"]) is None and not onsets:
+            ems = [abs(v["em"]) for s, v in rows if s != ("guard", "0.1") and v["em"] is not None]
+            lines += ["", "No run of this aggregate collapsed below the largest target"
+                      + (f"; the constrained modulus is within {100 * max(ems):.1f} % of the reference's at every "
+                         "setting." if ems else ".")]
         else:
             lines += ["", "No setting is within 2 % of the reference on the collapse onset."]
         if onsets:
@@ -148,6 +156,12 @@ def main():
             lines.append(f"| {float(r) / 1e6:g} | {fmt(v['collapse'], 1e6, 3)} | {pct(v['ec'])} | {fmt(v['modulus'], 1e9, 3)} | "
                          f"{pct(v['em'], 1)} | {v['broken']} | {d['js']['kinetic_to_work_max']:.3g} | {v['steps']} | "
                          f"{v['cpu']:.1f} |")
+        vals = [row_values(data[r], ref) for r in rates if data[r] is not None]
+        if vals and all(v["collapse"] is None for v in vals):
+            ems = [abs(v["em"]) for v in vals if v["em"] is not None]
+            lines += ["", "No run collapsed below the largest target"
+                      + (f"; the constrained modulus is within {100 * max(ems):.1f} % of the slowest rate's at every rate."
+                         if ems else ".")]
         lines.append("")
     if recs:
         lines += ["Fastest time step within 2 % of the reference's collapse onset, per aggregate: "
@@ -158,6 +172,9 @@ def main():
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        measure = "collapse onset"
+        if not pts:  # no run collapsed: the constrained modulus instead
+            pts, measure = mpts, "constrained modulus"
         f, ax = plt.subplots(figsize=(6, 4))
         for label in sorted({p[0] for p in pts}):
             for method, marker in (("guard", "o"), ("spectral", "s")):
@@ -170,7 +187,7 @@ def main():
                     ax.annotate(p[1][1], (p[2], max(p[3], 1e-5)), fontsize=7)
         ax.axhline(0.02, color="grey", lw=0.8, ls="--")
         ax.set_xlabel("CPU time (s)")
-        ax.set_ylabel("|error of the collapse onset| (floor 1e-5)")
+        ax.set_ylabel(f"|error of the {measure}| (floor 1e-5)")
         ax.set_title("Oedometer, bonded phase: time step" + (f" (friction {friction})" if friction else ""))
         ax.legend(fontsize=7)
         f.tight_layout()
