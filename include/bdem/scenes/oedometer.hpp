@@ -159,11 +159,11 @@
 //     the curve; an aggregate that first compacts and later collapses has its linear range in
 //     between, wherever the compaction ends). Ties: the lowest window.
 //     constrained_modulus = 1 / C_lin.
-//   * strain_at_max_stress: strain at the sample of the largest measured stress. In a collapse
-//     that sample is usually an impact of the falling lid (tens of microseconds, up to 2-3x the
-//     target); max_filtered_stress and strain_at_max_filtered_stress are the same for the
-//     filtered lid stress (stress_filtered, the load cell's reading), which averages the impacts
-//     out (largest_stress).
+//   * strain_at_max_stress: strain at the sample of the largest measured stress. After a
+//     collapse that sample is usually the falling lid landing on the aggregate (2.5x the target
+//     in one run of docs/oedometer.md); max_filtered_stress and strain_at_max_filtered_stress are
+//     the same for the filtered lid stress (stress_filtered, the load cell's reading), which
+//     averages short impacts out (largest_stress).
 //   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
 //     servo_window of time, (broken bonds / breakable bonds) / (Delta sigma* in MPa), exceeds
 //     collapse_break_rate (default 0.02, i.e. 2 % of the bonds per MPa). on_collapse is called
