@@ -11,7 +11,9 @@
 // measured stress, strain, broken bonds, ...), fragments.csv (fragments at the end, by size),
 // stones.csv (bonds and broken bonds per stone), vtk/aggregate_converted.vtu (after the
 // conversion), vtk/collapse_onset.vtu (at the collapse onset, if detected: lost bonds per
-// particle, lost_two_or_more, stone id), vtk/final.vtu; --vtk-every N adds vtk/oedometer.pvd.
+// particle, lost_two_or_more, stone id), vtk/final.vtu, each with the box and lid as polygons in
+// vtk/walls_converted.vtu, walls_collapse_onset.vtu, walls_final.vtu (io/wall_vtk.hpp: force
+// and velocity per wall); --vtk-every N adds vtk/oedometer.pvd and vtk/walls.pvd.
 // Definitions: include/bdem/scenes/oedometer.hpp; method and measurements: docs/oedometer.md.
 //
 // Checkpoints (docs/checkpoint.md). Bonded phase (conversion, reload and hold at the compaction
@@ -40,6 +42,7 @@
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/io/wall_vtk.hpp>
 #include <bdem/scenes/aggregate_vtk.hpp>
 #include <bdem/scenes/oedometer.hpp>
 
@@ -625,9 +628,18 @@ int run(int argc, char** argv) {
     bdem::io::CsvWriter csv(dir / "loading.csv", {"time_s", "target_stress_pa", "stress_pa", "stress_bottom_pa", "strain", "height_m",
                                                   "broken_bonds", "broken_bonds_total", "kinetic_energy_j", "piston_damping_n_s_per_m",
                                                   "wall_velocity_m_per_s", "piston_dynamic_stress_pa", "lid_touching", "stress_filtered_pa"});
-    std::optional<bdem::io::VtkSeries> vtk;
-    if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "oedometer");
-    if (vtk && bonded_restart) vtk->resume(so.vtk_times);
+    std::optional<bdem::io::VtkSeries> vtk, vtk_walls;
+    if (common.vtk_every > 0) {
+      vtk.emplace(dir / "vtk", "oedometer");
+      vtk_walls.emplace(dir / "vtk", "walls");
+    }
+    if (vtk && bonded_restart) {
+      vtk->resume(so.vtk_times);
+      vtk_walls->resume(so.vtk_times);
+    }
+    const auto write_walls = [](const std::filesystem::path& file, const Sim& sim) {
+      bdem::io::write_vtu(file, bdem::io::walls_vtk(sim.walls(), sim.system(), 0.02));
+    };
     std::optional<bdem::app::Progress> progress;
     typename Run::callbacks cb;
     cb.on_sample = [&](const bdem::scenes::OedometerSample& s) {
@@ -638,12 +650,14 @@ int run(int argc, char** argv) {
       for (const auto& s : load->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
     cb.on_converted = [&](const Sim& sim) {
       bdem::io::write_vtu(dir / "vtk" / "aggregate_converted.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      write_walls(dir / "vtk" / "walls_converted.vtu", sim);
       say("converted: %zu particles, %zu bonds (%zu broken while relaxing), dt %.3g s; loading to %.4g MPa at %.4g MPa/s\n",
           sim.system().size(), sim.bonds().size(), sim.break_log().size(), double(sim.time_step()), p.max_stress / 1e6,
           p.stress_rate / 1e6);
     };
     cb.on_collapse = [&](const Sim& sim, const bdem::scenes::OedometerSample& s) {
       bdem::io::write_vtu(dir / "vtk" / "collapse_onset.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      write_walls(dir / "vtk" / "walls_collapse_onset.vtu", sim);
       so.collapse_written = true;
       say("collapse onset at %.4g MPa (target %.4g MPa), strain %.4g %%\n", s.stress / 1e6, s.target / 1e6, 100 * s.strain);
     };
@@ -657,12 +671,14 @@ int run(int argc, char** argv) {
       }
       if (vtk && so.step % common.vtk_every == 0) {
         vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
+        vtk_walls->write(sim.time(), bdem::io::walls_vtk(sim.walls(), sim.system(), 0.02));
         so.vtk_times.push_back(sim.time());
       }
       ++so.step;
     };
     cb.on_end = [&](const Sim& sim) {
       bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      write_walls(dir / "vtk" / "walls_final.vtu", sim);
       const auto& B = sim.bonds();
       for (std::size_t b = 0; b < B.size(); ++b) {
         if (!B.breakable[b] || B.group[b] < 0) continue;

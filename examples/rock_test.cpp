@@ -11,7 +11,8 @@
 //
 // Writes OUT/summary.json (one flat object, SI units), OUT/stress_strain.csv (friction: also
 // OUT/stress_strain_triaxial_1mpa.csv and OUT/stress_strain_triaxial_10mpa.csv) and, with
-// --vtk-every N, OUT/vtk/rock_test.pvd (particles with their broken-bond counts).
+// --vtk-every N, OUT/vtk/rock_test.pvd (particles with their broken-bond counts) and
+// OUT/vtk/rock_test_walls.pvd (the platens and lateral walls as polygons, io/wall_vtk.hpp).
 // See include/bdem/scenes/rock_test.hpp for the definitions of every reported quantity.
 //
 // Checkpoints (docs/checkpoint.md): --checkpoint-every N writes OUT/checkpoint-STEP.bin every N
@@ -30,6 +31,7 @@
 #include <bdem/io/json.hpp>
 #include <bdem/io/packing.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/io/wall_vtk.hpp>
 #include <bdem/scenes/rock_test.hpp>
 
 #include <chrono>
@@ -264,14 +266,20 @@ std::optional<RockResult> run_one(Run& run, const std::vector<std::int32_t>& clu
                ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j),
                ev.mode == bdem::BreakMode::shear ? 1 : 0);
   };
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", vtk_name);
+  std::optional<bdem::io::VtkSeries> vtk, vtk_walls;
+  if (out.vtk_every > 0) {
+    vtk.emplace(out.dir / "vtk", vtk_name);
+    vtk_walls.emplace(out.dir / "vtk", vtk_name + "_walls");
+  }
   if (resumed) {
     // the rows and snapshots written before the checkpoint
     for (const auto& s : run.state().res.samples) sample_row(s);
     const auto& log = run.sim().break_log();
     for (std::uint64_t k = 0; k < to.breaks_written && k < log.size(); ++k) break_row(log[k], k >= to.breaks_relax);
-    if (vtk) vtk->resume(to.vtk_times);
+    if (vtk) {
+      vtk->resume(to.vtk_times);
+      vtk_walls->resume(to.vtk_times);
+    }
   }
   std::vector<double> cluster(cluster_ids.begin(), cluster_ids.end());
   bdem::scenes::BasicRockCallbacks<typename Run::RockSim> cb;
@@ -289,6 +297,7 @@ std::optional<RockResult> run_one(Run& run, const std::vector<std::int32_t>& clu
       d.add_scalar("broken_bonds", nb);
       d.add_scalar("cluster", cluster);
       vtk->write(sim.time(), d);
+      vtk_walls->write(sim.time(), bdem::io::walls_vtk(sim.walls(), sim.system(), 0.25));
       to.vtk_times.push_back(sim.time());
     }
   };

@@ -12,8 +12,10 @@
 // displacement, strain, stress, floor stress, broken bonds, kinetic energy, sleeper work,
 // particles touching the sleeper, largest sleeper overlap, kinetic energy of the stones'
 // rigid-body motion), vtk/settled.vtu (the bed with the
-// sleeper in place: lost bonds per particle, lost_two_or_more, stone id), vtk/final.vtu
-// (--vtk-every N adds vtk/sleeper.pvd, a snapshot every N steps of the bonded phase);
+// sleeper in place: lost bonds per particle, lost_two_or_more, stone id), vtk/final.vtu, with
+// the box walls and the sleeper as polygons in vtk/walls_settled.vtu and walls_final.vtu
+// (io/wall_vtk.hpp: force and velocity per wall; not written for --rigid-stones)
+// (--vtk-every N adds vtk/sleeper.pvd and vtk/walls.pvd, a snapshot every N steps of the bonded phase);
 // --assembly-out PREFIX writes the compacted bed to PREFIX-compacted.bin, which --assembly-in
 // reads (the same bed loaded at another rate or sleeper size). --generation inflation
 // --compact-bed=false is the seed's own procedure: the inflated bed is converted at once in the
@@ -38,6 +40,7 @@
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/io/wall_vtk.hpp>
 #include <bdem/scenes/aggregate_vtk.hpp>
 #include <bdem/scenes/rigid_sleeper.hpp>
 #include <bdem/scenes/sleeper.hpp>
@@ -546,15 +549,25 @@ int run(int argc, char** argv) {
     }
     bdem::io::CsvWriter csv(dir / "loading.csv", csv_columns);
     std::optional<bdem::app::Progress> progress;
-    std::optional<bdem::io::VtkSeries> vtk;
-    if (common.vtk_every > 0) vtk.emplace(dir / "vtk", "sleeper");
-    if (vtk && resumed) vtk->resume(so.vtk_times);
+    std::optional<bdem::io::VtkSeries> vtk, vtk_walls;
+    if (common.vtk_every > 0) {
+      vtk.emplace(dir / "vtk", "sleeper");
+      vtk_walls.emplace(dir / "vtk", "walls");
+    }
+    if (vtk && resumed) {
+      vtk->resume(so.vtk_times);
+      vtk_walls->resume(so.vtk_times);
+    }
+    const auto write_walls = [](const std::filesystem::path& file, const Sim& sim) {
+      bdem::io::write_vtu(file, bdem::io::walls_vtk(sim.walls(), sim.system(), 0.02));
+    };
     typename Run::callbacks cb;
     cb.on_sample = [&](const bdem::scenes::SleeperSample& s) { csv_row(csv, s); };
     if (resumed)
       for (const auto& s : run->state().res.samples) cb.on_sample(s);  // the rows written before the checkpoint
     cb.on_settled = [&](const Sim& sim) {
       bdem::io::write_vtu(dir / "vtk" / "settled.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      write_walls(dir / "vtk" / "walls_settled.vtu", sim);
       say("settled: %zu bonds broken, dt %.3g s; sleeper at %.4g m, pressed in at %.4g m/s to %.3g %% strain\n", sim.break_log().size(),
           double(sim.time_step()), double(sim.walls()[sim.walls().find("sleeper")].point.z()) - 0.5 * p.sleeper_thickness_ratio * a.lid,
           p.strain_rate * a.lid, 100 * p.max_strain);
@@ -562,6 +575,7 @@ int run(int argc, char** argv) {
     cb.on_step = [&](const Sim& sim, bool loading) {
       if (vtk && so.calls % common.vtk_every == 0) {
         vtk->write(sim.time(), bdem::scenes::aggregate_vtk(sim, a));
+        vtk_walls->write(sim.time(), bdem::io::walls_vtk(sim.walls(), sim.system(), 0.02));
         so.vtk_times.push_back(sim.time());
       }
       ++so.calls;
@@ -572,7 +586,10 @@ int run(int argc, char** argv) {
       }
       ++so.loading_calls;
     };
-    cb.on_end = [&](const Sim& sim) { bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a)); };
+    cb.on_end = [&](const Sim& sim) {
+      bdem::io::write_vtu(dir / "vtk" / "final.vtu", bdem::scenes::aggregate_vtk(sim, a));
+      write_walls(dir / "vtk" / "walls_final.vtu", sim);
+    };
     // checkpoints of the bonded phase: every rs.checkpoint_every of its steps, and on SIGINT / SIGTERM
     const auto checkpoint = [&] {
       bdem::io::CheckpointSections extra;

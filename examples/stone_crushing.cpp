@@ -6,8 +6,10 @@
 //
 // One stone: OUT/summary.json (flat, SI units), OUT/force_displacement.csv, OUT/breaks.csv,
 // OUT/vtk/stone_initial.vtu (after placement, with the distance from the stone centre, cf.
-// Fig. 4) and OUT/vtk/stone_final.vtu (broken bonds and fragment per particle); --vtk-every N
-// adds the series OUT/vtk/stone_crushing.pvd.
+// Fig. 4) and OUT/vtk/stone_final.vtu (broken bonds and fragment per particle), with the platens
+// as polygons in OUT/vtk/platens_initial.vtu and platens_final.vtu (io/wall_vtk.hpp: their force
+// and velocity per cell); --vtk-every N adds the series OUT/vtk/stone_crushing.pvd and
+// OUT/vtk/platens.pvd.
 // A series (--stones M > 1): every stone in OUT/stone_KK/ as above (without VTK series), and
 // OUT/summary.json with the Weibull analysis (seed Eq. 5) of sigma_char, p_min and p_avg,
 // OUT/series.csv (one row per stone) and OUT/weibull.csv (the points of the Weibull plot).
@@ -33,6 +35,7 @@
 #include <bdem/io/csv.hpp>
 #include <bdem/io/json.hpp>
 #include <bdem/io/system_vtk.hpp>
+#include <bdem/io/wall_vtk.hpp>
 #include <bdem/scenes/stone_crushing.hpp>
 
 #include <atomic>
@@ -150,6 +153,8 @@ std::optional<StoneRun> run_stone(const StoneCrushParams& p, unsigned long long 
                    run.stone.packing_wall_seconds, run.stone.placed_at_rest ? "at rest" : "(not at rest)",
                    run.stone.placement_steps, run.stone.placement_contacts);
     crush.emplace(p, run.stone);
+    if (out.vtk_snapshots)
+      bdem::io::write_vtu(out.dir / "vtk" / "platens_initial.vtu", bdem::io::walls_vtk(crush->sim().walls(), body.system, 0.25));
   }
 
   bdem::io::CsvWriter csv(out.dir / "force_displacement.csv",
@@ -165,14 +170,20 @@ std::optional<StoneRun> run_stone(const StoneCrushParams& p, unsigned long long 
     breaks.row(ev.time, loading ? 1 : 0, ev.position.x(), ev.position.y(), ev.position.z(),
                ev.mode == bdem::BreakMode::compression ? 1 : 0, ev.force, ev.strength, double(ev.i), double(ev.j));
   };
-  std::optional<bdem::io::VtkSeries> vtk;
-  if (out.vtk_every > 0) vtk.emplace(out.dir / "vtk", "stone_crushing");
+  std::optional<bdem::io::VtkSeries> vtk, vtk_platens;
+  if (out.vtk_every > 0) {
+    vtk.emplace(out.dir / "vtk", "stone_crushing");
+    vtk_platens.emplace(out.dir / "vtk", "platens");
+  }
   if (resumed) {
     // the rows and snapshots written before the checkpoint
     for (const auto& s : crush->state().res.samples) sample_row(s);
     const auto& log = crush->sim().break_log();
     for (std::uint64_t k = 0; k < so.breaks_written && k < log.size(); ++k) break_row(log[k], k >= so.breaks_relax);
-    if (vtk) vtk->resume(so.vtk_times);
+    if (vtk) {
+      vtk->resume(so.vtk_times);
+      vtk_platens->resume(so.vtk_times);
+    }
   }
   // progress estimate: failure at ~4 % strain, a little more travel after it
   const double expected_travel = 0.05 * (run.stone.descriptors.axis_lengths[2] > 0 ? run.stone.descriptors.axis_lengths[2] : 0.05);
@@ -195,6 +206,7 @@ std::optional<StoneRun> run_stone(const StoneCrushParams& p, unsigned long long 
       for (std::size_t i = 0; i < nb.size(); ++i) nb[i] = B.initial_count(bdem::Index(i)) - B.count(bdem::Index(i));
       d.add_scalar("broken_bonds", nb);
       vtk->write(sim.time(), d);
+      vtk_platens->write(sim.time(), bdem::io::walls_vtk(sim.walls(), sim.system(), 0.25));
       so.vtk_times.push_back(sim.time());
     }
     ++so.step;
@@ -204,6 +216,10 @@ std::optional<StoneRun> run_stone(const StoneCrushParams& p, unsigned long long 
   cb.on_end = [&](const bdem::scenes::StoneCrushSim& sim) {
     final_state = sim.system();
     final_bonds = sim.bonds();
+    if (out.vtk_snapshots) {
+      bdem::io::ensure_output_directory(out.dir / "vtk");
+      bdem::io::write_vtu(out.dir / "vtk" / "platens_final.vtu", bdem::io::walls_vtk(sim.walls(), sim.system(), 0.25));
+    }
   };
   while (!crush->finished()) {
     crush->advance(cb);

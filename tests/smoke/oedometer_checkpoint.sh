@@ -45,6 +45,7 @@ compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   compare_csv "$1" "$2"
   compare_summaries "$1" "$2"
   cmp "$1/vtk/final.vtu" "$2/vtk/final.vtu" || fail "final snapshots differ ($1, $2)"
+  cmp "$1/vtk/walls_final.vtu" "$2/vtk/walls_final.vtu" || fail "final wall snapshots differ ($1, $2)"
 }
 
 # the tiny aggregate: ~6 s to make the stones, the bonded phase (about 6,100 steps of reload and

@@ -31,6 +31,7 @@ case "$program" in
     args="--test uniaxial --width 0.006 --radius-min 0.6e-3 --radius-max 1.0e-3 --strain-rate 40"
     csvs="stress_strain.csv breaks.csv"
     vtk_base=rock_test
+    walls_base=rock_test_walls
     every=5000
     ;;
   stone_crushing)
@@ -39,6 +40,7 @@ case "$program" in
     args="--particles 100 --platen-speed 0.5"
     csvs="force_displacement.csv breaks.csv"
     vtk_base=stone_crushing
+    walls_base=platens
     every=500  # the bonds break within the last ~500 steps
     ;;
   *) fail "unknown program $program" ;;
@@ -52,13 +54,16 @@ compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
 compare_vtk() {  # the same, VTK output; a third argument "final": only the end state (a restart
                  # into another folder after the last snapshot of the series writes no series)
   if [ "${3:-}" != final ]; then
-    cmp "$1/vtk/$vtk_base.pvd" "$2/vtk/$vtk_base.pvd" || fail "VTK collections differ ($1, $2)"
-    snap=$(ls "$1/vtk" | grep "^${vtk_base}_.*\.vtu$" | sort | tail -n 1)
-    [ -n "$snap" ] || fail "no VTK snapshots in $1/vtk"
-    cmp "$1/vtk/$snap" "$2/vtk/$snap" || fail "last VTK snapshots differ ($1, $2)"
+    for base in "$vtk_base" "$walls_base"; do  # the particles, the walls
+      cmp "$1/vtk/$base.pvd" "$2/vtk/$base.pvd" || fail "VTK collections $base differ ($1, $2)"
+      snap=$(ls "$1/vtk" | grep "^${base}_[0-9]*\.vtu$" | sort | tail -n 1)
+      [ -n "$snap" ] || fail "no VTK snapshots $base in $1/vtk"
+      cmp "$1/vtk/$snap" "$2/vtk/$snap" || fail "last VTK snapshots $base differ ($1, $2)"
+    done
   fi
   if [ "$program" = stone_crushing ]; then
     cmp "$1/vtk/stone_final.vtu" "$2/vtk/stone_final.vtu" || fail "final stone snapshots differ ($1, $2)"
+    cmp "$1/vtk/platens_final.vtu" "$2/vtk/platens_final.vtu" || fail "final platen snapshots differ ($1, $2)"
   fi
 }
 

@@ -27,6 +27,7 @@ compare_runs() {  # folder of the uninterrupted run, folder of the restarted run
   cmp "$1/loading.csv" "$2/loading.csv" || fail "loading.csv differ ($1, $2)"
   compare_summaries "$1" "$2"
   cmp "$1/vtk/final.vtu" "$2/vtk/final.vtu" || fail "final snapshots differ ($1, $2)"
+  cmp "$1/vtk/walls_final.vtu" "$2/vtk/walls_final.vtu" || fail "final wall snapshots differ ($1, $2)"
 }
 
 rm -rf bed plain full r_settle r_load sig sigref oed ffull fr_settle fr_load foed

@@ -8,6 +8,9 @@
 #include "bdem/io/csv.hpp"
 #include "bdem/io/json.hpp"
 #include "bdem/io/vtk.hpp"
+#include "bdem/io/wall_vtk.hpp"
+#include "bdem/data/system.hpp"
+#include "bdem/wall/plane_walls.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -527,6 +530,118 @@ TEST_CASE("A PVD collection lists every snapshot with its time") {
     }
     CHECK(listed[1].second == "ballast_000001.vtu");
     for (const auto& name : listing(out)) CHECK(name.find(".tmp.") == std::string::npos);
+}
+
+// ---- walls as polygons ------------------------------------------------------------
+
+namespace {
+/// Vector area of a planar polygon (m^2): its length is the area, its direction the normal
+/// about which the vertices run counter-clockwise.
+Eigen::Vector3d vector_area(const std::vector<Eigen::Vector3d>& p) {
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < p.size(); ++k) a += 0.5 * p[k].cross(p[(k + 1) % p.size()]);
+    return a;
+}
+}  // namespace
+
+TEST_CASE("A plane cut by a box gives the known polygon, counter-clockwise about the normal") {
+    using V = Eigen::Vector3d;
+    SECTION("a level plane in a box of 1 x 2 x 1 m: the 2 m^2 rectangle at its height") {
+        const auto p = bdem::io::plane_in_box(V(5, 5, 0.3), V(0, 0, 2), V(0, 0, 0), V(1, 2, 1));
+        REQUIRE(p.size() == 4);
+        for (const auto& x : p) CHECK(x.z() == Approx(0.3).margin(1e-12));
+        const V a = vector_area(p);
+        CHECK(a.z() == Approx(2.0).epsilon(1e-12));
+        CHECK(a.head<2>().norm() == Approx(0).margin(1e-12));
+        // the downward normal (a lid) runs the other way round
+        CHECK(vector_area(bdem::io::plane_in_box(V(0, 0, 0.3), V(0, 0, -1), V(0, 0, 0), V(1, 2, 1))).z() ==
+              Approx(-2.0).epsilon(1e-12));
+    }
+    SECTION("the plane x + y + z = 1.5 in the unit cube: the regular hexagon of side sqrt(2)/2") {
+        const auto p = bdem::io::plane_in_box(V(0.5, 0.5, 0.5), V(1, 1, 1), V(0, 0, 0), V(1, 1, 1));
+        REQUIRE(p.size() == 6);
+        for (std::size_t k = 0; k < 6; ++k) {
+            CHECK(p[k].sum() == Approx(1.5).epsilon(1e-12));
+            CHECK((p[k] - p[(k + 1) % 6]).norm() == Approx(std::sqrt(0.5)).epsilon(1e-12));
+        }
+        const V a = vector_area(p);
+        CHECK(a.norm() == Approx(3 * std::sqrt(3.0) / 4).epsilon(1e-12));
+        CHECK(a.normalized().dot(V(1, 1, 1).normalized()) == Approx(1).epsilon(1e-12));
+    }
+    SECTION("a plane on a face of the box gives the face; a plane through one corner or outside gives nothing") {
+        const auto p = bdem::io::plane_in_box(V(0, 0.4, 0.4), V(1, 0, 0), V(0, 0, 0), V(1, 1, 1));
+        REQUIRE(p.size() == 4);
+        CHECK(vector_area(p).x() == Approx(1.0).epsilon(1e-12));
+        CHECK(bdem::io::plane_in_box(V(0, 0, 0), V(1, 1, 1), V(0, 0, 0), V(1, 1, 1)).empty());
+        CHECK(bdem::io::plane_in_box(V(0, 0, 2), V(0, 0, 1), V(0, 0, 0), V(1, 1, 1)).empty());
+    }
+    SECTION("bad input is refused") {
+        CHECK_THROWS_AS(bdem::io::plane_in_box(V(0, 0, 0), V(0, 0, 0), V(0, 0, 0), V(1, 1, 1)), bdem::Error);
+        CHECK_THROWS_AS(bdem::io::plane_in_box(V(0, 0, 0), V(0, 0, 1), V(0, 0, 0), V(1, -1, 1)), bdem::Error);
+    }
+}
+
+TEST_CASE("The faces of a box wall run counter-clockwise seen from outside and close it") {
+    const Eigen::Vector3d c(1, 2, 3), h(0.5, 0.25, 2);
+    const auto faces = bdem::io::box_faces(c, h);
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (const auto& f : faces) {
+        const std::vector<Eigen::Vector3d> p(f.begin(), f.end());
+        const Eigen::Vector3d a = vector_area(p), mid = 0.25 * (p[0] + p[1] + p[2] + p[3]);
+        CHECK(a.dot(mid - c) > 0);  // outward
+        total += a;
+    }
+    CHECK(total.norm() == Approx(0).margin(1e-12));  // a closed surface
+    // the areas of the faces: 2 (0.5 x 4 + 1 x 4 + 1 x 0.5) x 2 = 17 m^2 in all
+    double area = 0;
+    for (const auto& f : faces) area += vector_area(std::vector<Eigen::Vector3d>(f.begin(), f.end())).norm();
+    CHECK(area == Approx(2 * (0.5 * 4 + 1 * 4 + 1 * 0.5)).epsilon(1e-12));
+}
+
+TEST_CASE("The walls of a scene are written as polygons with their index and force per cell") {
+    TempDir dir;
+    bdem::PlaneWalls<double> walls;
+    walls.add_box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 2), 1e6, 0.5);  // 6 planes
+    walls.add_solid_box("sleeper", Eigen::Vector3d(0.5, 0.5, 1.5), Eigen::Vector3d(0.2, 0.5, 0.1), Eigen::Vector3d(0, 0, -1), 1e6, 0.5,
+                        Eigen::Vector3d(0, 0, -0.01));
+    walls[6].force = Eigen::Vector3d(0, 0, 250.0);  // the particles push the sleeper up
+    bdem::System<double> sys;
+    sys.add(Eigen::Vector3d(0.5, 0.5, 0.5), 0.1, 1.0);
+    sys.add(Eigen::Vector3d(0.5, 0.5, 1.2), 0.1, 1.0);
+    const auto d = bdem::io::walls_vtk(walls, sys, 0.0);
+    REQUIRE(d.size() == 6 + 6);
+    bdem::io::write_vtu(dir / "walls.vtu", d);
+    const auto vtu = parse_vtu(read_text(dir / "walls.vtu"));
+    CHECK(vtu.piece_attrs.at("NumberOfCells") == "12");
+    CHECK(vtu.piece_attrs.at("NumberOfPoints") == std::to_string(d.points()));
+    const auto wall = vtu.arrays.at("wall").as<double>();
+    CHECK(wall == std::vector<double>{0, 1, 2, 3, 4, 5, 6, 6, 6, 6, 6, 6});
+    const auto fn = vtu.arrays.at("normal_force_n").as<double>();
+    CHECK(fn[6] == 250.0);  // -force . (0, 0, -1)
+    CHECK(fn[0] == 0.0);
+    const auto v = vtu.arrays.at("velocity_m_per_s").as<double>();
+    CHECK(v[3 * 11 + 2] == -0.01);
+    for (auto t : vtu.arrays.at("types").as<std::uint8_t>()) CHECK(t == 7);
+    const auto offs = vtu.arrays.at("offsets").as<std::int64_t>();
+    CHECK(offs.back() == std::int64_t(d.points()));
+    // the particles span [0.4, 0.6]^2 x [0.4, 1.3], the sleeper [0.3, 0.7] x [0, 1] x [1.4, 1.6]; with
+    // the feet of their centre (0.5, 0.5, 1) on the six planes the planes are cut by [0, 1]^2 x [0, 2]:
+    // each is its face of the box
+    std::vector<std::vector<Eigen::Vector3d>> polys;
+    const auto& xyz = d.positions_xyz();
+    std::int64_t begin = 0;
+    for (std::int64_t end : d.offsets()) {
+        polys.emplace_back();
+        for (std::int64_t k = begin; k < end; ++k) polys.back().emplace_back(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]);
+        begin = end;
+    }
+    const double face_area[6] = {2, 2, 2, 2, 1, 1};  // xmin, xmax, ymin, ymax, zmin, zmax
+    for (int w = 0; w < 6; ++w) {
+        const Eigen::Vector3d a = vector_area(polys[std::size_t(w)]);
+        CHECK(a.norm() == Approx(face_area[w]).epsilon(1e-12));
+        CHECK(a.normalized().dot(walls[std::size_t(w)].normal) == Approx(1).epsilon(1e-12));  // seen from inside
+    }
+    CHECK_THROWS_AS(bdem::io::walls_vtk(walls, sys, -1.0), bdem::InvalidParameter);
 }
 
 // ---- JSON --------------------------------------------------------------------------

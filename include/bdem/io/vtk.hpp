@@ -1,6 +1,7 @@
 #pragma once
 // VTK XML output of particle snapshots (.vtu, UnstructuredGrid with one VTK_VERTEX
-// cell per particle) and ParaView time-series collections (.pvd).
+// cell per particle), of planar polygons with cell data (the walls of a scene,
+// io/wall_vtk.hpp) and ParaView time-series collections (.pvd).
 //
 // Data arrays are written inline as format="binary": base64 of a UInt64 byte count
 // followed by the raw values in native byte order, encoded as one stream (as VTK's
@@ -15,6 +16,7 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -253,8 +255,108 @@ inline void write_vtu(std::ostream& os, const VtkPointData& data) {
 
 }  // namespace detail
 
+/// Planar polygons (m) with per-polygon fields, in insertion order: surfaces such as the walls
+/// of a scene (io/wall_vtk.hpp). Written as VTK_POLYGON cells (type 7); the vertices of a
+/// polygon are listed counter-clockwise about the normal it is drawn with.
+class VtkPolygonData {
+public:
+    struct Field {
+        std::string name;
+        int components;              ///< 1 (scalar) or 3 (vector)
+        std::vector<double> values;  ///< size() * components values, interleaved
+    };
+
+    /// Appends a polygon of at least three finite vertices (m). Fields must be added after the
+    /// last polygon, one value (or vector) per polygon.
+    void add_polygon(std::span<const Eigen::Vector3d> vertices) {
+        if (vertices.size() < 3)
+            throw Error("VTK polygon: needs at least 3 vertices, got " + std::to_string(vertices.size()));
+        if (!fields_.empty()) throw Error("VTK polygon: add every polygon before the fields");
+        for (const auto& v : vertices) {
+            if (!v.allFinite()) throw Error("VTK polygon: vertices must be finite");
+            xyz_.insert(xyz_.end(), {v.x(), v.y(), v.z()});
+        }
+        offsets_.push_back(static_cast<std::int64_t>(xyz_.size() / 3));
+    }
+    void add_scalar(std::string name, std::span<const double> values) {
+        check_new(name, values.size());
+        fields_.push_back({std::move(name), 1, std::vector<double>(values.begin(), values.end())});
+    }
+    void add_vector(std::string name, std::span<const Eigen::Vector3d> values) {
+        check_new(name, values.size());
+        Field f{std::move(name), 3, {}};
+        for (const auto& v : values) f.values.insert(f.values.end(), {v.x(), v.y(), v.z()});
+        fields_.push_back(std::move(f));
+    }
+
+    std::size_t size() const { return offsets_.size(); }  ///< polygons
+    std::size_t points() const { return xyz_.size() / 3; }
+    const std::vector<double>& positions_xyz() const { return xyz_; }
+    const std::vector<std::int64_t>& offsets() const { return offsets_; }  ///< end of each polygon's vertices
+    const std::vector<Field>& fields() const { return fields_; }
+
+private:
+    void check_new(const std::string& name, std::size_t n) const {
+        if (n != size())
+            throw Error("VTK polygon field '" + name + "' has " + std::to_string(n) + " values for " +
+                        std::to_string(size()) + " polygons");
+        for (const auto& f : fields_)
+            if (f.name == name) throw Error("VTK polygon field '" + name + "' added twice");
+    }
+
+    std::vector<double> xyz_;
+    std::vector<std::int64_t> offsets_;
+    std::vector<Field> fields_;
+};
+
+namespace detail {
+
+/// Writes the .vtu document for the polygons of `data` to `os` (cell data: the fields).
+inline void write_vtu(std::ostream& os, const VtkPolygonData& data) {
+    os << "<?xml version=\"1.0\"?>\n"
+       << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
+       << byte_order_name() << "\" header_type=\"UInt64\">\n"
+       << "  <UnstructuredGrid>\n"
+       << "    <Piece NumberOfPoints=\"" << data.points() << "\" NumberOfCells=\"" << data.size() << "\">\n"
+       << "      <CellData>\n";
+    for (const auto& f : data.fields()) vtu_float64_array(os, f.name, f.components, f.values);
+    os << "      </CellData>\n      <Points>\n";
+    vtu_float64_array(os, "Points", 3, data.positions_xyz());
+    os << "      </Points>\n      <Cells>\n";
+    {
+        vtu_array_open(os, "Int64", "connectivity", 0);
+        Base64Writer b64(os);
+        b64.write_value(static_cast<std::uint64_t>(data.points() * sizeof(std::int64_t)));
+        for (std::size_t i = 0; i < data.points(); ++i) b64.write_value(static_cast<std::int64_t>(i));
+        b64.finish();
+        vtu_array_close(os);
+    }
+    {
+        vtu_array_open(os, "Int64", "offsets", 0);
+        Base64Writer b64(os);
+        b64.write_value(static_cast<std::uint64_t>(data.size() * sizeof(std::int64_t)));
+        for (std::int64_t o : data.offsets()) b64.write_value(o);
+        b64.finish();
+        vtu_array_close(os);
+    }
+    vtu_array_open(os, "UInt8", "types", 0);
+    Base64Writer b64(os);
+    b64.write_value(static_cast<std::uint64_t>(data.size()));
+    for (std::size_t i = 0; i < data.size(); ++i) b64.write_value(std::uint8_t{7});  // VTK_POLYGON
+    b64.finish();
+    vtu_array_close(os);
+    os << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+}
+
+}  // namespace detail
+
 /// Writes one snapshot as a .vtu file (atomically: the file appears only when complete).
 inline void write_vtu(const std::filesystem::path& file, const VtkPointData& data) {
+    write_file_atomically(file, [&](std::ostream& os) { detail::write_vtu(os, data); });
+}
+
+/// Writes polygons as a .vtu file (atomically).
+inline void write_vtu(const std::filesystem::path& file, const VtkPolygonData& data) {
     write_file_atomically(file, [&](std::ostream& os) { detail::write_vtu(os, data); });
 }
 
@@ -277,7 +379,9 @@ public:
 
     /// Writes the next snapshot, then rewrites the .pvd listing all snapshots so far.
     /// Returns the path of the new .vtu file.
-    std::filesystem::path write(double time_s, const VtkPointData& data) {
+    template <class Data>
+        requires std::same_as<Data, VtkPointData> || std::same_as<Data, VtkPolygonData>
+    std::filesystem::path write(double time_s, const Data& data) {
         if (!std::isfinite(time_s))
             throw Error("VTK series '" + base_ + "': snapshot time must be finite");
         std::string index = std::to_string(snapshots_.size());
