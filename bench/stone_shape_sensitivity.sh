@@ -62,10 +62,11 @@ declare -A variant_flags=(
   [clusters_size2_recal]="--max-cluster-size 2 --bond-modulus 2.224e11 --tensile-strength 5.385e8 --compressive-strength 5.385e9"
   [clusters_size4_recal]="--max-cluster-size 4 --bond-modulus 2.117e11 --tensile-strength 5.497e8 --compressive-strength 5.497e9"
   [prestress_1]="--prestress-fraction 1"
+  [dense_bonds_recal]="--bond-gap 0.3 --tensile-strength 1.5e8 --bond-modulus 6.75e10"
 )
 order=(reference angle_0.15 angle_0 normal_0 cut_sphere split_1e-6 split_only recovery_0.1 aspect_0.9 placement_flat
        compressive_2550 compressive_1500 alpha_0 clusters_0 clusters_0_recal clusters_0.2_recal clusters_size2_recal
-       clusters_size4_recal prestress_1)
+       clusters_size4_recal prestress_1 dense_bonds_recal)
 variants=("$@")
 [ ${#variants[@]} -gt 0 ] || variants=("${order[@]}")
 for v in "${variants[@]}"; do
