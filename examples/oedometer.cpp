@@ -145,6 +145,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--loading-damping-rate", o.p.loading_damping_rate, "1/s", "absolute damping during loading", std::pair{0.0, 1e9});
   cli.option("--collapse-break-rate", o.p.collapse_break_rate, "1/MPa",
              "collapse onset: share of the bonds broken per MPa of target stress above this", std::pair{1e-9, 1e6});
+  cli.option("--runaway-broken-fraction", o.p.runaway_broken_fraction, "",
+             "runaway of the collapse: the first sample with this share of the breakable bonds broken since the start of loading",
+             std::pair{1e-9, 1.0});
   cli.option("--yield-factor", o.p.yield_factor, "", "yield: compliance above this x the mean of the linear range", std::pair{1.000001, 1e6});
   cli.option("--yield-window", o.p.yield_window, "levels",
              "yield: a strict majority of this many resampled intervals from the yield level on, or their secant compliance, "
@@ -817,6 +820,10 @@ int run(int argc, char** argv) {
   js.set("collapse_stress_pa", res.collapse_stress);
   js.set("collapse_target_stress_pa", res.collapse_target);
   js.set("collapse_strain", res.collapse_strain);
+  js.set("runaway_detected", res.runaway_detected);
+  js.set("runaway_target_stress_pa", res.runaway_target);
+  js.set("runaway_stress_pa", res.runaway_stress);
+  js.set("runaway_strain", res.runaway_strain);
   js.set("broken_bonds_loading", static_cast<long long>(res.broken_loading));
   js.set("broken_bonds_total", static_cast<long long>(res.broken_total));
   js.set("compressive_breaks", static_cast<long long>(res.compressive_total));
@@ -893,6 +900,7 @@ int run(int argc, char** argv) {
   js.set("param_linear_range_pa_from", p.linear_low());
   js.set("param_linear_range_pa_to", p.linear_high());
   js.set("param_collapse_break_rate_per_mpa", p.collapse_break_rate);
+  js.set("param_runaway_broken_fraction", p.runaway_broken_fraction);
   js.set("threads", bdem::max_threads());
   js.set("wall_seconds", since());
   js.write(dir / "summary.json");

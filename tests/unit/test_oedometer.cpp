@@ -305,6 +305,30 @@ TEST_CASE("oedometer: the largest filtered lid stress leaves out the impacts of 
   CHECK(none.strain == 0);
 }
 
+TEST_CASE("oedometer: the runaway is the first sample with the given share of the bonds broken, after a precursor burst", "[oedometer]") {
+  // The shape of the frictional 90-stone runs of docs/oedometer.md ("The full case with
+  // friction"): 40,000 breakable bonds, a precursor burst of 200 breaks at 5.6 MPa (5 % of the
+  // bonds per MPa over 0.1 MPa: past the collapse-onset rate of 2 %/MPa), quiet again, then the
+  // runaway from 7 MPa. The 2.5 % share (1,000 bonds) is first reached in the runaway.
+  std::vector<bdem::scenes::OedometerSample> s;
+  for (int k = 0; k <= 100; ++k) {
+    bdem::scenes::OedometerSample x;
+    x.target = 0.1e6 * k;
+    x.stress_filtered = 0.98 * x.target;
+    x.strain = 1e-3 * k;
+    x.broken = k < 56 ? 0 : k < 70 ? 200 : 200 + std::size_t(400 * (k - 69));
+    s.push_back(x);
+  }
+  const auto* r = bdem::scenes::first_broken_share(s, 40000, 0.025);
+  REQUIRE(r != nullptr);
+  CHECK(r == &s[71]);  // 200 + 400 x 2 = 1,000: the share reached with equality counts
+  CHECK(r->target == Approx(7.1e6));
+  CHECK(bdem::scenes::first_broken_share(s, 40000, 0.005) == &s[56]);  // 200 >= 200: the precursor
+  CHECK(bdem::scenes::first_broken_share(s, 40000, 0.9) == nullptr);   // 36,000 never reached
+  CHECK(bdem::scenes::first_broken_share(s, 0, 0.025) == nullptr);
+  CHECK(bdem::scenes::first_broken_share({}, 40000, 0.025) == nullptr);
+}
+
 TEST_CASE("oedometer: the automatic linear range skips a compaction stage", "[oedometer]") {
   // compliant compaction (5 C) to 2.7 MPa, linear (C) to 6 MPa, then 5 C: the shape of the
   // 27-stone run of docs/oedometer.md, whose fixed range [0.5, 3] MPa lay in the compaction

@@ -167,7 +167,13 @@
 //   * collapse onset: the first sample during the ramp where the broken-bond rate over the last
 //     servo_window of time, (broken bonds / breakable bonds) / (Delta sigma* in MPa), exceeds
 //     collapse_break_rate (default 0.02, i.e. 2 % of the bonds per MPa). on_collapse is called
-//     there (the example writes the VTK snapshot).
+//     there (the example writes the VTK snapshot). On a collapse in two stages (a precursor
+//     burst of breaks, then the runaway; friction between the stones, docs/oedometer.md "The
+//     full case with friction") the first stage can already pass this rate.
+//   * runaway: the first sample at which the bonds broken since the start of loading reach
+//     runaway_broken_fraction (default 0.025) of the breakable bonds (first_broken_share): its
+//     target stress, filtered lid stress and strain; a measure of the collapse that a precursor
+//     burst does not reach (1,000 of 40,000 bonds).
 //   * broken_bonds_total: bonds broken from the conversion on (relaxation + loading).
 //   * stones_intact_fraction: share of stones none of whose bonds broke (bond group ids).
 //   * fragments: connected components of intact bonds at the end (analysis/fragments.hpp).
@@ -387,6 +393,7 @@ struct OedometerParams {
   /// again) is not the yield; 1 = the level alone (the criterion before 2026-12-23, ninth session)
   int yield_window = 5;
   double collapse_break_rate = 0.02;  ///< collapse onset: broken share of the bonds per MPa of target stress
+  double runaway_broken_fraction = 0.025;  ///< runaway: share of the breakable bonds broken since the start of loading
 
   [[nodiscard]] double linear_low() const { return linear_from > 0 ? linear_from : 2 * compaction_stress; }
   [[nodiscard]] double linear_high() const { return linear_to_fraction * max_stress; }
@@ -475,6 +482,7 @@ struct OedometerParams {
     require_range("yield_bins", yield_bins, 4, 100000);
     require_range("yield_window", yield_window, 1, yield_bins);
     require_positive("collapse_break_rate", collapse_break_rate);
+    require_range("runaway_broken_fraction", runaway_broken_fraction, 0.0, 1.0, false, true);
   }
 
   /// The stone parameters with the strengths scaled by strength_scale.
@@ -1639,6 +1647,10 @@ struct OedometerResult {
   double collapse_stress = 0;           ///< measured stress at the collapse onset, Pa
   double collapse_target = 0;           ///< target stress there, Pa
   double collapse_strain = 0;
+  bool runaway_detected = false;        ///< runaway_broken_fraction of the breakable bonds broken during loading
+  double runaway_target = 0;            ///< target stress there, Pa
+  double runaway_stress = 0;            ///< filtered lid stress there, Pa
+  double runaway_strain = 0;
   std::size_t broken_loading = 0;       ///< bonds broken during loading
   std::size_t broken_total = 0;         ///< since the conversion
   std::size_t compressive_total = 0;    ///< of which in compression
@@ -1701,6 +1713,17 @@ inline StressPeak largest_stress(const std::vector<OedometerSample>& samples, bo
     any = true;
   }
   return out;
+}
+
+/// The first sample whose bonds broken since the start of loading (OedometerSample::broken)
+/// reach `fraction` x `breakable` (the runaway, header comment); nullptr if none does or there
+/// are no breakable bonds.
+inline const OedometerSample* first_broken_share(const std::vector<OedometerSample>& samples, std::size_t breakable,
+                                                 double fraction) {
+  if (breakable == 0) return nullptr;
+  for (const OedometerSample& s : samples)
+    if (double(s.broken) >= fraction * double(breakable)) return &s;
+  return nullptr;
 }
 
 /// Yield analysis of a loading curve (header comment). Returns {yielded, yield stress, strain
@@ -2067,6 +2090,12 @@ class BasicOedometerLoadRun {
     res.linear_from = y.linear_from;
     res.linear_to = y.linear_to;
     res.constrained_modulus = y.linear_compliance > 0 ? 1.0 / y.linear_compliance : 0.0;
+    if (const OedometerSample* r = first_broken_share(res.samples, res.breakable_bonds, p_.runaway_broken_fraction)) {
+      res.runaway_detected = true;
+      res.runaway_target = r->target;
+      res.runaway_stress = r->stress_filtered;
+      res.runaway_strain = r->strain;
+    }
     for (const auto& s : res.samples) {
       if (y.yielded && s.stress >= y.stress) break;
       const double work = s.stress * A * (h0 - s.height);
