@@ -436,6 +436,8 @@ int run(int argc, char** argv) {
   const auto& common = o.common;
   const std::string& assembly_in = o.assembly_in;
   const std::string& assembly_out = o.assembly_out;
+  if (!resumed && !assembly_in.empty() && !std::filesystem::is_regular_file(assembly_in))
+    throw bdem::InvalidParameter("invalid parameter '--assembly-in': no file '" + assembly_in + "' (write one with --assembly-out PREFIX)");
 
   if (resumed && resumed->bonded) {
     // the saved command line and the saved Simulator agree (a mismatch means a damaged or foreign file)

@@ -157,6 +157,7 @@ foreach(_case
     "negative_friction|--friction -0.5|--friction"
     "bad_tangential_ratio|--friction 0.5 --tangential-stiffness-ratio 2|--tangential-stiffness-ratio"
     "unknown_flag|--stonse 8|did you mean '--stones'"
+    "missing_aggregate|--assembly-in /nonexistent/agg-compacted.bin|--assembly-in"
     "unwritable_out|--out /proc/version/sub|cannot be written")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)

@@ -843,9 +843,15 @@ TEST_CASE("Integer options reject fractional and out-of-type-range values") {
     Scene s;
     CHECK(cli_error(s.cli, {"--layers=2.5"}) == "invalid value '2.5' for --layers: expected an integer");
     CHECK_THAT(cli_error(s.cli, {"--layers=3abc"}), Contains("expected an integer"));
-    CHECK_THAT(cli_error(s.cli, {"--layers=99999999999"}),
-               Contains("must be an integer in [-2147483648, 2147483647]"));
+    // outside the type: the option's own range when it has one, else the type's
+    CHECK(cli_error(s.cli, {"--layers=99999999999"}) == "invalid value '99999999999' for --layers: must be in [1, 50]");
     CHECK_THAT(cli_error(s.cli, {"--particles=-1"}), Contains("must be an integer in [0, "));
+    std::size_t stones = 20;
+    bdem::app::Cli u("p", "");
+    u.option("--stones", stones, "", "", std::pair<std::size_t, std::size_t>{10, 10000000});
+    CHECK(cli_error(u, {"--stones=-5"}) == "invalid value '-5' for --stones: must be in [10, 10000000]");
+    CHECK(cli_error(u, {"--stones=1e30"}) == "invalid value '1e30' for --stones: must be in [10, 10000000]");
+    CHECK(cli_error(u, {"--stones=2.5"}) == "invalid value '2.5' for --stones: expected an integer");
     CHECK_THAT(cli_error(s.cli, {"--seed=1e30"}), Contains("--seed"));
     CHECK(cli_error(s.cli, {"--seed=18446744073709551615"}).empty());
     CHECK(s.common.seed == 18446744073709551615ULL);

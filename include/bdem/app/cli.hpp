@@ -144,9 +144,10 @@ public:
         o.default_text = detail::with_unit(std::to_string(v), unit);
         if (range) o.constraint = detail::range_text(range->first, range->second, unit);
         o.apply = [&v, range, unit, name = o.name](std::string_view s, bool) {
-            v = parse_integer<T>(name, s);
-            if (range && (v < range->first || v > range->second))
-                bad(name, s, "must be " + detail::range_text(range->first, range->second, unit));
+            // a value outside the type (e.g. -5 for an unsigned option) names the option's range when it has one
+            const std::string why = range ? "must be " + detail::range_text(range->first, range->second, unit) : std::string();
+            v = parse_integer<T>(name, s, why);
+            if (range && (v < range->first || v > range->second)) bad(name, s, why);
         };
         o.current = [&v] { return std::to_string(v); };
         add(std::move(o));
@@ -332,11 +333,13 @@ private:
         throw CliError("invalid value '" + std::string(value) + "' for --" + name + ": " + why);
     }
 
+    /// `range_why`: the message for a value outside the type's range ("" = name the type's range).
     template <class T>
-    static T parse_integer(const std::string& name, std::string_view s) {
+    static T parse_integer(const std::string& name, std::string_view s, const std::string& range_why = {}) {
         using L = std::numeric_limits<T>;
-        const std::string type_range = "must be an integer in [" + std::to_string(L::lowest()) +
-                                       ", " + std::to_string(L::max()) + "]";
+        const std::string type_range = !range_why.empty() ? range_why
+                                                          : "must be an integer in [" + std::to_string(L::lowest()) + ", " +
+                                                                std::to_string(L::max()) + "]";
         std::string_view digits = s;
         if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
         T v{};
