@@ -99,9 +99,13 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{1e-6, 1e6});
   cli.option("--friction", o.p.bonded_friction, "",
              "beyond the seed: Coulomb coefficient between the unbonded and broken pairs of the bonded phase, whose spheres then do not "
-             "spin (docs/friction.md, \"Bonded stones with friction\"); the walls and the rigid phases stay frictionless; 0 = none", std::pair{0.0, 10.0});
+             "spin (docs/friction.md, \"Bonded stones with friction\"); the walls: --wall-friction; the rigid phases stay frictionless; 0 = none", std::pair{0.0, 10.0});
   cli.option("--tangential-stiffness-ratio", o.p.bonded_tangential_stiffness_ratio, "",
-             "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
+             "with --friction > 0: tangential / normal contact stiffness (also of --wall-friction)", std::pair{1e-6, 1.0});
+  cli.option("--wall-friction", o.p.wall_friction, "",
+             "beyond the seed: Coulomb coefficient at the six walls in the bonded phase (the seed's are frictionless), on spheres that "
+             "do not spin (docs/friction.md, \"Friction at the walls\"); the rigid phases' walls stay frictionless; 0 = none",
+             std::pair{0.0, 10.0});
   cli.option("--compaction-stress", o.p.compaction_stress, "Pa", "vertical stress of the rigid-stone compaction (the seed: 0.25 MPa)",
              std::pair{1e-3, 1e10});
   cli.option("--max-stress", o.p.max_stress, "Pa", "largest target stress of the loading (the seed: 10 MPa)", std::pair{1e-3, 1e11});
@@ -444,9 +448,10 @@ int run(int argc, char** argv) {
     const bool consistent = p.bonded_friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == p.bonded_friction &&
                                                         resumed->fsim->contact().stiffness_ratio() == p.bonded_tangential_stiffness_ratio
                                                   : bool(resumed->sim);
-    if (!consistent)
+    const double saved_wall_friction = resumed->fsim ? resumed->fsim->walls()[0].friction : resumed->sim ? resumed->sim->walls()[0].friction : 0.0;
+    if (!consistent || saved_wall_friction != p.wall_friction)
       throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
-                                "--tangential-stiffness-ratio)");
+                                "--tangential-stiffness-ratio, --wall-friction)");
   }
   const std::filesystem::path dir = common.out;
   bdem::io::ensure_output_directory(dir);
@@ -867,6 +872,7 @@ int run(int argc, char** argv) {
   }
   js.set("param_strength_scale", p.strength_scale);
   js.set("friction", p.bonded_friction);  // between the unbonded and broken pairs of the bonded phase, spheres without spin
+  js.set("wall_friction", p.wall_friction);  // at the six walls of the bonded phase
   js.set("param_tangential_stiffness_ratio", p.bonded_tangential_stiffness_ratio);
   js.set("param_bond_gap", p.stone.rock.bond_gap);
   js.set("param_rigidify", p.stone.rigidify);

@@ -123,11 +123,15 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "beyond the seed: the stones stay rigid and unbreakable in the indentation (no conversion to the bonded granite; "
              "docs/sleeper.md, \"Rigid stones, with and without friction\")");
   cli.option("--friction", o.rigid.friction, "",
-             "beyond the seed: Coulomb coefficient between stones (the walls and the sleeper stay frictionless); 0 = none. With "
+             "beyond the seed: Coulomb coefficient between stones (for the walls and the sleeper: --wall-friction); 0 = none. With "
              "--rigid-stones between rigid stones; without, between the unbonded and broken pairs of the bonded stones, whose "
              "spheres then do not spin (docs/friction.md, \"Bonded stones with friction\")", std::pair{0.0, 10.0});
   cli.option("--tangential-stiffness-ratio", o.rigid.tangential_stiffness_ratio, "",
-             "with --friction > 0: tangential / normal contact stiffness", std::pair{1e-6, 1.0});
+             "with --friction > 0: tangential / normal contact stiffness (also of --wall-friction)", std::pair{1e-6, 1.0});
+  cli.option("--wall-friction", o.p.bed.wall_friction, "",
+             "beyond the seed: Coulomb coefficient at the box walls, the floor and the sleeper's faces (the seed's are frictionless; "
+             "with --rigid-stones the rigid stones' spheres, without it the bonded stones' spheres do not spin at the walls: the "
+             "tangential force acts on their centres; docs/friction.md, \"Friction at the walls\"); 0 = none", std::pair{0.0, 10.0});
   cli.option("--locked-spin", o.rigid.locked_spin,
              "with --rigid-stones --friction > 0: the tangential force on the sphere centres without its torque, the approximation of "
              "the bonded stones' friction (to measure it)");
@@ -304,9 +308,10 @@ int run(int argc, char** argv) {
     const bool consistent = o.rigid.friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == o.rigid.friction &&
                                                        resumed->fsim->contact().stiffness_ratio() == o.rigid.tangential_stiffness_ratio
                                                  : bool(resumed->sim);
-    if (!consistent)
+    const double saved_wall_friction = resumed->fsim ? resumed->fsim->walls()[0].friction : resumed->sim ? resumed->sim->walls()[0].friction : 0.0;
+    if (!consistent || saved_wall_friction != p.bed.wall_friction)
       throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
-                                "--tangential-stiffness-ratio)");
+                                "--tangential-stiffness-ratio, --wall-friction)");
   }
   if (!o.rigid_stones) {
     p.bed.bonded_friction = o.rigid.friction;
@@ -512,6 +517,7 @@ int run(int argc, char** argv) {
     bdem::io::JsonSummary js;
     bed_summary(js);
     js.set("friction", rr.friction);
+    js.set("wall_friction", p.bed.wall_friction);
     js.set("param_tangential_stiffness_ratio", o.rigid.tangential_stiffness_ratio);
     js.set("locked_spin", o.rigid.locked_spin);
     js.set("max_particle_force_n", rr.max_particle_force_overall);
@@ -643,6 +649,7 @@ int run(int argc, char** argv) {
     js.set("bonded_wall_seconds", res.wall_seconds);
     js.set("param_dt_fraction", p.bed.stone.rock.dt_fraction);
     js.set("friction", p.bed.bonded_friction);  // between the stones' unbonded and broken pairs, spheres without spin
+    js.set("wall_friction", p.bed.wall_friction);  // at the box walls, the floor and the sleeper
     js.set("param_tangential_stiffness_ratio", p.bed.bonded_tangential_stiffness_ratio);
     loading_summary(js, res);
     js.write(dir / "summary.json");

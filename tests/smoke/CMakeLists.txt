@@ -130,10 +130,10 @@ bdem_add_example_smoke_test(NAME oedometer_small
 
 # the same by inflation (scenes/oedometer.hpp, step 1'): the stones grow from a dilute cubic grid
 # without gravity until the wall stress rises, then the compaction and loading as above
-# the same aggregate's bonded phase with friction 0.5 between the stones (beyond the seed: spheres
-# without spin, BondedFrictionSim)
+# the same aggregate's bonded phase with friction 0.5 between the stones and 0.25 at the walls
+# (beyond the seed: spheres without spin, BondedFrictionSim)
 bdem_add_example_smoke_test(NAME oedometer_friction_small
-  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --friction 0.5 --threads 1 --quiet && grep -q '\"friction\": 0.5' out/summary.json && for k in yield_stress_pa strain_at_max_stress broken_bonds_total stones_intact_fraction param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && for k in yield_stress_pa strain_at_max_stress broken_bonds_total stones_intact_fraction param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/fragments.csv && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 bdem_add_example_smoke_test(NAME oedometer_inflation_small
   COMMAND sh -c "$<TARGET_FILE:oedometer> --out out --stones 6 --stones-per-packing 3 --particles 30 --grid-gap 0.02 --generation inflation --inflation-rate 3 --inflation-hold-time 0.05 --max-stress 2e6 --stress-rate 1e9 --compaction-max-time 0.02 --relax-time 1e-4 --threads 1 --quiet && for k in inflation_growth_factor inflation_start_solid_fraction inflation_wall_stress_pa inflation_probes inflation_steps solid_fraction coordination yield_stress_pa; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && grep -q '\"generation_method\": \"inflation\"' out/summary.json && grep -q '\"inflation_jammed\": true' out/summary.json && test -s out/loading.csv && echo smoke-ok"
@@ -155,6 +155,7 @@ foreach(_case
     "inflation_with_box_width|--generation inflation --box-width 0.3|box_width"
     "negative_inflation_rate|--generation inflation --inflation-rate -1|--inflation-rate"
     "negative_friction|--friction -0.5|--friction"
+    "negative_wall_friction|--wall-friction -0.5|--wall-friction"
     "bad_tangential_ratio|--friction 0.5 --tangential-stiffness-ratio 2|--tangential-stiffness-ratio"
     "unknown_flag|--stonse 8|did you mean '--stones'"
     "missing_aggregate|--assembly-in /nonexistent/agg-compacted.bin|--assembly-in"
@@ -189,16 +190,17 @@ bdem_add_example_smoke_test(NAME sleeper_inflation_direct_small
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 # the sleeper on rigid, frictional stones (beyond the seed, scenes/rigid_sleeper.hpp): the same
-# tiny bed, its stones kept rigid with friction 0.5 between them; the summary must hold the rigid
-# keys, the CSV the particle forces
+# tiny bed, its stones kept rigid with friction 0.5 between them and 0.25 at the walls; the summary
+# must hold the rigid keys, the CSV the particle forces
 bdem_add_example_smoke_test(NAME sleeper_rigid_friction_small
-  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
-# the bonded stones with friction 0.5 between them (beyond the seed, SleeperFrictionRun: spheres
-# without spin); the same tiny bed as sleeper_small, the summary must say so
+# the bonded stones with friction 0.5 between them and 0.25 at the walls and the sleeper (beyond the
+# seed, SleeperFrictionRun: spheres without spin); the same tiny bed as sleeper_small, the summary
+# must say so
 bdem_add_example_smoke_test(NAME sleeper_bonded_friction_small
-  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": false' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa broken_bonds_total stones_intact_fraction time_step_s param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/vtk/final.vtu && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"rigid_stones\": false' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa broken_bonds_total stones_intact_fraction time_step_s param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/vtk/final.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 foreach(_case
@@ -210,6 +212,7 @@ foreach(_case
     "bad_wall_stiffness|--wall-stiffness-factor 0|--wall-stiffness-factor"
     "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin"
     "negative_friction|--friction -0.5|--friction"
+    "large_wall_friction|--wall-friction 11|--wall-friction"
     "rigid_checkpoint|--rigid-stones --checkpoint-every 100|--checkpoint-every")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)

@@ -24,7 +24,8 @@
 #                whose checkpoints hold the contacts' tangential history): restarts from the
 #                hold (2 threads) and from late in the loading, after the bonds broke and the
 #                pieces rub, end like the uninterrupted run; a frictionless checkpoint does not
-#                restart as a frictional one (the Simulator's fingerprint tells them apart)
+#                restart as a frictional one (the Simulator's fingerprint tells them apart); with
+#                --wall-friction 0.5 too, a restart from the loading ends like the uninterrupted run
 #   inflation    the aggregate by inflation: restarts from the checkpoints of the start grid and
 #                of the inflated aggregate end like the uninterrupted run
 #   bad_missing  --restart of a missing file: exit 2, "no such file", no output folder
@@ -165,6 +166,16 @@ case "$mode" in
     # the frictionless run of the same aggregate differs (friction acts in this test)
     "$bin" --assembly-in fagg/agg-compacted.bin $load --out fplain --threads 1 --quiet || fail "frictionless run"
     cmp -s ffull/loading.csv fplain/loading.csv && fail "friction changed nothing in the loading"
+    # friction at the walls too (--wall-friction): a restart from the loading (2 threads) ends like
+    # the uninterrupted run (the walls' contact history is in the checkpoint), and it acts
+    rm -rf fwall fw_load
+    "$bin" $fload --wall-friction 0.5 --out fwall --checkpoint-every 5000 --threads 1 --quiet || fail "uninterrupted run with wall friction"
+    grep -q '"wall_friction": 0.5' fwall/summary.json || fail "the summary does not report the wall friction"
+    lastw=$(ls fwall | sed -n 's/^checkpoint-\([0-9]*\)\.bin$/\1/p' | sort -n | tail -n 1)
+    [ -n "$lastw" ] && [ "$lastw" -gt "$relax" ] || fail "no checkpoint in the loading with wall friction"
+    "$bin" --restart "fwall/checkpoint-$lastw.bin" --out fw_load --threads 2 --quiet || fail "restart from the loading with wall friction"
+    compare_runs fwall fw_load
+    cmp -s ffull/loading.csv fwall/loading.csv && fail "wall friction changed nothing in the loading"
     ;;
   inflation)
     # the aggregate by inflation: restarts from the checkpoint written when the inflation started

@@ -29,6 +29,20 @@
 
 namespace bdem {
 
+/// A tangential elongation (contact history, shear bonds, frictional walls) one step on: xt
+/// turned into the plane normal to the unit vector nrm with its length kept, then advanced by
+/// dt vt (vt m/s, dt s, xt m).
+template <class V, class S>
+[[nodiscard]] V advance_elongation(V xt, const V& nrm, const V& vt, S dt) {
+  const S old2 = xt.squaredNorm();
+  if (old2 > S(0)) {
+    xt -= xt.dot(nrm) * nrm;
+    const S p2 = xt.squaredNorm();
+    xt = p2 > S(0) ? V(xt * std::sqrt(old2 / p2)) : V(V::Zero());
+  }
+  return xt + dt * vt;
+}
+
 template <class S>
 class CoulombSpringDashpot {
  public:

@@ -267,10 +267,16 @@ struct OedometerParams {
   /// seed). With bonded_friction > 0 that phase runs BondedFrictionSim: CoulombSpringDashpot on
   /// spheres that do not spin (Config::locked_spin: the tangential force acts on the sphere's
   /// centre and the stone's central bonds carry it; only its moment r x F_t about the centre is
-  /// left out, docs/friction.md). The walls stay frictionless; the rigid phases (sedimentation,
+  /// left out, docs/friction.md). The walls: wall_friction; the rigid phases (sedimentation,
   /// inflation, compaction) are frictionless whatever this is.
   double bonded_friction = 0;
   double bonded_tangential_stiffness_ratio = 2.0 / 7.0;  ///< k_t / k_c of those frictional contacts, (0, 1]
+  /// Beyond the seed (whose walls are frictionless): Coulomb coefficient at every wall of the
+  /// bonded phase (the oedometer's box and lid; the sleeper's box, floor and sleeper), [0, 10];
+  /// 0 = frictionless. PlaneWalls::set_friction with bonded_tangential_stiffness_ratio; the
+  /// spheres of the bonded phase do not spin, so the wall's tangential force acts on their
+  /// centres. The rigid phases' walls stay frictionless.
+  double wall_friction = 0;
   double gravity = 9.81;              ///< m/s^2, along -z
   /// how the stones are packed before the compaction (header comment, "Generation")
   AggregateMethod generation = AggregateMethod::sedimentation;
@@ -411,6 +417,7 @@ struct OedometerParams {
     require_range("strength_scale", strength_scale, 1e-6, 1e6, true, true);
     require_range("bonded_friction", bonded_friction, 0.0, 10.0);
     require_range("bonded_tangential_stiffness_ratio", bonded_tangential_stiffness_ratio, 0.0, 1.0, false, true);
+    require_range("wall_friction", wall_friction, 0.0, 10.0);
     require_range("gravity", gravity, 0.0, 1e4, false, true, "m/s^2");
     require_range("grid_gap", grid_gap, 0.0, 10.0);
     if (generation == AggregateMethod::inflation) {
@@ -1090,6 +1097,12 @@ inline StressPistonParams lid_piston(const OedometerParams& p, const OedometerAs
 inline PlaneWalls<double> oedometer_box(const OedometerAssembly& a, double k_wall, double e) {
   PlaneWalls<double> w;
   w.add_box(Vec3<double>::Zero(), Vec3<double>(a.box_length(), a.width, a.lid), k_wall, e);
+  return w;
+}
+
+/// The walls of a bonded phase with p.wall_friction (a no-op at 0, the seed's frictionless walls).
+inline PlaneWalls<double> with_wall_friction(PlaneWalls<double> w, const OedometerParams& p) {
+  if (p.wall_friction > 0) w.set_friction_all(p.wall_friction, p.bonded_tangential_stiffness_ratio);
   return w;
 }
 
@@ -2173,7 +2186,7 @@ class BasicOedometerLoadRun {
     System<S> sys = a.system;
     for (auto& v : sys.v) v.setZero();
     Sim sim = detail::bonded_aggregate_sim_with<Sim>(std::move(sys), a, rp, detail::bonded_contact_law<Sim>(p, kc, e, "oedometer"),
-                                                     detail::oedometer_box(a, kw, e), g, integ);
+                                                     detail::with_wall_friction(detail::oedometer_box(a, kw, e), p), g, integ);
     double cap = std::numeric_limits<double>::infinity();
     if (p.relax_damping_rate > 0) cap = std::min(cap, 0.1 / p.relax_damping_rate);
     if (p.loading_damping_rate > 0) cap = std::min(cap, 0.1 / p.loading_damping_rate);

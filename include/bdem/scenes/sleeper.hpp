@@ -517,7 +517,7 @@ class BasicSleeperRun {
     detail::SleeperWalls sw = detail::sleeper_walls(L, W, h0, sleeper_half_extent(), kw, e);
     st_.floor = sw.floor;
     st_.sleeper = sw.sleeper;
-    PlaneWalls<S> walls = std::move(sw.walls);
+    PlaneWalls<S> walls = detail::with_wall_friction(std::move(sw.walls), p_.bed);
     typename StoneCrushConfig<S>::integrator integ{};
     integ.eta = S(p_.settle_damping_rate);
     Gravity<S> g;

@@ -34,6 +34,7 @@
 #include <bdem/bond/bond_store.hpp>
 #include <bdem/bond/shear_bond_store.hpp>
 #include <bdem/concepts/concepts.hpp>
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/parallel.hpp>
 #include <bdem/core/state_hooks.hpp>
@@ -530,6 +531,7 @@ class Simulator {
         }
         return acc;
       });
+      if constexpr (requires { p_.walls.tangential_energy(); }) e.wall += p_.walls.tangential_energy();
     }
     if constexpr (has_bonds) {
       for (std::size_t b = 0; b < p_.bonds.size(); ++b) {
@@ -776,9 +778,14 @@ class Simulator {
     const std::size_t n = sys_.size();
     const std::size_t nb = (n + force_block - 1) / force_block;
     std::size_t nw = 0;
+    bool wall_friction = false;  // some wall has friction: the wall loop keeps a history (PlaneWalls::set_friction)
     if constexpr (has_walls) {
       nw = p_.walls.size();
       wall_partial_.assign(nb * nw, vec3::Zero());
+      if constexpr (requires { p_.walls.any_frictional(); }) {
+        wall_friction = p_.walls.any_frictional();
+        if (wall_friction) p_.walls.prepare_history(n);
+      }
     }
     const vec3 g = p_.body_force.acceleration();
     const auto* x = sys_.x.data();
@@ -1018,7 +1025,10 @@ class Simulator {
           }
         }
         if constexpr (has_walls) {
-          if (imi > S(0)) {
+          if (imi > S(0) && wall_friction) [[unlikely]] {
+            if constexpr (requires { p_.walls.any_frictional(); })
+              fi += frictional_wall_forces(i, xi, vi, ri, imi, wall_partial_.data() + static_cast<std::size_t>(b) * nw);
+          } else if (imi > S(0)) {
             vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
             if (wall_masks_) {
               // the walls in reach of this particle, in increasing order (see update_far_walls)
@@ -1053,6 +1063,49 @@ class Simulator {
     }
   }
 
+  /// The forces of the walls in reach on particle i when some wall has friction (the wall loop of
+  /// force_phase with PlaneWalls::friction_force_on for the frictional walls): their sum (N),
+  /// the reactions into part[w], and with rotation their torques added to (or, when no contact
+  /// or bond puts torques on the spheres, written into) sys_.rot.torque[i]. A frictional wall
+  /// out of touch has its history reset; the walls are visited in the same order as without
+  /// friction.
+  vec3 frictional_wall_forces(std::size_t i, const vec3& xi, const vec3& vi, S ri, S imi, vec3* part) {
+    vec3 fsum = vec3::Zero(), tsum = vec3::Zero();
+    vec3 wi = vec3::Zero();
+    if constexpr (Config::rotation) wi = sys_.rot.omega[i];
+    auto one = [&](std::size_t w) {
+      if (p_.walls.frictional(w)) {
+        vec3 tq;
+        const vec3 fw = p_.walls.friction_force_on(w, i, xi, ri, vi, wi, imi, history_dt_, tq);
+        fsum += fw;
+        part[w] -= fw;
+        tsum += tq;
+        return;
+      }
+      if (!p_.walls.touches(w, xi, ri)) return;
+      const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
+      fsum += fw;
+      part[w] -= fw;
+    };
+    if (wall_masks_) {
+      std::uint64_t m = wall_near_[i] | wall_all_;
+      while (m != 0) {
+        const auto w = static_cast<std::size_t>(std::countr_zero(m));
+        m &= m - 1;
+        one(w);
+      }
+    } else {
+      for (const std::size_t w : active_walls_) one(w);
+    }
+    if constexpr (Config::rotation) {
+      if constexpr (spin_torques || bond_shear) sys_.rot.torque[i] += tsum;
+      else sys_.rot.torque[i] = tsum;
+    } else {
+      (void)tsum;
+    }
+    return fsum;
+  }
+
   /// Neighbor update, bonds, forces and breaks, with t (s) the time the positions refer to.
   /// Forces at time t, the state after `step` steps (breaks are logged with that step number).
   /// history_dt (s): the time the contact history advances by (the step's dt in step(), else 0).
@@ -1064,10 +1117,8 @@ class Simulator {
     } else {
       rebuilt = p_.neighbor.update(sys_);
     }
-    if constexpr (frictional) {
-      remap_history();
-      history_dt_ = history_dt;
-    }
+    if constexpr (frictional) remap_history();
+    history_dt_ = history_dt;  // contacts and frictional walls
     if constexpr (has_walls) update_far_walls(rebuilt);
     force_phase();
     if constexpr (can_break) apply_breaks(t, step);
@@ -1416,13 +1467,7 @@ class Simulator {
   /// A tangential elongation (contact history, shear bonds) one step on: xt turned into the
   /// plane normal to nrm with its length kept, then advanced by dt vt.
   [[nodiscard]] static vec3 advance_elongation(vec3 xt, const vec3& nrm, const vec3& vt, S dt) {
-    const S old2 = xt.squaredNorm();
-    if (old2 > S(0)) {
-      xt -= xt.dot(nrm) * nrm;
-      const S p2 = xt.squaredNorm();
-      xt = p2 > S(0) ? vec3(xt * std::sqrt(old2 / p2)) : vec3::Zero();
-    }
-    return xt + dt * vt;
+    return bdem::advance_elongation(xt, nrm, vt, dt);
   }
 
   /// bond_phase of shear bonds (bond/shear_bond_store.hpp): the normal force as for central

@@ -6,8 +6,9 @@
 // A = M^-1/2 K M^-1/2, K the stiffness matrix of the springs acting now: every intact bond,
 // every touching unbonded pair (the contact law's pair stiffness) and every wall contact, each
 // a central spring k n n^T (a frictional contact law on spheres that do not spin,
-// Config::locked_spin, adds its tangential spring k_t (I - n n^T) to the pair; frictional laws
-// on spinning spheres and shear bonds are refused) (the geometric stiffness of the prestress, ~ force / distance, is
+// Config::locked_spin, adds its tangential spring k_t (I - n n^T) to the pair, and a frictional
+// wall its k_t to the wall contact; frictional laws or walls on spinning spheres and shear bonds
+// are refused) (the geometric stiffness of the prestress, ~ force / distance, is
 // left out: it is ~1e-3 of k at the strains of rock). critical_time_step() bounds omega_max^2
 // by Gershgorin's row sums and adds `max_contacts` contacts per particle that may form later; for
 // a bonded packing it is 2-3 times too small. Here omega_max^2 is found by the Lanczos iteration
@@ -69,6 +70,12 @@ template <class Sim>
   if constexpr (Sim::tangential_contacts && !Sim::locked_spin)
     throw InvalidParameter("time_step_method = spectral: the spectral step does not model the spin of spheres under "
                            "frictional contacts (a config with rotation); use time_step_method = guard");
+  if constexpr (Sim::has_walls && Sim::system_type::has_rotation) {
+    if constexpr (requires { sim.walls().any_frictional(); })
+      if (sim.walls().any_frictional())
+        throw InvalidParameter("time_step_method = spectral: the spectral step does not model the spin of spheres under "
+                               "frictional walls (a config with rotation); use time_step_method = guard");
+  }
   require_range("max_iterations", max_iterations, 1, 100000);
   if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw_invalid("tolerance", tolerance, ">= 0 and finite");
   const auto& sys = sim.system();
@@ -144,9 +151,19 @@ template <class Sim>
         for (std::size_t w = 0; w < W.size(); ++w) {
           if (!W.touches(w, sys.x[i], sys.radius[i])) continue;
           const Eigen::Vector3d e = W.contact_normal(w, sys.x[i]).template cast<double>();  // a plane's normal, or a box's contact direction
-          const double s = double(W[w].law.stiffness()) * w_inv[i] * w_inv[i] *
-                           (e[0] * x[3 * i] + e[1] * x[3 * i + 1] + e[2] * x[3 * i + 2]);
-          for (int d = 0; d < 3; ++d) y[3 * i + d] += s * e[d];
+          auto wall_spring = [&](double k, const Eigen::Vector3d& u) {
+            const double s = k * w_inv[i] * w_inv[i] * (u[0] * x[3 * i] + u[1] * x[3 * i + 1] + u[2] * x[3 * i + 2]);
+            for (int d = 0; d < 3; ++d) y[3 * i + d] += s * u[d];
+          };
+          wall_spring(double(W[w].law.stiffness()), e);
+          if constexpr (requires { W.frictional(w); }) {
+            if (W.frictional(w)) {  // a frictional wall's tangential spring kt (I - e e^T)
+              const double kt = double(W[w].friction_law.tangential_stiffness());
+              const Eigen::Vector3d a = e.unitOrthogonal();
+              wall_spring(kt, a);
+              wall_spring(kt, e.cross(a));
+            }
+          }
         }
       }
     }

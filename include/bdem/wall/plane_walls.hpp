@@ -20,12 +20,27 @@
 // out of the force loop only when no particle can reach any of its faces.
 // The wall controllers (StressServo, StressPiston) and the radius expansion's wall counts
 // treat their walls as planes: give them plane walls only.
+//
+// Friction (set_friction; beyond the seed, whose walls are frictionless): a wall with Coulomb
+// coefficient mu > 0 adds to its normal force F_n the tangential spring and dashpot of
+// CoulombSpringDashpot (k_t = kappa k_wall, the same damping ratio, |F_t| <= mu F_n), with the
+// relative velocity of the contact point: v_t the tangential part of v_i + omega_i x a - v_wall,
+// a = -(r_i - delta) e the arm from the centre to the wall's surface (omega_i = 0 on spheres
+// without rotation: the force acts on the centre, no torque; with rotation the torque a x F_t
+// is added). Each (wall, particle) pair keeps its elongation xi (m) while it touches, turned
+// into the current tangent plane every step (a box edge or corner turns the normal), reset to
+// zero when the particle leaves the wall. A frictional wall's force includes the tangential part
+// (`force`; normal_force() stays the normal push for a plane).
+#include <bdem/contact/coulomb_spring_dashpot.hpp>
 #include <bdem/contact/linear_spring_dashpot.hpp>
 #include <bdem/core/error.hpp>
 #include <bdem/core/types.hpp>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -42,6 +57,10 @@ struct PlaneWall {
   Vec3<S> start_point;       ///< point at construction, to report the displacement
   bool solid_box = false;    ///< a solid axis-aligned box (add_solid_box) instead of a plane
   Vec3<S> half_extent = Vec3<S>::Zero();  ///< box: half side lengths, m (fixed once added)
+  S friction = 0;            ///< Coulomb coefficient mu at this wall (0: frictionless; set_friction)
+  S tangential_stiffness_ratio = S(2) / S(7);  ///< kappa = k_t / k of the wall's friction
+  /// the tangential law of a frictional wall (built by set_friction from `law`, mu and kappa)
+  CoulombSpringDashpot<S> friction_law{S(1), S(1), S(0)};
 
   [[nodiscard]] Vec3<S> displacement() const { return point - start_point; }
   [[nodiscard]] S normal_force() const { return -force.dot(normal); }  ///< compressive push, N (>= 0)
@@ -101,6 +120,56 @@ class PlaneWalls {
       add_plane(std::string(axes[d]) + "min", lo, n, stiffness, restitution);
       add_plane(std::string(axes[d]) + "max", hi, -n, stiffness, restitution);
     }
+  }
+
+  /// Coulomb friction at wall w (header comment): coefficient mu in [0, 10] (0 makes it
+  /// frictionless again and drops its contact history) and tangential stiffness ratio
+  /// kappa = k_t / k in (0, 1] (default 2/7). Set it after the wall's contact law.
+  void set_friction(std::size_t w, S mu, S kappa = S(2) / S(7)) {
+    if (w >= walls_.size()) throw_invalid("wall index", static_cast<double>(w), "< the wall count " + std::to_string(walls_.size()));
+    wall_type& p = walls_[w];
+    p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
+    p.friction = mu;
+    p.tangential_stiffness_ratio = kappa;
+    if (history_.size() < walls_.size()) history_.resize(walls_.size());
+    if (!(mu > S(0))) history_[w].clear();
+  }
+  /// The same friction at every wall.
+  void set_friction_all(S mu, S kappa = S(2) / S(7)) {
+    for (std::size_t w = 0; w < walls_.size(); ++w) set_friction(w, mu, kappa);
+  }
+  /// True when wall w has friction.
+  [[nodiscard]] bool frictional(std::size_t w) const { return walls_[w].friction > S(0); }
+  /// True when any wall has friction.
+  [[nodiscard]] bool any_frictional() const {
+    for (const auto& p : walls_)
+      if (p.friction > S(0)) return true;
+    return false;
+  }
+  /// Sizes the contact history of every frictional wall for n particles (the Simulator calls it
+  /// before each force computation; a changed particle count starts a fresh history).
+  void prepare_history(std::size_t n) {
+    if (history_.size() < walls_.size()) history_.resize(walls_.size());
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      if (walls_[w].friction > S(0)) {
+        if (history_[w].size() != n) history_[w].assign(n, Vec3<S>::Zero());
+      } else if (!history_[w].empty()) {
+        history_[w].clear();
+      }
+    }
+  }
+  /// Tangential elongation of particle i at frictional wall w, m (zero when apart).
+  [[nodiscard]] Vec3<S> elongation(std::size_t w, std::size_t i) const {
+    return w < history_.size() && i < history_[w].size() ? history_[w][i] : Vec3<S>::Zero();
+  }
+  /// Elastic energy of the tangential springs of the frictional walls, J.
+  [[nodiscard]] double tangential_energy() const {
+    double e = 0;
+    for (std::size_t w = 0; w < history_.size() && w < walls_.size(); ++w) {
+      const double kt = double(walls_[w].friction_law.tangential_stiffness());
+      for (const auto& xt : history_[w]) e += 0.5 * kt * double(xt.squaredNorm());
+    }
+    return e;
   }
 
   [[nodiscard]] std::size_t size() const { return walls_.size(); }
@@ -194,9 +263,45 @@ class PlaneWalls {
     return p.law.force(delta, rate, im) * p.normal;
   }
 
+  /// Force of frictional wall w on particle i at x with radius r, velocity v, spin omega (rad/s;
+  /// zero without rotation) and inverse mass im (N), normal plus tangential (header comment);
+  /// advances the pair's elongation by dt (s) and puts the torque about the centre in `torque`
+  /// (N m). Zero force and a reset history when not touching. prepare_history(n) first; one
+  /// writer per particle (threads may call it for different particles at once).
+  Vec3<S> friction_force_on(std::size_t w, std::size_t i, const Vec3<S>& x, S r, const Vec3<S>& v, const Vec3<S>& omega, S im, S dt,
+                            Vec3<S>& torque) {
+    const wall_type& p = walls_[w];
+    Vec3<S>& xi = history_[w][i];
+    S delta;
+    Vec3<S> e;
+    if (p.solid_box) [[unlikely]] {
+      std::tie(delta, e) = box_contact(p, x, r);
+    } else {
+      delta = r - p.normal.dot(x - p.point);
+      e = p.normal;
+    }
+    if (!(delta > S(0))) {
+      xi.setZero();
+      torque.setZero();
+      return Vec3<S>::Zero();
+    }
+    const Vec3<S> vr = v - p.velocity;
+    const S fn = p.law.force(delta, -e.dot(vr), im);
+    const Vec3<S> arm = -(r - delta) * e;
+    const Vec3<S> vc = vr + omega.cross(arm);
+    const Vec3<S> vt = vc - vc.dot(e) * e;
+    Vec3<S> xt = advance_elongation(xi, e, vt, dt);
+    const Vec3<S> ft = p.friction_law.tangential_force(fn, vt, im, xt);
+    xi = xt;
+    torque = arm.cross(ft);
+    return fn * e + ft;
+  }
+
+  /// Largest contact stiffness of any wall, N/m (a frictional wall's bound includes its
+  /// tangential spring acting on the spin: CoulombSpringDashpot::stiffness()).
   [[nodiscard]] S max_stiffness() const {
     S k = 0;
-    for (const auto& w : walls_) k = std::max(k, w.law.stiffness());
+    for (const auto& w : walls_) k = std::max(k, w.friction > S(0) ? w.friction_law.stiffness() : w.law.stiffness());
     return k;
   }
   [[nodiscard]] S max_damping_ratio() const {
@@ -220,6 +325,12 @@ class PlaneWalls {
       w.put(p.solid_box);
       w.put(p.half_extent);
     }
+    // appended with the wall friction (likewise): mu, kappa and the elongations of each wall
+    for (std::size_t k = 0; k < walls_.size(); ++k) {
+      w.put(walls_[k].friction);
+      w.put(walls_[k].tangential_stiffness_ratio);
+      w.put(k < history_.size() ? history_[k] : std::vector<Vec3<S>>{});
+    }
   }
   template <class R>
   void read_state(R& r) {
@@ -240,11 +351,26 @@ class PlaneWalls {
         r.get(p.solid_box);
         r.get(p.half_extent);
       }
+    std::vector<std::vector<Vec3<S>>> history(walls.size());
+    if (r.remaining() > 0)
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        S mu = 0, kappa = 0;
+        r.get(mu);
+        r.get(kappa);
+        r.get(history[k]);
+        auto& p = walls[k];
+        p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
+        p.friction = mu;
+        p.tangential_stiffness_ratio = kappa;
+        if (!(mu > S(0)) && !history[k].empty()) throw Error("checkpoint: contact history on a frictionless wall (corrupted walls section)");
+      }
     walls_ = std::move(walls);
+    history_ = std::move(history);
   }
 
  private:
   std::vector<wall_type> walls_;
+  std::vector<std::vector<Vec3<S>>> history_;  ///< per wall, per particle: tangential elongation (frictional walls)
 };
 
 }  // namespace bdem
