@@ -310,6 +310,7 @@ void add_run_summary(bdem::io::JsonSummary& js, const StoneCrushParams& p, const
   js.set("target_particles", static_cast<long long>(p.particles));
   js.set("placement", bdem::scenes::to_string(p.placement));
   js.set("param_platen_speed_m_per_s", p.platen_speed);
+  js.set("platen_friction", p.platen_friction);
   js.set("param_drop_fraction", p.drop_fraction);
   js.set("param_split_fraction", p.split_fraction);
   js.set("param_bond_modulus_pa", p.rock.bond_modulus);
@@ -377,6 +378,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "gravity: rigid fall onto the lower platen to a stable face; flat: the same fall with the stone's shortest principal "
              "axis turned vertical first (laid on its flattest side); as_cut: moved straight down");
   cli.option("--platen-speed", p.platen_speed, "m/s", "speed of the upper platen", std::pair{1e-9, 1e3});
+  cli.option("--platen-friction", p.platen_friction, "",
+             "beyond the seed (frictionless platens): Coulomb coefficient at both platens, on spheres that do not spin "
+             "(docs/friction.md, \"Friction at the walls\"); 0 = none", std::pair{0.0, 10.0});
   cli.option("--drop-fraction", p.drop_fraction, "", "a drop: force below this x peak", std::pair{1e-6, 0.999999});
   cli.option("--split-fraction", p.split_fraction, "", "failure needs the largest fragment below this share of the particles",
              std::pair{1e-6, 1.0});

@@ -75,12 +75,18 @@ endforeach()
 bdem_add_example_smoke_test(NAME stone_crushing_single_small
   COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out --particles 100 --platen-speed 0.5 --relax-steps 500 --threads 1 --quiet && for k in failure_force_n platen_distance_at_failure_m sigma_char_pa area_upper_m2 area_lower_m2 p_min_pa p_avg_pa breakage_strain compressive_failure_fraction compressive_failure_fraction_test particles bonds failed stopped_by; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/force_displacement.csv && test -s out/vtk/stone_initial.vtu && test -s out/vtk/stone_final.vtu && grep -q 'NumberOfCells=\"2\"' out/vtk/platens_final.vtu && test -s out/vtk/platens_initial.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
+# the same stone between platens with friction 0.5 (beyond the seed): it fails, the summary says
+# so, and the force history differs from the frictionless one
+bdem_add_example_smoke_test(NAME stone_crushing_platen_friction_small
+  COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out --particles 100 --platen-speed 0.5 --relax-steps 500 --threads 1 --quiet && $<TARGET_FILE:stone_crushing> --out fric --particles 100 --platen-speed 0.5 --relax-steps 500 --platen-friction 0.5 --threads 1 --quiet && grep -q '\"platen_friction\": 0.5' fric/summary.json && grep -q '\"platen_friction\": 0.0' out/summary.json && grep -q '\"failure_force_n\"' fric/summary.json && ! cmp -s out/force_displacement.csv fric/force_displacement.csv && echo smoke-ok"
+  PASS_REGULAR_EXPRESSION "smoke-ok")
 bdem_add_example_smoke_test(NAME stone_crushing_series_small
   COMMAND sh -c "$<TARGET_FILE:stone_crushing> --out out --stones 3 --particles 60 --platen-speed 0.5 --relax-steps 300 --threads 2 --quiet && for k in sigma_char_sigma0_pa sigma_char_weibull_modulus sigma_char_r_squared p_min_sigma0_pa p_min_weibull_modulus p_min_r_squared p_avg_sigma0_pa p_avg_weibull_modulus p_avg_r_squared mean_contact_area_m2 mean_breakage_strain pooled_compressive_failure_fraction pooled_compressive_failure_fraction_test; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/weibull.csv && test -s out/series.csv && test -s out/stone_02/summary.json && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 foreach(_case
     "negative_speed|--platen-speed -0.1|--platen-speed"
+    "negative_platen_friction|--platen-friction -0.1|--platen-friction"
     "unknown_time_step_method|--time-step-method fast|--time-step-method"
     "too_few_particles|--particles 3|--particles"
     "bad_aspect|--aspect-ba 1.5|--aspect-ba"

@@ -170,6 +170,10 @@ struct StoneCrushParams {
   double placement_damping_rate = 5;  ///< absolute damping of the rigid placement, 1/s
   double gravity = 9.81;           ///< m/s^2, along -z
   double platen_speed = 0.1;       ///< m/s (docs/speed-vs-error.md)
+  /// Beyond the seed (frictionless platens): Coulomb coefficient at both platens in the crushing,
+  /// [0, 10]; 0 = frictionless. PlaneWalls::set_friction (kappa 2/7; the stone's spheres do not
+  /// spin, the force acts on their centres); the rigid placement stays frictionless.
+  double platen_friction = 0;
   double drop_fraction = 0.5;      ///< a drop: F < this x peak, (0, 1)
   double split_fraction = 0.85;    ///< a drop with the largest fragment below this share of the particles is a failure, (0, 1]
   double recovery_travel_ratio = 0.5;  ///< ... and so is a drop not followed by a new peak within this x the travel at the peak ...
@@ -191,6 +195,7 @@ struct StoneCrushParams {
     require_range("packing_margin", packing_margin, 0.0, 100.0);
     require_range("gravity", gravity, 0.0, 1e4, true, true, "m/s^2");
     require_range("platen_speed", platen_speed, 0.0, 1e3, false, true, "m/s");
+    require_range("platen_friction", platen_friction, 0.0, 10.0);
     require_range("drop_fraction", drop_fraction, 0.0, 1.0, false, false);
     require_range("split_fraction", split_fraction, 0.0, 1.0, false, true);
     require_range("recovery_travel_ratio", recovery_travel_ratio, 0.0, 100.0, false, true);
@@ -856,6 +861,7 @@ class StoneCrushRun {
     PlaneWalls<S> walls;
     st_.bottom = walls.add_plane("bottom", V(0, 0, 0), V(0, 0, 1), kw, e);
     st_.top = walls.add_plane("top", V(0, 0, zmax + 10 * H), V(0, 0, -1), kw, e);
+    if (p.platen_friction > 0) walls.set_friction_all(S(p.platen_friction));
 
     const double eta = std::numbers::pi * std::sqrt(rp.bond_modulus / rp.density) / H;
     typename StoneCrushConfig<S>::integrator integ{};
