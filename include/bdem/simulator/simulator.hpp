@@ -420,8 +420,13 @@ class Simulator {
     }
     if constexpr (has_walls) {
       for (std::size_t w = 0; w < p_.walls.size(); ++w)
-        if (p_.walls.touches(w, sys_.x[i], sys_.radius[i]))
-          os << " [wall '" << p_.walls[w].name << "', force (" << p_.walls.force_on(w, sys_.x[i], sys_.radius[i], sys_.v[i], sys_.inv_mass[i]).transpose() << ") N]";
+        if (p_.walls.touches(w, sys_.x[i], sys_.radius[i])) {
+          os << " [wall '" << p_.walls[w].name << "', normal force ("
+             << p_.walls.force_on(w, sys_.x[i], sys_.radius[i], sys_.v[i], sys_.inv_mass[i]).transpose() << ") N";
+          if constexpr (requires { p_.walls.elongation(w, i); })
+            if (p_.walls.frictional(w)) os << ", friction " << p_.walls[w].friction << ", elongation " << p_.walls.elongation(w, i).norm() << " m";
+          os << "]";
+        }
     }
     os << ". Usual causes: a time step above the stable limit (TimeStepCheck::allow_unstable), a stiffness or "
           "mass of the wrong order, or particles created on top of each other.";

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# What friction at the walls does (beyond the seed, whose walls are frictionless;
+# docs/friction.md, "Friction at the walls"): the same scene with and without it, one thread per
+# run, JOBS runs at a time.
+#
+#   oedometer  the compacted default aggregate (90 stones, seed 1) loaded with --friction 0.5
+#              between the stones and --wall-friction 0 / 0.25 / 0.5 at the six walls
+#              (about 15 min of CPU each)
+#   sleeper    the compacted sleeper bed of seed 2 (135 stones) with --friction 0.5, --strain-rate
+#              1, --max-strain 0.05 and --wall-friction 0 / 0.5 (box walls, floor, sleeper;
+#              about 25 min each)
+#   stones     20 stones of 700 particles (seeds 1-20) between frictionless platens and with
+#              --platen-friction 0.5 / 0.2 (about 8 min each)
+#
+# Usage: bench/wall_friction.sh OUT_DIR [oedometer] [sleeper] [stones]   (default: all three)
+#   AGG=FILE  the compacted oedometer aggregate (PREFIX-compacted.bin of `oedometer --seed 1
+#             --assembly-out PREFIX`); default OUT_DIR/agg1-compacted.bin, made first if missing
+#   BED=FILE  the compacted sleeper bed (of `sleeper --seed 2 --assembly-out PREFIX`); default
+#             OUT_DIR/bed2-compacted.bin, made first if missing
+#   BIN_DIR   where oedometer, sleeper and stone_crushing are (default build/examples, built here)
+#   JOBS=N    runs at a time (default 2)
+# A run whose OUT_DIR/NAME/summary.json exists is kept. Then:
+#   /usr/bin/python3 bench/wall_friction_report.py OUT_DIR   (the tables, markdown)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+[ $# -ge 1 ] || { sed -n '2,22p' "$0" >&2; exit 2; }
+out="$1"
+shift
+parts=("$@")
+[ ${#parts[@]} -gt 0 ] || parts=(oedometer sleeper stones)
+jobs="${JOBS:-2}"
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "wall_friction.sh: JOBS must be a positive integer, got '$jobs'" >&2; exit 2; }
+[[ -x /usr/bin/time ]] || { echo "wall_friction.sh: /usr/bin/time is needed (Debian: apt-get install time)" >&2; exit 1; }
+export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
+mkdir -p "$out"
+if [[ -z "${BIN_DIR:-}" ]]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > "$out/cmake.log"
+  cmake --build build -j2 --target oedometer sleeper stone_crushing > "$out/build.log"
+  BIN_DIR=build/examples
+fi
+resume=0  # queue() keeps the finished runs
+source bench/lib/timed_run.sh  # run NAME -- command... (adds --out OUT_DIR/NAME --quiet)
+echo "start $(date -u +%FT%TZ) $(uptime) bin_dir=$BIN_DIR" >> "$out/load.txt"
+
+queue() {  # NAME command...: in the background, at most JOBS at a time, unless done
+  local name="$1"
+  shift
+  [ -s "$out/$name/summary.json" ] && return 0
+  run "$name" -- "$@" &
+  while (( $(jobs -rp | wc -l) >= jobs )); do wait -n || true; done
+}
+
+for part in "${parts[@]}"; do
+  case "$part" in
+    oedometer)
+      agg="${AGG:-$out/agg1-compacted.bin}"
+      if [[ ! -s "$agg" ]]; then
+        "$BIN_DIR/oedometer" --seed 1 --threads "$jobs" --max-stress 5e5 --assembly-out "$out/agg1" --out "$out/make_agg1" --quiet \
+          > "$out/make_agg1.log" 2>&1
+      fi
+      for w in 0.5 0.25 0; do
+        queue "oed_w$w" "$BIN_DIR/oedometer" --assembly-in "$agg" --threads 1 --friction 0.5 --wall-friction "$w" --sample-every 100
+      done
+      ;;
+    sleeper)
+      bed="${BED:-$out/bed2-compacted.bin}"
+      if [[ ! -s "$bed" ]]; then
+        "$BIN_DIR/sleeper" --seed 2 --threads "$jobs" --max-strain 0.001 --assembly-out "$out/bed2" --out "$out/make_bed2" --quiet \
+          > "$out/make_bed2.log" 2>&1
+      fi
+      for w in 0.5 0; do
+        queue "slp_w$w" "$BIN_DIR/sleeper" --assembly-in "$bed" --threads 1 --strain-rate 1 --max-strain 0.05 --friction 0.5 --wall-friction "$w"
+      done
+      ;;
+    stones)
+      queue stones_p0 "$BIN_DIR/stone_crushing" --stones 20 --particles 700 --threads 1
+      for m in 0.5 0.2; do
+        queue "stones_p$m" "$BIN_DIR/stone_crushing" --stones 20 --particles 700 --threads 1 --platen-friction "$m"
+      done
+      ;;
+    *) echo "wall_friction.sh: unknown part '$part' (oedometer, sleeper, stones)" >&2; exit 2 ;;
+  esac
+done
+wait
+echo "end $(date -u +%FT%TZ) $(uptime)" >> "$out/load.txt"
+echo "done: /usr/bin/python3 bench/wall_friction_report.py $out" >&2
