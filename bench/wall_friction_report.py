@@ -54,9 +54,13 @@ def first_at(data, key, level):
 def runs(out, prefix):
     found = []
     for d in sorted(glob.glob(os.path.join(out, prefix + "*"))):
+        try:
+            mu = float(os.path.basename(d)[len(prefix):])
+        except ValueError:
+            continue  # not a run of the script
         s = load_json(os.path.join(d, "summary.json"))
         if s is not None:
-            found.append((float(os.path.basename(d)[len(prefix):]), d, s))
+            found.append((mu, d, s))
     return sorted(found)
 
 

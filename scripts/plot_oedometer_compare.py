@@ -3,9 +3,11 @@
 strain and bonds broken since the start of loading against the target stress and against the
 measured lid stress, with each run's collapse onset (summary.json) marked.
 
-  /usr/bin/python3 scripts/plot_oedometer_compare.py --out FIGURE.png DIR=LABEL [DIR=LABEL ...]
+  /usr/bin/python3 scripts/plot_oedometer_compare.py --out FIGURE.png [--floor] DIR=LABEL [DIR=LABEL ...]
 
-DIR is an output folder of build/examples/oedometer (loading.csv, summary.json).
+DIR is an output folder of build/examples/oedometer (loading.csv, summary.json). --floor adds,
+dashed, the same curves against the floor's stress (stress_bottom_pa) to the right column: with
+friction at the side walls (--wall-friction) the floor carries less than the lid.
 """
 import argparse
 import csv
@@ -38,6 +40,7 @@ def main():
     ap.add_argument("runs", nargs="+", help="DIR=LABEL")
     ap.add_argument("--out", required=True, help="figure file (PNG)")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--floor", action="store_true", help="also against the floor stress (dashed, right column)")
     a = ap.parse_args()
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5), sharey="row")
     for spec in a.runs:
@@ -54,9 +57,14 @@ def main():
             if summ.get("collapse_detected"):
                 xc = summ["collapse_target_stress_pa" if col == 0 else "collapse_stress_pa"] / 1e6
                 ax[0][col].plot([xc], [100 * summ["collapse_strain"]], "o", color=line.get_color(), ms=6)
+            if a.floor and col == 1:
+                fl = [float(r["stress_bottom_pa"]) / 1e6 for r in rows]
+                ax[0][1].plot(fl, e, "--", color=line.get_color(), lw=1.0)
+                ax[1][1].plot(fl, b, "--", color=line.get_color(), lw=1.0)
     ax[0][0].set_ylabel("vertical strain (%)")
     ax[1][0].set_ylabel("bonds broken since the start of loading")
-    for col, name in enumerate(("target stress (MPa)", "measured lid stress (MPa)")):
+    right = "measured lid stress (MPa); dashed: floor stress" if a.floor else "measured lid stress (MPa)"
+    for col, name in enumerate(("target stress (MPa)", right)):
         ax[1][col].set_xlabel(name)
         for r in range(2):
             ax[r][col].grid(alpha=0.3)
