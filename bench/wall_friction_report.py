@@ -3,7 +3,7 @@
 OUT_DIR (oed_wMU, slp_wMU, stones_pMU), against the frictionless-wall run of its part.
 
 Oedometer: the target stress at which 2.5 % of the breakable bonds have broken (the runaway
-collapse), the summary's onset and yield, the constrained modulus, the lid's strain at 2 / 4 / 6
+collapse), the summary's onset with the lid's and floor's measured stresses there, the yield, the constrained modulus, the lid's strain at 2 / 4 / 6
 MPa of lid stress, the floor's stress over the lid's there (side-wall friction carries the
 difference), the bonds broken at the end, the CPU time.
 Sleeper: the stress under the sleeper at 0.6 / 1 / 2 / 3 / 5 % strain, the floor stress over it
@@ -72,22 +72,25 @@ def oedometer(out):
     found = runs(out, "oed_w")
     if not found:
         return
-    print("| wall friction | 2.5 % of the bonds broken (target MPa) | onset of collapse (target MPa) | yield (MPa) "
+    print("| wall friction | 2.5 % of the bonds broken (target MPa) "
+          "| onset of collapse (target MPa) | lid / floor stress at the onset (MPa) | yield (MPa) "
           "| constrained modulus (GPa) | lid strain at 2 / 4 / 6 MPa (%) | floor / lid stress at 2 / 4 / 6 MPa "
           "| bonds broken at the end | CPU (s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for mu, d, s in found:
         data = rows(os.path.join(d, "loading.csv"))
         r = first_at(data, "broken_bonds", RUNAWAY_FRACTION * s["breakable_bonds"])
         runaway = float(r["target_stress_pa"]) if r else None
         onset = s.get("collapse_target_stress_pa") if s.get("collapse_detected") else None
+        q = first_at(data, "target_stress_pa", onset) if onset is not None else None
+        there = f"{fmt(float(q['stress_pa']), 1e6)} / {fmt(float(q['stress_bottom_pa']), 1e6)}" if q else "-"
         yld = s.get("yield_stress_pa") if s.get("yielded") else None
         strains, ratios = [], []
         for level in (2e6, 4e6, 6e6):
             q = first_at(data, "stress_pa", level)
             strains.append(fmt(float(q["strain"]) if q else None, 0.01, 3))
             ratios.append(fmt(float(q["stress_bottom_pa"]) / float(q["stress_pa"]) if q else None, 1.0, 3))
-        print(f"| {mu:g} | {fmt(runaway, 1e6)} | {fmt(onset, 1e6)} | {fmt(yld, 1e6, 3)} | "
+        print(f"| {mu:g} | {fmt(runaway, 1e6)} | {fmt(onset, 1e6)} | {there} | {fmt(yld, 1e6, 3)} | "
               f"{fmt(s.get('constrained_modulus_pa'), 1e9, 3)} | {' / '.join(strains)} | {' / '.join(ratios)} | "
               f"{s['broken_bonds_total']} | {fmt(cpu(d), 1.0, 0)} |")
     print()
