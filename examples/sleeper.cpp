@@ -129,9 +129,13 @@ void define_options(bdem::app::Cli& cli, Options& o) {
   cli.option("--tangential-stiffness-ratio", o.rigid.tangential_stiffness_ratio, "",
              "with --friction > 0: tangential / normal contact stiffness (also of --wall-friction)", std::pair{1e-6, 1.0});
   cli.option("--wall-friction", o.p.bed.wall_friction, "",
-             "beyond the seed: Coulomb coefficient at the box walls, the floor and the sleeper's faces (the seed's are frictionless; "
+             "beyond the seed: Coulomb coefficient at the box walls, the floor and the sleeper's faces (those alone: "
+             "--sleeper-friction; the seed's are frictionless; "
              "with --rigid-stones the rigid stones' spheres, without it the bonded stones' spheres do not spin at the walls: the "
              "tangential force acts on their centres; docs/friction.md, \"Friction at the walls\"); 0 = none", std::pair{0.0, 10.0});
+  cli.option("--sleeper-friction", o.p.sleeper_friction, "",
+             "beyond the seed: Coulomb coefficient at the sleeper's faces alone, in [0, 10]; -1 = as --wall-friction (the "
+             "default)", std::pair{-1.0, 10.0});
   cli.option("--locked-spin", o.rigid.locked_spin,
              "with --rigid-stones --friction > 0: the tangential force on the sphere centres without its torque, the approximation of "
              "the bonded stones' friction (to measure it)");
@@ -308,10 +312,14 @@ int run(int argc, char** argv) {
     const bool consistent = o.rigid.friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == o.rigid.friction &&
                                                        resumed->fsim->contact().stiffness_ratio() == o.rigid.tangential_stiffness_ratio
                                                  : bool(resumed->sim);
-    const double saved_wall_friction = resumed->fsim ? resumed->fsim->walls()[0].friction : resumed->sim ? resumed->sim->walls()[0].friction : 0.0;
-    if (!consistent || saved_wall_friction != p.bed.wall_friction)
+    auto walls_friction = [&](const auto& sim) {  // of the box's first wall and of the sleeper
+      return std::pair{double(sim.walls()[0].friction), double(sim.walls()[sim.walls().find("sleeper")].friction)};
+    };
+    const std::pair<double, double> saved = resumed->fsim ? walls_friction(*resumed->fsim) : resumed->sim ? walls_friction(*resumed->sim)
+                                                                                                   : std::pair{0.0, 0.0};
+    if (!consistent || saved.first != p.bed.wall_friction || saved.second != p.sleeper_face_friction())
       throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
-                                "--tangential-stiffness-ratio, --wall-friction)");
+                                "--tangential-stiffness-ratio, --wall-friction, --sleeper-friction)");
   }
   if (!o.rigid_stones) {
     p.bed.bonded_friction = o.rigid.friction;
@@ -518,6 +526,7 @@ int run(int argc, char** argv) {
     bed_summary(js);
     js.set("friction", rr.friction);
     js.set("wall_friction", p.bed.wall_friction);
+    js.set("sleeper_friction", p.sleeper_face_friction());
     js.set("param_tangential_stiffness_ratio", o.rigid.tangential_stiffness_ratio);
     js.set("locked_spin", o.rigid.locked_spin);
     js.set("max_particle_force_n", rr.max_particle_force_overall);
@@ -649,7 +658,8 @@ int run(int argc, char** argv) {
     js.set("bonded_wall_seconds", res.wall_seconds);
     js.set("param_dt_fraction", p.bed.stone.rock.dt_fraction);
     js.set("friction", p.bed.bonded_friction);  // between the stones' unbonded and broken pairs, spheres without spin
-    js.set("wall_friction", p.bed.wall_friction);  // at the box walls, the floor and the sleeper
+    js.set("wall_friction", p.bed.wall_friction);  // at the box walls and the floor (and the sleeper, unless --sleeper-friction)
+    js.set("sleeper_friction", p.sleeper_face_friction());  // at the sleeper's faces
     js.set("param_tangential_stiffness_ratio", p.bed.bonded_tangential_stiffness_ratio);
     loading_summary(js, res);
     js.write(dir / "summary.json");

@@ -199,14 +199,14 @@ bdem_add_example_smoke_test(NAME sleeper_inflation_direct_small
 # tiny bed, its stones kept rigid with friction 0.5 between them and 0.25 at the walls; the summary
 # must hold the rigid keys, the CSV the particle forces
 bdem_add_example_smoke_test(NAME sleeper_rigid_friction_small
-  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --rigid-stones --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"rigid_stones\": true' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"sleeper_friction\": 0.25' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa final_stress_pa max_particle_force_n mean_bond_tensile_strength_n time_step_min_s kinetic_to_work_max; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && head -1 out/loading.csv | grep -q max_particle_force_n && test -s out/vtk/settled.vtu && test -s out/vtk/final.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
-# the bonded stones with friction 0.5 between them and 0.25 at the walls and the sleeper (beyond the
-# seed, SleeperFrictionRun: spheres without spin); the same tiny bed as sleeper_small, the summary
-# must say so
+# the bonded stones with friction 0.5 between them, 0.25 at the walls and 0.5 at the sleeper
+# (beyond the seed, SleeperFrictionRun: spheres without spin); the same tiny bed as sleeper_small,
+# the summary must say so
 bdem_add_example_smoke_test(NAME sleeper_bonded_friction_small
-  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --friction 0.5 --wall-friction 0.25 --threads 1 --quiet && grep -q '\"rigid_stones\": false' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa broken_bonds_total stones_intact_fraction time_step_s param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/vtk/final.vtu && echo smoke-ok"
+  COMMAND sh -c "$<TARGET_FILE:sleeper> --out out --stones 6 --particles 30 --grid-gap 0.02 --compaction-max-time 0.02 --settle-time 0.005 --max-strain 0.03 --friction 0.5 --wall-friction 0.25 --sleeper-friction 0.5 --threads 1 --quiet && grep -q '\"rigid_stones\": false' out/summary.json && grep -q '\"friction\": 0.5' out/summary.json && grep -q '\"wall_friction\": 0.25' out/summary.json && grep -q '\"sleeper_friction\": 0.5' out/summary.json && grep -q '\"stopped_by\": \"max_strain\"' out/summary.json && for k in max_stress_pa first_peak_stress_pa broken_bonds_total stones_intact_fraction time_step_s param_tangential_stiffness_ratio; do grep -q \"\\\"$k\\\"\" out/summary.json || { echo missing $k; exit 1; }; done && test -s out/loading.csv && test -s out/vtk/final.vtu && echo smoke-ok"
   PASS_REGULAR_EXPRESSION "smoke-ok")
 
 foreach(_case
@@ -219,6 +219,7 @@ foreach(_case
     "missing_bed|--assembly-in /nonexistent/bed.bin|/nonexistent/bed.bin"
     "negative_friction|--friction -0.5|--friction"
     "large_wall_friction|--wall-friction 11|--wall-friction"
+    "bad_sleeper_friction|--sleeper-friction -0.5|sleeper_friction"
     "rigid_checkpoint|--rigid-stones --checkpoint-every 100|--checkpoint-every")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)

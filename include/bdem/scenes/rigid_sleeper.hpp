@@ -160,7 +160,11 @@ RigidSleeperResult run_rigid_sleeper_with(const SleeperParams& p, const RigidSle
   SleeperWalls sw = sleeper_walls(L, W, h0, half, kw, e);
   const std::size_t floor = sw.floor, sleeper = sw.sleeper;
   PlaneWalls<S> walls = std::move(sw.walls);
-  if (p.bed.wall_friction > 0) walls.set_friction_all(p.bed.wall_friction, q.friction > 0 ? q.tangential_stiffness_ratio : p.bed.bonded_tangential_stiffness_ratio);
+  {
+    const double kappa = q.friction > 0 ? q.tangential_stiffness_ratio : p.bed.bonded_tangential_stiffness_ratio;
+    if (p.bed.wall_friction > 0) walls.set_friction_all(p.bed.wall_friction, kappa);
+    if (p.sleeper_face_friction() != p.bed.wall_friction) walls.set_friction(sleeper, p.sleeper_face_friction(), kappa);
+  }
 
   auto sys = with_rotation<Sim::config::rotation>(a.system);
   for (auto& v : sys.v) v.setZero();

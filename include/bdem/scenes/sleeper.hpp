@@ -81,6 +81,9 @@ struct SleeperParams {
   double sleeper_length_ratio = 0.2 / 0.495;  ///< sleeper length along x / L (the seed: 0.2 m of 0.495 m)
   double sleeper_thickness_ratio = 0.5;       ///< sleeper height / h0
   double wall_stiffness_factor = 0.01;        ///< box walls and sleeper: contact stiffness / k_c (the seed's sleeper test: 0.01)
+  /// Beyond the seed: Coulomb coefficient at the sleeper's faces, [0, 10], or -1 (the default) for
+  /// the bed's wall_friction (which the box walls and the floor take either way)
+  double sleeper_friction = -1;
   double settle_time = 0.05;                  ///< s, longest settling after the conversion
   double settle_damping_rate = 500;           ///< 1/s
   double settle_kinetic_ratio = 1e-7;         ///< at rest: kinetic energy < this x M g h0
@@ -94,11 +97,16 @@ struct SleeperParams {
   std::size_t sample_every = 50;              ///< steps between samples (CSV rows)
   std::size_t max_steps = 200'000'000;        ///< hard limit of bonded steps
 
+  /// The Coulomb coefficient at the sleeper's faces (sleeper_friction, or the bed's wall_friction).
+  [[nodiscard]] double sleeper_face_friction() const { return sleeper_friction >= 0 ? sleeper_friction : bed.wall_friction; }
+
   void validate() const {
     bed.validate();
     require_range("sleeper_length_ratio", sleeper_length_ratio, 0.0, 1.0, false, false);
     require_range("sleeper_thickness_ratio", sleeper_thickness_ratio, 1e-3, 10.0);
     require_range("wall_stiffness_factor", wall_stiffness_factor, 1e-6, 1e6);
+    if (sleeper_friction != -1.0 && !(sleeper_friction >= 0.0 && sleeper_friction <= 10.0))
+      throw_invalid("sleeper_friction", sleeper_friction, "-1 (the bed's wall_friction) or in [0, 10]");
     require_range("settle_time", settle_time, 0.0, 1e3, true, true, "s");
     require_range("settle_damping_rate", settle_damping_rate, 0.0, 1e9, true, true, "1/s");
     require_positive("settle_kinetic_ratio", settle_kinetic_ratio);
@@ -518,6 +526,8 @@ class BasicSleeperRun {
     st_.floor = sw.floor;
     st_.sleeper = sw.sleeper;
     PlaneWalls<S> walls = detail::with_wall_friction(std::move(sw.walls), p_.bed);
+    if (p_.sleeper_face_friction() != p_.bed.wall_friction)
+      walls.set_friction(sw.sleeper, p_.sleeper_face_friction(), p_.bed.bonded_tangential_stiffness_ratio);
     typename StoneCrushConfig<S>::integrator integ{};
     integ.eta = S(p_.settle_damping_rate);
     Gravity<S> g;
