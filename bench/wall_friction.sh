@@ -7,8 +7,9 @@
 #              between the stones and --wall-friction 0 / 0.25 / 0.5 at the six walls
 #              (about 15 min of CPU each)
 #   sleeper    the compacted sleeper bed of seed 2 (135 stones) with --friction 0.5, --strain-rate
-#              1, --max-strain 0.05 and --wall-friction 0 / 0.5 (box walls, floor, sleeper;
-#              about 25 min each)
+#              1, --max-strain 0.05 and --wall-friction 0 / 0.5 (box walls, floor, sleeper), then
+#              0.5 at the sleeper's faces alone and at the box walls and floor alone (about 12 min
+#              each)
 #   stones     20 stones of 700 particles (seeds 1-20) between frictionless platens and with
 #              --platen-friction 0.5 / 0.2 (about 8 min each)
 #
@@ -23,7 +24,7 @@
 #   /usr/bin/python3 bench/wall_friction_report.py OUT_DIR   (the tables, markdown)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-[ $# -ge 1 ] || { sed -n '2,22p' "$0" >&2; exit 2; }
+[ $# -ge 1 ] || { sed -n '2,23p' "$0" >&2; exit 2; }
 out="$1"
 shift
 parts=("$@")
@@ -71,6 +72,11 @@ for part in "${parts[@]}"; do
       for w in 0.5 0; do
         queue "slp_w$w" "$BIN_DIR/sleeper" --assembly-in "$bed" --threads 1 --strain-rate 1 --max-strain 0.05 --friction 0.5 --wall-friction "$w"
       done
+      # which walls matter: the sleeper's faces alone, the box walls and floor alone
+      queue slp_face0.5 "$BIN_DIR/sleeper" --assembly-in "$bed" --threads 1 --strain-rate 1 --max-strain 0.05 --friction 0.5 \
+        --sleeper-friction 0.5
+      queue slp_box0.5 "$BIN_DIR/sleeper" --assembly-in "$bed" --threads 1 --strain-rate 1 --max-strain 0.05 --friction 0.5 \
+        --wall-friction 0.5 --sleeper-friction 0
       ;;
     stones)
       queue stones_p0 "$BIN_DIR/stone_crushing" --stones 20 --particles 700 --threads 1

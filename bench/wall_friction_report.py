@@ -97,7 +97,9 @@ def oedometer(out):
 
 
 def sleeper(out):
-    found = runs(out, "slp_w")
+    found = [(f"{mu:g}", d, s) for mu, d, s in runs(out, "slp_w")]
+    found += [(f"{mu:g} at the sleeper's faces alone", d, s) for mu, d, s in runs(out, "slp_face")]
+    found += [(f"{mu:g} at the box walls and floor alone", d, s) for mu, d, s in runs(out, "slp_box")]
     if not found:
         return
     print("| wall friction | stress at 0.6 / 1 / 2 / 3 / 5 % strain (MPa) | floor / sleeper stress at 2 % "
@@ -115,7 +117,7 @@ def sleeper(out):
         peak = "none"
         if s.get("first_peak_found"):
             peak = f"{s['first_peak_stress_pa'] / 1e6:.2f} at {100 * s['first_peak_strain']:.2f} %"
-        print(f"| {mu:g} | {' / '.join(at)} | {fmt(ratio, 1.0, 3)} | {peak} | "
+        print(f"| {mu} | {' / '.join(at)} | {fmt(ratio, 1.0, 3)} | {peak} | "
               f"{s['max_stress_pa'] / 1e6:.2f} at {100 * s['strain_at_max_stress']:.2f} % | {s['broken_bonds_total']} | "
               f"{fmt(cpu(d), 1.0, 0)} |")
     print()
