@@ -448,7 +448,7 @@ int run(int argc, char** argv) {
     const bool consistent = p.bonded_friction > 0 ? resumed->fsim && resumed->fsim->contact().friction() == p.bonded_friction &&
                                                         resumed->fsim->contact().stiffness_ratio() == p.bonded_tangential_stiffness_ratio
                                                   : bool(resumed->sim);
-    const double saved_wall_friction = resumed->fsim ? resumed->fsim->walls()[0].friction : resumed->sim ? resumed->sim->walls()[0].friction : 0.0;
+    const double saved_wall_friction = resumed->fsim ? resumed->fsim->walls()[0].friction() : resumed->sim ? resumed->sim->walls()[0].friction() : 0.0;
     if (!consistent || saved_wall_friction != p.wall_friction)
       throw bdem::app::CliError("--restart: the checkpoint's Simulator does not match its command line (--friction, "
                                 "--tangential-stiffness-ratio, --wall-friction)");

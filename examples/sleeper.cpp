@@ -313,7 +313,7 @@ int run(int argc, char** argv) {
                                                        resumed->fsim->contact().stiffness_ratio() == o.rigid.tangential_stiffness_ratio
                                                  : bool(resumed->sim);
     auto walls_friction = [&](const auto& sim) {  // of the box's first wall and of the sleeper
-      return std::pair{double(sim.walls()[0].friction), double(sim.walls()[sim.walls().find("sleeper")].friction)};
+      return std::pair{double(sim.walls()[0].friction()), double(sim.walls()[sim.walls().find("sleeper")].friction())};
     };
     const std::pair<double, double> saved = resumed->fsim ? walls_friction(*resumed->fsim) : resumed->sim ? walls_friction(*resumed->sim)
                                                                                                    : std::pair{0.0, 0.0};

@@ -424,7 +424,7 @@ class Simulator {
           os << " [wall '" << p_.walls[w].name << "', normal force ("
              << p_.walls.force_on(w, sys_.x[i], sys_.radius[i], sys_.v[i], sys_.inv_mass[i]).transpose() << ") N";
           if constexpr (requires { p_.walls.elongation(w, i); })
-            if (p_.walls.frictional(w)) os << ", friction " << p_.walls[w].friction << ", elongation " << p_.walls.elongation(w, i).norm() << " m";
+            if (p_.walls.frictional(w)) os << ", friction " << p_.walls[w].friction() << ", elongation " << p_.walls.elongation(w, i).norm() << " m";
           os << "]";
         }
     }
@@ -1035,25 +1035,12 @@ class Simulator {
               fi += frictional_wall_forces(i, xi, vi, ri, imi, wall_partial_.data() + static_cast<std::size_t>(b) * nw);
           } else if (imi > S(0)) {
             vec3* part = wall_partial_.data() + static_cast<std::size_t>(b) * nw;
-            if (wall_masks_) {
-              // the walls in reach of this particle, in increasing order (see update_far_walls)
-              std::uint64_t m = wall_near_[i] | wall_all_;
-              while (m != 0) {
-                const auto w = static_cast<std::size_t>(std::countr_zero(m));
-                m &= m - 1;
-                if (!p_.walls.touches(w, xi, ri)) continue;
-                const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
-                fi += fw;
-                part[w] -= fw;
-              }
-            } else {
-              for (const std::size_t w : active_walls_) {  // the walls in reach, see update_far_walls
-                if (!p_.walls.touches(w, xi, ri)) continue;
-                const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
-                fi += fw;
-                part[w] -= fw;
-              }
-            }
+            for_each_wall_in_reach(i, [&](std::size_t w) {
+              if (!p_.walls.touches(w, xi, ri)) return;
+              const vec3 fw = p_.walls.force_on(w, xi, ri, vi, imi);
+              fi += fw;
+              part[w] -= fw;
+            });
           }
         }
         f[i] = fi;
@@ -1065,6 +1052,22 @@ class Simulator {
         for (std::size_t b = 0; b < nb; ++b) acc += wall_partial_[b * nw + w];
         p_.walls[w].force = acc;
       }
+    }
+  }
+
+  /// Calls f(w) for each wall in reach of particle i, in increasing index: the walls of its mask
+  /// and the moving ones (wall_masks_), else every wall in reach (see update_far_walls).
+  template <class F>
+  void for_each_wall_in_reach(std::size_t i, F&& f) const {
+    if (wall_masks_) {
+      std::uint64_t m = wall_near_[i] | wall_all_;
+      while (m != 0) {
+        const auto w = static_cast<std::size_t>(std::countr_zero(m));
+        m &= m - 1;
+        f(w);
+      }
+    } else {
+      for (const std::size_t w : active_walls_) f(w);
     }
   }
 
@@ -1092,16 +1095,7 @@ class Simulator {
       fsum += fw;
       part[w] -= fw;
     };
-    if (wall_masks_) {
-      std::uint64_t m = wall_near_[i] | wall_all_;
-      while (m != 0) {
-        const auto w = static_cast<std::size_t>(std::countr_zero(m));
-        m &= m - 1;
-        one(w);
-      }
-    } else {
-      for (const std::size_t w : active_walls_) one(w);
-    }
+    for_each_wall_in_reach(i, one);
     if constexpr (Config::rotation) {
       if constexpr (spin_torques || bond_shear) sys_.rot.torque[i] += tsum;
       else sys_.rot.torque[i] = tsum;

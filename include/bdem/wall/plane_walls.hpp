@@ -57,10 +57,10 @@ struct PlaneWall {
   Vec3<S> start_point;       ///< point at construction, to report the displacement
   bool solid_box = false;    ///< a solid axis-aligned box (add_solid_box) instead of a plane
   Vec3<S> half_extent = Vec3<S>::Zero();  ///< box: half side lengths, m (fixed once added)
-  S friction = 0;            ///< Coulomb coefficient mu at this wall (0: frictionless; set_friction)
-  S tangential_stiffness_ratio = S(2) / S(7);  ///< kappa = k_t / k of the wall's friction
-  /// the tangential law of a frictional wall (built by set_friction from `law`, mu and kappa)
+  /// the tangential law (built by set_friction from `law`, mu and kappa; mu = 0: frictionless)
   CoulombSpringDashpot<S> friction_law{S(1), S(1), S(0)};
+
+  [[nodiscard]] S friction() const { return friction_law.friction(); }  ///< Coulomb coefficient mu at this wall
 
   [[nodiscard]] Vec3<S> displacement() const { return point - start_point; }
   [[nodiscard]] S normal_force() const { return -force.dot(normal); }  ///< compressive push, N (>= 0)
@@ -129,8 +129,6 @@ class PlaneWalls {
     if (w >= walls_.size()) throw_invalid("wall index", static_cast<double>(w), "< the wall count " + std::to_string(walls_.size()));
     wall_type& p = walls_[w];
     p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
-    p.friction = mu;
-    p.tangential_stiffness_ratio = kappa;
     if (history_.size() < walls_.size()) history_.resize(walls_.size());
     if (!(mu > S(0))) history_[w].clear();
   }
@@ -139,11 +137,11 @@ class PlaneWalls {
     for (std::size_t w = 0; w < walls_.size(); ++w) set_friction(w, mu, kappa);
   }
   /// True when wall w has friction.
-  [[nodiscard]] bool frictional(std::size_t w) const { return walls_[w].friction > S(0); }
+  [[nodiscard]] bool frictional(std::size_t w) const { return walls_[w].friction() > S(0); }
   /// True when any wall has friction.
   [[nodiscard]] bool any_frictional() const {
     for (const auto& p : walls_)
-      if (p.friction > S(0)) return true;
+      if (p.friction() > S(0)) return true;
     return false;
   }
   /// Sizes the contact history of every frictional wall for n particles (the Simulator calls it
@@ -151,7 +149,7 @@ class PlaneWalls {
   void prepare_history(std::size_t n) {
     if (history_.size() < walls_.size()) history_.resize(walls_.size());
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-      if (walls_[w].friction > S(0)) {
+      if (walls_[w].friction() > S(0)) {
         if (history_[w].size() != n) history_[w].assign(n, Vec3<S>::Zero());
       } else if (!history_[w].empty()) {
         history_[w].clear();
@@ -301,7 +299,7 @@ class PlaneWalls {
   /// tangential spring acting on the spin: CoulombSpringDashpot::stiffness()).
   [[nodiscard]] S max_stiffness() const {
     S k = 0;
-    for (const auto& w : walls_) k = std::max(k, w.friction > S(0) ? w.friction_law.stiffness() : w.law.stiffness());
+    for (const auto& w : walls_) k = std::max(k, w.friction() > S(0) ? w.friction_law.stiffness() : w.law.stiffness());
     return k;
   }
   [[nodiscard]] S max_damping_ratio() const {
@@ -327,8 +325,8 @@ class PlaneWalls {
     }
     // appended with the wall friction (likewise): mu, kappa and the elongations of each wall
     for (std::size_t k = 0; k < walls_.size(); ++k) {
-      w.put(walls_[k].friction);
-      w.put(walls_[k].tangential_stiffness_ratio);
+      w.put(walls_[k].friction_law.friction());
+      w.put(walls_[k].friction_law.stiffness_ratio());
       w.put(k < history_.size() ? history_[k] : std::vector<Vec3<S>>{});
     }
   }
@@ -360,8 +358,6 @@ class PlaneWalls {
         r.get(history[k]);
         auto& p = walls[k];
         p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
-        p.friction = mu;
-        p.tangential_stiffness_ratio = kappa;
         if (!(mu > S(0)) && !history[k].empty()) throw Error("checkpoint: contact history on a frictionless wall (corrupted walls section)");
       }
     walls_ = std::move(walls);
