@@ -141,14 +141,30 @@ TEST_CASE("wall friction: a sphere that does not spin sticks below tan theta = m
   // the spring holds the downhill weight: k_t |xi| = m g sin
   const double m = bdem::sphere_mass(kr, kRho);
   const auto& wl = stick.walls();
-  CHECK(wl.elongation(0, 0).norm() * wl[0].friction_law.tangential_stiffness() == Approx(m * kG * s).epsilon(1e-4));
+  CHECK(wl.elongation(0, 0).norm() * wl[0].tangential_stiffness() == Approx(m * kG * s).epsilon(1e-4));
   CHECK(wl[0].force.x() == Approx(m * kG * s).epsilon(1e-4));  // the reaction on the wall carries the friction
-  CHECK(stick.energies().wall > 0.5 * wl[0].friction_law.tangential_stiffness() * wl.elongation(0, 0).squaredNorm() * 0.999);
+  CHECK(stick.energies().wall > 0.5 * wl[0].tangential_stiffness() * wl.elongation(0, 0).squaredNorm() * 0.999);
 
   auto slide = on_floor<LockedConfig>(0.2);  // tan 20 deg > 0.2
   const Slope q = measure(slide);
   INFO("slide: a " << q.a << " m/s^2");
   CHECK(q.a == Approx(kG * (s - 0.2 * c)).epsilon(0.005));
+}
+
+TEST_CASE("wall friction: the tangential spring follows a contact law changed after set_friction", "[friction][walls]") {
+  bdem::set_threads(1);
+  const double s = std::sin(kTheta);
+  auto stick = on_floor<LockedConfig>(0.5);  // set_friction with k = kK
+  auto& wl = stick.walls();
+  wl[0].law = bdem::LinearSpringDashpot<double>(4 * kK, 0.5);  // a 4x stiffer wall afterwards
+  CHECK(wl[0].tangential_stiffness() == Approx(4 * kK * 2.0 / 7.0));
+  CHECK(wl.max_stiffness() == Approx(4 * kK));
+  const Slope r = measure(stick);
+  CHECK(std::abs(r.travel) < 1e-9);
+  // the spring that holds the downhill weight is the new wall's: k_t = 2/7 x 4 kK
+  const double m = bdem::sphere_mass(kr, kRho);
+  CHECK(wl[0].friction_law.tangential_stiffness() == Approx(4 * kK * 2.0 / 7.0));
+  CHECK(wl.elongation(0, 0).norm() * 4 * kK * 2.0 / 7.0 == Approx(m * kG * s).epsilon(1e-4));
 }
 
 TEST_CASE("wall friction: the top of a moving solid box carries a sphere; leaving the wall clears the elongation", "[friction][walls]") {

@@ -83,7 +83,9 @@ class CoulombSpringDashpot {
   }
 
   /// Upper bound on the stiffness of one contact for the time-step guard, N/m (see the header).
-  [[nodiscard]] S stiffness() const { return std::max(S(1), S(3.5) * kappa_) * normal_.stiffness(); }
+  [[nodiscard]] S stiffness() const { return stiffness_bound(normal_.stiffness(), kappa_); }
+  /// The same bound for a normal spring k (N/m) and a stiffness ratio kappa.
+  [[nodiscard]] static S stiffness_bound(S k, S kappa) { return std::max(S(1), S(3.5) * kappa) * k; }
   /// The normal spring k, N/m.
   [[nodiscard]] S normal_stiffness() const { return normal_.stiffness(); }
   /// The tangential spring k_t = kappa k, N/m.

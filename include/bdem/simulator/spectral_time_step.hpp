@@ -158,7 +158,7 @@ template <class Sim>
           wall_spring(double(W[w].law.stiffness()), e);
           if constexpr (requires { W.frictional(w); }) {
             if (W.frictional(w)) {  // a frictional wall's tangential spring kt (I - e e^T)
-              const double kt = double(W[w].friction_law.tangential_stiffness());
+              const double kt = double(W[w].tangential_stiffness());
               const Eigen::Vector3d a = e.unitOrthogonal();
               wall_spring(kt, a);
               wall_spring(kt, e.cross(a));

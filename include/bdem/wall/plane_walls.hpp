@@ -57,10 +57,13 @@ struct PlaneWall {
   Vec3<S> start_point;       ///< point at construction, to report the displacement
   bool solid_box = false;    ///< a solid axis-aligned box (add_solid_box) instead of a plane
   Vec3<S> half_extent = Vec3<S>::Zero();  ///< box: half side lengths, m (fixed once added)
-  /// the tangential law (built by set_friction from `law`, mu and kappa; mu = 0: frictionless)
+  /// the tangential law (built by set_friction from `law`, mu and kappa; mu = 0: frictionless;
+  /// rebuilt by PlaneWalls::prepare_history when `law` changed since)
   CoulombSpringDashpot<S> friction_law{S(1), S(1), S(0)};
 
   [[nodiscard]] S friction() const { return friction_law.friction(); }  ///< Coulomb coefficient mu at this wall
+  /// Tangential spring k_t = kappa k of `law` (N/m; 0 when frictionless).
+  [[nodiscard]] S tangential_stiffness() const { return friction() > S(0) ? friction_law.stiffness_ratio() * law.stiffness() : S(0); }
 
   [[nodiscard]] Vec3<S> displacement() const { return point - start_point; }
   [[nodiscard]] S normal_force() const { return -force.dot(normal); }  ///< compressive push, N (>= 0)
@@ -124,7 +127,8 @@ class PlaneWalls {
 
   /// Coulomb friction at wall w (header comment): coefficient mu in [0, 10] (0 makes it
   /// frictionless again and drops its contact history) and tangential stiffness ratio
-  /// kappa = k_t / k in (0, 1] (default 2/7). Set it after the wall's contact law.
+  /// kappa = k_t / k in (0, 1] (default 2/7). k_t and the damping ratio follow the wall's
+  /// contact law `law`, also when it is changed later (prepare_history rebuilds the tangential law).
   void set_friction(std::size_t w, S mu, S kappa = S(2) / S(7)) {
     if (w >= walls_.size()) throw_invalid("wall index", static_cast<double>(w), "< the wall count " + std::to_string(walls_.size()));
     wall_type& p = walls_[w];
@@ -145,11 +149,15 @@ class PlaneWalls {
     return false;
   }
   /// Sizes the contact history of every frictional wall for n particles (the Simulator calls it
-  /// before each force computation; a changed particle count starts a fresh history).
+  /// before each force computation; a changed particle count starts a fresh history), and
+  /// rebuilds the tangential law of a frictional wall whose contact law changed since set_friction.
   void prepare_history(std::size_t n) {
     if (history_.size() < walls_.size()) history_.resize(walls_.size());
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-      if (walls_[w].friction() > S(0)) {
+      wall_type& p = walls_[w];
+      if (p.friction() > S(0)) {
+        if (p.friction_law.normal_stiffness() != p.law.stiffness() || p.friction_law.restitution() != p.law.restitution())
+          p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), p.friction(), p.friction_law.stiffness_ratio());
         if (history_[w].size() != n) history_[w].assign(n, Vec3<S>::Zero());
       } else if (!history_[w].empty()) {
         history_[w].clear();
@@ -164,7 +172,7 @@ class PlaneWalls {
   [[nodiscard]] double tangential_energy() const {
     double e = 0;
     for (std::size_t w = 0; w < history_.size() && w < walls_.size(); ++w) {
-      const double kt = double(walls_[w].friction_law.tangential_stiffness());
+      const double kt = double(walls_[w].tangential_stiffness());
       for (const auto& xt : history_[w]) e += 0.5 * kt * double(xt.squaredNorm());
     }
     return e;
@@ -299,7 +307,9 @@ class PlaneWalls {
   /// tangential spring acting on the spin: CoulombSpringDashpot::stiffness()).
   [[nodiscard]] S max_stiffness() const {
     S k = 0;
-    for (const auto& w : walls_) k = std::max(k, w.friction() > S(0) ? w.friction_law.stiffness() : w.law.stiffness());
+    for (const auto& w : walls_)
+      k = std::max(k, w.friction() > S(0) ? CoulombSpringDashpot<S>::stiffness_bound(w.law.stiffness(), w.friction_law.stiffness_ratio())
+                                          : w.law.stiffness());
     return k;
   }
   [[nodiscard]] S max_damping_ratio() const {
