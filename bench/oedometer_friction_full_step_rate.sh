@@ -40,7 +40,7 @@ agg="${AGG:-$out/agg1-compacted.bin}"
 if [[ ! -s "$agg" ]]; then
   [[ -z "${AGG:-}" ]] || { echo "oedometer_friction_full_step_rate.sh: AGG '$agg' is missing or empty" >&2; exit 2; }
   echo "== generation of seed 1 (stones, sedimentation, compaction; its short loading is not used)" >&2
-  OMP_NUM_THREADS="$jobs" "$BIN" --seed 1 --threads "$jobs" --max-stress 5e5 --assembly-out "$out/agg1" \
+  OMP_NUM_THREADS="$jobs" "$BIN" --seed 1 --threads "$jobs" --max-stress 1e6 --linear-to-fraction 1 --assembly-out "$out/agg1" \
     --out "$out/make1" --quiet > "$out/make1.log" 2>&1
 fi
 source bench/lib/timed_run.sh  # run NAME -- command...

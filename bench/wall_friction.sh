@@ -14,22 +14,27 @@
 #              --platen-friction 0.5 / 0.2 (about 8 min each)
 #
 # Usage: bench/wall_friction.sh OUT_DIR [oedometer] [sleeper] [stones]   (default: all three)
-#   AGG=FILE  the compacted oedometer aggregate (PREFIX-compacted.bin of `oedometer --seed 1
-#             --assembly-out PREFIX`); default OUT_DIR/agg1-compacted.bin, made first if missing
-#   BED=FILE  the compacted sleeper bed (of `sleeper --seed 2 --assembly-out PREFIX`); default
-#             OUT_DIR/bed2-compacted.bin, made first if missing
+#   AGG_SEED  seed of the oedometer aggregate made when AGG is not given (default 1)
+#   AGG=FILE  the compacted oedometer aggregate (PREFIX-compacted.bin of `oedometer --seed S
+#             --assembly-out PREFIX`); default OUT_DIR/aggS-compacted.bin, made first if missing
+#   BED_SEED  seed of the sleeper bed made when BED is not given (default 2)
+#   BED=FILE  the compacted sleeper bed (of `sleeper --seed S --assembly-out PREFIX`); default
+#             OUT_DIR/bedS-compacted.bin, made first if missing
 #   BIN_DIR   where oedometer, sleeper and stone_crushing are (default build/examples, built here)
 #   JOBS=N    runs at a time (default 2)
 # A run whose OUT_DIR/NAME/summary.json exists is kept. Then:
 #   /usr/bin/python3 bench/wall_friction_report.py OUT_DIR   (the tables, markdown)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-[ $# -ge 1 ] || { sed -n '2,23p' "$0" >&2; exit 2; }
+[ $# -ge 1 ] || { sed -n '2,25p' "$0" >&2; exit 2; }
 out="$1"
 shift
 parts=("$@")
 [ ${#parts[@]} -gt 0 ] || parts=(oedometer sleeper stones)
 jobs="${JOBS:-2}"
+agg_seed="${AGG_SEED:-1}"
+bed_seed="${BED_SEED:-2}"
+[[ "$agg_seed" =~ ^[0-9]+$ && "$bed_seed" =~ ^[0-9]+$ ]] || { echo "wall_friction.sh: AGG_SEED and BED_SEED must be non-negative integers" >&2; exit 2; }
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "wall_friction.sh: JOBS must be a positive integer, got '$jobs'" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "wall_friction.sh: /usr/bin/time is needed (Debian: apt-get install time)" >&2; exit 1; }
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE
@@ -54,20 +59,20 @@ queue() {  # NAME command...: in the background, at most JOBS at a time, unless 
 for part in "${parts[@]}"; do
   case "$part" in
     oedometer)
-      agg="${AGG:-$out/agg1-compacted.bin}"
+      agg="${AGG:-$out/agg$agg_seed-compacted.bin}"
       if [[ ! -s "$agg" ]]; then
-        "$BIN_DIR/oedometer" --seed 1 --threads "$jobs" --max-stress 5e5 --assembly-out "$out/agg1" --out "$out/make_agg1" --quiet \
-          > "$out/make_agg1.log" 2>&1
+        "$BIN_DIR/oedometer" --seed "$agg_seed" --threads "$jobs" --max-stress 1e6 --linear-to-fraction 1 --assembly-out "$out/agg$agg_seed" \
+          --out "$out/make_agg$agg_seed" --quiet > "$out/make_agg$agg_seed.log" 2>&1
       fi
       for w in 0.5 0.25 0; do
         queue "oed_w$w" "$BIN_DIR/oedometer" --assembly-in "$agg" --threads 1 --friction 0.5 --wall-friction "$w" --sample-every 100
       done
       ;;
     sleeper)
-      bed="${BED:-$out/bed2-compacted.bin}"
+      bed="${BED:-$out/bed$bed_seed-compacted.bin}"
       if [[ ! -s "$bed" ]]; then
-        "$BIN_DIR/sleeper" --seed 2 --threads "$jobs" --max-strain 0.001 --assembly-out "$out/bed2" --out "$out/make_bed2" --quiet \
-          > "$out/make_bed2.log" 2>&1
+        "$BIN_DIR/sleeper" --seed "$bed_seed" --threads "$jobs" --max-strain 0.001 --assembly-out "$out/bed$bed_seed" \
+          --out "$out/make_bed$bed_seed" --quiet > "$out/make_bed$bed_seed.log" 2>&1
       fi
       for w in 0.5 0; do
         queue "slp_w$w" "$BIN_DIR/sleeper" --assembly-in "$bed" --threads 1 --strain-rate 1 --max-strain 0.05 --friction 0.5 --wall-friction "$w"
