@@ -33,6 +33,7 @@ run() {  # run NAME TEST [FLAGS...]: one test, skipped if done
 [ -f "$out/disc.txt" ] || run pack_disc brazilian --save-packing "$out/disc.txt"
 
 S="--bond-cohesion-ratio 1 --bond-friction 0.5 --friction 0.5"
+J="--bond-cohesion-ratio 20 --bond-friction 0.176 --friction 0.176"
 declare -A V=(
   [central]=""
   [friction]="--friction 0.5"
@@ -50,6 +51,14 @@ declare -A V=(
   [kt03_cl09_mu1]="--bond-shear-stiffness-ratio 0.3 --bond-cohesion-ratio 1 --bond-friction 0.5 --friction 1 --cluster-shells 2 --cluster-fraction 0.9"
   [central_cl09_mu1]="--friction 1 --cluster-shells 2 --cluster-fraction 0.9"
   [kt03_scaled]="--bond-shear-stiffness-ratio 0.3 $S --bond-modulus 76e9 --tensile-strength 119.5e6 --compressive-strength 1195e6"
+  # the proportions of a published JCFpm parameter set for granite (YADE's example scripts of the
+  # jointed cohesive frictional model): k_t / k = 1/3, cohesion 20 x the tensile strength, bond and
+  # contact friction tan(10 deg) = 0.176, and bonds out to a large interaction range (about 13
+  # bonds per particle there)
+  [central_gap05]="--bond-gap 0.5"
+  [jcf_gap03]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.3"
+  [jcf_gap05]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.5"
+  [jcf_gap07]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.7"
 )
 ORDER=(central friction kt03 kt03_c02 kt03_noshearbreak kt1 kt03_gap03 kt03_gap05 kt1_gap03 kt03_gap03_c03_mu1 kt03_gap03_sh2_cl09
        kt03_ps1 kt03_gap03_ps1 kt03_cl09_mu1 central_cl09_mu1 kt03_scaled)
