@@ -3,10 +3,10 @@
 # docs/friction.md, "Friction at the walls"): the same scene with and without it, one thread per
 # run, JOBS runs at a time.
 #
-#   oedometer  the compacted default aggregate (90 stones, seed 1) loaded with --friction 0.5
+#   oedometer  the compacted default aggregate (90 stones, seed AGG_SEED) loaded with --friction 0.5
 #              between the stones and --wall-friction 0 / 0.25 / 0.5 at the six walls
 #              (about 15 min of CPU each)
-#   sleeper    the compacted sleeper bed of seed 2 (135 stones) with --friction 0.5, --strain-rate
+#   sleeper    the compacted sleeper bed of seed BED_SEED (135 stones) with --friction 0.5, --strain-rate
 #              1, --max-strain 0.05 and --wall-friction 0 / 0.5 (box walls, floor, sleeper), then
 #              0.5 at the sleeper's faces alone and at the box walls and floor alone (about 12 min
 #              each)
