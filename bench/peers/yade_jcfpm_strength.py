@@ -43,18 +43,35 @@ from yade.wrapper import (JCFpmMat, ForceResetter, InsertionSortCollider, Bo1_Sp
                           Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM, UniaxialStrainer, NewtonIntegrator)
 
 
-def env(name, default):
-    return float(os.environ.get(name, default))
+def env(name, default, lo, hi):
+    """A number from the environment, in [lo, hi], or exit naming the variable and its range."""
+    raw = os.environ.get(name, str(default))
+    try:
+        v = float(raw)
+    except ValueError:
+        v = float("nan")
+    if not (lo <= v <= hi):
+        sys.exit("yade_jcfpm_strength: %s = %r; valid: a number in [%g, %g]" % (name, raw, lo, hi))
+    return v
 
 
-packing = os.environ["YADE_PACKING"]
+packing = os.environ.get("YADE_PACKING", "")
+if not os.path.isfile(packing):
+    sys.exit("yade_jcfpm_strength: YADE_PACKING = %r is not a file (a packing of rock_test --save-packing)" % packing)
 test = os.environ.get("YADE_TEST", "compression")
 if test not in ("compression", "tension"):
     sys.exit("yade_jcfpm_strength: YADE_TEST must be compression or tension")
-intr = env("YADE_INTR", 1.5)
-rate = env("YADE_RATE", 10.0)
-damping = env("YADE_DAMPING", 0.4)
+intr = env("YADE_INTR", 1.5, 1.0, 3.0)
+rate = env("YADE_RATE", 10.0, 1e-6, 1e4)
+damping = env("YADE_DAMPING", 0.4, 0.0, 0.99)
+if os.environ.get("YADE_BLOCK", "1") not in ("0", "1"):
+    sys.exit("yade_jcfpm_strength: YADE_BLOCK must be 0 or 1")
 block = os.environ.get("YADE_BLOCK", "1") == "1"
+young = env("YADE_YOUNG", 68e9, 1.0, 1e13)
+alpha = env("YADE_ALPHA", 0.333, 0.0, 10.0)
+tens = env("YADE_TENS", 8e6, 0.0, 1e12)
+coh = env("YADE_COH", 160e6, 0.0, 1e12)
+frict = env("YADE_FRICT", 10.0, 0.0, 89.0)
 out_file = os.environ.get("YADE_OUT", "yade_strength.txt")
 
 box = None
@@ -78,9 +95,8 @@ for d in range(3):
     if d != axis:
         area *= dims[d]
 
-mat = O.materials.append(JCFpmMat(type=1, young=env("YADE_YOUNG", 68e9), poisson=env("YADE_ALPHA", 0.333),
-                                  tensileStrength=env("YADE_TENS", 8e6), cohesion=env("YADE_COH", 160e6),
-                                  frictionAngle=math.radians(env("YADE_FRICT", 10.0)), density=2650.0))
+mat = O.materials.append(JCFpmMat(type=1, young=young, poisson=alpha, tensileStrength=tens, cohesion=coh,
+                                  frictionAngle=math.radians(frict), density=2650.0))
 O.bodies.append([utils.sphere((x, y, z), r, material=mat) for (x, y, z, r) in spheres])
 n = len(spheres)
 neg_ids, pos_ids = utils.negPosExtremeIds(axis=axis, distFactor=2.2)
@@ -134,6 +150,7 @@ line = ("code=yade model=JCFpm test=%s particles=%d intr=%g bonds_per_particle=%
         "rate=%g damping=%g block=%d area_m2=%.6g" % (test, n, intr, 2.0 * bonds0 / n, peak, peak_strain, modulus,
                                                         bonds0 - peak_bonds, bonds0 - bonds_end, step, O.dt, rate, damping,
                                                         int(block), area))
-with open(out_file, "w") as f:
+with open(out_file + ".tmp", "w") as f:  # whole or not at all
     f.write(line + "\n")
+os.replace(out_file + ".tmp", out_file)
 print(line)
