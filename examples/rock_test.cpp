@@ -172,6 +172,10 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              std::pair{0.0, 100.0});
   cli.option("--max-post-peak-ratio", p.max_post_peak_ratio, "", "stop at strain > strain at peak x (1 + this) without a drop",
              std::pair{1e-9, 1000.0});
+  cli.option("--min-peak-strain", p.min_peak_strain, "", "a peak counts for failure and stop only beyond this strain ...",
+             std::pair{0.0, 1.0});
+  cli.option("--early-peak-break-fraction", p.early_peak_break_fraction, "",
+             "... or before it once this share of the bonds broke since the peak", std::pair{1e-9, 1.0});
   cli.option("--max-strain", p.max_strain, "", "hard strain limit", std::pair{1e-9, 0.9});
   cli.option("--max-steps", p.max_steps, "steps", "hard limit of loading steps", std::pair<std::size_t, std::size_t>{1, 1000000000000});
   cli.option("--sample-every", p.sample_every, "steps", "steps between samples (CSV rows)",

@@ -206,6 +206,27 @@ TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tensio
   const auto q = bdem::scenes::run_rock_test(p2, RockTestKind::tension, sp2);
   CHECK(q.peak_stress / r.peak_stress == Approx(2.0).epsilon(0.1));
 
+  // a brittle peak below min_peak_strain (direct tension of a stiff, weak granite peaks near 1e-4)
+  // still counts as failure once early_peak_break_fraction of the bonds broke since it; here the
+  // threshold is put above this specimen's peak instead. Without the rule the test cannot fail
+  // and runs on to max_strain.
+  auto pb = p;
+  pb.min_peak_strain = 2 * r.strain_at_peak;
+  pb.max_strain = 3 * r.final_strain;
+  const auto b = bdem::scenes::run_rock_test(pb, RockTestKind::tension, sp);
+  INFO("peak at strain " << r.strain_at_peak << ", drop at " << r.drop_strain << ", bonds " << r.bonds
+                          << "; brittle rule: stopped by " << b.stopped_by << " at " << b.final_strain);
+  CHECK(b.stopped_by == "failure");
+  CHECK(b.failed);
+  CHECK(b.peak_stress == r.peak_stress);
+  CHECK(b.strain_at_peak == r.strain_at_peak);
+  CHECK(b.final_strain < pb.max_strain);
+  pb.early_peak_break_fraction = 1;  // off
+  const auto c = bdem::scenes::run_rock_test(pb, RockTestKind::tension, sp);
+  CHECK(c.stopped_by == "max_strain");
+  CHECK_FALSE(c.failed);
+  CHECK(c.peak_stress == r.peak_stress);
+
   // the grips must leave a gauge section
   auto bad = p;
   bad.grip_length = 0.5 * bad.width * bad.aspect;
@@ -288,6 +309,9 @@ TEST_CASE("Bad rock-test parameters throw InvalidParameter naming the parameter"
   p = smoke_params();
   p.drop_fraction = 1.5;
   CHECK(names([&] { p.validate(); }, "drop_fraction"));
+  p = smoke_params();
+  p.early_peak_break_fraction = 0;  // every peak before min_peak_strain would count
+  CHECK(names([&] { p.validate(); }, "early_peak_break_fraction"));
   p = smoke_params();
   p.shape = bdem::scenes::SpecimenShape::cylinder;
   std::mt19937_64 rng(1);

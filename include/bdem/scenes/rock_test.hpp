@@ -55,6 +55,10 @@
 //     v = strain_rate x H0 and the bottom grip stays. Stress = mean of the two grip forces (sum of the forces on the grip's
 //     particles) / A0, tensile positive; strain = grip displacement / H0 (H0: specimen height).
 //     The platens are parked far away.
+//   * Failure: the stress falls below drop_fraction x peak, at least min_failure_breaks bonds
+//     broken since the peak, and the peak beyond min_peak_strain (the unloading transient after
+//     the relaxation peaks earlier) or, before it, with early_peak_break_fraction of the bonds
+//     broken since the peak (a brittle specimen: direct tension of granite peaks near 1e-4).
 //   * Stop: after the stress first falls below drop_fraction x peak, loading continues for
 //     post_failure_strain_ratio x strain_at_peak more strain (to see the residual recovery);
 //     also when the strain exceeds the peak strain by max_post_peak_ratio x strain_at_peak and
@@ -324,7 +328,11 @@ struct RockParams {
   double post_failure_strain_ratio = 0.5;  ///< strain (x strain_at_peak) loaded after the drop
   double max_post_peak_ratio = 1.5;     ///< stop when strain > strain_at_peak x (1 + this) ...
   double min_post_peak_strain = 5e-4;   ///< ... and strain > strain_at_peak + this
-  double min_peak_strain = 2e-4;        ///< a peak counts (for the drop and the stop) only beyond this strain
+  double min_peak_strain = 2e-4;        ///< a peak counts (for the drop and the stop) only beyond this strain ...
+  double early_peak_break_fraction = 0.01;  ///< ... or, before it, once this fraction of the specimen's bonds has
+                                        ///< broken since it (an elastic transient breaks none; a brittle peak
+                                        ///< below min_peak_strain, e.g. direct tension, breaks several % of the
+                                        ///< bonds on its way down; 1 = only beyond min_peak_strain)
   std::size_t min_failure_breaks = 1;   ///< ... and only once this many bonds have broken since it: a stress
                                         ///< drop (or plateau) with no bond broken is an elastic oscillation, e.g.
                                         ///< the unloading transient after the relaxation, not a failure (0 = off)
@@ -405,6 +413,7 @@ struct RockParams {
     require_range("max_post_peak_ratio", max_post_peak_ratio, 0.0, 1000.0, false, true);
     require_range("min_post_peak_strain", min_post_peak_strain, 0.0, 1.0);
     require_range("min_peak_strain", min_peak_strain, 0.0, 1.0);
+    require_range("early_peak_break_fraction", early_peak_break_fraction, 0.0, 1.0, false, true);
     require_range("max_strain", max_strain, 0.0, 0.9, false, true);
     if (max_steps < 1) throw_invalid("max_steps", 0.0, ">= 1", "steps");
     if (sample_every < 1) throw_invalid("sample_every", 0.0, ">= 1", "steps");
@@ -1486,10 +1495,13 @@ class BasicRockTestRun {
         st_.ke_at_peak = en.kinetic;
       }
       const RockSample& pk = res.samples[peak];
-      // a failure peak: beyond min_peak_strain, and bonds have broken since it (the stress of an
-      // elastic specimen can oscillate by more than drop_fraction after the relaxation, with the
-      // top platen backing off the prestress, without anything failing)
-      const bool real_peak = peak > 0 && pk.strain >= p.min_peak_strain && s.broken >= pk.broken + p.min_failure_breaks;
+      // a failure peak: bonds have broken since it (the stress of an elastic specimen can
+      // oscillate by more than drop_fraction after the relaxation, with the top platen backing
+      // off the prestress, without anything failing), and beyond min_peak_strain or, before it,
+      // with early_peak_break_fraction of the bonds broken since it
+      const std::size_t since = s.broken - std::min(s.broken, pk.broken);
+      const bool early_failure = double(since) >= p.early_peak_break_fraction * double(res.bonds);
+      const bool real_peak = peak > 0 && (pk.strain >= p.min_peak_strain || early_failure) && since >= p.min_failure_breaks;
       if (drop_index == 0 && real_peak && s.stress < p.drop_fraction * pk.stress) drop_index = k;
       if (drop_index > 0 && s.strain >= res.samples[drop_index].strain + p.post_failure_strain_ratio * pk.strain) {
         res.stopped_by = "failure";
