@@ -76,13 +76,16 @@ def main():
         label = a.label[n] if a.label and n < len(a.label) else os.path.basename(os.path.normpath(d))
         c = f"C{n}"
         ax[0].plot(e, s, ".", ms=1, color=c, alpha=0.25)
-        ax[0].plot(e, sm, "-", lw=1.2, color=c, label=f"{label} (running mean over {window:g} %)")
+        # one legend entry per run (an entry per marker hid the curves under the legend)
+        notes = []
         if summ.get("first_peak_found"):
-            ax[0].plot([100 * summ["first_peak_strain"]], [summ["first_peak_stress_pa"] / 1e6], "v", color=c, ms=8,
-                       label=f"first peak {summ['first_peak_stress_pa'] / 1e6:.2f} MPa at {100 * summ['first_peak_strain']:.2f} %")
+            ax[0].plot([100 * summ["first_peak_strain"]], [summ["first_peak_stress_pa"] / 1e6], "v", color=c, ms=8)
+            notes.append(f"first peak (v) {summ['first_peak_stress_pa'] / 1e6:.2f} MPa at {100 * summ['first_peak_strain']:.2f} %")
         if "final_stress_pa" in summ:
-            ax[0].plot([100 * summ["final_strain"]], [summ["final_stress_pa"] / 1e6], "s", color=c, ms=6,
-                       label=f"final {summ['final_stress_pa'] / 1e6:.2f} MPa")
+            ax[0].plot([100 * summ["final_strain"]], [summ["final_stress_pa"] / 1e6], "s", color=c, ms=6)
+            notes.append(f"final (square) {summ['final_stress_pa'] / 1e6:.2f} MPa")
+        ax[0].plot(e, sm, "-", lw=1.2, color=c,
+                   label=f"{label} (running mean over {window:g} %)" + ("".join("\n  " + x for x in notes)))
         ax[1].plot(e, b, "-", lw=1.2, color=c, label=label)
     # the seed's Fig. 10 in numbers (its text): 4.7 MPa at 0.6 %, 2-4 MPa to 9 %, 6.5 MPa at 15 %
     ax[0].plot([0.6], [4.7], "k*", ms=10, label="seed: first peak 4.7 MPa at 0.6 %")
@@ -90,7 +93,7 @@ def main():
     ax[0].fill_between([0.6, 9], 2, 4, color="0.85", zorder=0, label="seed: 2-4 MPa from the peak to 9 %")
     ax[0].set_xlabel("vertical strain (sleeper displacement / bed height), %")
     ax[0].set_ylabel("stress under the sleeper, MPa")
-    ax[0].legend(fontsize=7)
+    ax[0].legend(fontsize=6.5, loc="upper left")
     ax[1].set_xlabel("vertical strain, %")
     if rigid:
         ax[1].axhline(1, color="k", lw=0.8, ls="--")
