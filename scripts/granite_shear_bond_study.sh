@@ -9,7 +9,9 @@
 # shear and compressive shares of the breaks, wall seconds) and OUT/friction.tsv (the friction
 # test, uniaxial + triaxial at 1 and 10 MPa, of two variants: secant friction angles; -90 where
 # the envelope does not rise) and prints them. Runs that already have
-# a summary.json are not repeated. About 10 minutes on 2 cores; RT=path/to/rock_test skips the build.
+# a summary.json are not repeated. The default variants take about half an hour on 2 cores (their
+# uniaxial runs 6-430 s each, column wall_s_u of docs/granite-shear-bond-study.tsv); RT=path/to/rock_test
+# skips the build.
 #
 # Usage: scripts/granite_shear_bond_study.sh [OUT_DIR] [VARIANT...]   (default build/shear_bonds, all)
 set -euo pipefail
@@ -59,6 +61,12 @@ declare -A V=(
   [jcf_gap03]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.3"
   [jcf_gap05]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.5"
   [jcf_gap07]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.7"
+  # without progressive failure (alpha = b = 0), the bond strengths / 10 (the strain scale of the
+  # network: bond tensile strength / E_b), and calibrated (E_b and strengths for E 65 GPa, UCS 200 MPa)
+  [jcf_gap05_a0_s10]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.5 --alpha 0 --b 0 --tensile-strength 51e6 --compressive-strength 510e6"
+  [jcf_gap05_s10]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.5 --tensile-strength 51e6 --compressive-strength 510e6"
+  [central_gap05_a0_s10]="--bond-gap 0.5 --alpha 0 --b 0 --tensile-strength 51e6 --compressive-strength 510e6"
+  [jcf_gap05_a0_cal]="--bond-shear-stiffness-ratio 0.333 $J --bond-gap 0.5 --alpha 0 --b 0 --bond-modulus 32.2e9 --tensile-strength 17.3e6 --compressive-strength 173e6"
 )
 ORDER=(central friction kt03 kt03_c02 kt03_noshearbreak kt1 kt03_gap03 kt03_gap05 kt1_gap03 kt03_gap03_c03_mu1 kt03_gap03_sh2_cl09
        kt03_ps1 kt03_gap03_ps1 kt03_cl09_mu1 central_cl09_mu1 kt03_scaled)
