@@ -139,6 +139,8 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "needs --time-step-method guard", std::pair{0.0, 10.0});
   cli.option("--contact-tangential-stiffness-ratio", p.contact_tangential_stiffness_ratio, "",
              "frictional contacts: k_t / k", std::pair{1e-9, 1.0});
+  cli.option("--touching-planes", p.touching_planes,
+             "start the platens and face planes at the outermost particle surfaces (no initial overlap), not at the packing box");
   cli.option("--spatial-order", p.spatial_order,
              "put the specimen's particles in Morton order when it is built (changes the order of the sums, not the specimen)");
   cli.option("--contact-stiffness", p.contact_stiffness, "N/m",

@@ -233,6 +233,46 @@ TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tensio
   CHECK_THROWS_AS(bdem::scenes::run_rock_test(bad, RockTestKind::tension, sp), bdem::InvalidParameter);
 }
 
+// touching_planes: every platen and face plane starts at the outermost particle surface along its
+// normal, so no particle overlaps a plane at the first step; at the packing box (the default) the
+// packing's wall overlaps press the specimen from the first step.
+TEST_CASE("touching_planes starts every plane at the outermost particle surface", "[rock_test]") {
+  using bdem::scenes::RockTestKind;
+  auto p = smoke_params();
+  for (const RockTestKind kind : {RockTestKind::uniaxial, RockTestKind::brazilian, RockTestKind::triaxial}) {
+    INFO("test " << bdem::scenes::to_string(kind));
+    p.confinement = kind == RockTestKind::triaxial ? 1e6 : 0.0;
+    std::mt19937_64 rng(1);
+    const auto sp = bdem::scenes::make_specimen<double>(p, kind, rng);
+    // the largest overlap of a particle with each plane (negative: the smallest gap), / mean radius
+    auto overlaps = [&](bool touching) {
+      auto q = p;
+      q.touching_planes = touching;
+      const bdem::scenes::RockTestRun run(q, kind, sp);
+      const auto& W = run.sim().walls();
+      const auto& X = run.sim().system();
+      std::vector<double> out;
+      for (std::size_t w = 0; w < W.size(); ++w) {
+        double m = -1e300;
+        for (std::size_t i = 0; i < X.size(); ++i)
+          m = std::max(m, double(X.radius[i]) - double(W[w].normal.dot(X.x[i] - W[w].point)));
+        out.push_back(m / sp.mean_radius);
+      }
+      return out;
+    };
+    const auto touching = overlaps(true);
+    const auto box = overlaps(false);
+    REQUIRE(touching.size() == box.size());
+    REQUIRE(touching.size() >= 4);
+    double largest_box = -1e300;
+    for (std::size_t w = 0; w < touching.size(); ++w) {
+      CHECK(std::abs(touching[w]) < 1e-9);  // touching: the outermost particle just touches
+      largest_box = std::max(largest_box, box[w]);
+    }
+    CHECK(largest_box > 1e-4);  // at the box some particle overlaps some plane
+  }
+}
+
 TEST_CASE("A rock test saved between two steps and continued ends exactly like the uninterrupted test", "[rock_test][checkpoint]") {
   ScopedThreads one(1);
   using bdem::scenes::RockTestKind;

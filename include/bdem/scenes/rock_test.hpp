@@ -282,6 +282,10 @@ struct RockParams {
                                         ///< (1 = the touching distance, the seed), pairs bonded across a gap start stress
                                         ///< free. Anything but (f = 1, bond_gap = 0) needs BondStore::rest_length.
 
+  bool touching_planes = false;         ///< start every platen and face plane at the outermost particle surface along
+                                        ///< its normal (no initial overlap); false: at the packing box, where the
+                                        ///< packing's wall overlaps (up to about 1 % of r) press the stress-free
+                                        ///< bonds at the first step (a transient that breaks weak bonds, docs/granite.md 4b)
   bool spatial_order = false;           ///< put the carved specimen's particles in Morton order (step 4 of the header);
                                         ///< off by default: no measured gain for specimens of a few thousand particles,
                                         ///< whose positions and velocities fit the core's cache (docs/performance.md)
@@ -1274,6 +1278,19 @@ class BasicRockTestRun {
       faces = {y0, y1};
     }
 
+    if (p.touching_planes) {
+      // each plane to the outermost particle surface along its normal n (into the specimen):
+      // n . point = min_i (n . x_i - r_i), so no particle overlaps it at the first step
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        const V n = walls[w].normal;
+        double gap = std::numeric_limits<double>::max();
+        for (std::size_t i = 0; i < sp.system.size(); ++i)
+          gap = std::min(gap, double(n.dot(sp.system.x[i] - walls[w].point)) - double(sp.system.radius[i]));
+        walls[w].point += n * S(gap);
+      }
+      zlo = double(walls[bottom].point.z());
+      zhi = double(walls[top].point.z());
+    }
     if (kind == RockTestKind::tension) {
       // Grips (fixed when loading starts, see begin_loading): check that both grips and the
       // gauge section between them hold particles. The platens are parked far away: the
@@ -1698,6 +1715,7 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_bond_gap", p.bond_gap);
   js.set("param_prestress_fraction", p.prestress_fraction);
   js.set("param_spatial_order", p.spatial_order);
+  js.set("param_touching_planes", p.touching_planes);
   js.set("param_density_kg_per_m3", p.density);
   js.set("param_radius_min_m", p.radius_min);
   js.set("param_radius_max_m", p.radius_max);
