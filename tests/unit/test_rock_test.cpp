@@ -238,12 +238,17 @@ TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tensio
 // packing's wall overlaps press the specimen from the first step.
 TEST_CASE("touching_planes starts every plane at the outermost particle surface", "[rock_test]") {
   using bdem::scenes::RockTestKind;
+  ScopedThreads one(1);
   auto p = smoke_params();
+  p.disc_diameter = 0.01;  // m: a small disc (the packings are most of this case's time)
+  p.disc_thickness = 0.005;
+  std::mt19937_64 rng(1);
+  const auto prism = bdem::scenes::make_rock_packing<double>(p, RockTestKind::uniaxial, rng);
+  const auto disc = bdem::scenes::make_rock_packing<double>(p, RockTestKind::brazilian, rng);
   for (const RockTestKind kind : {RockTestKind::uniaxial, RockTestKind::brazilian, RockTestKind::triaxial}) {
     INFO("test " << bdem::scenes::to_string(kind));
     p.confinement = kind == RockTestKind::triaxial ? 1e6 : 0.0;
-    std::mt19937_64 rng(1);
-    const auto sp = bdem::scenes::make_specimen<double>(p, kind, rng);
+    const auto sp = bdem::scenes::make_specimen_from<double>(p, kind, kind == RockTestKind::brazilian ? disc : prism, rng);
     // the largest overlap of a particle with each plane (negative: the smallest gap), / mean radius
     auto overlaps = [&](bool touching) {
       auto q = p;
