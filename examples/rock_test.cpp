@@ -139,6 +139,9 @@ void define_options(bdem::app::Cli& cli, Options& o) {
              "needs --time-step-method guard", std::pair{0.0, 10.0});
   cli.option("--contact-tangential-stiffness-ratio", p.contact_tangential_stiffness_ratio, "",
              "frictional contacts: k_t / k", std::pair{1e-9, 1.0});
+  cli.option("--jaw-angle", p.jaw_angle_deg, "deg",
+             "Brazilian: 0 = flat platens; > 0 = conforming rigid jaws over this half angle of the disc's surface at each end",
+             std::pair{0.0, 45.0});
   cli.option("--touching-planes", p.touching_planes,
              "start the platens and face planes at the outermost particle surfaces (no initial overlap), not at the packing box");
   cli.option("--spatial-order", p.spatial_order,

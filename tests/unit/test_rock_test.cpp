@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -276,6 +277,71 @@ TEST_CASE("touching_planes starts every plane at the outermost particle surface"
     }
     CHECK(largest_box > 1e-4);  // at the box some particle overlaps some plane
   }
+}
+
+// jaw_angle_deg > 0: the Brazilian disc is loaded by conforming rigid jaws (its own surface
+// particles within the half angle of the loaded diameter's ends, gripped when loading starts)
+// instead of flat platens.
+TEST_CASE("Brazilian with conforming jaws: the jaws are the surface particles at the diameter's ends and carry equal forces", "[rock_test]") {
+  using bdem::scenes::RockTestKind;
+  ScopedThreads one(1);
+  auto p = smoke_params();
+  p.disc_diameter = 0.012;  // m
+  p.disc_thickness = 0.005;
+  p.jaw_angle_deg = 15;
+  // the shipped bond rule (gap bonds, stress free): with overlap bonds only this small disc has
+  // about 5 bonds per particle, a floppy central-force network that follows the jaws freely
+  p.bond_gap = 0.08;
+  p.prestress_fraction = 0;
+  std::mt19937_64 rng(3);
+  const auto sp = bdem::scenes::make_specimen<double>(p, RockTestKind::brazilian, rng);
+  // the jaws by hand: the outer shell within 15 deg of +z / -z about the centre of the extent
+  const auto& X0 = sp.system;
+  double xlo = 1e300, xhi = -1e300, zlo = 1e300, zhi = -1e300, rmax = 0;
+  for (std::size_t i = 0; i < X0.size(); ++i) {
+    xlo = std::min(xlo, double(X0.x[i].x())); xhi = std::max(xhi, double(X0.x[i].x()));
+    zlo = std::min(zlo, double(X0.x[i].z())); zhi = std::max(zhi, double(X0.x[i].z()));
+    rmax = std::max(rmax, double(X0.radius[i]));
+  }
+  bdem::scenes::RockTestRun run(p, RockTestKind::brazilian, sp);
+  while (run.state().phase == bdem::scenes::RockTestState::Phase::relaxing) run.advance();
+  // loading has started: the gripped particles are the jaws, all in the outer shell at the ends
+  const auto& X = run.sim().system();
+  const double cx = 0.5 * (xlo + xhi), cz = 0.5 * (zlo + zhi);
+  std::size_t top = 0, bottom = 0;
+  for (std::size_t i = 0; i < X.size(); ++i) {
+    if (!(X.flags[i] & bdem::flag::fixed)) continue;
+    const double dx = double(X.x[i].x()) - cx, dz = double(X.x[i].z()) - cz;
+    const double angle = std::atan2(std::abs(dx), std::abs(dz)) * 180 / std::numbers::pi;
+    CHECK(angle <= 15.0 + 1.0);  // the disc relaxed a little since the specimen was made
+    CHECK(std::hypot(dx, dz) + double(X.radius[i]) > 0.5 * p.disc_diameter - 2.5 * rmax);
+    (dz > 0 ? top : bottom) += 1;
+  }
+  CHECK(top >= 2);
+  CHECK(bottom >= 2);
+  // the platens are parked: no particle touches them
+  const auto& W = run.sim().walls();
+  CHECK(double(W[run.state().top].point.z()) > zhi + 1.0 * p.disc_diameter);
+  CHECK(double(W[run.state().bottom].point.z()) < zlo - 1.0 * p.disc_diameter);
+  while (!run.finished()) run.advance();
+  const auto r = run.finish();
+  CHECK(r.stopped_by == "failure");
+  CHECK(r.peak_stress > 1e6);
+  REQUIRE(r.broken_bonds > 0);
+  // quasi-static: both jaws carry the same force until the first bond breaks
+  std::size_t intact = 0;
+  for (const auto& s : r.samples) {
+    if (s.broken > 0) break;
+    ++intact;
+    CHECK(std::abs(s.stress_top - s.stress_bottom) < 0.05 * r.peak_stress);
+  }
+  CHECK(intact > 10);
+  // the strain is the jaw displacement over the disc's extent
+  CHECK(r.samples.back().strain == Approx(r.platen_velocity * r.samples.back().time / r.height0));
+
+  auto bad = p;
+  bad.jaw_angle_deg = 50;
+  CHECK_THROWS_AS(bad.validate(), bdem::InvalidParameter);
 }
 
 TEST_CASE("A rock test saved between two steps and continued ends exactly like the uninterrupted test", "[rock_test][checkpoint]") {

@@ -227,6 +227,10 @@ struct RockParams {
   double aspect = 2.0;           ///< height / width of the prism or cylinder
   double disc_diameter = 0.030;  ///< Brazilian disc diameter D, m
   double disc_thickness = 0.015; ///< Brazilian disc thickness t, m
+  double jaw_angle_deg = 0;      ///< Brazilian test: 0 = flat platens; > 0 = conforming rigid jaws: the particles of the disc's
+                                 ///< outer shell (surface within radius_max of the outermost) whose centres lie within this half
+                                 ///< angle, deg, of the loaded diameter's ends are gripped when loading starts, the top ones
+                                 ///< moved down rigidly (a curved jaw that fits the disc; the platens are parked)
   double grip_length = 0;        ///< tension test: particles whose centre lies within this of the lowest / highest centre are gripped
                                  ///< (moved rigidly), m; 0 = 2 x radius_max
 
@@ -353,6 +357,7 @@ struct RockParams {
     require_range("aspect", aspect, 0.1, 20.0);
     require_positive("disc_diameter", disc_diameter, "m");
     require_positive("disc_thickness", disc_thickness, "m");
+    require_range("jaw_angle_deg", jaw_angle_deg, 0.0, 45.0, true, true, "deg");
     require_range("grip_length", grip_length, 0.0, 10.0, true, true, "m");
     require_positive("radius_min", radius_min, "m");
     require_positive("radius_max", radius_max, "m");
@@ -1171,6 +1176,42 @@ class BasicRockTestRun {
     }
     return {lo, hi};
   }
+  /// Brazilian jaws (RockParams::jaw_angle_deg > 0): +1 for each particle of the top jaw, -1 of
+  /// the bottom jaw, 0 otherwise. A jaw particle lies in the disc's outer shell (its surface within
+  /// the largest radius of the outermost surface, measured from the centre of the x-z extent) and
+  /// its centre within jaw_angle_deg of the loaded (z) diameter's end. Only particles with an
+  /// intact bond count, for the extent too (a loose surface particle may have drifted away while
+  /// the disc relaxed).
+  template <class Sys, class Bonds>
+  [[nodiscard]] static std::vector<int> jaw_members(const Sys& X, const Bonds& B, const RockParams& p) {
+    std::vector<std::uint8_t> bonded(X.size(), 0);
+    for (std::size_t b = 0; b < B.size(); ++b)
+      if (B.alive[b]) bonded[B.i[b]] = bonded[B.j[b]] = 1;
+    double xlo = std::numeric_limits<double>::max(), xhi = -xlo, zlo = xlo, zhi = -xlo, rmax = 0;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      if (!bonded[i]) continue;
+      xlo = std::min(xlo, double(X.x[i].x()));
+      xhi = std::max(xhi, double(X.x[i].x()));
+      zlo = std::min(zlo, double(X.x[i].z()));
+      zhi = std::max(zhi, double(X.x[i].z()));
+      rmax = std::max(rmax, double(X.radius[i]));
+    }
+    const double cx = 0.5 * (xlo + xhi), cz = 0.5 * (zlo + zhi);
+    double rout = 0;
+    for (std::size_t i = 0; i < X.size(); ++i)
+      if (bonded[i]) rout = std::max(rout, std::hypot(double(X.x[i].x()) - cx, double(X.x[i].z()) - cz) + double(X.radius[i]));
+    const double alpha = p.jaw_angle_deg * std::numbers::pi / 180;
+    std::vector<int> m(X.size(), 0);
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      if (!bonded[i]) continue;
+      const double dx = double(X.x[i].x()) - cx, dz = double(X.x[i].z()) - cz;
+      if (std::hypot(dx, dz) + double(X.radius[i]) < rout - rmax) continue;
+      if (std::atan2(std::abs(dx), dz) <= alpha) m[i] = 1;
+      else if (std::atan2(std::abs(dx), -dz) <= alpha) m[i] = -1;
+    }
+    return m;
+  }
+  [[nodiscard]] bool jaws() const { return st_.kind == RockTestKind::brazilian && p_.jaw_angle_deg > 0; }
   /// Particles in the bottom grip, the top grip and the gauge section between them.
   template <class Sys>
   [[nodiscard]] static std::tuple<std::size_t, std::size_t, std::size_t> grip_counts(const Sys& X, const RockParams& p) {
@@ -1291,6 +1332,15 @@ class BasicRockTestRun {
       zlo = double(walls[bottom].point.z());
       zhi = double(walls[top].point.z());
     }
+    if (kind == RockTestKind::brazilian && p.jaw_angle_deg > 0) {
+      // conforming jaws (gripped when loading starts, see begin_loading); the platens are parked
+      const auto m = jaw_members(sp.system, sp.bonds, p);
+      const auto nt = std::count(m.begin(), m.end(), 1), nb = std::count(m.begin(), m.end(), -1);
+      if (nt == 0 || nb == 0)
+        throw_invalid("jaw_angle_deg", p.jaw_angle_deg, "such that both jaws hold particles of the disc's surface", "deg");
+      walls[bottom].point.z() -= S(10 * (zhi - zlo));
+      walls[top].point.z() += S(10 * (zhi - zlo));
+    }
     if (kind == RockTestKind::tension) {
       // Grips (fixed when loading starts, see begin_loading): check that both grips and the
       // gauge section between them hold particles. The platens are parked far away: the
@@ -1354,11 +1404,12 @@ class BasicRockTestRun {
     const bool disc = sp.shape == SpecimenShape::disc;
     const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
     if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
-    else if (p.preload >= 0 && kind != RockTestKind::tension) {
+    else if (p.preload >= 0 && kind != RockTestKind::tension && !(kind == RockTestKind::brazilian && p.jaw_angle_deg > 0)) {
       ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
       servo.members.push_back(m);
     }
-    st_.top_servo = kind == RockTestKind::triaxial || (p.preload >= 0 && kind != RockTestKind::tension);
+    st_.top_servo = kind == RockTestKind::triaxial ||
+                    (p.preload >= 0 && kind != RockTestKind::tension && !(kind == RockTestKind::brazilian && p.jaw_angle_deg > 0));
     return sim;
   }
 
@@ -1412,7 +1463,7 @@ class BasicRockTestRun {
     // ---- loading ----
     const bool disc = st_.shape == SpecimenShape::disc;
     const bool tension = st_.kind == RockTestKind::tension;
-    st_.H0 = tension ? st_.H_box : double(W[top].point.z() - W[bottom].point.z());
+    st_.H0 = tension || jaws() ? st_.H_box : double(W[top].point.z() - W[bottom].point.z());
     st_.A0 = st_.specimen_area;
     if (st_.kind == RockTestKind::triaxial)
       st_.A0 = double((W[faces[1]].point.x() - W[faces[0]].point.x()) * (W[faces[3]].point.y() - W[faces[2]].point.y()));
@@ -1432,6 +1483,21 @@ class BasicRockTestRun {
         const double z = double(X.x[i].z());
         if (z - zlo < g || zhi - z < g) X.fix(Index(i));
         if (zhi - z < g) X.v[i] = V(0, 0, S(vplat));
+      }
+    } else if (jaws()) {
+      // grip the jaws of the relaxed disc: fixed, the top one moves down rigidly
+      auto& X = sim_.mutable_system();
+      const auto m = jaw_members(X, sim_.bonds(), p);
+      double zt = std::numeric_limits<double>::max(), zb = -zt;  // the lowest top-jaw and the highest bottom-jaw centre
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        if (m[i] > 0) zt = std::min(zt, double(X.x[i].z()));
+        if (m[i] < 0) zb = std::max(zb, double(X.x[i].z()));
+      }
+      st_.grip_mid = 0.5 * (zt + zb);
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        if (m[i] == 0) continue;
+        X.fix(Index(i));
+        if (m[i] > 0) X.v[i] = V(0, 0, S(-vplat));
       }
     } else {
       W[top].velocity = V(0, 0, S(-vplat));
@@ -1458,14 +1524,16 @@ class BasicRockTestRun {
     RockSample s;
     s.step = step;
     s.time = sim_.time() - st_.t_load;
-    if (st_.kind == RockTestKind::tension) {
-      // tensile stress positive: the specimen pulls the top grip down and the bottom grip up
+    if (st_.kind == RockTestKind::tension || jaws()) {
+      // tension: tensile stress positive, the specimen pulls the top grip down and the bottom
+      // grip up; jaws: compressive force positive, the disc pushes the top jaw up
       const auto& X = sim_.system();
+      const double sign = jaws() ? -1.0 : 1.0;
       double ft = 0, fb = 0;
       for (std::size_t i = 0; i < X.size(); ++i) {
         if (!(X.flags[i] & flag::fixed)) continue;
-        if (double(X.x[i].z()) > st_.grip_mid) ft -= double(X.f[i].z());
-        else fb += double(X.f[i].z());
+        if (double(X.x[i].z()) > st_.grip_mid) ft -= sign * double(X.f[i].z());
+        else fb += sign * double(X.f[i].z());
       }
       s.strain = st_.res.platen_velocity * s.time / st_.H0;
       s.stress_top = ft * st_.stress_scale;
@@ -1716,6 +1784,7 @@ void add_params_to_summary(io::JsonSummary& js, const RockParams& p, const Speci
   js.set("param_prestress_fraction", p.prestress_fraction);
   js.set("param_spatial_order", p.spatial_order);
   js.set("param_touching_planes", p.touching_planes);
+  js.set("param_jaw_angle_deg", p.jaw_angle_deg);
   js.set("param_density_kg_per_m3", p.density);
   js.set("param_radius_min_m", p.radius_min);
   js.set("param_radius_max_m", p.radius_max);
