@@ -203,6 +203,8 @@ void check_options(const bdem::app::Cli& cli, Options& o) {
   if (test == "triaxial" && !(p.confinement > 0)) throw bdem::app::CliError("--test triaxial needs --confinement > 0 (Pa)");
   if (test != "triaxial" && cli.was_set("--confinement"))
     throw bdem::app::CliError("--confinement applies to --test triaxial only (friction uses 1 and 10 MPa)");
+  if (test != "brazilian" && p.jaw_angle_deg > 0)
+    throw bdem::app::CliError("--jaw-angle applies to --test brazilian only (the jaws load a disc)");
   if (p.beyond_seed_contacts()) {
     if (p.time_step_method != bdem::scenes::TimeStepMethod::guard)
       throw bdem::app::CliError("--bond-shear-stiffness-ratio > 0 or --friction > 0 need --time-step-method guard (the spectral "

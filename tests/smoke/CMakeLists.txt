@@ -60,7 +60,9 @@ foreach(_case
     "negative_width|--width -0.01|--width"
     "unknown_flag|--widht 0.01|did you mean '--width'"
     "missing_packing|--load-packing /nonexistent/p.txt|/nonexistent/p.txt"
-    "grips_without_gauge|--test tension --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --grip-length 0.01|'grip_length'")
+    "grips_without_gauge|--test tension --width 0.008 --radius-min 0.6e-3 --radius-max 1.0e-3 --grip-length 0.01|'grip_length'"
+    "jaws_not_brazilian|--test uniaxial --jaw-angle 10|--jaw-angle applies to --test brazilian"
+    "jaw_angle_too_large|--test brazilian --jaw-angle 60|--jaw-angle")
   string(REPLACE "|" ";" _parts "${_case}")
   list(GET _parts 0 _name)
   list(GET _parts 1 _args)
