@@ -23,6 +23,19 @@ using bdem::ScopedThreads;
 
 using bdem_test::smoke_params;  // tests/support/rock_smoke_params.hpp
 
+/// Quasi-static loading through grips or jaws: both ends carry the same force (within 5 % of the
+/// peak) until the first bond breaks (a break sends stress waves through the specimen). Returns
+/// the number of samples before that break.
+std::size_t check_equal_end_forces(const bdem::scenes::RockResult& r) {
+  std::size_t intact = 0;
+  for (const auto& s : r.samples) {
+    if (s.broken > 0) break;
+    ++intact;
+    CHECK(std::abs(s.stress_top - s.stress_bottom) < 0.05 * r.peak_stress);
+  }
+  return intact;
+}
+
 }  // namespace
 
 TEST_CASE("A smoke-sized uniaxial test finishes, fails with a finite peak and writes its summary", "[rock_test][smoke]") {
@@ -188,15 +201,8 @@ TEST_CASE("Direct tension: the grips pull the prism apart, bonds break in tensio
   CHECK(r.compressive_failure_fraction < 0.5);
   CHECK(r.youngs_modulus > 0);
   CHECK(r.peak_force == Approx(r.peak_stress * r.area0));
-  // quasi-static pulling: both grips carry the same force until the first bond breaks (within
-  // 5 % of the peak; a break sends stress waves through the specimen)
-  std::size_t intact = 0;
-  for (const auto& s : r.samples) {
-    if (s.broken > 0) break;
-    ++intact;
-    CHECK(std::abs(s.stress_top - s.stress_bottom) < 0.05 * r.peak_stress);
-  }
-  CHECK(intact > 20);
+  // quasi-static pulling: both grips carry the same force until the first bond breaks
+  CHECK(check_equal_end_forces(r) > 20);
   // strain = grip displacement / H0 at the platen velocity
   CHECK(r.samples.back().strain == Approx(r.platen_velocity * r.samples.back().time / r.height0));
 
@@ -329,13 +335,7 @@ TEST_CASE("Brazilian with conforming jaws: the jaws are the surface particles at
   CHECK(r.peak_stress > 1e6);
   REQUIRE(r.broken_bonds > 0);
   // quasi-static: both jaws carry the same force until the first bond breaks
-  std::size_t intact = 0;
-  for (const auto& s : r.samples) {
-    if (s.broken > 0) break;
-    ++intact;
-    CHECK(std::abs(s.stress_top - s.stress_bottom) < 0.05 * r.peak_stress);
-  }
-  CHECK(intact > 10);
+  CHECK(check_equal_end_forces(r) > 10);
   // the strain is the jaw displacement over the disc's extent
   CHECK(r.samples.back().strain == Approx(r.platen_velocity * r.samples.back().time / r.height0));
 

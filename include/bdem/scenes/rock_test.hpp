@@ -1211,7 +1211,11 @@ class BasicRockTestRun {
     }
     return m;
   }
-  [[nodiscard]] bool jaws() const { return st_.kind == RockTestKind::brazilian && p_.jaw_angle_deg > 0; }
+  /// The Brazilian test loads through conforming jaws (RockParams::jaw_angle_deg > 0).
+  [[nodiscard]] static bool uses_jaws(const RockParams& p, RockTestKind kind) {
+    return kind == RockTestKind::brazilian && p.jaw_angle_deg > 0;
+  }
+  [[nodiscard]] bool jaws() const { return uses_jaws(p_, st_.kind); }
   /// Particles in the bottom grip, the top grip and the gauge section between them.
   template <class Sys>
   [[nodiscard]] static std::tuple<std::size_t, std::size_t, std::size_t> grip_counts(const Sys& X, const RockParams& p) {
@@ -1332,7 +1336,7 @@ class BasicRockTestRun {
       zlo = double(walls[bottom].point.z());
       zhi = double(walls[top].point.z());
     }
-    if (kind == RockTestKind::brazilian && p.jaw_angle_deg > 0) {
+    if (uses_jaws(p, kind)) {
       // conforming jaws (gripped when loading starts, see begin_loading); the platens are parked
       const auto m = jaw_members(sp.system, sp.bonds, p);
       const auto nt = std::count(m.begin(), m.end(), 1), nb = std::count(m.begin(), m.end(), -1);
@@ -1403,13 +1407,13 @@ class BasicRockTestRun {
     // servo of the top platen while relaxing
     const bool disc = sp.shape == SpecimenShape::disc;
     const double a_top = disc ? 0.0 : sp.area;  // disc: the platen stress is 2F / (pi D t), set below
+    const bool top_servo = kind == RockTestKind::triaxial || (p.preload >= 0 && kind != RockTestKind::tension && !uses_jaws(p, kind));
     if (kind == RockTestKind::triaxial) servo.members.push_back({top, p.confinement, faces[0], faces[1], faces[2], faces[3]});
-    else if (p.preload >= 0 && kind != RockTestKind::tension && !(kind == RockTestKind::brazilian && p.jaw_angle_deg > 0)) {
+    else if (top_servo) {
       ConfiningServo::Member m{top, p.preload, 0, 0, 0, 0, disc ? std::numbers::pi * sp.width * sp.thickness / 2 : a_top};
       servo.members.push_back(m);
     }
-    st_.top_servo = kind == RockTestKind::triaxial ||
-                    (p.preload >= 0 && kind != RockTestKind::tension && !(kind == RockTestKind::brazilian && p.jaw_angle_deg > 0));
+    st_.top_servo = top_servo;
     return sim;
   }
 
