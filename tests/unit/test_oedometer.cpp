@@ -12,6 +12,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <support/lattice_stones.hpp>
+
 #include <unistd.h>
 
 #include <cmath>
@@ -44,13 +46,14 @@ double worst_bond_length_change(const bdem::scenes::OedometerAssembly& a) {
   return worst;
 }
 
-/// The sleeper tests' bed: 5 stones of ~25 particles (two cut, placed in turn) sedimented to rest
+/// The sleeper tests' bed: 5 stones of ~25 particles (two cut from a lattice, placed in turn) sedimented to rest
 /// (no compaction, h0 = the top of the sediment), made once.
 bdem::scenes::SleeperParams tiny_sleeper_params() {
   bdem::scenes::SleeperParams p;
   p.bed.stones = 5;
   p.bed.stone.particles = 25;
   p.bed.grid_gap = 0.02;
+  p.bed.box_width = 0.1;  // m: the lattice stones fill their shapes (the packed ones lose particles to pruning)
   p.max_strain = 0.08;
   p.strain_rate = 0.5;
   p.settle_time = 0.01;
@@ -61,9 +64,9 @@ bdem::scenes::SleeperParams tiny_sleeper_params() {
 const bdem::scenes::OedometerAssembly& tiny_sleeper_bed() {
   static const bdem::scenes::OedometerAssembly bed = [] {
     bdem::scenes::SleeperParams p = tiny_sleeper_params();
-    // two stones cut (a packing per stone is most of the bed's time), placed in turn
+    // two stones cut from a lattice (tests/support/lattice_stones.hpp), placed in turn
     p.bed.stones = 2;
-    const auto made = bdem::scenes::make_oedometer_stones(p.bed, 4, 2);
+    const auto made = bdem_test::lattice_oedometer_stones(p.bed, 4);
     p.bed.stones = 5;
     std::vector<bdem::scenes::CrushStone> stones;
     for (int k = 0; k < 5; ++k) stones.push_back(made[k % 2]);
@@ -865,8 +868,8 @@ double assembly_min_gap(const bdem::scenes::OedometerAssembly& a, bool& inside) 
 
 TEST_CASE("oedometer: one large stone leaves the other layers of the start grid their own pitch", "[oedometer]") {
   auto p = small_params();
-  p.stones = 1;  // one stone made (the slow part, minutes under the sanitizers for twelve), copied
-  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  p.stones = 1;  // one stone made, copied
+  const auto made = bdem_test::lattice_oedometer_stones(p, 11);
   REQUIRE(made.size() == 1);
   p.stones = 12;
   // twelve copies of one stone (one pitch), stone 3 made twice as large (positions and radii about its centre)
@@ -943,7 +946,7 @@ TEST_CASE("oedometer: one large stone leaves the other layers of the start grid 
 TEST_CASE("oedometer: a box of length 1.5 W holds 1.5x the stones per layer, all inside and apart", "[oedometer][sleeper]") {
   auto p = small_params();
   p.stones = 1;
-  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  const auto made = bdem_test::lattice_oedometer_stones(p, 11);
   const double d = stone_pitch(made[0], p.grid_gap);
   p.stones = 12;
   const std::vector<bdem::scenes::CrushStone> stones(12, made[0]);
@@ -970,7 +973,7 @@ TEST_CASE("oedometer: a box of length 1.5 W holds 1.5x the stones per layer, all
 TEST_CASE("oedometer: the inflation's start grid is a dilute cube of cells, stones apart, cells drawn at random", "[oedometer]") {
   auto p = small_params();
   p.stones = 1;
-  const auto made = bdem::scenes::make_oedometer_stones(p, 11, 2);
+  const auto made = bdem_test::lattice_oedometer_stones(p, 11);
   const double d = stone_pitch(made[0], p.grid_gap);
   p.stones = 10;  // 3 x 3 x 3 cells (2 x 2 x 2 hold 8)
   p.generation = bdem::scenes::AggregateMethod::inflation;
@@ -1010,10 +1013,10 @@ TEST_CASE("oedometer: 8 small stones inflated in a box jam with the walls loaded
   p.stones = 8;
   p.generation = bdem::scenes::AggregateMethod::inflation;
   p.inflation_rate = 2;
-  // two stones cut, each placed four times (in random orientations): a packing per stone is
-  // most of this test's time (40x longer under the sanitizers in CI)
+  // two stones cut from a lattice (tests/support/lattice_stones.hpp), each placed four times (in
+  // random orientations)
   p.stones = 2;
-  const auto made = bdem::scenes::make_oedometer_stones(p, 5, 2);
+  const auto made = bdem_test::lattice_oedometer_stones(p, 5);
   p.stones = 8;
   std::vector<bdem::scenes::CrushStone> stones;
   for (int k = 0; k < 8; ++k) stones.push_back(made[k % 2]);
@@ -1135,9 +1138,11 @@ TEST_CASE("sleeper: a bonded phase saved between two steps and continued ends ex
   // Simulator's checkpoint), continued at 2 threads: the same samples, results and positions
   bdem::set_threads(1);
   bdem::scenes::SleeperParams p = tiny_sleeper_params();
-  // 4x the test bed's strain rate to 2 %: about 30,000 loading steps (three runs of it are most of
-  // this test's time, 30-40x longer under the sanitizers in CI)
-  p.max_strain = 0.02;
+  // a quarter of the test bed's settling time, and 4x its strain rate to 0.5 %: about 7,500 steps
+  // of each phase (three runs of them are most of this test's time, 30-40x longer under the
+  // sanitizers in CI)
+  p.settle_time = 0.0025;
+  p.max_strain = 0.005;
   p.strain_rate = 2;
   const auto& a = tiny_sleeper_bed();
   std::vector<Eigen::Vector3d> x_full;
