@@ -2,6 +2,7 @@
 // reaching its target solid fraction with small overlaps, thread-count independence, and
 // parameter validation.
 #include <bdem/generate/radius_expansion.hpp>
+#include <bdem/wall/plane_walls.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -252,6 +253,68 @@ TEST_CASE("The packing is identical bit for bit at 1 and 2 threads", "[radius_ex
   CHECK(a.at_stop.mean_overlap == b.at_stop.mean_overlap);
   CHECK(a.at_end.kinetic_energy == b.at_end.kinetic_energy);
   CHECK(a.at_end.contacts == b.at_end.contacts);
+}
+
+TEST_CASE("The contact counts recorded in the force phase equal a walk of the neighbor lists", "[radius_expansion]") {
+  // RadiusExpansionConfig records every particle's contacts while it computes the forces
+  // (Config::contact_counts); count_contacts reads them instead of walking the lists again. On a
+  // start (solid fraction 0.2) grown by 25 % (many contacts, particles across the walls) and
+  // stepped, with a removed particle, the recorded counts, overlap sums and maxima equal the
+  // walk's bit for bit, the particle counts those of a brute-force test of all pairs, and a
+  // changed radius makes count_contacts walk the lists again.
+  using Sim = bdem::Simulator<bdem::RadiusExpansionConfig<double>>;
+  bdem::RadiusExpansionParams p;
+  p.particles = 300;
+  p.box_x = p.box_y = p.box_z = edge_for(p, 0.2);
+  std::mt19937_64 rng(5);
+  auto start = bdem::detail::random_sequential_addition<double>(p, rng);
+  for (std::size_t i = 0; i < start.size(); ++i) start.set_radius(bdem::Index(i), 1.25 * start.radius[i]);
+  start.flags[7] |= bdem::flag::removed;
+  bdem::PlaneWalls<double> walls;
+  walls.add_box(bdem::Vec3<double>::Zero(), bdem::Vec3<double>(p.box_x, p.box_y, p.box_z), p.wall_stiffness, p.restitution);
+  Sim sim(std::move(start), {.neighbor = bdem::VerletList<double>(0.4 * 2 * p.radius_max),
+                             .contact = {p.stiffness, p.restitution},
+                             .walls = walls});
+  sim.compute_forces();
+  sim.set_time_step(0.2 * sim.critical_time_step());
+  auto same = [&](const char* when) {
+    INFO(when);
+    bdem::detail::ContactCounts fused, walked;
+    bdem::detail::count_contacts(sim, fused);
+    bdem::detail::count_contacts(sim, walked, false);
+    CHECK(fused.particle == walked.particle);
+    CHECK(fused.wall == walked.wall);
+    CHECK(fused.overlap == walked.overlap);
+    CHECK(fused.max_overlap == walked.max_overlap);
+    return fused;
+  };
+  REQUIRE(sim.contact_counts_current());
+  auto c0 = same("after compute_forces");
+  int contacts = 0, walls_crossed = 0;
+  for (std::size_t i = 0; i < sim.system().size(); ++i) contacts += c0.particle[i], walls_crossed += c0.wall[i];
+  CHECK(contacts > 300);      // the grown start is crowded
+  CHECK(walls_crossed > 20);  // and pokes through the walls
+  sim.run(50);
+  REQUIRE(sim.contact_counts_current());
+  const auto c1 = same("after 50 steps");
+  // all pairs, the removed particle left out (the lists leave it out)
+  auto brute_without_removed = [&] {
+    auto X = sim.system();
+    X.x[7] = bdem::Vec3<double>::Constant(1e3);
+    auto c = brute_force_contacts(X);
+    c[7] = 0;
+    return c;
+  };
+  auto brute = brute_without_removed();
+  CHECK(c1.particle == brute);
+  sim.set_radius(3, 1.1 * sim.system().radius[3]);
+  CHECK_FALSE(sim.contact_counts_current());
+  const auto c2 = same("after a radius changed");
+  brute = brute_without_removed();
+  CHECK(c2.particle == brute);
+  sim.step();
+  CHECK(sim.contact_counts_current());
+  same("after the next step");
 }
 
 TEST_CASE("Bad packing parameters throw InvalidParameter naming the parameter", "[radius_expansion]") {

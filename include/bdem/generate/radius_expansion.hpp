@@ -318,6 +318,8 @@ template <class S>
 struct RadiusExpansionConfig : DefaultConfig<S> {
   using integrator = AbsoluteDamping<VelocityVerlet<S>>;
   using body_force = NoBodyForce<S>;
+  /// the force phase records every particle's contacts for the growth law (Simulator::contact_count)
+  static constexpr bool contact_counts = true;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -403,12 +405,22 @@ struct ContactCounts {
 
 /// Counts contacts of every particle from the simulator's neighbor list (which must be current:
 /// call right after a step or compute_forces, before radii change). One thread per particle,
-/// fixed order: independent of the thread count.
+/// fixed order: independent of the thread count. A simulator that recorded the counts in its
+/// last force computation (Config::contact_counts, RadiusExpansionConfig) gives its particle
+/// counts, the same numbers (`fused` = false walks the lists anyway: tests compare the two).
 template <class Sim>
-void count_contacts(const Sim& sim, ContactCounts& cc) {
+void count_contacts(const Sim& sim, ContactCounts& cc, bool fused = true) {
   using S = typename Sim::scalar;
   const auto& sys = sim.system();
   const std::size_t n = sys.size();
+  bool recorded = false;
+  if constexpr (requires { sim.contact_counts_current(); }) recorded = fused && sim.contact_counts_current();
+  bool recorded_walls = recorded;  // the recorded wall counts see the walls in reach: all of them for planes
+  if constexpr (Sim::has_walls)
+    for (const auto& pl : sim.walls()) {
+      if constexpr (requires { pl.solid_box; }) recorded_walls = recorded_walls && !pl.solid_box;
+      else recorded_walls = false;
+    }
   cc.particle.assign(n, 0);
   cc.wall.assign(n, 0);
   cc.overlap.assign(n, 0.0);
@@ -418,16 +430,29 @@ void count_contacts(const Sim& sim, ContactCounts& cc) {
     const S ri = sys.radius[i];
     int c = 0;
     double ov = 0, mx = 0;
-    sim.for_each_contact(i, [&](Index j, S delta, const Vec3<S>&) {
-      ++c;
-      const double q = double(delta) / double(std::min(ri, sys.radius[j]));
-      ov += q;
-      mx = std::max(mx, q);
-    });
+    if constexpr (requires { sim.contact_counts_current(); }) {
+      if (recorded && !(sys.flags[i] & flag::removed)) {
+        c = sim.contact_count()[i];
+        ov = sim.contact_overlap_sum()[i];
+        mx = sim.contact_overlap_max()[i];
+      }
+    }
+    if (!recorded || (sys.flags[i] & flag::removed))  // (the force phase skips removed particles)
+      sim.for_each_contact(i, [&](Index j, S delta, const Vec3<S>&) {
+        ++c;
+        const double q = double(delta) / double(std::min(ri, sys.radius[j]));
+        ov += q;
+        mx = std::max(mx, q);
+      });
     int cw = 0;
-    if constexpr (Sim::has_walls)
-      for (const auto& pl : sim.walls())
-        if (ri - pl.normal.dot(sys.x[i] - pl.point) > S(0)) ++cw;
+    if constexpr (Sim::has_walls) {
+      if (recorded_walls && !(sys.flags[i] & flag::removed)) {
+        cw = sim.contact_wall_count()[i];
+      } else {
+        for (const auto& pl : sim.walls())
+          if (ri - pl.normal.dot(sys.x[i] - pl.point) > S(0)) ++cw;
+      }
+    }
     cc.particle[i] = c;
     cc.wall[i] = cw;
     cc.overlap[i] = ov;

@@ -180,6 +180,14 @@ class Simulator {
                 "bdem config: bonds with a tangential spring (ShearBondStore) need `static constexpr bool rotation = true;` "
                 "(their torques spin the spheres)");
 
+  /// Config::contact_counts = true: every force computation also records, for each particle,
+  /// its particle contacts, its wall contacts and the sum and the largest of delta / min(r_i, r_j) over them, the
+  /// same numbers in the same order as a pass of for_each_contact (the radius expansion's growth
+  /// law reads them after every step, and a second walk of the lists was a quarter of a
+  /// packing's time). Needs a full neighbor list (every pair seen from both sides) and a law
+  /// without tangential force.
+  static constexpr bool records_contact_counts = requires { requires Config::contact_counts; };
+
   /// The policy objects, by name. Slots whose type is default constructible may be omitted.
   struct Parts {
     neighbor_type neighbor;
@@ -468,13 +476,29 @@ class Simulator {
   /// Mutable access; forces are recomputed before the next step.
   system_type& mutable_system() {
     forces_valid_ = false;
+    counts_current_ = false;
     if constexpr (requires { p_.neighbor.invalidate(); }) p_.neighbor.invalidate();
     return sys_;
   }
   /// Changes the radius of particle i (m), keeping its density (mass ~ r^3). Cheap: the Verlet
   /// list accounts for radius growth in its rebuild test, and forces are recomputed in the next
   /// step anyway. Call critical_time_step() again after growing particles a lot.
-  void set_radius(Index i, S r) { sys_.set_radius(i, r); }
+  void set_radius(Index i, S r) {
+    sys_.set_radius(i, r);
+    counts_current_ = false;
+  }
+
+  /// With Config::contact_counts (records_contact_counts): whether the recorded contact counts
+  /// belong to the current state (true after a step or compute_forces until a radius or the
+  /// system is changed), and the counts: particle contacts of particle i, the sum and the largest
+  /// of delta / min(r_i, r_j) over them (0 for a removed particle).
+  [[nodiscard]] bool contact_counts_current() const { return records_contact_counts && counts_current_; }
+  [[nodiscard]] const std::vector<int>& contact_count() const { return contact_n_; }
+  /// ... and the walls whose plane it crosses (r - n . (x - p) > 0), counted among the walls in
+  /// its reach: all such walls if no wall is a solid box
+  [[nodiscard]] const std::vector<int>& contact_wall_count() const { return contact_walls_; }
+  [[nodiscard]] const std::vector<double>& contact_overlap_sum() const { return contact_sum_; }
+  [[nodiscard]] const std::vector<double>& contact_overlap_max() const { return contact_max_; }
 
   /// Hands the System to the next stage of a scene.
   system_type release_system() && { return std::move(sys_); }
@@ -638,6 +662,7 @@ class Simulator {
 
   template <class In>
   void read_state(In&& section) {
+    counts_current_ = false;
     { auto r = section("system"); sys_.read_state(r); r.expect_end(); }
     { auto r = section("neighbor"); detail::read_policy_state(r, p_.neighbor); r.expect_end(); }
     { auto r = section("contact"); detail::read_policy_state(r, p_.contact); r.expect_end(); }
@@ -781,6 +806,15 @@ class Simulator {
 
   void force_phase() {
     const std::size_t n = sys_.size();
+    if constexpr (records_contact_counts) {
+      static_assert(!half_pairs && !frictional,
+                    "bdem config: contact_counts needs a full neighbor list and a contact law without tangential force");
+      counts_current_ = false;
+      contact_n_.resize(n);
+      contact_walls_.resize(n);
+      contact_sum_.resize(n);
+      contact_max_.resize(n);
+    }
     const std::size_t nb = (n + force_block - 1) / force_block;
     std::size_t nw = 0;
     bool wall_friction = false;  // some wall has friction: the wall loop keeps a history (PlaneWalls::set_friction)
@@ -802,14 +836,24 @@ class Simulator {
     const contact_type& law = p_.contact;
 
     // Force on particle i from a touching particle j (zero when apart or bonded).
+    // With records_contact_counts it also counts the contact for i (as for_each_contact would:
+    // r2 < rs^2, not bonded, whatever the masses).
     auto pair_force = [&](Index i, Index j, const vec3& xi, const vec3& vi, S ri, S imi) -> vec3 {
       const vec3 d = xi - x[j];
       const S rs = ri + r[j];
       const S r2 = d.squaredNorm();
       if (r2 >= rs * rs || skip_bonded(i, j)) return vec3::Zero();
+      const S dist = std::sqrt(r2);
+      if constexpr (records_contact_counts) {
+        if (r2 < rs * rs) {  // not for a NaN distance (which the force does not skip)
+          const double q = double(S(rs - dist)) / double(std::min(ri, r[j]));
+          ++contact_n_[i];
+          contact_sum_[i] += q;
+          contact_max_[i] = std::max(contact_max_[i], q);
+        }
+      }
       const S ims = imi + im[j];
       if (!(ims > S(0))) return vec3::Zero();
-      const S dist = std::sqrt(r2);
       // one division for the unit normal; coincident centres get a fixed, antisymmetric normal
       const vec3 nrm = dist > S(0) ? vec3(d * (S(1) / dist)) : vec3(0, 0, i < j ? S(1) : S(-1));
       const S rate = -(vi - v[j]).dot(nrm);
@@ -961,6 +1005,12 @@ class Simulator {
       const std::size_t lo = static_cast<std::size_t>(b) * force_block;
       const std::size_t hi = std::min(n, lo + force_block);
       for (std::size_t i = lo; i < hi; ++i) {
+        if constexpr (records_contact_counts) {
+          contact_n_[i] = 0;
+          contact_walls_[i] = 0;
+          contact_sum_[i] = 0;
+          contact_max_[i] = 0;
+        }
         if (fl[i] & flag::removed) {
           f[i].setZero();
           if constexpr (spin_torques || bond_shear) sys_.rot.torque[i].setZero();
@@ -1042,6 +1092,16 @@ class Simulator {
               part[w] -= fw;
             });
           }
+          if constexpr (records_contact_counts) {
+            // the walls whose plane it crosses, among those in reach (all of them for planes;
+            // count_contacts does not use these with a solid box among the walls)
+            int cw = 0;
+            for_each_wall_in_reach(i, [&](std::size_t w) {
+              const auto& pl = p_.walls[w];
+              cw += ri - pl.normal.dot(xi - pl.point) > S(0) ? 1 : 0;
+            });
+            contact_walls_[i] = cw;
+          }
         }
         f[i] = fi;
       }
@@ -1053,6 +1113,7 @@ class Simulator {
         p_.walls[w].force = acc;
       }
     }
+    if constexpr (records_contact_counts) counts_current_ = true;
   }
 
   /// Calls f(w) for each wall in reach of particle i, in increasing index: the walls of its mask
@@ -1634,6 +1695,9 @@ class Simulator {
   EscapeAction escape_action_ = EscapeAction::stop;
   std::vector<EscapeEvent> escapes_;
   bool forces_valid_ = false;
+  bool counts_current_ = false;  // the contact counts (records_contact_counts) are of the current state
+  std::vector<int> contact_n_, contact_walls_;
+  std::vector<double> contact_sum_, contact_max_;
   std::vector<vec3> wall_partial_;
   struct WallSeen {
     vec3 point, normal, velocity, half;  // half: the half extent of a box wall (zero for a plane)
