@@ -62,6 +62,8 @@ struct PlaneWall {
   CoulombSpringDashpot<S> friction_law{S(1), S(1), S(0)};
 
   [[nodiscard]] S friction() const { return friction_law.friction(); }  ///< Coulomb coefficient mu at this wall
+  /// Builds friction_law from `law` (its stiffness and restitution), mu and kappa = k_t / k.
+  void build_friction_law(S mu, S kappa) { friction_law = CoulombSpringDashpot<S>(law.stiffness(), law.restitution(), mu, kappa); }
   /// Tangential spring k_t = kappa k of `law` (N/m; 0 when frictionless).
   [[nodiscard]] S tangential_stiffness() const { return friction() > S(0) ? friction_law.stiffness_ratio() * law.stiffness() : S(0); }
 
@@ -132,7 +134,7 @@ class PlaneWalls {
   void set_friction(std::size_t w, S mu, S kappa = S(2) / S(7)) {
     if (w >= walls_.size()) throw_invalid("wall index", static_cast<double>(w), "< the wall count " + std::to_string(walls_.size()));
     wall_type& p = walls_[w];
-    p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
+    p.build_friction_law(mu, kappa);
     if (history_.size() < walls_.size()) history_.resize(walls_.size());
     if (!(mu > S(0))) history_[w].clear();
   }
@@ -157,7 +159,7 @@ class PlaneWalls {
       wall_type& p = walls_[w];
       if (p.friction() > S(0)) {
         if (p.friction_law.normal_stiffness() != p.law.stiffness() || p.friction_law.restitution() != p.law.restitution())
-          p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), p.friction(), p.friction_law.stiffness_ratio());
+          p.build_friction_law(p.friction(), p.friction_law.stiffness_ratio());
         if (history_[w].size() != n) history_[w].assign(n, Vec3<S>::Zero());
       } else if (!history_[w].empty()) {
         history_[w].clear();
@@ -367,7 +369,7 @@ class PlaneWalls {
         r.get(kappa);
         r.get(history[k]);
         auto& p = walls[k];
-        p.friction_law = CoulombSpringDashpot<S>(p.law.stiffness(), p.law.restitution(), mu, kappa);
+        p.build_friction_law(mu, kappa);
         if (!(mu > S(0)) && !history[k].empty()) throw Error("checkpoint: contact history on a frictionless wall (corrupted walls section)");
       }
     walls_ = std::move(walls);
