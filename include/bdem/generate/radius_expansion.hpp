@@ -425,7 +425,10 @@ void count_contacts(const Sim& sim, ContactCounts& cc, bool fused = true) {
   cc.wall.assign(n, 0);
   cc.overlap.assign(n, 0.0);
   cc.max_overlap.assign(n, 0.0);
-  bdem::parallel_for(static_cast<std::ptrdiff_t>(n), bdem::parallel_min_heavy, [&](std::ptrdiff_t ii) {
+  // copying recorded counts is a streaming loop: a parallel region (a thread wake-up per call,
+  // every step of a packing) only pays from parallel_min_light particles on
+  const std::ptrdiff_t min_items = recorded_walls ? bdem::parallel_min_light : bdem::parallel_min_heavy;
+  bdem::parallel_for(static_cast<std::ptrdiff_t>(n), min_items, [&](std::ptrdiff_t ii) {
     const auto i = static_cast<Index>(ii);
     const S ri = sys.radius[i];
     int c = 0;
