@@ -45,6 +45,7 @@ inline std::vector<bdem::scenes::CrushStone> lattice_oedometer_stones(const bdem
         for (int l = 0; l <= n.z(); ++l)
           for (const auto& b : basis) lattice.add(lo + a * (Eigen::Vector3d(i, j, l) + b), r, rp.density);
     bdem::scenes::CrushStone cs = bdem::scenes::cut_crush_stone(sp, rp, lattice, shape, rng);
+    cs.radius_min = cs.radius_max = r;  // the lattice's, not the packing's radii of rp
     cs.packing_particles = lattice.size();
     cs.packing_stones = 1;
     out.push_back(std::move(cs));
