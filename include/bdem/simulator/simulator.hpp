@@ -183,8 +183,8 @@ class Simulator {
   /// Config::contact_counts = true: every force computation also records, for each particle,
   /// its particle contacts, its wall contacts and the sum and the largest of delta / min(r_i, r_j) over them, the
   /// same numbers in the same order as a pass of for_each_contact (the radius expansion's growth
-  /// law reads them after every step, and a second walk of the lists was a quarter of a
-  /// packing's time). Needs a full neighbor list (every pair seen from both sides) and a law
+  /// law reads them after every step, and a second walk of the lists was about a fifth
+  /// of a packing's time on one thread). Needs a full neighbor list (every pair seen from both sides) and a law
   /// without tangential force.
   static constexpr bool records_contact_counts = requires { requires Config::contact_counts; };
 
